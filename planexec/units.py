@@ -1,0 +1,70 @@
+"""Quantities in plan and scene files: ``0.1 in``, ``2.5 mm``, ``3 deg``.
+
+Internally everything is SI (m, rad, s); a bare number is taken as SI already.
+Reports show inches (the thesis' unit) and millimetres.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+INCH = 0.0254
+"""Metres per inch."""
+
+LENGTH_UNITS: dict[str, float] = {
+    "m": 1.0, "cm": 0.01, "mm": 0.001, "um": 1e-6,
+    "in": INCH, "inch": INCH, "inches": INCH, "ft": 12 * INCH,
+}
+ANGLE_UNITS: dict[str, float] = {
+    "rad": 1.0, "mrad": 1e-3, "deg": math.pi / 180.0, "degrees": math.pi / 180.0,
+}
+TIME_UNITS: dict[str, float] = {"s": 1.0, "ms": 1e-3, "min": 60.0}
+FORCE_UNITS: dict[str, float] = {"N": 1.0, "kN": 1e3, "lbf": 4.448222}
+MASS_UNITS: dict[str, float] = {"kg": 1.0, "g": 1e-3, "lb": 0.45359237}
+
+DIMENSIONS: dict[str, dict[str, float]] = {
+    "length": LENGTH_UNITS,
+    "angle": ANGLE_UNITS,
+    "time": TIME_UNITS,
+    "force": FORCE_UNITS,
+    "mass": MASS_UNITS,
+}
+
+_QUANTITY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z]*)\s*$")
+
+
+def parse_quantity(value: object, dimension: str) -> float:
+    """Return ``value`` in SI units of ``dimension``.
+
+    Accepts numbers (already SI) and strings like ``"0.1 in"``. Raises
+    ``ValueError`` with a message naming the accepted units otherwise (callers
+    wrap it into an :class:`~planexec.errors.InputError` with the file position).
+    """
+    units = DIMENSIONS[dimension]
+    if isinstance(value, bool):
+        raise ValueError(f"expected a {dimension}, got a boolean")
+    if isinstance(value, int | float):
+        return float(value)
+    if not isinstance(value, str):
+        raise ValueError(f"expected a {dimension} such as '0.1 in', got {value!r}")
+    m = _QUANTITY.match(value)
+    if not m:
+        raise ValueError(f"expected a {dimension} such as '0.1 in', got {value!r}")
+    number, unit = float(m.group(1)), m.group(2)
+    if not unit:
+        return number
+    if unit not in units:
+        raise ValueError(
+            f"unknown {dimension} unit {unit!r} in {value!r}; use one of {', '.join(units)}"
+        )
+    return number * units[unit]
+
+
+def to_inches(metres: float) -> float:
+    return metres / INCH
+
+
+def inches(value: float) -> float:
+    """Metres in ``value`` inches (for code that follows the thesis' numbers)."""
+    return value * INCH

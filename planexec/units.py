@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import math
 import re
+from typing import Annotated
+
+from pydantic import BeforeValidator
 
 INCH = 0.0254
 """Metres per inch."""
@@ -68,3 +71,19 @@ def to_inches(metres: float) -> float:
 def inches(value: float) -> float:
     """Metres in ``value`` inches (for code that follows the thesis' numbers)."""
     return value * INCH
+
+
+def _as(dimension: str):
+    return BeforeValidator(lambda v: parse_quantity(v, dimension))
+
+
+Length = Annotated[float, _as("length")]
+"""A pydantic field type: metres, accepting ``"0.1 in"``, ``"2.5 mm"`` or a number (m)."""
+Angle = Annotated[float, _as("angle")]
+"""A pydantic field type: radians, accepting ``"3 deg"`` or a number (rad)."""
+Duration = Annotated[float, _as("time")]
+"""A pydantic field type: seconds."""
+Force = Annotated[float, _as("force")]
+"""A pydantic field type: newtons."""
+Mass = Annotated[float, _as("mass")]
+"""A pydantic field type: kilograms."""

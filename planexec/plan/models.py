@@ -1,0 +1,284 @@
+"""The plan-file schema: pydantic models of plans, steps, loops and failure routes.
+
+A plan file is a YAML mapping validated by :class:`Plan`. Steps are one of three
+kinds, told apart by the key they carry (``skill:``, ``plan:`` or ``loop:``): a
+discriminated union, so a bad step is reported against the kind it claims to be.
+
+The models hold what the user wrote. The loader (``planexec.plan.loader``) adds,
+as private attributes, what it worked out: source positions, compiled
+expressions, the resolved sub-plans and recovery plans, and the default ids.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    PrivateAttr,
+    Tag,
+    field_validator,
+)
+
+from planexec.units import Duration
+
+RuleName = Literal["I", "II", "III", "IV", "V"]
+"""The guard rules of thesis 5.1.6."""
+
+ParamType = Literal["length", "angle", "number", "int", "bool", "string", "object"]
+"""Types a plan parameter may have; ``object`` names a world-model object (a cube)."""
+
+Action = Literal["retry", "recover", "answer", "escalate", "abort"]
+"""What the failure handler does when a route matches (thesis 7.2.5)."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Source(_Model):
+    """Where a plan element was written: for errors and traces."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    file: str
+    line: int | None = None
+    column: int | None = None
+
+    def __str__(self) -> str:
+        parts = [p for p in (self.file, self.line, self.column) if p is not None]
+        return ":".join(str(p) for p in parts)
+
+
+class ParamSpec(_Model):
+    """A typed plan parameter with a default; ``-p name=value`` overrides it."""
+
+    type: ParamType
+    default: Any = None
+    """Required unless the caller always passes the value (a sub-plan argument)."""
+    doc: str | None = None
+
+
+class AttemptRange(_Model):
+    """Attempt numbers ``min <= attempt <= max`` (1 is the first try)."""
+
+    min: int = Field(1, ge=1)
+    max: int | None = Field(None, ge=1)
+
+
+class RouteMatch(_Model):
+    """Which failures a route applies to; every given key must match.
+
+    ``failure`` is a failure code; a parent code matches its children
+    (``hardware`` matches ``hardware.arm_stopped``). ``skill`` is the failing
+    skill's name. ``stack`` is a glob (``*`` any one element, ``**`` any run of
+    elements) over the call stack joined with "/" (plan names, then the skill).
+    ``attempt: N`` matches attempt N and later; ``attempt: {min, max}`` a range.
+    ``rule`` matches the guard rule of a guard violation.
+    """
+
+    failure: str | None = None
+    skill: str | None = None
+    stack: str | None = None
+    attempt: int | AttemptRange | None = None
+    rule: RuleName | None = None
+
+    @field_validator("attempt")
+    @classmethod
+    def _attempt_positive(cls, v: int | AttemptRange | None) -> int | AttemptRange | None:
+        if isinstance(v, int) and v < 1:
+            raise ValueError("attempt counts from 1")
+        return v
+
+
+class Route(_Model):
+    """A failure-routing rule: when ``match`` holds, take ``action``.
+
+    - ``retry``: repeat the failed skill (idempotent skills only), at most ``max``
+      times, waiting ``backoff`` between tries.
+    - ``recover``: run the recovery plan ``plan`` (with ``args``), then ``then``:
+      ``retry`` the failed step or ``resume`` after it.
+    - ``answer``: the failure is the step's result; ``value`` is bound as the
+      step's saved result (thesis 7.2.5).
+    - ``escalate``: fail the enclosing step, this failure chained as the cause.
+    - ``abort``: stop the run safely.
+    """
+
+    match: RouteMatch = Field(default_factory=RouteMatch)
+    action: Action
+    max: int | None = Field(None, ge=1)
+    backoff: Duration | None = None
+    plan: str | None = None
+    args: dict[str, Any] = Field(default_factory=dict)
+    then: Literal["retry", "resume"] | None = None
+    value: Any = None
+
+    _source: Source | None = PrivateAttr(None)
+    _recovery: Plan | None = PrivateAttr(None)
+
+    @property
+    def source(self) -> Source | None:
+        """Where the route was written."""
+        return self._source
+
+    @property
+    def recovery(self) -> Plan | None:
+        """The resolved recovery plan of a ``recover`` route (set by the loader)."""
+        return self._recovery
+
+
+class _StepBase(_Model):
+    id: str | None = None
+    """Unique in the plan; default ``<skill-or-plan-lowercase>_<n>`` (loader fills it)."""
+    doc: str | None = None
+    guards: list[RuleName] = Field(default_factory=list)
+    """Guard rules checked before this step, added to the skill's own."""
+    on_failure: list[Route] = Field(default_factory=list)
+    """Step-level routes, tried before the plan's."""
+
+    _source: Source | None = PrivateAttr(None)
+
+    @property
+    def source(self) -> Source | None:
+        """Where the step was written (file, line, column)."""
+        return self._source
+
+    @property
+    def step_id(self) -> str:
+        """The step's id (given or defaulted by the loader)."""
+        if self.id is None:
+            raise RuntimeError("step id is set by the loader")
+        return self.id
+
+
+class SkillStep(_StepBase):
+    """Call a skill with arguments; ``save`` binds its Result for later conditions."""
+
+    skill: str
+    args: dict[str, Any] = Field(default_factory=dict)
+    """Literal values (validated at load) or ``"${expr}"`` strings (evaluated at run)."""
+    save: str | None = None
+
+    _exprs: dict[str, Any] = PrivateAttr(default_factory=dict)
+
+    @property
+    def expressions(self) -> dict[str, Any]:
+        """Argument name -> compiled :class:`~planexec.plan.expressions.Expression`."""
+        return self._exprs
+
+
+class PlanCallStep(_StepBase):
+    """Call another plan, by name (plans folders) or relative path (``./x.yaml``)."""
+
+    plan: str
+    args: dict[str, Any] = Field(default_factory=dict)
+    """Values for the called plan's params; ``"${expr}"`` allowed."""
+
+    _exprs: dict[str, Any] = PrivateAttr(default_factory=dict)
+    _target: Plan | None = PrivateAttr(None)
+
+    @property
+    def expressions(self) -> dict[str, Any]:
+        return self._exprs
+
+    @property
+    def target(self) -> Plan:
+        """The resolved called plan (set by the loader)."""
+        if self._target is None:
+            raise RuntimeError(f"plan {self.plan!r} is not resolved; load with load_plan()")
+        return self._target
+
+
+class Loop(_Model):
+    """Repeat ``steps`` until ``until`` holds (checked after each iteration), at most
+    ``max`` times (the thesis' feedback loops, 5.2-5.4)."""
+
+    until: str
+    max: int = Field(ge=1)
+    steps: list[Step] = Field(min_length=1)
+
+    _until: Any = PrivateAttr(None)
+
+    @property
+    def condition(self) -> Any:
+        """The compiled ``until`` :class:`~planexec.plan.expressions.Expression`."""
+        return self._until
+
+
+class LoopStep(_StepBase):
+    """A feedback loop; running out of ``max`` raises ToleranceNotReached."""
+
+    loop: Loop
+
+
+def _step_kind(v: Any) -> str | None:
+    if isinstance(v, dict):
+        for kind in ("skill", "plan", "loop"):
+            if kind in v:
+                return kind
+        return None
+    if isinstance(v, SkillStep):
+        return "skill"
+    if isinstance(v, PlanCallStep):
+        return "plan"
+    if isinstance(v, LoopStep):
+        return "loop"
+    return None
+
+
+Step = Annotated[
+    Annotated[SkillStep, Tag("skill")]
+    | Annotated[PlanCallStep, Tag("plan")]
+    | Annotated[LoopStep, Tag("loop")],
+    Discriminator(
+        _step_kind,
+        custom_error_type="step_kind",
+        custom_error_message="a step needs one of the keys 'skill', 'plan' or 'loop'",
+    ),
+]
+"""One step: a skill call, a plan call or a loop (told apart by their key)."""
+
+
+class Plan(_Model):
+    """A task plan: typed parameters, steps and plan-level failure routes."""
+
+    plan: str
+    """The plan's name (shown in the call stack)."""
+    doc: str | None = None
+    params: dict[str, ParamSpec] = Field(default_factory=dict)
+    steps: list[Step] = Field(min_length=1)
+    on_failure: list[Route] = Field(default_factory=list)
+
+    _source: Source | None = PrivateAttr(None)
+    _values: dict[str, Any] = PrivateAttr(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.plan
+
+    @property
+    def source(self) -> Source | None:
+        """The plan file (line/column of the document start)."""
+        return self._source
+
+    @property
+    def param_values(self) -> dict[str, Any]:
+        """Parameter values (defaults, then overrides) converted to SI, set by the loader."""
+        return self._values
+
+    @classmethod
+    def json_schema(cls) -> dict[str, Any]:
+        """JSON Schema of plan files, for editors (``planexec schema``)."""
+        from planexec.plan.schema import plan_json_schema
+
+        return plan_json_schema()
+
+
+Loop.model_rebuild()
+SkillStep.model_rebuild()
+PlanCallStep.model_rebuild()
+LoopStep.model_rebuild()
+Route.model_rebuild()
+Plan.model_rebuild()

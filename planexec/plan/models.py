@@ -21,6 +21,7 @@ from pydantic import (
     PrivateAttr,
     Tag,
     field_validator,
+    model_validator,
 )
 
 from planexec.units import Duration
@@ -117,6 +118,28 @@ class Route(_Model):
 
     _source: Source | None = PrivateAttr(None)
     _recovery: Plan | None = PrivateAttr(None)
+    _exprs: dict[str, Any] = PrivateAttr(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _fields_fit_action(self) -> Route:
+        a = self.action
+        if a == "recover" and not self.plan:
+            raise ValueError("a recover route needs `plan:` (the recovery plan to run)")
+        wrong = [k for k, ok in (("plan", a == "recover"), ("then", a == "recover"),
+                                 ("args", a == "recover"), ("value", a == "answer"),
+                                 ("backoff", a in ("retry", "recover")),
+                                 ("max", a in ("retry", "recover")))
+                 if k in self.model_fields_set and not ok]
+        if wrong:
+            raise ValueError(f"`{wrong[0]}:` does not apply to a {a} route")
+        if a == "recover" and self.then is None:
+            self.then = "retry"
+        return self
+
+    @property
+    def expressions(self) -> dict[str, Any]:
+        """Recovery-plan argument name -> compiled Expression."""
+        return self._exprs
 
     @property
     def source(self) -> Source | None:
@@ -162,11 +185,30 @@ class SkillStep(_StepBase):
     save: str | None = None
 
     _exprs: dict[str, Any] = PrivateAttr(default_factory=dict)
+    _skill: Any = PrivateAttr(None)
+    _static_args: Any = PrivateAttr(None)
 
     @property
     def expressions(self) -> dict[str, Any]:
         """Argument name -> compiled :class:`~planexec.plan.expressions.Expression`."""
         return self._exprs
+
+    @property
+    def skill_class(self) -> Any:
+        """The registered Skill class (set by the loader)."""
+        if self._skill is None:
+            raise RuntimeError(f"skill {self.skill!r} is not resolved; load with load_plan()")
+        return self._skill
+
+    def make_args(self, names: dict[str, Any] | None = None) -> BaseModel:
+        """The skill's validated Args: literal values, with ``"${expr}"`` ones evaluated
+        against ``names``. Without expressions the same (load-time) instance is returned.
+        A value of the wrong type raises PlanError naming the step."""
+        if self._static_args is not None:
+            return self._static_args
+        from planexec.plan.loader import build_args
+
+        return build_args(self, names or {})
 
 
 class PlanCallStep(_StepBase):
@@ -253,6 +295,7 @@ class Plan(_Model):
 
     _source: Source | None = PrivateAttr(None)
     _values: dict[str, Any] = PrivateAttr(default_factory=dict)
+    _param_lines: dict[str, tuple[int, int]] = PrivateAttr(default_factory=dict)
 
     @property
     def name(self) -> str:
@@ -265,8 +308,22 @@ class Plan(_Model):
 
     @property
     def param_values(self) -> dict[str, Any]:
-        """Parameter values (defaults, then overrides) converted to SI, set by the loader."""
+        """Parameter values (defaults, then overrides) converted to SI, set by the loader.
+        Empty for a plan with a parameter that has no default (called plans: use bind)."""
         return self._values
+
+    def bind(self, args: dict[str, Any]) -> dict[str, Any]:
+        """Parameter values for a call with ``args`` (already evaluated), over the
+        defaults. Raises PlanError for an unknown, missing or ill-typed argument."""
+        from planexec.errors import PlanError
+        from planexec.plan.params import bind
+
+        try:
+            return bind(self.params, args)
+        except (KeyError, ValueError) as exc:
+            msg = exc.args[0] if exc.args else str(exc)
+            where = f"{self._source}: " if self._source else ""
+            raise PlanError(f"{where}calling plan {self.plan!r}: {msg}") from None
 
     @classmethod
     def json_schema(cls) -> dict[str, Any]:

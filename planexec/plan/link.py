@@ -1,0 +1,298 @@
+"""Load-time checks of a parsed plan that need the registry and other plans.
+
+Fills the private parts of the models (sources, default ids, compiled
+expressions, resolved skills and plans) and rejects, with file:line:column:
+unknown skills, arguments of the wrong type, undefined names in expressions,
+``save:`` on a skill without a Result, unknown failure codes, unknown or cyclic
+plans, and retry routes that could repeat a non-idempotent skill (5.1.6).
+"""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from planexec.errors import PlanError, RobotFailure
+from planexec.plan.expressions import ExpressionSyntaxError, compile_expression, embedded
+from planexec.plan.models import LoopStep, Plan, PlanCallStep, Route, SkillStep, Source
+from planexec.plan.params import bind, coerce
+from planexec.world.state import WorldState
+from planexec.yamlio import Marks
+
+PathKey = tuple[str | int, ...]
+Scope = dict[str, type[BaseModel] | None]
+
+RESERVED = ("world", "attempt")
+"""Names every expression may use besides parameters and saved results."""
+
+
+def failure_codes() -> dict[str, type[RobotFailure]]:
+    """Every RobotFailure code defined (subclasses included), code -> class."""
+    out: dict[str, type[RobotFailure]] = {}
+    todo: list[type[RobotFailure]] = [RobotFailure]
+    while todo:
+        cls = todo.pop()
+        out.setdefault(cls.code, cls)
+        todo.extend(cls.__subclasses__())
+    return out
+
+
+def _suggest(name: str, options: list[str]) -> str:
+    close = difflib.get_close_matches(name, options, n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _skills_under(steps: list[Any], seen: set[int] | None = None) -> list[SkillStep]:
+    """Skill steps reachable from ``steps`` (loops and called plans included)."""
+    seen = set() if seen is None else seen
+    out: list[SkillStep] = []
+    for s in steps:
+        if isinstance(s, SkillStep):
+            out.append(s)
+        elif isinstance(s, LoopStep):
+            out.extend(_skills_under(s.loop.steps, seen))
+        elif isinstance(s, PlanCallStep) and s._target is not None and id(s._target) not in seen:
+            seen.add(id(s._target))
+            out.extend(_skills_under(s._target.steps, seen))
+    return out
+
+
+class _Linker:
+    def __init__(self, plan: Plan, marks: Marks, path: Path, library: Any) -> None:
+        self.plan = plan
+        self.marks = marks
+        self.path = path
+        self.base = path.parent
+        self.library = library
+        self.registry = library.registry
+        self.codes = failure_codes()
+        self.ids: set[str] = set()
+        self.counters: dict[str, int] = {}
+
+    # -- helpers ----------------------------------------------------------------------
+
+    def err(self, message: str, path: PathKey, *, key: bool = False) -> PlanError:
+        return self.marks.error(PlanError, message, path, key=key)
+
+    def source(self, path: PathKey) -> Source:
+        pos = self.marks.find(path)
+        return Source(file=self.marks.file, line=pos[0] if pos else None,
+                      column=pos[1] if pos else None)
+
+    def expr(self, text: str, scope: Scope, path: PathKey) -> Any:
+        try:
+            return compile_expression(text, scope, str(self.source(path)))
+        except ExpressionSyntaxError as exc:
+            at = f" (at character {exc.column} of the expression)" if exc.column else ""
+            raise self.err(f"{exc}{at}", path) from None
+
+    def skill(self, name: str, path: PathKey) -> Any:
+        try:
+            return self.registry.get(name)
+        except KeyError:
+            names = self.registry.names()
+            raise self.err(f"unknown skill {name!r}{_suggest(name, names)}; known skills: "
+                           f"{', '.join(names) or 'none'}", path) from None
+
+    # -- the plan ---------------------------------------------------------------------
+
+    def run(self) -> None:
+        plan, marks = self.plan, self.marks
+        plan._source = self.source(())
+        plan._param_lines = {n: marks.find(("params", n), key=True) or (0, 0)
+                             for n in plan.params}
+        for name, spec in plan.params.items():
+            if name in RESERVED:
+                raise self.err(f"parameter name {name!r} is reserved", ("params", name),
+                               key=True)
+            if spec.default is not None:
+                try:
+                    coerce(spec.default, spec.type)
+                except ValueError as exc:
+                    raise self.err(f"default of parameter {name!r}: {exc}",
+                                   ("params", name, "default")) from None
+        self.collect_ids(plan.steps, ("steps",))
+        scope: Scope = {n: None for n in plan.params}
+        scope.update({"world": WorldState, "attempt": None})
+        saved = self.steps(plan.steps, ("steps",), scope)
+        route_scope = {**scope, **saved}
+        self.routes(plan.on_failure, ("on_failure",), route_scope, plan.steps, "the plan")
+        if all(spec.default is not None for spec in plan.params.values()):
+            plan._values = bind(plan.params, {})
+
+    def collect_ids(self, steps: list[Any], path: PathKey) -> None:
+        for i, s in enumerate(steps):
+            if s.id is not None:
+                if s.id in self.ids:
+                    raise self.err(f"duplicate step id {s.id!r}; ids are unique in a plan",
+                                   (*path, i, "id"))
+                self.ids.add(s.id)
+            if isinstance(s, LoopStep):
+                self.collect_ids(s.loop.steps, (*path, i, "loop", "steps"))
+
+    def default_id(self, step: Any) -> str:
+        if isinstance(step, SkillStep):
+            base = step.skill.lower()
+        elif isinstance(step, PlanCallStep):
+            base = Path(step.plan).stem.lower() if "/" in step.plan else step.plan.lower()
+        else:
+            base = "loop"
+        n = self.counters.get(base, 0)
+        while True:
+            n += 1
+            cand = f"{base}_{n}"
+            if cand not in self.ids:
+                break
+        self.counters[base] = n
+        self.ids.add(cand)
+        return cand
+
+    # -- steps --------------------------------------------------------------------
+
+    def steps(self, steps: list[Any], path: PathKey, scope: Scope) -> Scope:
+        """Link ``steps`` in order; returns the names they save (visible afterwards)."""
+        saved: Scope = {}
+        for i, step in enumerate(steps):
+            p = (*path, i)
+            step._source = self.source(p)
+            if step.id is None:
+                step.id = self.default_id(step)
+            here = {**scope, **saved}
+            if isinstance(step, SkillStep):
+                saved.update(self.skill_step(step, p, here))
+            elif isinstance(step, PlanCallStep):
+                self.call_step(step, p, here)
+            else:
+                inner = self.steps(step.loop.steps, (*p, "loop", "steps"), here)
+                step.loop._until = self.expr(step.loop.until, {**here, **inner},
+                                             (*p, "loop", "until"))
+                saved.update(inner)
+            self.routes(step.on_failure, (*p, "on_failure"), here, [step], f"step {step.id!r}")
+        return saved
+
+    def skill_step(self, step: SkillStep, p: PathKey, scope: Scope) -> Scope:
+        cls = self.skill(step.skill, (*p, "skill"))
+        step._skill = cls
+        fields = cls.Args.model_fields
+        literals: dict[str, Any] = {}
+        exprs: dict[str, Any] = {}
+        for key, value in step.args.items():
+            text = embedded(value)
+            if key not in fields:
+                raise self.err(f"{step.skill} has no argument {key!r}"
+                               f"{_suggest(key, list(fields))}; its arguments: "
+                               f"{', '.join(fields) or 'none'}", (*p, "args", key), key=True)
+            if text is None:
+                literals[key] = value
+            else:
+                exprs[key] = self.expr(text, scope, (*p, "args", key))
+        self.validate_args(cls, step.skill, literals, set(exprs), (*p, "args"))
+        step._exprs = exprs
+        if not exprs:
+            step._static_args = cls.Args.model_validate(literals)
+        if step.save is None:
+            return {}
+        if not step.save.isidentifier():
+            raise self.err(f"save name {step.save!r} must be an identifier", (*p, "save"))
+        if step.save in RESERVED or step.save in self.plan.params:
+            raise self.err(f"save name {step.save!r} is already a parameter or reserved "
+                           "name", (*p, "save"))
+        if cls.Result is None:
+            raise self.err(f"{step.skill} returns no result, so there is nothing to save",
+                           (*p, "save"))
+        return {step.save: cls.Result}
+
+    def validate_args(self, cls: Any, skill: str, literals: dict[str, Any], exprs: set[str],
+                      path: PathKey) -> None:
+        try:
+            cls.Args.model_validate(literals)
+        except ValidationError as exc:
+            for e in exc.errors():
+                loc = e.get("loc", ())
+                if e.get("type") == "missing" and loc and loc[0] in exprs:
+                    continue
+                key = loc[0] if loc else None
+                if e.get("type") == "missing":
+                    raise self.err(f"{skill} needs argument {key!r}", path) from None
+                where = (*path, key) if key is not None and key in literals else path
+                msg = str(e.get("msg", "invalid value")).removeprefix("Value error, ")
+                sub = ".".join(str(x) for x in loc)
+                raise self.err(f"argument {sub!r} of {skill}: {msg}", where) from None
+
+    def call_step(self, step: PlanCallStep, p: PathKey, scope: Scope) -> None:
+        target = self.library.resolve_call(step.plan, self.base, self.marks, (*p, "plan"))
+        step._target = target
+        step._exprs = self.call_args(target, step.args, (*p, "args"), scope)
+
+    def call_args(self, target: Plan, args: dict[str, Any], path: PathKey,
+                  scope: Scope) -> dict[str, Any]:
+        exprs: dict[str, Any] = {}
+        for key, value in args.items():
+            if key not in target.params:
+                names = list(target.params)
+                raise self.err(f"plan {target.plan!r} has no parameter {key!r}"
+                               f"{_suggest(key, names)}; its parameters: "
+                               f"{', '.join(names) or 'none'}", (*path, key), key=True)
+            text = embedded(value)
+            if text is not None:
+                exprs[key] = self.expr(text, scope, (*path, key))
+                continue
+            try:
+                coerce(value, target.params[key].type)
+            except ValueError as exc:
+                raise self.err(f"parameter {key!r} of plan {target.plan!r}: {exc}",
+                               (*path, key)) from None
+        missing = [n for n, s in target.params.items() if s.default is None and n not in args]
+        if missing:
+            raise self.err(f"plan {target.plan!r} needs parameter {missing[0]!r}", path)
+        return exprs
+
+    # -- routes ---------------------------------------------------------------------
+
+    def routes(self, routes: list[Route], path: PathKey, scope: Scope, covered: list[Any],
+               owner: str) -> None:
+        for i, r in enumerate(routes):
+            p = (*path, i)
+            r._source = self.source(p)
+            m = r.match
+            if m.failure is not None and m.failure not in self.codes:
+                codes = sorted(self.codes)
+                raise self.err(f"unknown failure code {m.failure!r}{_suggest(m.failure, codes)};"
+                               f" codes: {', '.join(codes)}", (*p, "match", "failure"))
+            if m.skill is not None:
+                self.skill(m.skill, (*p, "match", "skill"))
+            if m.rule is not None and m.failure not in (None, "guard"):
+                raise self.err("`rule:` matches guard violations; use failure: guard",
+                               (*p, "match", "rule"))
+            if r.action == "retry":
+                self.check_retry(r, p, covered, owner)
+            if r.action == "recover":
+                assert r.plan is not None
+                rec = self.library.resolve_call(r.plan, self.base, self.marks, (*p, "plan"))
+                r._recovery = rec
+                r._exprs = self.call_args(rec, r.args, (*p, "args"), scope)
+
+    def check_retry(self, r: Route, p: PathKey, covered: list[Any], owner: str) -> None:
+        fam = r.match.failure
+        if fam is not None and (fam == "guard" or fam.startswith("guard.")):
+            return  # a guard fails before the command: repeating it repeats nothing
+        if r.match.skill is not None:
+            cands = [r.match.skill]
+        else:
+            cands = sorted({s.skill for s in _skills_under(covered)})
+        for name in cands:
+            cls = self.registry.get(name)
+            if not cls.idempotent:
+                how = ("" if r.match.skill else
+                       "; narrow the route with match.skill, or use action: recover")
+                raise self.err(f"a retry route of {owner} could repeat {name}, which is not "
+                               "idempotent (an incremental move must not be repeated "
+                               f"blindly, thesis 5.1.6){how}", (*p, "action"))
+
+
+def link(plan: Plan, marks: Marks, path: Path, library: Any) -> None:
+    """Check ``plan`` (parsed from ``path``) and fill its resolved parts in place."""
+    _Linker(plan, marks, path, library).run()

@@ -1,0 +1,157 @@
+"""Reading one plan file: YAML with positions, key checks, pydantic validation.
+
+Semantic checks that need the skill registry or other plans (skills, arguments,
+names, sub-plans, routes) are in :mod:`planexec.plan.link`; finding and caching
+plan files in :mod:`planexec.plan.resolve`. Every error is a PlanError naming
+file, line and column, and what was expected.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from planexec.errors import PlanError
+from planexec.plan.models import (
+    Loop,
+    LoopStep,
+    ParamSpec,
+    Plan,
+    PlanCallStep,
+    Route,
+    RouteMatch,
+    SkillStep,
+)
+from planexec.yamlio import Marks, load_yaml, validation_error
+
+Path_ = tuple[str | int, ...]
+
+_STEP_MODELS: dict[str, type[BaseModel]] = {
+    "skill": SkillStep, "plan": PlanCallStep, "loop": LoopStep,
+}
+
+
+def _keys(model: type[BaseModel]) -> list[str]:
+    return list(model.model_fields)
+
+
+def _unknown_key(marks: Marks, path: Path_, key: Any, allowed: Sequence[str],
+                 what: str) -> PlanError:
+    close = difflib.get_close_matches(str(key), allowed, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return marks.error(PlanError, f"unknown key {key!r} in {what}{hint}; expected one of: "
+                       f"{', '.join(allowed)}", (*path, key), key=True)
+
+
+def _check_mapping(data: Any, marks: Marks, path: Path_, model: type[BaseModel],
+                   what: str) -> bool:
+    """Unknown keys of a mapping that should be ``model``; False if not a mapping."""
+    if not isinstance(data, dict):
+        return False
+    allowed = _keys(model)
+    for k in data:
+        if k not in allowed:
+            raise _unknown_key(marks, path, k, allowed, what)
+    return True
+
+
+def _check_routes(data: Any, marks: Marks, path: Path_) -> None:
+    if not isinstance(data, list):
+        return
+    for i, r in enumerate(data):
+        if _check_mapping(r, marks, (*path, i), Route, "a failure route") and isinstance(
+                r.get("match"), dict):
+            _check_mapping(r["match"], marks, (*path, i, "match"), RouteMatch, "a route match")
+
+
+def _check_steps(data: Any, marks: Marks, path: Path_) -> None:
+    """Step kinds, unknown keys and loops without ``max``, with precise messages."""
+    if not isinstance(data, list):
+        return
+    for i, step in enumerate(data):
+        p = (*path, i)
+        if not isinstance(step, dict):
+            raise marks.error(PlanError, "a step must be a mapping with a 'skill', 'plan' or "
+                              "'loop' key", p)
+        kinds = [k for k in _STEP_MODELS if k in step]
+        if len(kinds) != 1:
+            msg = (f"a step has exactly one of 'skill', 'plan' or 'loop', this one has "
+                   f"{' and '.join(repr(k) for k in kinds)}" if kinds else
+                   "a step needs one of the keys 'skill' (call a skill), 'plan' (call a plan) "
+                   "or 'loop' (repeat steps until a condition)")
+            raise marks.error(PlanError, msg, p)
+        kind = kinds[0]
+        _check_mapping(step, marks, p, _STEP_MODELS[kind], f"a {kind} step")
+        _check_routes(step.get("on_failure"), marks, (*p, "on_failure"))
+        if kind == "loop":
+            loop = step["loop"]
+            if _check_mapping(loop, marks, (*p, "loop"), Loop, "a loop"):
+                if "max" not in loop:
+                    raise marks.error(PlanError, "a loop needs 'max' (the most iterations "
+                                      "before it fails with 'tolerance'); e.g. max: 5",
+                                      (*p, "loop"), key=False)
+                if "until" not in loop:
+                    raise marks.error(PlanError, "a loop needs 'until' (the condition that "
+                                      "ends it, checked after each iteration)", (*p, "loop"))
+                _check_steps(loop.get("steps"), marks, (*p, "loop", "steps"))
+
+
+def parse_plan(source: str | Path, *, text: str | None = None) -> tuple[Plan, Marks]:
+    """One plan file, validated against the schema (no registry or sub-plan checks)."""
+    data, marks = load_yaml(source, text=text, error_cls=PlanError)
+    if not isinstance(data, dict):
+        raise marks.error(PlanError, "a plan file is a mapping with 'plan:' and 'steps:'", ())
+    _check_mapping(data, marks, (), Plan, "a plan")
+    if "plan" not in data:
+        raise marks.error(PlanError, "missing required key 'plan' (the plan's name)", ())
+    if "steps" not in data:
+        raise marks.error(PlanError, "missing required key 'steps' (the list of steps)", ())
+    params = data.get("params")
+    if isinstance(params, dict):
+        for name, spec in params.items():
+            if not isinstance(name, str) or not name.isidentifier():
+                raise marks.error(PlanError, f"parameter name {name!r} must be an identifier",
+                                  ("params", name), key=True)
+            _check_mapping(spec, marks, ("params", name), ParamSpec, "a parameter")
+    _check_steps(data.get("steps"), marks, ("steps",))
+    _check_routes(data.get("on_failure"), marks, ("on_failure",))
+    try:
+        plan = Plan.model_validate(data)
+    except ValidationError as exc:
+        raise validation_error(exc, marks, PlanError) from None
+    return plan, marks
+
+
+def load_plan(path: str | Path, library_dirs: Sequence[str | Path] = (),
+              overrides: Mapping[str, Any] | None = None, *, text: str | None = None,
+              registry: Any = None) -> Plan:
+    """Load, check and resolve a plan file and every plan it calls.
+
+    ``library_dirs``: where plan names are looked up (after the plan's own folder;
+    the built-in plans come last). ``overrides``: parameter values, strings as typed
+    on the command line (``-p name=value``) or typed values. ``text``: the file's
+    contents when they do not come from disk. Raises PlanError.
+    """
+    from planexec.plan.resolve import PlanLibrary
+
+    library = PlanLibrary(library_dirs, registry=registry)
+    return library.load_top(path, overrides or {}, text=text)
+
+
+def build_args(step: SkillStep, names: Mapping[str, Any]) -> BaseModel:
+    """Run-time arguments of a skill step with ``"${expr}"`` values evaluated."""
+    values = dict(step.args)
+    for key, expr in step.expressions.items():
+        values[key] = expr.evaluate(names)
+    try:
+        return step.skill_class.Args.model_validate(values)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err.get("loc", ()))
+        where = f"{step.source}: " if step.source else ""
+        raise PlanError(f"{where}step {step.id!r}: argument {loc} of {step.skill}: "
+                        f"{err.get('msg')} (got {err.get('input')!r})") from None

@@ -1,0 +1,93 @@
+"""Typed plan parameters: converting defaults, ``-p name=value`` overrides and call
+arguments to SI values of the declared type."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from planexec.plan.models import ParamSpec, ParamType
+from planexec.units import parse_quantity
+
+_TRUE = {"true", "yes", "on", "1"}
+_FALSE = {"false", "no", "off", "0"}
+
+
+def coerce(value: Any, kind: ParamType, *, from_text: bool = False) -> Any:
+    """``value`` as a parameter of type ``kind`` (lengths/angles in SI).
+
+    ``from_text`` is for command-line overrides, where every value is a string.
+    Raises ValueError saying what was expected.
+    """
+    if kind == "length":
+        return parse_quantity(value, "length")
+    if kind == "angle":
+        return parse_quantity(value, "angle")
+    if kind == "number":
+        if isinstance(value, bool):
+            raise ValueError("expected a number, got a boolean")
+        if isinstance(value, int | float):
+            return float(value)
+        if from_text and isinstance(value, str):
+            try:
+                return float(value)
+            except ValueError:
+                pass
+        raise ValueError(f"expected a number, got {value!r}")
+    if kind == "int":
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+        if from_text and isinstance(value, str):
+            try:
+                return int(value)
+            except ValueError:
+                pass
+        raise ValueError(f"expected an integer, got {value!r}")
+    if kind == "bool":
+        if isinstance(value, bool):
+            return value
+        if from_text and isinstance(value, str) and value.lower() in _TRUE | _FALSE:
+            return value.lower() in _TRUE
+        raise ValueError(f"expected true or false, got {value!r}")
+    if kind in ("string", "object"):
+        if isinstance(value, str) and value:
+            return value
+        what = "an object name" if kind == "object" else "a string"
+        raise ValueError(f"expected {what}, got {value!r}")
+    raise ValueError(f"unknown parameter type {kind!r}")
+
+
+def parse_override(text: str) -> tuple[str, str]:
+    """Split a ``name=value`` command-line override."""
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        raise ValueError(f"expected name=value, got {text!r}")
+    return name.strip(), value.strip()
+
+
+def bind(params: Mapping[str, ParamSpec], given: Mapping[str, Any], *,
+         from_text: bool = False) -> dict[str, Any]:
+    """Parameter values: ``given`` (converted) over the defaults; every param gets one.
+
+    Raises KeyError for an unknown name and ValueError for a bad or missing value;
+    messages name the parameter.
+    """
+    out: dict[str, Any] = {}
+    for name in given:
+        if name not in params:
+            known = ", ".join(params) or "none"
+            raise KeyError(f"unknown parameter {name!r}; parameters: {known}")
+    for name, spec in params.items():
+        if name in given:
+            try:
+                out[name] = coerce(given[name], spec.type, from_text=from_text)
+            except ValueError as exc:
+                raise ValueError(f"parameter {name!r}: {exc}") from None
+        elif spec.default is not None:
+            try:
+                out[name] = coerce(spec.default, spec.type)
+            except ValueError as exc:
+                raise ValueError(f"default of parameter {name!r}: {exc}") from None
+        else:
+            raise ValueError(f"parameter {name!r} ({spec.type}) has no default and no value")
+    return out

@@ -1,0 +1,144 @@
+"""Finding plan files by name or relative path, caching them, and the cycle check.
+
+A plan named in a ``plan:`` step (or a recovery route) is looked up as
+``<name>.yaml`` (or ``.yml``) in the calling plan's folder, then in the library
+folders, then in the built-in plans (planexec/data/plans). A value with a
+slash or a ``.yaml``/``.yml`` ending is a path relative to the calling file.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from planexec.errors import PlanError
+from planexec.plan.models import Plan
+from planexec.yamlio import Marks
+
+log = logging.getLogger(__name__)
+
+BUILTIN_PLANS = Path(__file__).resolve().parent.parent / "data" / "plans"
+"""The plans shipped with planexec."""
+
+
+class PlanCycle(Exception):
+    """Raised inside the library when a plan (indirectly) calls itself."""
+
+    def __init__(self, chain: list[Path]) -> None:
+        super().__init__(" -> ".join(p.name for p in chain))
+        self.chain = chain
+
+
+def is_path_ref(ref: str) -> bool:
+    """A ``plan:`` value that is a relative path rather than a name."""
+    return "/" in ref or "\\" in ref or ref.endswith((".yaml", ".yml"))
+
+
+class PlanLibrary:
+    """Loads plan files once each, resolving the plans they call."""
+
+    def __init__(self, dirs: Sequence[str | Path] = (), *, registry: Any = None,
+                 builtin: bool = True) -> None:
+        self.dirs = [Path(d) for d in dirs]
+        if builtin:
+            self.dirs.append(BUILTIN_PLANS)
+        if registry is None:
+            from planexec.skills.base import registry as default_registry
+
+            registry = default_registry
+        self.registry = registry
+        self._cache: dict[Path, Plan] = {}
+        self._loading: list[Path] = []
+
+    def search_dirs(self, base: Path | None) -> list[Path]:
+        """Folders searched for a plan name called from a file in ``base``."""
+        return ([base] if base is not None else []) + self.dirs
+
+    def find(self, ref: str, base: Path | None) -> Path | None:
+        """The file a ``plan:`` reference names, or None."""
+        if is_path_ref(ref):
+            p = Path(ref)
+            if not p.is_absolute() and base is not None:
+                p = base / p
+            return p.resolve() if p.is_file() else None
+        for d in self.search_dirs(base):
+            for ext in (".yaml", ".yml"):
+                p = d / f"{ref}{ext}"
+                if p.is_file():
+                    return p.resolve()
+        return None
+
+    def names(self, base: Path | None = None) -> list[str]:
+        """Plan names available from ``base`` (for messages and completion)."""
+        found: set[str] = set()
+        for d in self.search_dirs(base):
+            if d.is_dir():
+                found.update(p.stem for p in d.iterdir() if p.suffix in (".yaml", ".yml"))
+        return sorted(found)
+
+    def load(self, path: Path, *, text: str | None = None) -> Plan:
+        """The linked plan in ``path`` (cached); raises PlanCycle for a cycle."""
+        key = path.resolve() if text is None else path
+        if key in self._loading:
+            chain = self._loading[self._loading.index(key):] + [key]
+            raise PlanCycle(chain)
+        cached = self._cache.get(key)
+        if cached is not None:
+            return cached
+        from planexec.plan.link import link
+        from planexec.plan.loader import parse_plan
+
+        self._loading.append(key)
+        try:
+            plan, marks = parse_plan(path, text=text)
+            link(plan, marks, key, self)
+        finally:
+            self._loading.pop()
+        self._cache[key] = plan
+        log.debug("loaded plan %s from %s", plan.plan, path)
+        return plan
+
+    def resolve_call(self, ref: str, base: Path | None, marks: Marks,
+                     at: tuple[str | int, ...]) -> Plan:
+        """The plan a reference names, with errors located at the reference."""
+        target = self.find(ref, base)
+        if target is None:
+            if is_path_ref(ref):
+                raise marks.error(PlanError, f"plan file {ref!r} not found (relative to "
+                                  f"{base or '.'})", at)
+            known = ", ".join(self.names(base)) or "none"
+            where = ", ".join(str(d) for d in self.search_dirs(base))
+            raise marks.error(PlanError, f"unknown plan {ref!r}; looked in {where}; "
+                              f"plans found: {known}", at)
+        try:
+            return self.load(target)
+        except PlanCycle as cyc:
+            raise marks.error(PlanError, f"plan cycle: {cyc}", at) from None
+
+    def load_top(self, path: str | Path, overrides: Mapping[str, Any], *,
+                 text: str | None = None) -> Plan:
+        """The plan a user runs, with its parameter values (overrides over defaults)."""
+        from planexec.plan.params import bind
+
+        p = Path(path)
+        if text is None and not p.is_file():
+            raise PlanError("plan file not found" if not p.exists() else "not a file",
+                            file=str(path))
+        plan = self.load(p, text=text)
+        from_text = all(isinstance(v, str) for v in overrides.values())
+        try:
+            values = bind(plan.params, overrides, from_text=from_text)
+        except (KeyError, ValueError) as exc:
+            msg = exc.args[0] if exc.args else str(exc)
+            name = next((n for n in plan.params if repr(n) in msg), None)
+            src = plan.source
+            line = src.line if src else None
+            col = src.column if src else None
+            if name is not None and name in plan._param_lines:
+                line, col = plan._param_lines[name]
+            raise PlanError(f"{msg} (set it with -p name=value)", file=str(path),
+                            line=line, column=col) from None
+        plan._values = values
+        return plan

@@ -399,3 +399,55 @@ def blur_diameter(params: CameraParams, foc: float, depth: float) -> float:
         return math.inf
     v = foc_for_range(f, depth)
     return (f / params.f_number) * abs(foc - v) / v * params.kx
+
+
+# ------------------------------------------------------------ A.1 servo figures
+
+PAN_RATE = 0.13
+"""Pan servo rate, rad/s (2.1.3)."""
+TILT_RATE = 0.06
+"""Tilt servo rate, rad/s (2.1.3)."""
+VIDICON_RATE = 0.012 * INCH
+"""Vidicon (focus) servo rate, m/s (2.1.3)."""
+ANGLE_DEAD_ZONE = 3e-3
+"""Full dead-zone of the pan and tilt servos, rad (A.1)."""
+FOCUS_DEAD_ZONE_DOF = 1.0 / 5.0
+"""Full dead-zone of the focus servo, in depths of field (A.1)."""
+POT_READS = 40
+"""Pot readings averaged by CAM_UPDATE (A.1)."""
+PAN_NOISE_LIMIT = 2.5e-4
+"""A.1 noise limit of the averaged pan reading, rad."""
+TILT_NOISE_LIMIT = 1e-4
+"""A.1 noise limit of the averaged tilt reading, rad."""
+FOCUS_NOISE_LIMIT_DOF = 1.0 / 20.0
+"""A.1 noise limit of the averaged focus reading, in depths of field."""
+
+
+def vidicon_travel_per_dof(params: CameraParams) -> float:
+    """Vidicon travel for one depth of field: F^2 DOFREQ / R^2 = C F# (appendix B).
+
+    Independent of the range, as appendix B's last paragraph shows.
+    """
+    return raster_cell(params) * params.f_number
+
+
+def pot_noise_limits(params: CameraParams) -> tuple[float, float, float]:
+    """The A.1 noise limits of averaged (pan, tilt, focus) readings, in pot units."""
+    return (PAN_NOISE_LIMIT / abs(params.pan_pot_scale),
+            TILT_NOISE_LIMIT / abs(params.tilt_pot_scale),
+            FOCUS_NOISE_LIMIT_DOF * vidicon_travel_per_dof(params) / abs(params.focus_scale))
+
+
+def pot_noise_violations(params: CameraParams,
+                         noise: tuple[float, float, float]) -> list[str]:
+    """Names of the pots whose (MAX-MIN)/(4 sqrt N) exceeds its A.1 limit."""
+    limits = pot_noise_limits(params)
+    return [name for name, n, lim in zip(("pan", "tilt", "focus"), noise, limits, strict=True)
+            if n > lim]
+
+
+def dead_zones(params: CameraParams) -> tuple[float, float, float]:
+    """Full servo dead-zones (pan, tilt, focus) in pot units (A.1)."""
+    return (ANGLE_DEAD_ZONE / abs(params.pan_pot_scale),
+            ANGLE_DEAD_ZONE / abs(params.tilt_pot_scale),
+            FOCUS_DEAD_ZONE_DOF * vidicon_travel_per_dof(params) / abs(params.focus_scale))

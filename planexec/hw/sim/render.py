@@ -1,0 +1,353 @@
+"""Image synthesis for the simulated vidicon (thesis 2.1.2, appendix A, appendix B).
+
+The frame is 256 lines x 333 samples of video volts, made from the true scene:
+boxes (cubes, fingers, hand-marks, palm) whose visible faces are projected
+through the TRUE camera model (perception.camera, A.2) and composited in
+depth order over the dark table.
+
+Antialiasing is analytic: for each pixel and each edge of a projected face the
+covered fraction of the unit pixel square by the edge's half-plane is exact
+(the CDF of the trapezoid that projects the square onto the edge normal); a
+face's coverage is the product over its edges (exact away from vertices). So
+an edge's position recovered from the intensities is unbiased to ~0.01 px,
+which the corner-finder's sub-pixel targets need. Faces of one box are summed
+into a layer (they never overlap, and shared edges add to exactly 1, so no
+background bleeds between them); layers are blurred by the defocus circle of
+their own depth (thin lens, appendix B) and composited "over" back to front.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from planexec.hw.window import FRAME_HEIGHT, FRAME_WIDTH
+from planexec.perception.camera import (
+    CameraParams,
+    blur_diameter,
+    lens_centre,
+    project_points,
+)
+
+log = logging.getLogger(__name__)
+
+_NEAR = 1e-3
+"""Faces with a vertex closer than this (m, c.c.s. depth) to the lens are not drawn."""
+_MIN_SIGMA = 0.15
+"""Gaussian blur below this many pixels is not applied."""
+
+# Unit-cube corner signs and the faces +x,-x,+y,-y,+z,-z as corner indices, counter-
+# clockwise seen from outside (order matters only for a consistent polygon).
+_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)],
+                  dtype=np.float64)
+_FACES = (
+    (4, 6, 7, 5),  # +x
+    (0, 1, 3, 2),  # -x
+    (2, 3, 7, 6),  # +y
+    (0, 4, 5, 1),  # -y
+    (1, 5, 7, 3),  # +z
+    (0, 2, 6, 4),  # -z
+)
+_NORMAL_AXIS = ((0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0), (2, 1.0), (2, -1.0))
+
+
+@dataclass(frozen=True)
+class RenderBox:
+    """One box of the true scene as the eye sees it (contract_eye.md)."""
+
+    name: str
+    centre: np.ndarray
+    """(3,) t.c.s. metres."""
+    rotation: np.ndarray
+    """(3, 3) box axes as columns, in t.c.s."""
+    half_extents: np.ndarray
+    """(3,) metres."""
+    face_volts: tuple[float, float, float, float, float, float]
+    """Video volts (0..1) of faces +x, -x, +y, -y, +z, -z under unit lighting."""
+
+    def corners(self) -> npt.NDArray[np.float64]:
+        """The 8 corners (8, 3) in t.c.s."""
+        local = _SIGNS * np.asarray(self.half_extents, dtype=np.float64)
+        return local @ np.asarray(self.rotation, dtype=np.float64).T + np.asarray(self.centre)
+
+    def face_normal(self, k: int) -> npt.NDArray[np.float64]:
+        axis, sign = _NORMAL_AXIS[k]
+        return sign * np.asarray(self.rotation, dtype=np.float64)[:, axis]
+
+
+# ------------------------------------------------------------------ coverage
+
+
+def _edge_coverage(t: np.ndarray, a: float, b: float) -> np.ndarray:
+    """Fraction of a unit pixel inside the half-plane whose edge is ``t`` px from its centre.
+
+    ``t`` > 0 inside. (a, b) = (|nx|, |ny|) of the unit edge normal; the pixel
+    square projects onto the normal as the sum of two uniforms of widths a, b.
+    """
+    if a < b:
+        a, b = b, a
+    lo, hi = (a - b) / 2.0, (a + b) / 2.0
+    lin = 0.5 + t / a
+    if b < 1e-9:
+        return np.clip(lin, 0.0, 1.0)
+    two_ab = 2.0 * a * b
+    below = np.square(np.maximum(t + hi, 0.0)) / two_ab
+    above = 1.0 - np.square(np.maximum(hi - t, 0.0)) / two_ab
+    out = np.where(t < -lo, below, np.where(t > lo, above, lin))
+    return np.clip(out, 0.0, 1.0)
+
+
+def polygon_coverage(poly: np.ndarray, x0: int, y0: int, width: int,
+                     height: int) -> np.ndarray:
+    """Coverage (height, width) of a convex image polygon over the pixels from (x0, y0).
+
+    Pixel (row i, col j) is centred at image point (x = j, y = i).
+    """
+    xs = np.arange(x0, x0 + width, dtype=np.float64)[None, :]
+    ys = np.arange(y0, y0 + height, dtype=np.float64)[:, None]
+    area2 = 0.0
+    n = len(poly)
+    for k in range(n):
+        (x1, y1), (x2, y2) = poly[k], poly[(k + 1) % n]
+        area2 += x1 * y2 - x2 * y1
+    orient = 1.0 if area2 > 0 else -1.0
+    cov = np.ones((height, width), dtype=np.float64)
+    for k in range(n):
+        (x1, y1), (x2, y2) = poly[k], poly[(k + 1) % n]
+        ex, ey = x2 - x1, y2 - y1
+        length = math.hypot(ex, ey)
+        if length < 1e-12:
+            continue
+        # inward normal for a polygon of orientation ``orient`` (y down, x right)
+        nx, ny = -orient * ey / length, orient * ex / length
+        t = (xs - x1) * nx + (ys - y1) * ny
+        cov *= _edge_coverage(t, abs(nx), abs(ny))
+    return cov
+
+
+# ------------------------------------------------------------------ ordering
+
+
+def _separating_order(a: RenderBox, ca: np.ndarray, b: RenderBox, cb: np.ndarray,
+                      eye: np.ndarray) -> int:
+    """-1 if ``a`` must be drawn before ``b`` (b nearer), +1 if after, 0 if undecided.
+
+    A face plane of one convex box with the whole other box on its outer side
+    separates them; the box on the camera's side of it is the nearer one.
+    """
+    eps = 1e-7
+    for box, other in ((a, cb), (b, ca)):
+        centre = np.asarray(box.centre, dtype=np.float64)
+        half = np.asarray(box.half_extents, dtype=np.float64)
+        for k in range(6):
+            n = box.face_normal(k)
+            d = float(n @ centre) + half[_NORMAL_AXIS[k][0]]
+            if np.all(other @ n >= d - eps):
+                eye_outside = float(n @ eye) > d
+                other_nearer = eye_outside
+                if box is a:
+                    return -1 if other_nearer else 1
+                return 1 if other_nearer else -1
+    return 0
+
+
+def _draw_order(boxes: Sequence[RenderBox], corners: list[np.ndarray],
+                bounds: list[tuple[float, float, float, float]], eye: np.ndarray) -> list[int]:
+    """Back-to-front order: separating planes where image bounds overlap, else distance."""
+    n = len(boxes)
+    dist = [float(np.linalg.norm(np.asarray(b.centre) - eye)) for b in boxes]
+    after: list[set[int]] = [set() for _ in range(n)]  # after[i]: drawn after i
+    indeg = [0] * n
+    for i in range(n):
+        for j in range(i + 1, n):
+            bi, bj = bounds[i], bounds[j]
+            if bi[0] > bj[2] or bj[0] > bi[2] or bi[1] > bj[3] or bj[1] > bi[3]:
+                continue
+            rel = _separating_order(boxes[i], corners[i], boxes[j], corners[j], eye)
+            if rel == 0:
+                rel = -1 if dist[i] >= dist[j] else 1
+            first, second = (i, j) if rel < 0 else (j, i)
+            if second not in after[first]:
+                after[first].add(second)
+                indeg[second] += 1
+    order: list[int] = []
+    ready = sorted((i for i in range(n) if indeg[i] == 0), key=lambda i: -dist[i])
+    while len(order) < n:
+        if not ready:  # a cycle (interpenetrating boxes): break it by distance
+            rest = [i for i in range(n) if i not in order]
+            ready = [max(rest, key=lambda i: dist[i])]
+            indeg[ready[0]] = 0
+        i = ready.pop(0)
+        if i in order:
+            continue
+        order.append(i)
+        for j in after[i]:
+            indeg[j] -= 1
+            if indeg[j] == 0:
+                ready.append(j)
+        ready.sort(key=lambda k: -dist[k])
+    return order
+
+
+# ------------------------------------------------------------------- frame
+
+
+def _box_layer(box: RenderBox, corners: np.ndarray, xy: np.ndarray, w: np.ndarray,
+               eye: np.ndarray, lighting: float, shape: tuple[int, int]
+               ) -> tuple[np.ndarray, np.ndarray, tuple[int, int]] | None:
+    """Premultiplied volts and alpha of one box over its image bounding box."""
+    lines, samples = shape
+    faces = []
+    for k, idx in enumerate(_FACES):
+        n = box.face_normal(k)
+        face_centre = corners[list(idx)].mean(axis=0)
+        if float(n @ (eye - face_centre)) <= 1e-12:
+            continue  # back face
+        if np.any(w[list(idx)] <= _NEAR):
+            log.debug("face %d of %s crosses the lens plane; not drawn", k, box.name)
+            continue
+        faces.append((xy[list(idx)], min(1.0, max(0.0, box.face_volts[k] * lighting))))
+    if not faces:
+        return None
+    pts = np.concatenate([f[0] for f in faces])
+    x0 = max(0, math.floor(pts[:, 0].min()) - 1)
+    y0 = max(0, math.floor(pts[:, 1].min()) - 1)
+    x1 = min(samples - 1, math.ceil(pts[:, 0].max()) + 1)
+    y1 = min(lines - 1, math.ceil(pts[:, 1].max()) + 1)
+    if x1 < x0 or y1 < y0:
+        return None
+    width, height = x1 - x0 + 1, y1 - y0 + 1
+    colour = np.zeros((height, width))
+    alpha = np.zeros((height, width))
+    for poly, volts in faces:
+        cov = polygon_coverage(poly, x0, y0, width, height)
+        colour += volts * cov
+        alpha += cov
+    np.clip(alpha, 0.0, 1.0, out=alpha)
+    return colour, alpha, (x0, y0)
+
+
+def _blur(colour: np.ndarray, alpha: np.ndarray, origin: tuple[int, int], sigma: float,
+          shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
+    """Gaussian-blur a premultiplied layer, padding it so the blur is not clipped."""
+    pad = math.ceil(3.0 * sigma)
+    lines, samples = shape
+    x0, y0 = origin
+    nx0, ny0 = max(0, x0 - pad), max(0, y0 - pad)
+    nx1 = min(samples, x0 + colour.shape[1] + pad)
+    ny1 = min(lines, y0 + colour.shape[0] + pad)
+    big_c = np.zeros((ny1 - ny0, nx1 - nx0))
+    big_a = np.zeros_like(big_c)
+    sy, sx = y0 - ny0, x0 - nx0
+    big_c[sy:sy + colour.shape[0], sx:sx + colour.shape[1]] = colour
+    big_a[sy:sy + alpha.shape[0], sx:sx + alpha.shape[1]] = alpha
+    k = 2 * pad + 1
+    big_c = cv2.GaussianBlur(big_c, (k, k), sigma, borderType=cv2.BORDER_REFLECT)
+    big_a = cv2.GaussianBlur(big_a, (k, k), sigma, borderType=cv2.BORDER_REFLECT)
+    return big_c, big_a, (nx0, ny0)
+
+
+def render_frame(boxes: Sequence[RenderBox], params: CameraParams, pan: float, tilt: float,
+                 foc: float, *, background_volts: float, lighting: float = 1.0,
+                 blur_sigma_px: float = 0.35, defocus: bool = True,
+                 shape: tuple[int, int] = (FRAME_HEIGHT, FRAME_WIDTH)) -> np.ndarray:
+    """The noiseless frame (lines, samples) of video volts the camera sees.
+
+    ``params`` is the TRUE camera model of the lens in use, (pan, tilt, foc) the
+    true head state. ``blur_sigma_px`` is the in-focus spread of lens and
+    vidicon (Gaussian sigma, pixels); with ``defocus`` each box is further
+    blurred by its thin-lens blur circle (appendix B; sigma = diameter / 4,
+    the per-axis spread of a uniform disc).
+    """
+    frame = np.full(shape, float(background_volts))
+    if not boxes:
+        return _finish(frame, blur_sigma_px)
+    eye = lens_centre(params, pan, tilt)
+    corners = [b.corners() for b in boxes]
+    projected = [project_points(params, c, pan, tilt, foc) for c in corners]
+    bounds = []
+    for xy, w in projected:
+        ok = w > _NEAR
+        if not np.any(ok):
+            bounds.append((math.inf, math.inf, -math.inf, -math.inf))
+            continue
+        v = xy[ok]
+        bounds.append((v[:, 0].min(), v[:, 1].min(), v[:, 0].max(), v[:, 1].max()))
+    for i in _draw_order(boxes, corners, bounds, eye):
+        b = bounds[i]
+        if b[0] > shape[1] or b[1] > shape[0] or b[2] < -1 or b[3] < -1:
+            continue  # off the frame
+        xy, w = projected[i]
+        layer = _box_layer(boxes[i], corners[i], xy, w, eye, lighting, shape)
+        if layer is None:
+            continue
+        colour, alpha, origin = layer
+        sigma = 0.0
+        if defocus:
+            depth = float(np.mean(w))
+            d = blur_diameter(params, foc, depth)
+            sigma = min(d / 4.0, 25.0) if math.isfinite(d) else 25.0
+        if sigma >= _MIN_SIGMA:
+            colour, alpha, origin = _blur(colour, alpha, origin, sigma, shape)
+        x0, y0 = origin
+        h, wdt = alpha.shape
+        region = frame[y0:y0 + h, x0:x0 + wdt]
+        region *= 1.0 - alpha
+        region += colour
+    return _finish(frame, blur_sigma_px)
+
+
+def _finish(frame: np.ndarray, blur_sigma_px: float) -> np.ndarray:
+    if blur_sigma_px >= _MIN_SIGMA:
+        k = 2 * math.ceil(3.0 * blur_sigma_px) + 1
+        frame = cv2.GaussianBlur(frame, (k, k), blur_sigma_px, borderType=cv2.BORDER_REPLICATE)
+    return np.clip(frame, 0.0, 1.0, out=frame)
+
+
+# -------------------------------------------------------------------- PNG
+
+
+Overlay = tuple[float, float] | np.ndarray
+"""An image point (x, y), drawn as a cross, or an (N, 2) polyline of image points."""
+
+
+def save_frame_png(volts: np.ndarray, path: str | Path,
+                   overlays: Sequence[Overlay] | None = None, *, scale: int = 2) -> Path:
+    """Write a frame of volts as an 8-bit PNG for people to look at (snapshots).
+
+    ``overlays`` (crosses or polylines in image coordinates) are drawn in red;
+    ``scale`` enlarges the picture (nearest neighbour) so pixels stay visible.
+    """
+    img = np.clip(np.asarray(volts, dtype=np.float64) * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    if scale > 1:
+        img = cv2.resize(img, (img.shape[1] * scale, img.shape[0] * scale),
+                         interpolation=cv2.INTER_NEAREST)
+    bgr = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
+    red = (0, 0, 255)
+
+    def px(p: npt.ArrayLike) -> tuple[int, int]:
+        q = (np.asarray(p, dtype=np.float64) + 0.5) * scale - 0.5
+        return int(round(q[0])), int(round(q[1]))
+
+    for ov in overlays or ():
+        arr = np.asarray(ov, dtype=np.float64)
+        if arr.shape == (2,):
+            cv2.drawMarker(bgr, px(arr), red, cv2.MARKER_CROSS, 4 * scale, 1)
+        elif arr.ndim == 2 and arr.shape[1] == 2:
+            pts = np.array([px(p) for p in arr], dtype=np.int32)
+            cv2.polylines(bgr, [pts], False, red, 1)
+        else:
+            raise ValueError(
+                f"overlay must be a point (x, y) or an (N, 2) polyline, got {arr.shape}")
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if not cv2.imwrite(str(out), bgr):
+        raise OSError(f"could not write {out}")
+    return out

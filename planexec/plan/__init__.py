@@ -2,6 +2,7 @@
 
 from planexec.plan.expressions import Expression, compile_expression
 from planexec.plan.loader import load_plan, parse_plan
+from planexec.plan.mermaid import plan_to_mermaid
 from planexec.plan.models import (
     AttemptRange,
     Loop,
@@ -16,6 +17,7 @@ from planexec.plan.models import (
     Step,
 )
 from planexec.plan.resolve import PlanLibrary
+from planexec.plan.schema import plan_json_schema
 
 __all__ = [
     "Expression",
@@ -23,6 +25,8 @@ __all__ = [
     "compile_expression",
     "load_plan",
     "parse_plan",
+    "plan_json_schema",
+    "plan_to_mermaid",
     "AttemptRange",
     "Loop",
     "LoopStep",

@@ -1,0 +1,165 @@
+"""Failure-routing rules: matching a failure against a route, and the default policy.
+
+A route matches when every key it gives matches (thesis 7.2.5 handled
+declaratively): ``failure`` by code family (a parent code matches its children),
+``skill`` by name, ``rule`` by the broken guard rule, ``attempt`` by count, and
+``stack`` by a glob over the call stack (plan names, then the skill).
+
+Stack globs: elements are separated by "/", ``*`` (and any fnmatch pattern such
+as ``FIND_*``) matches one element, ``**`` any run of elements (also none). A
+pattern matches the *end* of the stack, so ``GRASP/FIND_HAND`` matches a
+FIND_HAND called by GRASP wherever GRASP itself was called from; a pattern that
+starts with "/" is anchored at the top plan as well.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fnmatch import fnmatchcase
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from planexec.errors import PlanError, RobotFailure
+from planexec.plan.models import AttemptRange, Route, RouteMatch, Source
+from planexec.yamlio import load_yaml, validation_error
+
+
+@dataclass(frozen=True, slots=True)
+class FailureView:
+    """The facts of one failure that routes match on."""
+
+    codes: tuple[str, ...]
+    """The failure's code and its parents' (``RobotFailure.family()``)."""
+    skill: str | None
+    stack: tuple[str, ...]
+    attempt: int
+    rule: str | None = None
+
+    @classmethod
+    def of(cls, failure: RobotFailure, *, skill: str | None, stack: tuple[str, ...],
+           attempt: int) -> FailureView:
+        rule = failure.details.get("rule")
+        return cls(tuple(type(failure).family()), skill, stack, attempt,
+                   str(rule) if rule is not None else None)
+
+
+@cache
+def _split(pattern: str) -> tuple[bool, tuple[str, ...]]:
+    anchored = pattern.startswith("/")
+    parts = tuple(p for p in pattern.strip("/").split("/") if p)
+    return anchored, parts
+
+
+def _glob(parts: tuple[str, ...], stack: tuple[str, ...]) -> bool:
+    if not parts:
+        return not stack
+    head, rest = parts[0], parts[1:]
+    if head == "**":
+        return any(_glob(rest, stack[i:]) for i in range(len(stack) + 1))
+    return bool(stack) and fnmatchcase(stack[0], head) and _glob(rest, stack[1:])
+
+
+def stack_matches(pattern: str, stack: tuple[str, ...]) -> bool:
+    """Whether the call-stack glob ``pattern`` matches ``stack`` (see module doc)."""
+    anchored, parts = _split(pattern)
+    if not anchored:
+        parts = ("**", *parts)
+    return _glob(parts, stack)
+
+
+def attempt_matches(spec: int | AttemptRange | None, attempt: int) -> bool:
+    if spec is None:
+        return True
+    if isinstance(spec, int):
+        return attempt >= spec
+    return attempt >= spec.min and (spec.max is None or attempt <= spec.max)
+
+
+def route_matches(match: RouteMatch, view: FailureView) -> bool:
+    """Whether every key ``match`` gives holds for the failure ``view``."""
+    if match.failure is not None and match.failure not in view.codes:
+        return False
+    if match.skill is not None and match.skill != view.skill:
+        return False
+    if match.rule is not None and match.rule != view.rule:
+        return False
+    if not attempt_matches(match.attempt, view.attempt):
+        return False
+    return match.stack is None or stack_matches(match.stack, view.stack)
+
+
+def route_source(route: Route) -> str:
+    """``file:line:column`` of a route, for traces and explanations."""
+    return str(route.source) if route.source is not None else "<unknown>"
+
+
+# ------------------------------------------------------------------------ the policy
+
+
+class Budgets(BaseModel):
+    """Retry budgets that stop retry storms: per run, and per skill over the run."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    run: int = Field(20, ge=0)
+    skill: int = Field(8, ge=0)
+    default_max: int = Field(3, ge=1)
+    """Retries a route allows when it gives no ``max``."""
+
+
+class Policy(BaseModel):
+    """The default routing policy: routes tried after every plan's own."""
+
+    model_config = ConfigDict(extra="forbid")
+    policy: str
+    doc: str | None = None
+    budgets: Budgets = Field(default_factory=Budgets)
+    on_failure: list[Route] = Field(default_factory=list)
+
+
+DEFAULT_POLICY = "policy.yaml"
+
+
+def load_policy(path: str | Path | None = None) -> Policy:
+    """The policy file at ``path``, or the packaged default (planexec/data/policy.yaml)."""
+    if path is None:
+        return _default_policy()
+    return _load_policy(f"planexec/data/{DEFAULT_POLICY}", path.read_text(encoding="utf-8"))
+
+
+@cache
+def _default_policy() -> Policy:
+    path = Path(__file__).resolve().parent.parent / "data" / DEFAULT_POLICY
+    return _load_policy(f"planexec/data/{DEFAULT_POLICY}", path.read_text(encoding="utf-8"))
+
+
+def _load_policy(name: str, text: str | None) -> Policy:
+    data, marks = load_yaml(name, text=text, error_cls=PlanError)
+    if not isinstance(data, dict):
+        raise marks.error(PlanError, "a policy file is a mapping with 'policy' and 'on_failure'")
+    try:
+        policy = Policy.model_validate(data)
+    except ValidationError as exc:
+        raise validation_error(exc, marks, PlanError) from None
+    for i, route in enumerate(policy.on_failure):
+        pos = marks.find(("on_failure", i)) or (None, None)
+        route._source = Source(file=name, line=pos[0], column=pos[1])
+        if route.action == "recover":
+            raise marks.error(PlanError, "the default policy cannot name recovery plans",
+                              ("on_failure", i, "action"))
+    return policy
+
+
+def describe_route(route: Route) -> dict[str, Any]:
+    """A route as JSON for the trace: what it matched on and what it said."""
+    out: dict[str, Any] = {"action": route.action, "source": route_source(route),
+                           "match": route.match.model_dump(exclude_none=True, mode="json")}
+    for key in ("max", "plan", "then"):
+        value = getattr(route, key)
+        if value is not None:
+            out[key] = value
+    if route.backoff is not None:
+        out["backoff"] = route.backoff
+    return out

@@ -1,0 +1,464 @@
+"""The executor: walks a loaded plan, runs each skill call through its phases, and
+sends every failure to the central handler (thesis 5.1.6-5.1.7, 7.2.5).
+
+Per skill call: guard rules -> ``before`` (one world transaction, committed before
+the command and kept if it fails) -> ``command`` -> ``after_success`` (one
+transaction), or ``after_failure`` (one transaction) -> the failure handler.
+"""
+
+from __future__ import annotations
+
+import copy
+import logging
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel
+
+from planexec.errors import PlanError, RobotFailure, SkillError, ToleranceNotReached
+from planexec.exec.handler import TOP, Decision, FailureHandler, Level
+from planexec.exec.phases import PhaseCursor, RunLifecycle
+from planexec.exec.proxy import record_hardware
+from planexec.exec.report import RunReport, failure_chain
+from planexec.exec.routing import Budgets, Policy, load_policy
+from planexec.exec.safety import safe_stop
+from planexec.exec.trace import Trace
+from planexec.plan.expressions import compile_expression, embedded
+from planexec.plan.loader import build_args
+from planexec.plan.models import LoopStep, Plan, PlanCallStep, Route, SkillStep
+from planexec.plan.params import bind
+from planexec.skills.base import Hardware, Skill, SkillContext, registry
+from planexec.world import GuardSubject, WorldModel, check_rule
+
+log = logging.getLogger(__name__)
+
+
+class AbortRun(Exception):
+    """Raised through the steps when the handler decides to abort (not a RobotFailure)."""
+
+    def __init__(self, failure: RobotFailure, decision: Decision) -> None:
+        super().__init__(failure.message)
+        self.failure = failure
+        self.decision = decision
+
+
+class _Escalation(Exception):
+    """Carries a failure out to the level the handler's decision applies to."""
+
+    def __init__(self, failure: RobotFailure, decision: Decision) -> None:
+        super().__init__(failure.message)
+        self.failure = failure
+        self.decision = decision
+
+
+@dataclass
+class Frame:
+    """One running plan: its names (parameters and saved results) and call stack."""
+
+    plan: Plan
+    names: dict[str, Any]
+    stack: tuple[str, ...]
+    path: str
+    saved: dict[str, Any] = field(default_factory=dict)
+
+
+def chained(failure: RobotFailure, message: str, **details: Any) -> RobotFailure:
+    """A copy of ``failure`` (same class, so the same code) saying where it escalated
+    to, with the original chained as its cause."""
+    out = copy.copy(failure)
+    out.message = message
+    out.args = (message,)
+    out.details = {**failure.details, **details}
+    out.__cause__ = failure
+    out.__context__ = None
+    out.__traceback__ = None
+    return out
+
+
+def _idempotent(step: Any, seen: set[int] | None = None) -> bool:
+    """Whether repeating ``step`` is harmless: every skill inside it is idempotent."""
+    if isinstance(step, SkillStep):
+        return registry.get(step.skill).idempotent
+    if isinstance(step, LoopStep):
+        return all(_idempotent(s, seen) for s in step.loop.steps)
+    if isinstance(step, PlanCallStep):
+        seen = seen if seen is not None else set()
+        if id(step.target) in seen:
+            return True
+        seen.add(id(step.target))
+        return all(_idempotent(s, seen) for s in step.target.steps)
+    return False
+
+
+class Executor:
+    """Runs plans against one world model and one set of hardware.
+
+    ``seed`` seeds the numpy Generator skills get through their context; the same
+    plan, world, hardware and seed give the same trace.
+    """
+
+    def __init__(self, *, hardware: Hardware | None = None, world: WorldModel | None = None,
+                 seed: int = 0, trace: Trace | None = None, policy: Policy | None = None,
+                 budgets: Budgets | None = None) -> None:
+        self.world = world if world is not None else WorldModel.empty()
+        self.seed = seed
+        hw = hardware or Hardware()
+        self.trace = trace or Trace()
+        self.trace.now = lambda: hw.now
+        self.hardware = record_hardware(hw, self.trace.emit)
+        self.policy = policy or load_policy()
+        self.handler = FailureHandler(self.policy, budgets)
+        self.ctx = SkillContext(hardware=self.hardware, rng=np.random.default_rng(seed),
+                                world=self.world, recorder=self._record)
+        self.levels: list[Level] = []
+        self._skills: dict[type[Skill], Skill] = {}
+        self._idem: dict[int, bool] = {}
+        self.steps_run = 0
+        self.lifecycle = RunLifecycle()
+
+    # ------------------------------------------------------------------ the run
+
+    def run(self, plan: Plan) -> RunReport:
+        """Run ``plan`` (loaded by ``load_plan``) to success, failure or abort."""
+        emit = self.trace.emit
+        self.lifecycle.start()
+        params = dict(plan.param_values)
+        emit("run_start", plan=plan.name, file=str(plan.source) if plan.source else None,
+             seed=self.seed, params=params)
+        frame = Frame(plan, dict(params), (plan.name,), plan.name)
+        failure: RobotFailure | None = None
+        decision: Decision | None = None
+        try:
+            self._run_steps(frame, plan.steps, frame.path)
+            self.lifecycle.succeed()
+        except AbortRun as ab:
+            failure, decision = ab.failure, ab.decision
+            self.lifecycle.abort()
+        except _Escalation as esc:
+            failure, decision = esc.failure, esc.decision
+            self.lifecycle.fail()
+        chain = failure_chain(failure) if failure is not None else []
+        report = RunReport(status=self.lifecycle.state, plan=plan.name, seed=self.seed,
+                           steps=self.steps_run, sim_time=self.hardware.now,
+                           failure=failure.to_json() if failure is not None else None,
+                           chain=chain, saved=frame.saved,
+                           decision=decision.reason if decision is not None else None)
+        emit("run_end", status=report.status, steps=report.steps, failure=report.failure,
+             chain=chain)
+        return report
+
+    def _record(self, kind: str, **data: Any) -> None:
+        self.trace.emit(kind, step=self.ctx.step, **data)
+
+    # ------------------------------------------------------------------ steps
+
+    def _run_steps(self, frame: Frame, steps: list[Any], path: str, top: bool = True) -> None:
+        for step in steps:
+            self._run_step(frame, step, f"{path}/{step.step_id}", top)
+
+    def _level(self, frame: Frame, step: Any, path: str, top: bool) -> Level:
+        key = id(step)
+        idem = self._idem.get(key)
+        if idem is None:
+            idem = self._idem[key] = _idempotent(step)
+        if isinstance(step, SkillStep):
+            unit = step.skill
+        elif isinstance(step, PlanCallStep):
+            unit = f"plan:{step.plan}"
+        else:
+            unit = f"loop:{step.step_id}"
+        return Level(step, path, frame.plan.on_failure if top else None, unit, idem)
+
+    def _run_step(self, frame: Frame, step: Any, path: str, top: bool) -> None:
+        level = self._level(frame, step, path, top)
+        levels = self.levels
+        levels.append(level)
+        index = len(levels) - 1
+        try:
+            while True:
+                try:
+                    self._body(frame, step, level)
+                    return
+                except _Escalation as esc:
+                    if esc.decision.unit != index:
+                        raise
+                    failure, decision = esc.failure, esc.decision
+                except RobotFailure as exc:
+                    failure = exc
+                    decision = self._decide(frame, step, level, index, failure)
+                if decision.action == "retry":
+                    self._backoff(decision.route)
+                    level.attempt += 1
+                    continue
+                if decision.action == "recover":
+                    self._recover(frame, level, decision.route)
+                    if decision.route.then == "resume":
+                        self.trace.emit("step_end", step=path, outcome="resumed")
+                        return
+                    level.attempt += 1
+                    continue
+                if decision.action == "answer":
+                    self._answer(frame, step, path, decision.route)
+                    return
+                raise RuntimeError(f"unhandled decision {decision.action!r}")  # pragma: no cover
+        finally:
+            levels.pop()
+
+    def _decide(self, frame: Frame, step: Any, level: Level, index: int,
+                failure: RobotFailure) -> Decision:
+        skill = step.skill if isinstance(step, SkillStep) else None
+        stack = frame.stack + ((skill,) if skill else ())
+        decision = self.handler.decide(failure, self.levels, index, skill=skill, stack=stack)
+        self.trace.emit("decision", step=level.path, attempt=level.attempt,
+                        failure=failure.code, **decision.to_json(self.levels))
+        if decision.action == "abort":
+            self._abort()
+            raise AbortRun(failure, decision) from failure
+        if decision.unit != index:
+            raise _Escalation(failure, decision) from failure
+        return decision
+
+    def _body(self, frame: Frame, step: Any, level: Level) -> None:
+        if isinstance(step, SkillStep):
+            self._call_skill(frame, step, level)
+        elif isinstance(step, LoopStep):
+            self._loop(frame, step, level)
+        elif isinstance(step, PlanCallStep):
+            self._call_plan(frame, step, level)
+        else:  # pragma: no cover - the plan models allow nothing else
+            raise TypeError(f"unknown step {step!r}")
+
+    def _names(self, frame: Frame, attempt: int) -> dict[str, Any]:
+        names = dict(frame.names)
+        names["world"] = self.world.facts()
+        names["attempt"] = attempt
+        return names
+
+    # ------------------------------------------------------------ a skill call
+
+    def _args(self, frame: Frame, step: SkillStep, attempt: int) -> BaseModel:
+        if not step.expressions:
+            cached = step.__dict__.get("_planexec_args")
+            if cached is None:
+                cached = build_args(step, {})
+                step.__dict__["_planexec_args"] = cached
+            return cached
+        try:
+            return build_args(step, self._names(frame, attempt))
+        except PlanError as exc:
+            raise SkillError(f"arguments of step {step.step_id!r}: {exc}") from exc
+
+    def _call_skill(self, frame: Frame, step: SkillStep, level: Level) -> None:
+        cls = registry.get(step.skill)
+        skill = self._skills.get(cls)
+        if skill is None:
+            skill = self._skills[cls] = cls()
+        emit = self.trace.emit
+        ctx = self.ctx
+        path = level.path
+        ctx.stack = frame.stack + (step.skill,)
+        ctx.step = path
+        ctx.attempt = level.attempt
+        self.steps_run += 1
+        cursor = PhaseCursor()
+        fire = cursor.fire
+        world = self.world
+        fire("call")
+        result: BaseModel | None = None
+        args: BaseModel | None = None
+        try:
+            try:
+                args = self._args(frame, step, level.attempt)
+            finally:
+                emit("step_start", step=path, skill=step.skill, attempt=level.attempt,
+                     args=args)
+            rules = skill.guards + tuple(r for r in step.guards if r not in skill.guards)
+            if rules:
+                self._check_guards(skill, args, rules, path)
+            fire("ok")
+            with world.transaction(path, "before") as tx:
+                skill.before(args, world, ctx)
+            if tx.entries:
+                self._emit_world(path, "before", tx.entries)
+            fire("ok")
+            result = skill.command(args, ctx)
+            fire("ok")
+            with world.transaction(path, "after_success") as tx:
+                skill.after_success(args, result, world, ctx)
+            if tx.entries:
+                self._emit_world(path, "after_success", tx.entries)
+            fire("ok")
+        except Exception as exc:
+            failure = self._as_failure(exc, step.skill, cursor.phase)
+            emit("failure", step=path, phase=cursor.phase, attempt=level.attempt,
+                 stack=list(ctx.stack), failure=failure.to_json())
+            if cursor.phase in ("command", "after_success") and args is not None:
+                fire("fail")
+                self._after_failure(skill, args, failure, path)
+            emit("step_end", step=path, outcome="failed", phases=cursor.visited)
+            if failure is exc:
+                raise
+            raise failure from exc
+        if step.save:
+            self._save(frame, step.save, result, path)
+        emit("step_end", step=path, outcome="ok", phases=cursor.visited)
+
+    def _as_failure(self, exc: BaseException, skill: str, phase: str) -> RobotFailure:
+        if isinstance(exc, RobotFailure):
+            return exc
+        failure = SkillError(f"{skill} raised {type(exc).__name__} in {phase}: {exc}",
+                             skill=skill, phase=phase, exception=type(exc).__name__)
+        failure.__cause__ = exc
+        return failure
+
+    def _check_guards(self, skill: Skill, args: BaseModel, rules: tuple[str, ...],
+                      path: str) -> None:
+        from planexec.errors import GuardViolation
+
+        subject: GuardSubject = skill.guard_subject(args, self.ctx)
+        for rule in rules:
+            violation = check_rule(rule, self.world, subject)
+            if violation is not None:
+                self.trace.emit("guard", step=path, rule=rule, ok=False,
+                                violation=violation.to_json())
+                raise GuardViolation(violation.message, rule=rule, facts=violation.facts)
+        self.trace.emit("guard", step=path, rules=list(rules), ok=True)
+
+    def _after_failure(self, skill: Skill, args: BaseModel, failure: RobotFailure,
+                       path: str) -> None:
+        try:
+            with self.world.transaction(path, "after_failure") as tx:
+                skill.after_failure(args, failure, self.world, self.ctx)
+        except Exception as exc:  # the original failure stays the one routed
+            log.warning("after_failure of %s raised %r (its updates were undone)", path, exc)
+            self.trace.emit("error", step=path, phase="after_failure",
+                            message=f"{type(exc).__name__}: {exc}")
+            return
+        if tx.entries:
+            self._emit_world(path, "after_failure", tx.entries)
+
+    def _emit_world(self, path: str, phase: str, entries: list[Any]) -> None:
+        self.trace.emit("world", step=path, phase=phase, ops=[e.to_json() for e in entries])
+
+    def _save(self, frame: Frame, name: str, value: Any, path: str) -> None:
+        frame.names[name] = value
+        frame.saved[name] = value
+        self.trace.emit("saved", step=path, name=name, value=value)
+
+    # ------------------------------------------------------------ loops, calls
+
+    def _loop(self, frame: Frame, step: LoopStep, level: Level) -> None:
+        loop = step.loop
+        emit = self.trace.emit
+        emit("step_start", step=level.path, loop=loop.until, max=loop.max,
+             attempt=level.attempt)
+        for i in range(1, loop.max + 1):
+            self._run_steps(frame, loop.steps, level.path, top=False)
+            try:
+                done = bool(loop.condition.evaluate(self._names(frame, level.attempt)))
+            except PlanError as exc:
+                raise SkillError(f"loop {step.step_id!r}: {exc}") from exc
+            emit("loop", step=level.path, iteration=i, until=loop.until, done=done)
+            if done:
+                emit("step_end", step=level.path, outcome="ok", iterations=i)
+                return
+        failure = ToleranceNotReached(
+            f"loop {step.step_id!r} ran its max of {loop.max} iterations without "
+            f"reaching: {loop.until}", until=loop.until, max=loop.max)
+        emit("failure", step=level.path, phase="loop", attempt=level.attempt,
+             stack=list(frame.stack), failure=failure.to_json())
+        emit("step_end", step=level.path, outcome="failed", iterations=loop.max)
+        raise failure
+
+    def _sub_frame(self, frame: Frame, target: Plan, values: dict[str, Any],
+                   path: str) -> Frame:
+        try:
+            names = bind(target.params, values)
+        except (KeyError, ValueError) as exc:
+            raise SkillError(f"calling plan {target.name}: {exc.args[0]}") from exc
+        return Frame(target, dict(names), frame.stack + (target.name,), f"{path}/{target.name}")
+
+    def _call_plan(self, frame: Frame, step: PlanCallStep, level: Level) -> None:
+        emit = self.trace.emit
+        emit("step_start", step=level.path, plan=step.plan, attempt=level.attempt)
+        values = dict(step.args)
+        if step.expressions:
+            names = self._names(frame, level.attempt)
+            try:
+                for key, expr in step.expressions.items():
+                    values[key] = expr.evaluate(names)
+            except PlanError as exc:
+                raise SkillError(f"arguments of step {step.step_id!r}: {exc}") from exc
+        sub = self._sub_frame(frame, step.target, values, level.path)
+        try:
+            self._run_steps(sub, step.target.steps, sub.path)
+        except _Escalation as esc:
+            emit("step_end", step=level.path, outcome="failed")
+            esc.failure = chained(esc.failure, f"plan {step.target.name} failed (step "
+                                  f"{step.step_id!r} of {frame.plan.name})",
+                                  escalated_from=sub.path)
+            raise
+        emit("step_end", step=level.path, outcome="ok")
+
+    # ---------------------------------------------------------------- actions
+
+    def _backoff(self, route: Route | None) -> None:
+        if route is not None and route.backoff:
+            self.trace.emit("wait", seconds=route.backoff, why="retry backoff")
+            self.hardware.wait(route.backoff)
+
+    def _route_owner_names(self, frame: Frame) -> dict[str, Any]:
+        return self._names(frame, 1)
+
+    def _recover(self, frame: Frame, level: Level, route: Route | None) -> None:
+        assert route is not None
+        target = route.recovery
+        if target is None:
+            raise RuntimeError(f"recover route at {route.source} has no resolved plan")
+        names = self._route_owner_names(frame)
+        values: dict[str, Any] = {}
+        for key, value in route.args.items():
+            text = embedded(value)
+            if text is None:
+                values[key] = value
+                continue
+            expr = compile_expression(text, dict.fromkeys(names), str(route.source))
+            values[key] = expr.evaluate(names)
+        self.trace.emit("recover", step=level.path, plan=target.name, args=values,
+                        source=str(route.source))
+        sub = self._sub_frame(frame, target, values, level.path)
+        self.handler.recovering.add(id(route))
+        try:
+            self._run_steps(sub, target.steps, sub.path)
+        finally:
+            self.handler.recovering.discard(id(route))
+
+    def _answer(self, frame: Frame, step: Any, path: str, route: Route | None) -> None:
+        value = route.value if route is not None else None
+        if isinstance(step, SkillStep) and step.save:
+            result_cls = registry.get(step.skill).Result
+            if result_cls is not None and isinstance(value, dict):
+                value = result_cls.model_validate(value)
+            self._save(frame, step.save, value, path)
+        self.trace.emit("step_end", step=path, outcome="answered")
+
+    def _abort(self) -> None:
+        skill = None
+        for lv in reversed(self.levels):
+            if isinstance(lv.step, SkillStep):
+                skill = self._skills.get(registry.get(lv.step.skill))
+                break
+        safe_stop(self.world, self.ctx, skill, self.trace.emit)
+
+
+def run_plan(plan: Plan, *, hardware: Hardware | None = None, world: WorldModel | None = None,
+             seed: int = 0, trace: Trace | None = None, policy: Policy | None = None,
+             budgets: Budgets | None = None) -> RunReport:
+    """Run ``plan`` once; see :class:`Executor`."""
+    ex = Executor(hardware=hardware, world=world, seed=seed, trace=trace, policy=policy,
+                  budgets=budgets)
+    return ex.run(plan)
+
+
+__all__ = ["AbortRun", "Executor", "Frame", "RunReport", "TOP", "chained", "run_plan"]

@@ -1,0 +1,230 @@
+"""The skill base class, the context a skill runs in, and the one skill registry.
+
+A skill is one manipulation or perception routine of the thesis (UNGRASP, LIFT,
+FIND_HAND, ...: 5.1.7) with its contract made explicit: typed arguments, the
+guard rules it needs (5.1.6), whether repeating it is harmless, the failure
+codes it may raise, and its world-model updates split by phase so the executor
+can apply them at the thesis' times: *before* the hardware command (kept even if
+the command fails), *after success*, and *after failure*.
+
+Subclasses register themselves by their ``name`` class attribute; classes
+without a ``name`` of their own (abstract bases) are skipped, and a name used by
+two different classes is refused.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import pkgutil
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from planexec.errors import RobotFailure
+
+if TYPE_CHECKING:
+    from planexec.hw.protocols import Arm, Camera, Clock, Hand
+    from planexec.world import GuardSubject, WorldModel
+
+log = logging.getLogger(__name__)
+
+
+class NoArgs(BaseModel):
+    """Arguments of a skill that takes none."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+@dataclass
+class Hardware:
+    """The robot's hardware as the robot side may use it (the hw protocols only).
+
+    Any part may be ``None`` (a test double without a camera, say); a skill that
+    needs a missing part fails with a clear message.
+    """
+
+    arm: Arm | None = None
+    hand: Hand | None = None
+    camera: Camera | None = None
+    clock: Clock | None = None
+
+    def wait(self, seconds: float) -> None:
+        """Let simulated time pass (retry backoff); a clock without ``advance`` ignores it."""
+        advance = getattr(self.clock, "advance", None)
+        if advance is not None and seconds > 0:
+            advance(seconds)
+
+    @property
+    def now(self) -> float:
+        """Simulated seconds, 0 without a clock (traces never hold wall time)."""
+        return self.clock.now if self.clock is not None else 0.0
+
+
+def _no_record(kind: str, **data: Any) -> None:
+    return None
+
+
+@dataclass
+class SkillContext:
+    """What a skill may use while it runs: hardware, randomness, the trace.
+
+    One context serves a whole run; the executor updates ``stack``, ``step`` and
+    ``attempt`` before each call, so skills must not keep it between calls.
+    """
+
+    hardware: Hardware = field(default_factory=Hardware)
+    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    world: WorldModel | None = None
+    """The world model, for reading in ``command`` (updates belong to the phases)."""
+    stack: tuple[str, ...] = ()
+    step: str = ""
+    attempt: int = 1
+    recorder: Callable[..., None] = _no_record
+
+    @property
+    def arm(self) -> Arm:
+        return self._need("arm")
+
+    @property
+    def hand(self) -> Hand:
+        return self._need("hand")
+
+    @property
+    def camera(self) -> Camera:
+        return self._need("camera")
+
+    def _need(self, part: str) -> Any:
+        value = getattr(self.hardware, part)
+        if value is None:
+            from planexec.errors import SkillError
+
+            raise SkillError(f"this run has no {part}; the skill at {self.step!r} needs one")
+        return value
+
+    def record(self, kind: str, **data: Any) -> None:
+        """Write a JSON-able record (a hardware command, a measurement) to the trace."""
+        self.recorder(kind, **data)
+
+
+class Skill:
+    """Base of every skill. Subclasses set ``name`` and ``Args`` and override phases.
+
+    The executor calls, per step: the guard rules (``guards`` plus the step's),
+    ``before`` inside one world transaction, ``command``, then ``after_success``
+    or ``after_failure`` each inside its own transaction (thesis 5.1.7: the
+    before-updates stay even if the command fails).
+    """
+
+    name: ClassVar[str]
+    Args: ClassVar[type[BaseModel]] = NoArgs
+    Result: ClassVar[type[BaseModel] | None] = None
+    guards: ClassVar[tuple[str, ...]] = ()
+    idempotent: ClassVar[bool] = True
+    failure_codes: ClassVar[tuple[type[RobotFailure], ...]] = ()
+    testing: ClassVar[bool] = False
+    """A test double (planexec.skills.testing), hidden from ``planexec skills`` by default."""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "name" in cls.__dict__:
+            registry.register(cls)
+
+    # -- the phases (defaults do nothing) -------------------------------------------
+
+    def guard_subject(self, args: BaseModel, ctx: SkillContext) -> GuardSubject:
+        """What the guard rules look at: by default the ``object``/``target`` args."""
+        from planexec.world import GuardSubject
+
+        return GuardSubject(object=getattr(args, "object", None),
+                            target=getattr(args, "target", None),
+                            position=getattr(args, "position", None))
+
+    def before(self, args: BaseModel, world: WorldModel, ctx: SkillContext) -> None:
+        """World-model updates made before the hardware command (kept on failure)."""
+
+    def command(self, args: BaseModel, ctx: SkillContext) -> BaseModel | None:
+        """The hardware command; returns a ``Result`` or raises a RobotFailure."""
+        return None
+
+    def after_success(self, args: BaseModel, result: BaseModel | None,
+                      world: WorldModel, ctx: SkillContext) -> None:
+        """World-model updates once the command succeeded."""
+
+    def after_failure(self, args: BaseModel, failure: RobotFailure,
+                      world: WorldModel, ctx: SkillContext) -> None:
+        """World-model updates once the command failed (before the handler decides)."""
+
+    def halt(self, ctx: SkillContext) -> None:
+        """Safe stop of whatever this skill set in motion: by default halt the arm."""
+        arm = ctx.hardware.arm
+        if arm is not None:
+            arm.halt()
+
+
+class Registry:
+    """Skill classes by name; filled by ``Skill.__init_subclass__``.
+
+    The skill modules of the ``planexec.skills`` package are imported on the
+    first lookup, so ``registry.get("UNGRASP")`` works without importing them.
+    """
+
+    def __init__(self, package: str = "planexec.skills") -> None:
+        self._skills: dict[str, type[Skill]] = {}
+        self._package = package
+        self._loaded = False
+
+    def register(self, cls: type[Skill]) -> None:
+        name = cls.__dict__["name"]
+        if not isinstance(name, str) or not name or name != name.upper():
+            raise TypeError(f"skill name {name!r} of {cls.__qualname__} must be upper-case")
+        old = self._skills.get(name)
+        if old is not None and (old.__module__, old.__qualname__) != (
+                cls.__module__, cls.__qualname__):
+            raise TypeError(f"skill name {name!r} is used by {old.__module__}."
+                            f"{old.__qualname__} and {cls.__module__}.{cls.__qualname__}")
+        if not (isinstance(cls.Args, type) and issubclass(cls.Args, BaseModel)):
+            raise TypeError(f"{cls.__qualname__}.Args must be a pydantic model")
+        if cls.Args.model_config.get("extra") != "forbid":
+            raise TypeError(f"{cls.__qualname__}.Args must forbid extra keys")
+        self._skills[name] = cls  # a re-imported module replaces its own classes
+
+    def unregister(self, name: str) -> None:
+        """Forget a skill (tests that define throw-away skills)."""
+        self._skills.pop(name, None)
+
+    def load(self) -> None:
+        """Import every skill module of the package once (registration side effect)."""
+        if self._loaded:
+            return
+        self._loaded = True
+        pkg = importlib.import_module(self._package)
+        for info in pkgutil.iter_modules(pkg.__path__):
+            if info.name != "base" and not info.name.startswith("_"):
+                importlib.import_module(f"{self._package}.{info.name}")
+
+    def get(self, name: str) -> type[Skill]:
+        """The skill class called ``name``; KeyError names the known skills."""
+        if name not in self._skills:
+            self.load()
+        try:
+            return self._skills[name]
+        except KeyError:
+            known = ", ".join(self.names()) or "none"
+            raise KeyError(f"unknown skill {name!r}; known skills: {known}") from None
+
+    def names(self, *, testing: bool = True) -> list[str]:
+        """Sorted names of the registered skills (without test doubles if asked)."""
+        self.load()
+        return sorted(n for n, c in self._skills.items() if testing or not c.testing)
+
+    def __contains__(self, name: object) -> bool:
+        self.load()
+        return name in self._skills
+
+
+registry = Registry()
+"""The one skill registry."""

@@ -1,0 +1,198 @@
+"""STARTCORNER, PERIMETER, FOLLOW and PRUNE (thesis 3.2.2, figs. 16-18, 20).
+
+Points are window coordinates (column, row) of samples. Directions are numbered
+counter-clockwise as seen on the image (y down): 0 = E, 1 = NE, 2 = N, ... 7 = SE.
+The walk keeps the region being traced on its left and the other region (the
+"wall") on its right hand.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+from planexec.perception.corner.histogram import Labels
+
+DX = (1, 1, 0, -1, -1, -1, 0, 1)
+DY = (0, -1, -1, -1, 0, 1, 1, 1)
+
+
+class Rejection(Enum):
+    """Why FOLLOW / PRUNE gave up a boundary (3.2.2 FOLLOW a-c, PRUNE)."""
+
+    SINGULAR = "singular point"
+    LOOP = "boundary loops onto its first point"
+    SHORT = "too few boundary points (a patch)"
+
+
+@dataclass(frozen=True, slots=True)
+class Boundary:
+    """A followed, pruned boundary: points of region ``region`` next to ``wall``."""
+
+    xs: np.ndarray
+    ys: np.ndarray
+    region: int
+    wall: int
+
+
+@dataclass(frozen=True, slots=True)
+class Perimeter:
+    """The window perimeter in counter-clockwise order from the top-left sample."""
+
+    width: int
+    height: int
+    points: tuple[tuple[int, int], ...]
+    steps: tuple[int, ...]
+    """Direction from each perimeter point to the next."""
+
+    @classmethod
+    def of(cls, width: int, height: int) -> Perimeter:
+        w, h = width, height
+        pts = ([(0, y) for y in range(h)] + [(x, h - 1) for x in range(1, w)]
+               + [(w - 1, y) for y in range(h - 2, -1, -1)]
+               + [(x, 0) for x in range(w - 2, 0, -1)])
+        steps = []
+        for i, (x, y) in enumerate(pts):
+            nx, ny = pts[(i + 1) % len(pts)]
+            steps.append(next(d for d in range(8) if (DX[d], DY[d]) == (nx - x, ny - y)))
+        return cls(w, h, tuple(pts), tuple(steps))
+
+    def corner_index(self, corner: int) -> int:
+        """Index of a window corner: 0 top-left, 1 bottom-left, 2 bottom-right, 3 top-right."""
+        w, h = self.width, self.height
+        return (0, h - 1, h - 1 + w - 1, 2 * (h - 1) + w - 1)[corner]
+
+
+def startcorner(form_first: tuple[float, float] | None, width: int, height: int) -> int:
+    """STARTCORNER: the window corner where PERIMETER starts (3.2.2, fig. 20).
+
+    With a form to match, the first window corner clockwise (as seen) from where the
+    first side, drawn from the centre, leaves the window, so that the walk meets the
+    first side soon and enters FOLLOW from the inside. Without a form, top-left.
+    """
+    if form_first is None:
+        return 0
+    dx, dy = form_first
+    hw, hh = width / 2.0, height / 2.0
+    tx = hw / abs(dx) if abs(dx) > 1e-12 else np.inf
+    ty = hh / abs(dy) if abs(dy) > 1e-12 else np.inf
+    t = min(tx, ty)
+    ex, ey = dx * t, dy * t  # exit point relative to the centre
+    # Clockwise as seen: top edge -> right, right edge -> down, bottom -> left, left -> up.
+    if abs(ey + hh) < 1e-9 and ex < hw - 1e-9:
+        return 3  # top edge: next clockwise corner is top-right
+    if abs(ex - hw) < 1e-9 and ey < hh - 1e-9:
+        return 2  # right edge: bottom-right
+    if abs(ey - hh) < 1e-9 and ex > -hw + 1e-9:
+        return 1  # bottom edge: bottom-left
+    return 0  # left edge: top-left
+
+
+def perimeter(labels: Labels, per: Perimeter, start_corner: int,
+              trace_lower: bool) -> Iterator[tuple[int, int, int]]:
+    """PERIMETER: walk the perimeter counter-clockwise from ``start_corner`` and yield
+    (x, y, step direction) wherever FOLLOW should be entered (3.2.2, fig. 16): where the
+    next point is in a higher region when tracing lower regions (dark inside, or by
+    convention with all bounds), in a lower region otherwise. The caller follows the
+    boundary, then the walk continues from the next point."""
+    n = len(per.points)
+    s = per.corner_index(start_corner)
+    for k in range(n):
+        i = (s + k) % n
+        x, y = per.points[i]
+        nx, ny = per.points[(i + 1) % n]
+        a, b = labels[y, x], labels[ny, nx]
+        if (b > a) if trace_lower else (b < a):
+            yield x, y, per.steps[i]
+
+
+def follow(labels: Labels, x0: int, y0: int, first_dir: int,
+           min_points: int) -> list[tuple[int, int]] | Rejection:
+    """FOLLOW: walk the boundary of the region at (x0, y0), right hand on the wall, until
+    it meets the perimeter again (3.2.2, fig. 17).
+
+    The neighbours are checked counter-clockwise; the first one checked is the wall
+    point ahead on the perimeter at the start, then the diagonal clockwise of the last
+    step (D2 = D1 - 1 after a straight step, D1 - 2 after a diagonal one). Returns the
+    points in order or the reason the boundary was given up.
+    """
+    h, w = labels.shape
+    wp = w + 2
+    # Pad with -1 so that the outside of the window is always "wall".
+    pad = np.full((h + 2, wp), -1, dtype=np.int16)
+    pad[1:-1, 1:-1] = labels
+    flat = pad.ravel().tolist()
+    offs = [DY[d] * wp + DX[d] for d in range(8)]
+    region = flat[(y0 + 1) * wp + x0 + 1]
+    cur = (y0 + 1) * wp + x0 + 1
+    first = cur
+    pts = [(x0, y0)]
+    d0 = first_dir
+    max_steps = 4 * w * h
+    xmax, ymax = w - 1, h - 1
+    for _ in range(max_steps):
+        for k in range(8):
+            d = (d0 + k) & 7
+            nxt = cur + offs[d]
+            if flat[nxt] == region:
+                break
+        else:
+            return Rejection.SINGULAR
+        if nxt == first:
+            return Rejection.LOOP
+        cur = nxt
+        y, x = divmod(cur, wp)
+        x -= 1
+        y -= 1
+        pts.append((x, y))
+        if x == 0 or y == 0 or x == xmax or y == ymax:
+            break
+        d0 = (d - 1) & 7 if d % 2 == 0 else (d - 2) & 7
+    else:
+        return Rejection.LOOP
+    pts = prune(pts)
+    if len(pts) < min_points:
+        return Rejection.SHORT
+    return pts
+
+
+def prune(points: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """PRUNE: cut local loops and branches, all points between two occurrences of the
+    same point, merging the two (3.2.2, fig. 18)."""
+    out: list[tuple[int, int]] = []
+    where: dict[tuple[int, int], int] = {}
+    for p in points:
+        k = where.get(p)
+        if k is None:
+            where[p] = len(out)
+            out.append(p)
+        else:
+            for q in out[k + 1:]:
+                del where[q]
+            del out[k + 1:]
+    return out
+
+
+def min_boundary_points(width: int, height: int) -> int:
+    """Half the smaller window dimension (3.2.2 FOLLOW c, PRUNE)."""
+    return min(width, height) // 2
+
+
+def boundaries(labels: Labels, start_corner: int, trace_lower: bool
+               ) -> Iterator[Boundary | Rejection]:
+    """PERIMETER + FOLLOW + PRUNE: each boundary met on the perimeter walk, or the
+    reason it was given up, in the order met."""
+    h, w = labels.shape
+    per = Perimeter.of(w, h)
+    need = min_boundary_points(w, h)
+    for x, y, step in perimeter(labels, per, start_corner, trace_lower):
+        got = follow(labels, x, y, step, need)
+        if isinstance(got, Rejection):
+            yield got
+            continue
+        arr = np.asarray(got, dtype=np.float64)
+        nx, ny = x + DX[step], y + DY[step]
+        yield Boundary(arr[:, 0], arr[:, 1], int(labels[y, x]), int(labels[ny, nx]))

@@ -1,0 +1,232 @@
+"""FINDIMAG (thesis 3.2.2, fig. 11): analyse one window; INPUT, RECENTER and MORE
+here, the other blocks in their own modules."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from planexec.errors import WindowReadError
+from planexec.hw.window import Clips, ImageSource, Intensities, Window
+from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
+from planexec.perception.corner.fits import Fit, FitRejection, cornfit, refine
+from planexec.perception.corner.histogram import histo, openclip, setclip, slice_regions, uniform
+from planexec.perception.corner.matching import colt, orient_line, relint
+from planexec.perception.corner.types import Feature, FeatureQuery, FindFailure
+
+log = logging.getLogger(__name__)
+
+MIN_WINDOW = 6
+"""Smallest window side INPUT accepts: CORNFIT needs 3 points on each side."""
+MAX_RECENTER = 3
+"""Recentering moves allowed per FINDIMAG call (guards against looping, 3.2.3)."""
+RECENTER_FRACTION = 1.0 / 8.0
+"""RECENTER moves the window when the vertex is farther than this share of the
+window dimension from its centre (3.2.2)."""
+
+# When no feature is accepted, the most advanced rejection is reported.
+_RANK = [FindFailure.NO_BOUNDARY, FindFailure.FIT_REJECTED, FindFailure.VERTEX_OUTSIDE,
+         FindFailure.WRONG_KIND, FindFailure.INTENSITY_MISMATCH, FindFailure.NO_FORM_MATCH]
+
+
+class Outcome(Enum):
+    """How one FINDIMAG call ended (MORE's exits, 3.2.2)."""
+
+    FOUND = "found"
+    LINE = "line found while a corner is searched for"
+    CONTRA = "contra-match"
+    FAILED = "failed"
+
+
+@dataclass
+class Reader:
+    """Counts window reads and keeps the traces of the windows analysed."""
+
+    source: ImageSource
+    reads: int = 0
+    traces: list[WindowTrace] = field(default_factory=list)
+
+    def read(self, window: Window, clips: Clips) -> Intensities:
+        self.reads += 1
+        return self.source.read_window(window, clips)
+
+
+@dataclass
+class WindowTrace:
+    """What one window's analysis saw, for the fig. 25 debugging picture."""
+
+    window: Window
+    clips: Clips | None = None
+    intensities: Intensities | None = None
+    maxima: tuple[int, ...] = ()
+    bounds: tuple[float, ...] = ()
+    boundaries: list[np.ndarray] = field(default_factory=list)
+    """Boundary points, image coordinates, one (n, 2) array per boundary followed."""
+    fits: list[Fit] = field(default_factory=list)
+    """Fits in window coordinates."""
+    features: list[Feature] = field(default_factory=list)
+    outcome: str = ""
+
+
+@dataclass
+class Pass:
+    """The result of FINDIMAG on one window (after any recentering)."""
+
+    outcome: Outcome
+    window: Window
+    features: list[Feature] = field(default_factory=list)
+    failure: FindFailure | None = None
+    detail: str = ""
+
+    @property
+    def feature(self) -> Feature | None:
+        return self.features[0] if self.features else None
+
+
+def input_check(window: Window, frame_shape: tuple[int, int]) -> str | None:
+    """INPUT's legality check (3.2.2): why the window is illegal, or None."""
+    if window.width < MIN_WINDOW or window.height < MIN_WINDOW:
+        return (f"window {window.width} x {window.height} is smaller than "
+                f"{MIN_WINDOW} x {MIN_WINDOW}")
+    if not window.inside(frame_shape):
+        return (f"window lines {window.fline}..{window.lline}, samples {window.lside}.."
+                f"{window.rside} is off the {frame_shape[1]} x {frame_shape[0]} frame")
+    return None
+
+
+def _off_centre(v: tuple[float, float], window: Window) -> bool:
+    cx = window.lside + (window.width - 1) / 2.0
+    cy = window.fline + (window.height - 1) / 2.0
+    return (abs(v[0] - cx) > window.width * RECENTER_FRACTION
+            or abs(v[1] - cy) > window.height * RECENTER_FRACTION)
+
+
+def _feature(fit: Fit, b: Boundary, window: Window, query: FeatureQuery) -> Feature:
+    ox, oy = window.origin
+    lighter = b.region > b.wall
+    if fit.is_line:
+        d = fit.dir_a
+        px, py = fit.point_a
+        s = float(((b.xs - px) * -d[1] + (b.ys - py) * d[0]).mean())
+        sides, inside = orient_line(d, 1.0 if s >= 0 else -1.0, lighter, query.inside,
+                                    query.form[0] if query.form else None)
+    else:
+        sides, inside = relint(fit, lighter)
+    return Feature(vertex=(fit.vertex[0] + ox, fit.vertex[1] + oy), sides=sides,
+                   is_line=fit.is_line, inside=inside, residual=fit.residual, window=window)
+
+
+def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: bool,
+            searching: bool) -> Pass | Window:
+    """One FINDIMAG pass over one window: a Pass, or the window RECENTER moves to."""
+    tr = WindowTrace(window)
+    reader.traces.append(tr)
+    try:
+        first = reader.read(window, openclip())                     # OPENCLIP, INPUT
+    except WindowReadError as exc:
+        tr.outcome = FindFailure.WINDOW_READ.value
+        return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ, detail=str(exc))
+    clips = setclip(histo(first), query.snip_tails)                  # HISTO, SETCLIP
+    tr.clips, tr.intensities = Clips.open(), first
+    if uniform(clips):                                               # SLICE exit 1
+        tr.outcome = FindFailure.UNIFORM.value
+        return Pass(Outcome.FAILED, window, failure=FindFailure.UNIFORM)
+    try:
+        intens = reader.read(window, clips)
+    except WindowReadError as exc:
+        tr.outcome = FindFailure.WINDOW_READ.value
+        return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ, detail=str(exc))
+    tr.clips, tr.intensities = clips, intens
+    h, w = intens.shape
+    sl = slice_regions(histo(intens), w, h, query.effective_bounds)  # SLICE
+    tr.maxima, tr.bounds = sl.maxima, sl.bounds
+    if not sl.bounds:                                                # SLICE exit 2
+        tr.outcome = FindFailure.ONE_PEAK.value
+        return Pass(Outcome.FAILED, window, failure=FindFailure.ONE_PEAK,
+                    detail=f"maxima {sl.maxima}")
+    labels = sl.labels(intens)
+    start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
+    values = intens.astype(np.float64)
+    ox, oy = window.origin
+    worst = -1
+    accepted: list[Feature] = []
+
+    def note(reason: FindFailure) -> None:
+        nonlocal worst
+        worst = max(worst, _RANK.index(reason))
+
+    for b in boundaries(labels, start, query.effective_bounds != "high"):
+        if isinstance(b, Rejection):                                 # FOLLOW, PRUNE
+            note(FindFailure.NO_BOUNDARY)
+            continue
+        tr.boundaries.append(np.column_stack((b.xs + ox, b.ys + oy)))
+        fit = cornfit(b.xs, b.ys, w, h)                              # CORNFIT
+        if isinstance(fit, FitRejection):
+            note(FindFailure.FIT_REJECTED if fit is FitRejection.FIT
+                 else FindFailure.VERTEX_OUTSIDE)
+            continue
+        if query.method == "improved":
+            fit = refine(fit, b.xs, b.ys, values, labels, b.region, b.wall)
+        tr.fits.append(fit)
+        feat = _feature(fit, b, window, query)
+        if query.inside is not None and feat.inside != query.inside:  # RELINT
+            note(FindFailure.INTENSITY_MISMATCH)
+            continue
+        kind_ok = feat.is_line == (query.kind == "line")
+        if may_recenter and (kind_ok or searching) and _off_centre(feat.vertex, window):
+            tr.outcome = "recenter"                                  # RECENTER
+            return Window(feat.vertex[0], feat.vertex[1], window.width, window.height)
+        if query.form is not None and query.tolerance is not None:   # COLT
+            ok, code, contra = colt(feat.sides, query.form, query.tolerance, query.match)
+            feat = Feature(feat.vertex, feat.sides, feat.is_line, feat.inside, code, contra,
+                           feat.residual, window)
+            if not ok:
+                if contra and searching:                             # MORE c
+                    tr.features.append(feat)
+                    tr.outcome = Outcome.CONTRA.value
+                    return Pass(Outcome.CONTRA, window, [feat])
+                note(FindFailure.NO_FORM_MATCH)
+                continue
+        if not kind_ok:
+            if feat.is_line and searching and not query.form_demanded:  # MORE b
+                tr.features.append(feat)
+                tr.outcome = Outcome.LINE.value
+                return Pass(Outcome.LINE, window, [feat])
+            note(FindFailure.WRONG_KIND)
+            continue
+        accepted.append(feat)
+        tr.features.append(feat)
+        if len(accepted) >= query.wanted:                            # MORE a
+            break
+    if accepted:
+        tr.outcome = Outcome.FOUND.value
+        return Pass(Outcome.FOUND, window, accepted)
+    reason = _RANK[worst] if worst >= 0 else FindFailure.NO_BOUNDARY
+    tr.outcome = reason.value
+    return Pass(Outcome.FAILED, window, failure=reason)
+
+
+def findimag(reader: Reader, window: Window, query: FeatureQuery,
+             searching: bool = False) -> Pass:
+    """FINDIMAG with RECENTER: start again on a window centred on the feature
+    (3.2.2 RECENTER) at most MAX_RECENTER times, never onto a window seen already
+    or off the frame. Recentering is permitted unless SEARCH < 0."""
+    frame = reader.source.frame_shape
+    seen = {window.origin}
+    moves = 0
+    while True:
+        allowed = query.search >= 0 and moves < MAX_RECENTER
+        got = analyse(reader, window, query, allowed, searching)
+        if isinstance(got, Pass):
+            return got
+        if got.origin in seen or input_check(got, frame) is not None:
+            # Recentering would loop or leave the frame: analyse in place, no move.
+            moves = MAX_RECENTER
+            continue
+        log.debug("recenter %s -> %s", window, got)
+        seen.add(got.origin)
+        window = got
+        moves += 1

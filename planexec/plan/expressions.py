@@ -43,9 +43,12 @@ Scope = Mapping[str, type[BaseModel] | None]
 class ExpressionSyntaxError(ValueError):
     """An expression is malformed or uses something not allowed (column is 1-based)."""
 
-    def __init__(self, message: str, column: int | None = None) -> None:
+    def __init__(self, message: str, column: int | None = None,
+                 name: str | None = None) -> None:
         super().__init__(message)
         self.column = column
+        self.name = name
+        """The undefined name, for an undefined-name error."""
 
 
 def _not_allowed(node: ast.AST) -> str:
@@ -97,7 +100,9 @@ class _Checker:
                 close = difflib.get_close_matches(node.id, list(self.scope), n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
                 known = ", ".join(sorted(self.scope)) or "none"
-                raise self.fail(node, f"undefined name {node.id!r}{hint}; defined: {known}")
+                err = self.fail(node, f"undefined name {node.id!r}{hint}; defined: {known}")
+                err.name = node.id
+                raise err
             self.names.add(node.id)
             return self.scope[node.id]
         if isinstance(node, ast.Call):

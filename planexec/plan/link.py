@@ -60,6 +60,17 @@ def _skills_under(steps: list[Any], seen: set[int] | None = None) -> list[SkillS
     return out
 
 
+def _skill_steps(steps: list[Any]) -> list[SkillStep]:
+    """The plan's own skill steps (loops included, called plans not)."""
+    out: list[SkillStep] = []
+    for s in steps:
+        if isinstance(s, SkillStep):
+            out.append(s)
+        elif isinstance(s, LoopStep):
+            out.extend(_skill_steps(s.loop.steps))
+    return out
+
+
 class _Linker:
     def __init__(self, plan: Plan, marks: Marks, path: Path, library: Any) -> None:
         self.plan = plan
@@ -71,6 +82,7 @@ class _Linker:
         self.codes = failure_codes()
         self.ids: set[str] = set()
         self.counters: dict[str, int] = {}
+        self.saves: set[str] = set()
 
     # -- helpers ----------------------------------------------------------------------
 
@@ -86,7 +98,10 @@ class _Linker:
         try:
             return compile_expression(text, scope, str(self.source(path)))
         except ExpressionSyntaxError as exc:
-            at = f" (at character {exc.column} of the expression)" if exc.column else ""
+            at = (f" (at character {exc.column} of the expression)"
+                  if exc.column and exc.column > 1 else "")
+            if exc.name is not None and exc.name in self.saves:
+                at += f"; {exc.name!r} is saved by a later step"
             raise self.err(f"{exc}{at}", path) from None
 
     def skill(self, name: str, path: PathKey) -> Any:
@@ -115,6 +130,7 @@ class _Linker:
                     raise self.err(f"default of parameter {name!r}: {exc}",
                                    ("params", name, "default")) from None
         self.collect_ids(plan.steps, ("steps",))
+        self.saves = {s.save for s in _skill_steps(plan.steps) if s.save}
         scope: Scope = {n: None for n in plan.params}
         scope.update({"world": WorldState, "attempt": None})
         saved = self.steps(plan.steps, ("steps",), scope)

@@ -17,6 +17,7 @@ from pydantic import BaseModel, ValidationError
 
 from planexec.errors import PlanError
 from planexec.plan.models import (
+    STEP_TAGS,
     Loop,
     LoopStep,
     ParamSpec,
@@ -93,10 +94,11 @@ def _check_steps(data: Any, marks: Marks, path: Path_) -> None:
                 if "max" not in loop:
                     raise marks.error(PlanError, "a loop needs 'max' (the most iterations "
                                       "before it fails with 'tolerance'); e.g. max: 5",
-                                      (*p, "loop"), key=False)
+                                      (*p, "loop"), key=True)
                 if "until" not in loop:
                     raise marks.error(PlanError, "a loop needs 'until' (the condition that "
-                                      "ends it, checked after each iteration)", (*p, "loop"))
+                                      "ends it, checked after each iteration)", (*p, "loop"),
+                                      key=True)
                 _check_steps(loop.get("steps"), marks, (*p, "loop", "steps"))
 
 
@@ -122,8 +124,20 @@ def parse_plan(source: str | Path, *, text: str | None = None) -> tuple[Plan, Ma
     try:
         plan = Plan.model_validate(data)
     except ValidationError as exc:
-        raise validation_error(exc, marks, PlanError) from None
+        raise validation_error(_Untagged(exc), marks, PlanError) from None  # type: ignore
     return plan, marks
+
+
+class _Untagged:
+    """A ValidationError's errors without the step-union tags in their locations."""
+
+    def __init__(self, exc: ValidationError) -> None:
+        self._exc = exc
+
+    def errors(self) -> list[Any]:
+        tags = set(STEP_TAGS.values())
+        return [{**e, "loc": tuple(p for p in e.get("loc", ()) if p not in tags)}
+                for e in self._exc.errors()]
 
 
 def load_plan(path: str | Path, library_dirs: Sequence[str | Path] = (),

@@ -255,25 +255,25 @@ class LoopStep(_StepBase):
     loop: Loop
 
 
+STEP_TAGS = {"skill": "SkillStep", "plan": "PlanCallStep", "loop": "LoopStep"}
+"""The key that tells a step's kind -> its union tag (tags never collide with keys)."""
+
+
 def _step_kind(v: Any) -> str | None:
     if isinstance(v, dict):
-        for kind in ("skill", "plan", "loop"):
-            if kind in v:
-                return kind
+        for key, tag in STEP_TAGS.items():
+            if key in v:
+                return tag
         return None
-    if isinstance(v, SkillStep):
-        return "skill"
-    if isinstance(v, PlanCallStep):
-        return "plan"
-    if isinstance(v, LoopStep):
-        return "loop"
+    if isinstance(v, _StepBase):
+        return type(v).__name__
     return None
 
 
 Step = Annotated[
-    Annotated[SkillStep, Tag("skill")]
-    | Annotated[PlanCallStep, Tag("plan")]
-    | Annotated[LoopStep, Tag("loop")],
+    Annotated[SkillStep, Tag("SkillStep")]
+    | Annotated[PlanCallStep, Tag("PlanCallStep")]
+    | Annotated[LoopStep, Tag("LoopStep")],
     Discriminator(
         _step_kind,
         custom_error_type="step_kind",

@@ -8,6 +8,7 @@ slash or a ``.yaml``/``.yml`` ending is a path relative to the calling file.
 
 from __future__ import annotations
 
+import difflib
 import logging
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -108,10 +109,13 @@ class PlanLibrary:
             if is_path_ref(ref):
                 raise marks.error(PlanError, f"plan file {ref!r} not found (relative to "
                                   f"{base or '.'})", at)
-            known = ", ".join(self.names(base)) or "none"
+            names = self.names(base)
+            close = difflib.get_close_matches(ref, names, n=3)
+            known = ", ".join(close or names[:10]) or "none"
+            known += ", ..." if not close and len(names) > 10 else ""
             where = ", ".join(str(d) for d in self.search_dirs(base))
             raise marks.error(PlanError, f"unknown plan {ref!r}; looked in {where}; "
-                              f"plans found: {known}", at)
+                              f"{'similar' if close else 'plans found'}: {known}", at)
         try:
             return self.load(target)
         except PlanCycle as cyc:

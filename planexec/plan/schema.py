@@ -62,8 +62,9 @@ def args_schema(model: type[BaseModel]) -> dict[str, Any]:
     return schema
 
 
-def _skill_clauses(registry: Any) -> tuple[list[str], list[dict[str, Any]], dict[str, Any]]:
-    names = registry.names(testing=False)
+def _skill_clauses(registry: Any, testing: bool
+                   ) -> tuple[list[str], list[dict[str, Any]], dict[str, Any]]:
+    names = registry.names(testing=testing)
     clauses: list[dict[str, Any]] = []
     defs: dict[str, Any] = {}
     for name in names:
@@ -80,8 +81,8 @@ def _skill_clauses(registry: Any) -> tuple[list[str], list[dict[str, Any]], dict
     return names, clauses, defs
 
 
-def plan_json_schema(registry: Any = None) -> dict[str, Any]:
-    """The JSON Schema (2020-12) of plan files."""
+def plan_json_schema(registry: Any = None, *, testing: bool = False) -> dict[str, Any]:
+    """The JSON Schema (2020-12) of plan files; ``testing`` adds the test-double skills."""
     from planexec.plan.link import failure_codes
     from planexec.plan.models import Plan
 
@@ -91,7 +92,7 @@ def plan_json_schema(registry: Any = None) -> dict[str, Any]:
         registry = default_registry
     schema = copy.deepcopy(Plan.model_json_schema())
     defs = schema["$defs"]
-    names, clauses, extra = _skill_clauses(registry)
+    names, clauses, extra = _skill_clauses(registry, testing)
     for k, v in extra.items():
         defs.setdefault(k, v)
     skill_step = defs["SkillStep"]

@@ -1,0 +1,3 @@
+plan: MOVES
+steps:
+  - {skill: PLT_MOVE_BY, args: {dx: "1 mm"}}

@@ -1,0 +1,9 @@
+# expect line 6: a loop needs 'max'
+plan: UNBOUNDED
+params:
+  threshold: {type: length, default: "0.1 in"}
+steps:
+  - loop:
+      until: "err.max_abs < threshold"
+      steps:
+        - {skill: PLT_LOOK, save: err}

@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 
 from planexec.errors import WindowReadError
-from planexec.hw.geometry import HAND
+from planexec.hw.geometry import HAND, HandGeometry
 from planexec.hw.protocols import HandPose, MoveResult, PotReading
 from planexec.hw.window import FRAME_SHAPE, Clips, Window, check_window, digitise
 from planexec.perception.camera import (
@@ -127,9 +127,8 @@ TABLE_VOLTS = 0.15
 
 
 def hand_polygons(true: CameraParams, pan: float, tilt: float, foc: float, pose: HandPose,
-                  opening: float) -> list[tuple[np.ndarray, float]]:
+                  opening: float, g: HandGeometry = HAND) -> list[tuple[np.ndarray, float]]:
     """Image polygons of the finger facing the camera and its hand-mark (finger 2)."""
-    g = HAND
     x = opening / 2 + g.finger_thickness
     hw = g.finger_width / 2
     z0 = -g.sensor_height

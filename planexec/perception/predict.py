@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -32,9 +33,38 @@ Form = tuple[Point2, Point2]
 Vec3 = npt.NDArray[np.float64]
 
 
+class HeadModel(Protocol):
+    """A camera model at one head state: :class:`View` or the camera module's
+    :class:`~planexec.perception.camera_module.CameraState` (CAMERA_MODEL, A.1)."""
+
+    @property
+    def params(self) -> CameraParams: ...
+    @property
+    def pan(self) -> float: ...
+    @property
+    def tilt(self) -> float: ...
+    @property
+    def foc(self) -> float: ...
+
+
+def image_of(view: HeadModel, point: npt.ArrayLike) -> Point2:
+    """Image coordinates of a t.c.s. point under ``view`` (A.2)."""
+    return project(view.params, point, view.pan, view.tilt, view.foc)
+
+
+def ray_through(view: HeadModel, xi: float, yi: float) -> Ray:
+    """The t.c.s. ray of an image point under ``view``."""
+    return back_project(view.params, xi, yi, view.pan, view.tilt, view.foc)
+
+
+def camera_position(view: HeadModel) -> Vec3:
+    """The lens centre in t.c.s. under ``view``."""
+    return lens_centre(view.params, view.pan, view.tilt)
+
+
 @dataclass(frozen=True)
 class View:
-    """The believed camera model at one head state (the CAMERA_MODEL of A.1)."""
+    """The believed camera model at one head state (a minimal :class:`HeadModel`)."""
 
     params: CameraParams
     pan: float
@@ -46,15 +76,6 @@ class View:
         """CAM_UPDATE's transformation from averaged pot readings (A.1, A.2)."""
         pan, tilt = pots_to_angles(params, pots.pan, pots.tilt)
         return cls(params, pan, tilt, focus_pot_to_foc(params, pots.focus))
-
-    def project(self, point: npt.ArrayLike) -> Point2:
-        return project(self.params, point, self.pan, self.tilt, self.foc)
-
-    def ray(self, xi: float, yi: float) -> Ray:
-        return back_project(self.params, xi, yi, self.pan, self.tilt, self.foc)
-
-    def lens_centre(self) -> Vec3:
-        return lens_centre(self.params, self.pan, self.tilt)
 
     def with_params(self, params: CameraParams) -> View:
         return replace(self, params=params)
@@ -99,10 +120,10 @@ def unit(dx: float, dy: float) -> Point2:
     return dx / n, dy / n
 
 
-def image_direction(view: View, point: npt.ArrayLike, towards: npt.ArrayLike) -> Point2:
+def image_direction(view: HeadModel, point: npt.ArrayLike, towards: npt.ArrayLike) -> Point2:
     """Unit image direction from the image of ``point`` towards that of ``towards``."""
-    x0, y0 = view.project(point)
-    x1, y1 = view.project(towards)
+    x0, y0 = image_of(view, point)
+    x1, y1 = image_of(view, towards)
     return unit(x1 - x0, y1 - y0)
 
 
@@ -113,18 +134,18 @@ def ordered_form(a: Point2, b: Point2) -> Form:
     return (a, b) if a[0] * b[1] - a[1] * b[0] >= 0 else (b, a)
 
 
-def predict_corner(view: View, vertex: npt.ArrayLike, side1_end: npt.ArrayLike,
+def predict_corner(view: HeadModel, vertex: npt.ArrayLike, side1_end: npt.ArrayLike,
                    side2_end: npt.ArrayLike) -> PredictedCorner:
     """Image vertex and form of a 3-D corner whose sides run to the two given points
     (the corner's inside is the angle under 180 degrees between them)."""
     v = np.asarray(vertex, dtype=np.float64)
     form = ordered_form(image_direction(view, v, side1_end), image_direction(view, v, side2_end))
-    return PredictedCorner(view.project(v), form, (float(v[0]), float(v[1]), float(v[2])))
+    return PredictedCorner(image_of(view, v), form, (float(v[0]), float(v[1]), float(v[2])))
 
 
-def predict_line(view: View, a: npt.ArrayLike, b: npt.ArrayLike) -> PredictedLine:
+def predict_line(view: HeadModel, a: npt.ArrayLike, b: npt.ArrayLike) -> PredictedLine:
     """The image of the 3-D segment a-b."""
-    pa, pb = view.project(a), view.project(b)
+    pa, pb = image_of(view, a), image_of(view, b)
     mid = ((pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2)
     return PredictedLine(mid, unit(pb[0] - pa[0], pb[1] - pa[1]), (pa, pb))
 
@@ -187,16 +208,22 @@ class HandMarkPrediction:
         return replace(self, right=self.right.shifted(dx, dy), left=self.left.shifted(dx, dy))
 
 
-def predict_hand_mark(view: View, pose: HandPose, opening: float, finger: int | None = None,
+def hand_mark_centre(pose: HandPose, opening: float, finger: int,
+                     geometry: HandGeometry = HAND) -> Vec3:
+    """The centre of ``finger``'s hand-mark in t.c.s. (where FIND_HAND centres the camera)."""
+    return hand_to_table(pose, geometry.mark_corners(opening, finger)).mean(axis=0)
+
+
+def predict_hand_mark(view: HeadModel, pose: HandPose, opening: float, finger: int | None = None,
                       geometry: HandGeometry = HAND) -> HandMarkPrediction:
     """Predict the lower hand-mark corners and their forms from the arm model's
     hand pose and the finger opening, for the finger facing the camera unless
     ``finger`` is given. A dark rectangle: the right corner's sides run left along
     the bottom edge and up the right edge; the left corner's up and right."""
     if finger is None:
-        finger = facing_finger(pose, view.lens_centre())
+        finger = facing_finger(pose, camera_position(view))
     lo_a, lo_b, up_b, up_a = hand_to_table(pose, geometry.mark_corners(opening, finger))
-    if view.project(lo_a)[0] < view.project(lo_b)[0]:
+    if image_of(view, lo_a)[0] < image_of(view, lo_b)[0]:
         lo_a, lo_b, up_a, up_b = lo_b, lo_a, up_b, up_a
     right = predict_corner(view, lo_a, lo_b, up_a)
     left = predict_corner(view, lo_b, lo_a, up_b)

@@ -155,7 +155,7 @@ class _Checker:
         return None
 
 
-_EVALUATOR = simpleeval.SimpleEval(functions=FUNCTIONS)
+_EVALUATOR = simpleeval.EvalWithCompoundTypes(functions=FUNCTIONS)
 
 
 @dataclass(frozen=True, slots=True)

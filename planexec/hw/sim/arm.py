@@ -1,0 +1,243 @@
+"""The simulated arm (thesis 2.1.4): planned trajectories, the "wait" segment's
+incremental moves, force-stopped placing, lifting, touch-sensor stops.
+
+The coordination error is modelled where the thesis puts it (4.1.2, 5.1.4):
+the arm model believes the hand is where it was sent, while the hand really
+sits at the commanded pose plus the error field there plus repeatability noise.
+``hand_pose()`` is the arm model's reading (h.t.c.), never the true pose.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from typing import Any
+
+import numpy as np
+
+from planexec.errors import ArmStopped, GripSlipped, IllegalCommand
+from planexec.hw.protocols import HandPose, MoveResult
+from planexec.hw.sim import trajectory as tr
+from planexec.hw.sim.core import Hardware
+from planexec.hw.sim.kinematics import forward
+from planexec.units import INCH
+
+log = logging.getLogger(__name__)
+
+DESCENT_SPEED = 1.5 * INCH
+"""m/s of the force-stopped downward move."""
+LIFT_SPEED = 3.0 * INCH
+INCREMENT_LIMIT = 2.0 * INCH
+"""Largest move the "wait" segment accepts: it must not change the arm's position much."""
+SETTLE = 0.05
+"""Seconds the controller spends nulling the remaining error after a move."""
+RESOLUTION = 1e-5
+"""Reading resolution of the arm model's pose (m)."""
+SLIP_DETECT = 1.0e-3
+"""An opening lost by this much during a move means the held object slipped."""
+
+
+def _pose(v: tuple[float, float, float, float]) -> HandPose:
+    return HandPose(*(round(c / RESOLUTION) * RESOLUTION for c in v[:3]),
+                    yaw=round(v[3], 6))
+
+
+class SimArm:
+    """Implements :class:`planexec.hw.protocols.Arm` on the DART world."""
+
+    __slots__ = ("_hw",)
+
+    def __init__(self, hw: Hardware) -> None:
+        self._hw = hw
+
+    # ------------------------------------------------------------- protocol
+    def hand_pose(self) -> HandPose:
+        """The arm model's hand pose from the joint readings (h.t.c.)."""
+        return _pose(self._hw.model_pose())
+
+    def move_to(self, pose: HandPose, *, stop_on_touch: bool = False) -> MoveResult:
+        """A planned trajectory to ``pose`` (vertical at both ends, under 4 s)."""
+        hw = self._hw
+        faults = hw.begin("arm.move_to", self._applicable)
+        offset = hw.draw_offset(pose.x, pose.y)
+        goal = np.array([pose.x + offset[0], pose.y + offset[1], pose.z + offset[2], pose.yaw])
+        start = np.array(forward(hw.geometry, hw.rig.hold_q))
+        duration = tr.transfer_duration(start, goal)
+        u = tr.steps(duration, hw.rig.dt)
+        traj = self._plan(tr.transfer_path(start, goal, u), pose)
+        return self._execute("arm.move_to", traj, u, offset, faults, stop_on_touch)
+
+    def move_incremental(self, dx: float, dy: float, dz: float = 0.0,
+                         dyaw: float = 0.0) -> MoveResult:
+        """A small correction in the "wait" segment (2.1.4): not idempotent."""
+        hw = self._hw
+        if math.hypot(dx, dy, dz) > INCREMENT_LIMIT or abs(dyaw) > 0.3:
+            raise IllegalCommand(
+                f"incremental move of ({dx:.4f}, {dy:.4f}, {dz:.4f}) m, {dyaw:.3f} rad is too "
+                "large for the wait segment", dx=dx, dy=dy, dz=dz, dyaw=dyaw)
+        faults = hw.begin("arm.move_incremental", self._applicable)
+        now = hw.model_pose()
+        target = HandPose(now[0] + dx, now[1] + dy, now[2] + dz, now[3] + dyaw)
+        offset = hw.draw_offset(target.x, target.y)
+        goal = np.array([target.x + offset[0], target.y + offset[1], target.z + offset[2],
+                         target.yaw])
+        start = np.array(forward(hw.geometry, hw.rig.hold_q))
+        duration = tr.straight_duration(start, goal, 2.0 * INCH)
+        u = tr.steps(duration, hw.rig.dt)
+        traj = self._plan(tr.straight_path(start, goal, u), target)
+        return self._execute("arm.move_incremental", traj, u, offset, faults, False)
+
+    def lift(self, height: float) -> MoveResult:
+        """Straight up by ``height`` (LIFT, 5.1.7)."""
+        hw = self._hw
+        if not 0.0 <= height <= 12 * INCH:
+            raise IllegalCommand(f"lift of {height} m refused", height=height)
+        faults = hw.begin("arm.lift", self._applicable)
+        start = np.array(forward(hw.geometry, hw.rig.hold_q))
+        goal = start + np.array([0.0, 0.0, height, 0.0])
+        u = tr.steps(tr.straight_duration(start, goal, LIFT_SPEED), hw.rig.dt)
+        now = hw.model_pose()
+        traj = self._plan(tr.straight_path(start, goal, u),
+                          HandPose(now[0], now[1], now[2] + height, now[3]))
+        return self._execute("arm.lift", traj, u, hw.offset.copy(), faults, False)
+
+    def move_down_until_force(self, threshold: float, max_travel: float) -> MoveResult:
+        """Straight down until the wrist's force sensor reads more than ``threshold`` N."""
+        hw = self._hw
+        rig = hw.rig
+        if threshold <= 0.0 or not 0.0 < max_travel <= 12 * INCH:
+            raise IllegalCommand("move down needs a positive force threshold and a travel "
+                                 "of at most 12 in", threshold=threshold, max_travel=max_travel)
+        faults = hw.begin("arm.move_down_until_force", self._applicable)
+        rig.settle(0.02)
+        tare = rig.slide()
+        start = np.array(forward(hw.geometry, rig.hold_q))
+        goal = start - np.array([0.0, 0.0, max_travel, 0.0])
+        duration = max_travel / DESCENT_SPEED + 0.1
+        n = int(math.ceil(duration / rig.dt))
+        t = np.arange(1, n + 1) * rig.dt
+        ramp = 0.05  # smooth start: constant speed after 50 ms
+        s = np.where(t < ramp, t * t / (2 * ramp), t - ramp / 2) * DESCENT_SPEED
+        s = np.minimum(s, max_travel)
+        poses = start + (goal - start) * (s / max_travel)[:, None]
+        now = hw.model_pose()
+        traj = self._plan(poses, HandPose(now[0], now[1], now[2] - max_travel, now[3]))
+        bump = next((f for f in faults if f.kind == "cube_bump"), None)
+        bumper = _Bumper(hw, bump) if bump is not None else None
+
+        def monitor(i: int) -> bool:
+            if bumper is not None:
+                bumper.check()
+            return rig.slide_force(tare) > threshold
+
+        t0 = rig.clock.now
+        steps = rig.run(n, traj, monitor)
+        forced = steps < n or rig.slide_force(tare) > threshold
+        if forced:
+            rig.hold_q = rig.joints().copy()
+        rig.settle(SETTLE)
+        return MoveResult(self.hand_pose(), rig.clock.now - t0, stopped_by_force=forced)
+
+    def halt(self) -> None:
+        """Stop and hold where the arm is."""
+        rig = self._hw.rig
+        rig.hold_q = rig.joints().copy()
+        rig.settle(0.02)
+
+    # -------------------------------------------------------------- helpers
+    def _applicable(self, fault: Any) -> bool:
+        rig = self._hw.rig
+        if fault.kind == "grip_slip":
+            return rig.welded is not None
+        if fault.kind == "cube_bump":
+            return rig.welded is not None
+        return True
+
+    def _plan(self, poses: np.ndarray, target: HandPose) -> tr.JointTrajectory:
+        try:
+            return tr.sample(self._hw.geometry, poses, self._hw.rig.dt)
+        except ValueError as exc:
+            raise IllegalCommand(f"cannot move the hand to ({target.x:.4f}, {target.y:.4f}, "
+                                 f"{target.z:.4f}) m: {exc}", x=target.x, y=target.y,
+                                 z=target.z) from None
+
+    def _execute(self, command: str, traj: tr.JointTrajectory, u: np.ndarray,
+                 offset: np.ndarray, faults: list[Any], stop_on_touch: bool) -> MoveResult:
+        hw, rig = self._hw, self._hw.rig
+        old = hw.offset.copy()
+        n = len(traj.q)
+        stop = next((f for f in faults if f.kind == "arm_stop"), None)
+        slip = next((f for f in faults if f.kind == "grip_slip"), None)
+        stop_at = int(stop.at_fraction * n) if stop is not None else n
+        slip_at = int(slip.at_fraction * n) if slip is not None else -1
+        opening0 = rig.half_opening() * 2
+        touched: list[bool] = []
+
+        def monitor(i: int) -> bool:
+            if i == slip_at:
+                cube = rig.release_weld()
+                rig.set_finger(0.0, 0.5 * INCH, 0.05)
+                hw.injector.record(slip, command, cube=cube, fraction=slip.at_fraction)
+            if stop_on_touch and any(hw.touch()):
+                touched.append(True)
+                return True
+            return i + 1 >= stop_at
+
+        t0 = rig.clock.now
+        watch = stop_on_touch or slip is not None or stop is not None
+        steps = rig.run(n, traj, monitor if watch else None)
+        progress = tr.quintic((u[steps - 1] - 0.2) / 0.6) if command == "arm.move_to" else \
+            float(u[steps - 1])
+        if steps < n:
+            hw.offset = old + (offset - old) * float(progress)
+            rig.hold_q = rig.joints().copy()
+        else:
+            hw.offset = offset
+        rig.settle(SETTLE)
+        result = MoveResult(self.hand_pose(), rig.clock.now - t0,
+                            stopped_by_touch=bool(touched))
+        if stop is not None and steps >= stop_at and not touched:
+            hw.injector.record(stop, command, fraction=stop.at_fraction)
+            raise ArmStopped(f"the arm stopped with an error during {command} "
+                             f"({100 * stop.at_fraction:.0f} % of the trajectory)",
+                             command=command, fraction=stop.at_fraction,
+                             pose=[result.pose.x, result.pose.y, result.pose.z])
+        if slip is not None and rig.half_opening() * 2 < opening0 - SLIP_DETECT:
+            raise GripSlipped(f"the held object slipped during {command}: the fingers closed "
+                              f"from {opening0 / INCH:.2f} in to "
+                              f"{rig.half_opening() * 2 / INCH:.2f} in",
+                              command=command, opening=rig.half_opening() * 2)
+        return result
+
+
+class _Bumper:
+    """Acts out the cube_bump fault: when the held cube first touches another cube,
+    that cube is kicked sideways so it slides about the fault's distance (6.4)."""
+
+    def __init__(self, hw: Hardware, fault: Any) -> None:
+        self.hw = hw
+        self.fault = fault
+        self.done = False
+        self.held = f"cube_{hw.rig.welded}"
+
+    def check(self) -> None:
+        if self.done:
+            return
+        for a, b, _f in self.hw.rig.contacts():
+            if self.held in (a, b) and a.startswith("cube_") and b.startswith("cube_"):
+                other = (b if a == self.held else a)[len("cube_"):]
+                self._kick(other)
+                return
+
+    def _kick(self, name: str) -> None:
+        self.done = True
+        hw = self.hw
+        skel = hw.rig.h.cubes[name]
+        angle = hw.rng.uniform(0.0, 2 * math.pi)
+        mu = 1.0
+        speed = math.sqrt(2 * mu * 9.81 * self.fault.distance)
+        v = skel.getVelocities()
+        v[3:5] = speed * np.array([math.cos(angle), math.sin(angle)])
+        skel.setVelocities(v)
+        hw.injector.record(self.fault, "arm.move_down_until_force", cube=name,
+                           direction=round(angle, 4), distance=self.fault.distance)

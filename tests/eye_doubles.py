@@ -28,8 +28,9 @@ from planexec.perception.camera import (
     focus_pot_to_foc,
     pots_to_angles,
     project_points,
+    to_camera,
 )
-from planexec.perception.predict import hand_to_table
+from planexec.perception.predict import hand_mark_centre, hand_to_table
 from planexec.units import INCH
 
 TRUE_CAMERA = CameraParams(
@@ -208,8 +209,12 @@ class HandEye:
         if self._frame is None:
             pan, tilt = pots_to_angles(self.true, self.pots[0], self.pots[1])
             foc = focus_pot_to_foc(self.true, self.pots[2])
-            polys = hand_polygons(self.true, pan, tilt, foc, self.true_pose(), self._opening)
-            self._frame = render_polygons(polys, TABLE_VOLTS, blur_sigma=0.5)
+            pose = self.true_pose()
+            polys = hand_polygons(self.true, pan, tilt, foc, pose, self._opening)
+            depth = float(to_camera(self.true, hand_mark_centre(pose, self._opening, 2),
+                                    pan, tilt)[2])
+            blur = 0.4 + blur_diameter(self.true, foc, depth) / 4
+            self._frame = render_polygons(polys, TABLE_VOLTS, blur_sigma=blur)
         return self._frame
 
     def read_window(self, window: Window, clips: Clips) -> np.ndarray:

@@ -11,13 +11,16 @@ routes in a fixed order and the first one that matches and applies decides:
    enclosing steps' (loops, plan calls), each plan's after its top-level step;
 3. the default policy (planexec/data/policy.yaml), for failures of a skill step.
 
-Actions apply to the current unit, which starts as the failed step: ``retry``
-it (idempotent units only, within the route's ``max`` and the run's budgets),
-``recover`` (run a recovery plan, then ``retry`` or ``resume`` after it),
-``answer`` (the failure is the step's result), ``abort`` the run, or
-``escalate``: the unit becomes the step enclosing the route's owner and the
-walk goes on outward. Each route decides at most once per failure. When no
-route decides, the failure escalates to the top and fails the run.
+Actions apply to a *unit*: a step's own route acts on that step (a route on a
+``plan:`` step retries the whole call); a plan's route and the policy act on the
+failed step itself (or, after an escalation, on the step it escalated to).
+``retry`` the unit (idempotent units only, within the route's ``max`` and the
+run's budgets), ``recover`` (run a recovery plan, then ``retry`` or ``resume``
+after the unit), ``answer`` (the failure is the unit's result), ``abort`` the
+run, or ``escalate``: the step enclosing the route's owner becomes the failed
+unit and the walk goes on outward. Each route decides at most once per
+failure. When no route decides, the failure escalates to the top and fails
+the run.
 """
 
 from __future__ import annotations
@@ -46,6 +49,8 @@ class Level:
     unit_name: str
     """What the per-skill retry budget counts: the skill name, ``plan:NAME`` or ``loop:ID``."""
     idempotent: bool
+    frame: Any = None
+    """The running plan the step belongs to (recovery arguments are evaluated there)."""
     attempt: int = 1
     uses: dict[int, int] = field(default_factory=dict)
     """Route id -> how often it retried/recovered this unit in this invocation."""
@@ -61,6 +66,8 @@ class Decision:
     route: Route | None
     reason: str
     skipped: tuple[dict[str, Any], ...] = ()
+    owner: int = TOP
+    """Index of the level whose step (or plan) wrote the route."""
     """Routes that matched but could not apply, with why (for the trace)."""
 
     def to_json(self, levels: list[Level]) -> dict[str, Any]:
@@ -87,18 +94,19 @@ class FailureHandler:
         """Ids of recover routes whose recovery plan is running (no recursion)."""
 
     def candidates(self, levels: list[Level], origin: int,
-                   policy: bool) -> list[tuple[Route, int]]:
-        """Routes in the order the handler tries them, each with its owner's level."""
-        ordered: list[tuple[Route, int]] = []
+                   policy: bool) -> list[tuple[Route, int, bool]]:
+        """Routes in the order the handler tries them, each with its owner's level and
+        whether it is that step's own route (True) or a plan's / the policy's."""
+        ordered: list[tuple[Route, int, bool]] = []
         for j in range(origin, TOP, -1):
             lv = levels[j]
-            ordered.extend((r, j) for r in lv.step.on_failure)
+            ordered.extend((r, j, True) for r in lv.step.on_failure)
             if lv.plan_routes:
-                ordered.extend((r, j) for r in lv.plan_routes)
+                ordered.extend((r, j, False) for r in lv.plan_routes)
         out = [c for c in ordered if c[0].match.stack is not None]
         out += [c for c in ordered if c[0].match.stack is None]
         if policy:
-            out += [(r, origin) for r in self.policy.on_failure]
+            out += [(r, origin, False) for r in self.policy.on_failure]
         return out
 
     def decide(self, failure: RobotFailure, levels: list[Level], origin: int, *,
@@ -108,10 +116,11 @@ class FailureHandler:
         codes = tuple(type(failure).family())
         rule = failure.details.get("rule")
         skipped: list[dict[str, Any]] = []
-        for route, level in self.candidates(levels, origin, policy=skill is not None):
+        for route, level, own in self.candidates(levels, origin, policy=skill is not None):
             if level > unit:
                 continue  # its owner is inside the unit that failed by now
-            view = FailureView(codes, skill, stack, levels[unit].attempt,
+            target = level if own else unit
+            view = FailureView(codes, skill, stack, levels[target].attempt,
                                str(rule) if rule is not None else None)
             if not route_matches(route.match, view):
                 continue
@@ -120,29 +129,34 @@ class FailureHandler:
                 unit = level - 1
                 if unit == TOP:
                     return Decision("escalate", TOP, route, "the route escalates to the top",
-                                    tuple(skipped))
+                                    tuple(skipped), level)
                 continue
-            why = self._refusal(route, levels[unit])
+            why = self._refusal(route, levels[target],
+                                guard_only=target == origin and "guard" in codes)
             if why is not None:
                 skipped.append({"source": describe_route(route)["source"], "why": why})
                 continue
             if action in ("retry", "recover"):
-                self._count(route, levels[unit], action)
+                self._count(route, levels[target], action)
             if action == "recover" and route.then == "resume":
                 reason = f"recover with plan {route.plan}, then resume"
             elif action == "recover":
                 reason = f"recover with plan {route.plan}, then retry"
             else:
                 reason = f"route says {action}"
-            return Decision(action, unit, route, reason, tuple(skipped))
+            return Decision(action, target, route, reason, tuple(skipped), level)
         return Decision("escalate", TOP, None, "no route matched: the run fails",
                         tuple(skipped))
 
-    def _refusal(self, route: Route, lv: Level) -> str | None:
-        """Why ``route`` cannot apply to ``lv`` now (None: it can)."""
+    def _refusal(self, route: Route, lv: Level, *, guard_only: bool) -> str | None:
+        """Why ``route`` cannot apply to ``lv`` now (None: it can).
+
+        ``guard_only``: the unit failed its guards, so no command was sent and
+        repeating it repeats nothing, idempotent or not.
+        """
         action = route.action
         retrying = action == "retry" or (action == "recover" and route.then != "resume")
-        if retrying and not lv.idempotent:
+        if retrying and not lv.idempotent and not guard_only:
             return f"{lv.unit_name} is not idempotent: it is never blindly repeated (5.1.6)"
         if action not in ("retry", "recover"):
             return None

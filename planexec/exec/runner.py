@@ -24,7 +24,6 @@ from planexec.exec.report import RunReport, failure_chain
 from planexec.exec.routing import Budgets, Policy, load_policy
 from planexec.exec.safety import safe_stop
 from planexec.exec.trace import Trace
-from planexec.plan.expressions import compile_expression, embedded
 from planexec.plan.loader import build_args
 from planexec.plan.models import LoopStep, Plan, PlanCallStep, Route, SkillStep
 from planexec.plan.params import bind
@@ -114,6 +113,9 @@ class Executor:
         self.levels: list[Level] = []
         self._skills: dict[type[Skill], Skill] = {}
         self._idem: dict[int, bool] = {}
+        self._const_args: dict[int, BaseModel] = {}
+        self._srcs: dict[int, str | None] = {}
+        self._args_by_value: dict[tuple[Any, ...], BaseModel] = {}
         self.steps_run = 0
         self.lifecycle = RunLifecycle()
 
@@ -168,7 +170,14 @@ class Executor:
             unit = f"plan:{step.plan}"
         else:
             unit = f"loop:{step.step_id}"
-        return Level(step, path, frame.plan.on_failure if top else None, unit, idem)
+        return Level(step, path, frame.plan.on_failure if top else None, unit, idem, frame)
+
+    def _src(self, step: Any) -> str | None:
+        """``file:line:column`` of a step, for the trace (cached: str() is not free)."""
+        key = id(step)
+        if key not in self._srcs:
+            self._srcs[key] = str(step.source) if step.source is not None else None
+        return self._srcs[key]
 
     def _run_step(self, frame: Frame, step: Any, path: str, top: bool) -> None:
         level = self._level(frame, step, path, top)
@@ -192,7 +201,8 @@ class Executor:
                     level.attempt += 1
                     continue
                 if decision.action == "recover":
-                    self._recover(frame, level, decision.route)
+                    owner = levels[decision.owner].frame if decision.owner >= 0 else frame
+                    self._recover(frame, owner, level, decision.route)
                     if decision.route.then == "resume":
                         self.trace.emit("step_end", step=path, outcome="resumed")
                         return
@@ -238,16 +248,30 @@ class Executor:
     # ------------------------------------------------------------ a skill call
 
     def _args(self, frame: Frame, step: SkillStep, attempt: int) -> BaseModel:
-        if not step.expressions:
-            cached = step.__dict__.get("_planexec_args")
+        if not step.expressions:  # constant arguments: validated once per run
+            cached = self._const_args.get(id(step))
             if cached is None:
-                cached = build_args(step, {})
-                step.__dict__["_planexec_args"] = cached
+                cached = self._const_args[id(step)] = self._shared_args(step)
             return cached
         try:
             return build_args(step, self._names(frame, attempt))
         except PlanError as exc:
             raise SkillError(f"arguments of step {step.step_id!r}: {exc}") from exc
+
+    def _shared_args(self, step: SkillStep) -> BaseModel:
+        """Constant arguments; steps with equal ones share one frozen Args object."""
+        cls = registry.get(step.skill).Args
+        if not cls.model_config.get("frozen"):
+            return build_args(step, {})
+        try:
+            key = (step.skill, tuple(sorted(step.args.items())))
+            hash(key)
+        except TypeError:
+            return build_args(step, {})
+        args = self._args_by_value.get(key)
+        if args is None:
+            args = self._args_by_value[key] = build_args(step, {})
+        return args
 
     def _call_skill(self, frame: Frame, step: SkillStep, level: Level) -> None:
         cls = registry.get(step.skill)
@@ -272,7 +296,7 @@ class Executor:
                 args = self._args(frame, step, level.attempt)
             finally:
                 emit("step_start", step=path, skill=step.skill, attempt=level.attempt,
-                     args=args)
+                     args=args, src=self._src(step))
             rules = skill.guards + tuple(r for r in step.guards if r not in skill.guards)
             if rules:
                 self._check_guards(skill, args, rules, path)
@@ -352,7 +376,7 @@ class Executor:
         loop = step.loop
         emit = self.trace.emit
         emit("step_start", step=level.path, loop=loop.until, max=loop.max,
-             attempt=level.attempt)
+             attempt=level.attempt, src=self._src(step))
         for i in range(1, loop.max + 1):
             self._run_steps(frame, loop.steps, level.path, top=False)
             try:
@@ -381,7 +405,8 @@ class Executor:
 
     def _call_plan(self, frame: Frame, step: PlanCallStep, level: Level) -> None:
         emit = self.trace.emit
-        emit("step_start", step=level.path, plan=step.plan, attempt=level.attempt)
+        emit("step_start", step=level.path, plan=step.plan, attempt=level.attempt,
+             src=self._src(step))
         values = dict(step.args)
         if step.expressions:
             names = self._names(frame, level.attempt)
@@ -408,23 +433,22 @@ class Executor:
             self.trace.emit("wait", seconds=route.backoff, why="retry backoff")
             self.hardware.wait(route.backoff)
 
-    def _route_owner_names(self, frame: Frame) -> dict[str, Any]:
-        return self._names(frame, 1)
-
-    def _recover(self, frame: Frame, level: Level, route: Route | None) -> None:
+    def _recover(self, frame: Frame, owner: Frame, level: Level, route: Route | None) -> None:
+        """Run the recovery plan of ``route`` (its arguments evaluated in the plan that
+        wrote the route) as a sub-plan of the failed unit's plan."""
         assert route is not None
         target = route.recovery
         if target is None:
             raise RuntimeError(f"recover route at {route.source} has no resolved plan")
-        names = self._route_owner_names(frame)
-        values: dict[str, Any] = {}
-        for key, value in route.args.items():
-            text = embedded(value)
-            if text is None:
-                values[key] = value
-                continue
-            expr = compile_expression(text, dict.fromkeys(names), str(route.source))
-            values[key] = expr.evaluate(names)
+        values = dict(route.args)
+        exprs = getattr(route, "_exprs", None) or {}
+        if exprs:
+            names = self._names(owner, level.attempt)
+            try:
+                for key, expr in exprs.items():
+                    values[key] = expr.evaluate(names)
+            except PlanError as exc:
+                raise SkillError(f"arguments of the recovery plan {target.name}: {exc}") from exc
         self.trace.emit("recover", step=level.path, plan=target.name, args=values,
                         source=str(route.source))
         sub = self._sub_frame(frame, target, values, level.path)

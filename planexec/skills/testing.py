@@ -299,6 +299,36 @@ class LIFT_TEST(Skill):
         ctx.arm.lift(0.5 * INCH)
 
 
+class PutdownArgs(_Args):
+    onto: str = "table"
+    """The support: ``table`` or the cube placed upon."""
+
+
+class PUTDOWN_TEST(Skill):
+    """PUTDOWN (5.1.7): WM9 of the cube placed upon before the move down; WM10 and,
+    on the table, WM11 after it succeeded."""
+
+    name = "PUTDOWN_TEST"
+    testing = True
+    Args = PutdownArgs
+    failure_codes = (ArmStopped,)
+
+    def before(self, args: PutdownArgs, world: WorldModel, ctx: SkillContext) -> None:
+        if world.held is not None and args.onto != "table":
+            world.set_supported(args.onto, world.held)
+
+    def command(self, args: PutdownArgs, ctx: SkillContext) -> None:
+        ctx.arm.move_down_until_force(5.0, 1.0 * INCH)
+
+    def after_success(self, args: PutdownArgs, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        held = world.held
+        if held is not None:
+            world.set_support(held, args.onto)
+            if args.onto == "table":
+                world.set_stable(held, True)
+
+
 class EmptyResult(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     empty: bool

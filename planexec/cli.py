@@ -1,0 +1,245 @@
+"""The ``planexec`` command: validate, run, skills, schema, graph, explain.
+
+Exit codes: 0 the plan succeeded (or the command did its job), 1 the plan
+failed or aborted, 2 invalid input (one ``file:line:column: message`` line on
+stderr, never a traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import logging
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from planexec.errors import InputError, MissingComponentError
+
+log = logging.getLogger(__name__)
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (kept apart from the logic so help and docs agree)."""
+    p = argparse.ArgumentParser(
+        prog="planexec",
+        description="Run declarative hand-eye task plans with explicit failure handling.")
+    p.add_argument("--plans", action="append", default=[], metavar="DIR",
+                   help="folder where plan names are looked up (repeatable)")
+    p.add_argument("--skills", action="append", default=[], metavar="MODULE",
+                   help="import MODULE to register more skills (repeatable)")
+    p.add_argument("-v", "--verbose", action="count", default=0, help="log more")
+    p.add_argument("--debug", action="store_true",
+                   help="show tracebacks of internal errors")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    v = sub.add_parser("validate", help="check plan files without running them")
+    v.add_argument("plans", nargs="+", metavar="PLAN")
+
+    r = sub.add_parser("run", help="run a plan")
+    r.add_argument("plan", metavar="PLAN")
+    r.add_argument("--scene", metavar="FILE", help="scene file (default: the built-in scene)")
+    r.add_argument("-p", dest="params", action="append", default=[], metavar="NAME=VALUE",
+                   help="set a plan parameter (repeatable)")
+    r.add_argument("--faults", metavar="FILE", help="fault-injection file")
+    r.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    r.add_argument("--trace", metavar="FILE", help="write the JSON-lines trace here")
+    r.add_argument("--report", metavar="FILE", help="write the run report (JSON) here")
+    r.add_argument("--world-state", metavar="FILE",
+                   help="start from this saved world model if it exists; save it after")
+    r.add_argument("--hardware", choices=("sim", "none"), default="sim",
+                   help="sim: the DART simulation (default); none: test doubles")
+    r.add_argument("--policy", metavar="FILE", help="routing policy (default: built-in)")
+
+    s = sub.add_parser("skills", help="list the skills plans can call")
+    s.add_argument("--all", action="store_true", help="include the test-double skills")
+    s.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+    sub.add_parser("schema", help="print the JSON Schema of plan files")
+
+    g = sub.add_parser("graph", help="print a plan as a Mermaid flowchart")
+    g.add_argument("plan", metavar="PLAN")
+
+    e = sub.add_parser("explain", help="explain a run from its trace")
+    e.add_argument("trace", metavar="TRACE")
+    return p
+
+
+# ------------------------------------------------------------------- commands
+
+
+def _load(path: str, opts: argparse.Namespace, overrides: dict[str, Any] | None = None) -> Any:
+    from planexec.plan import load_plan
+
+    return load_plan(path, library_dirs=opts.plans, overrides=overrides or {})
+
+
+def cmd_validate(opts: argparse.Namespace) -> int:
+    bad = 0
+    for path in opts.plans:
+        try:
+            plan = _load(path, opts)
+        except InputError as exc:
+            print(str(exc), file=sys.stderr)
+            bad += 1
+            continue
+        print(f"{path}: ok (plan {plan.name}, {len(plan.steps)} steps)")
+    return EXIT_INPUT if bad else EXIT_OK
+
+
+def _overrides(items: Sequence[str]) -> dict[str, str]:
+    from planexec.plan.params import parse_override
+
+    out: dict[str, str] = {}
+    for item in items:
+        try:
+            name, value = parse_override(item)
+        except ValueError as exc:
+            raise InputError(f"-p {item}: {exc}") from None
+        out[name] = value
+    return out
+
+
+def _missing_for_run(opts: argparse.Namespace) -> None:
+    """Name everything a run lacks in one message (before loading anything heavy)."""
+    missing: list[str] = []
+    if opts.hardware == "sim":
+        from planexec.exec.hardware import _simulator_class
+
+        try:
+            _simulator_class()
+        except MissingComponentError as exc:
+            missing.append(exc.message)
+    if not Path(opts.plan).exists():
+        missing.append(f"the plan file {opts.plan} does not exist")
+    if missing:
+        raise MissingComponentError("cannot run: " + "; ".join(missing))
+
+
+def cmd_run(opts: argparse.Namespace) -> int:
+    from planexec.exec import JsonlSink, Trace, load_policy, run_plan
+    from planexec.exec.hardware import make_rig
+
+    _missing_for_run(opts)
+    plan = _load(opts.plan, opts, _overrides(opts.params))
+    policy = load_policy(opts.policy)
+    rig = make_rig(opts.hardware, scene=opts.scene, faults=opts.faults, seed=opts.seed,
+                   world_state=opts.world_state)
+    sinks = [JsonlSink(opts.trace)] if opts.trace else []
+    trace = Trace(sinks)
+    try:
+        report = run_plan(plan, hardware=rig.hardware, world=rig.world, seed=opts.seed,
+                          trace=trace, policy=policy)
+    finally:
+        trace.close()
+    if opts.world_state:
+        rig.world.save(opts.world_state)
+    if opts.report:
+        report.write(opts.report)
+    print(report.summary())
+    if opts.trace and not report.ok:
+        print(f"  (planexec explain {opts.trace} tells why)")
+    return report.exit_code
+
+
+def _skill_rows(include_testing: bool) -> list[dict[str, Any]]:
+    from planexec.skills.base import registry
+
+    rows = []
+    for name in registry.names(testing=include_testing):
+        cls = registry.get(name)
+        args = []
+        for field, info in cls.Args.model_fields.items():
+            ann = getattr(info.annotation, "__name__", str(info.annotation))
+            args.append(f"{field}: {ann}" if info.is_required() else f"{field}?")
+        rows.append({"name": name, "args": args, "guards": list(cls.guards),
+                     "idempotent": cls.idempotent,
+                     "failure_codes": [c.code for c in cls.failure_codes],
+                     "result": cls.Result.__name__ if cls.Result else None,
+                     "doc": (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else ""})
+    return rows
+
+
+def cmd_skills(opts: argparse.Namespace) -> int:
+    rows = _skill_rows(opts.all)
+    if opts.json:
+        print(json.dumps(rows, indent=1))
+        return EXIT_OK
+    if not rows:
+        print("no skills registered (the real skills come with the skills issue; "
+              "--all shows the test doubles)")
+        return EXIT_OK
+    table = [("NAME", "ARGUMENTS", "GUARDS", "IDEMPOTENT", "FAILURE CODES")]
+    for r in rows:
+        table.append((r["name"], ", ".join(r["args"]) or "-", ",".join(r["guards"]) or "-",
+                      "yes" if r["idempotent"] else "no",
+                      ", ".join(r["failure_codes"]) or "-"))
+    widths = [max(len(row[i]) for row in table) for i in range(len(table[0]) - 1)]
+    for row in table:
+        print("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=False)) + "  " + row[-1])
+    return EXIT_OK
+
+
+def cmd_schema(opts: argparse.Namespace) -> int:
+    from planexec.plan import Plan
+
+    print(json.dumps(Plan.json_schema(), indent=2))
+    return EXIT_OK
+
+
+def cmd_graph(opts: argparse.Namespace) -> int:
+    from planexec.plan import plan_to_mermaid
+
+    print(plan_to_mermaid(_load(opts.plan, opts)))
+    return EXIT_OK
+
+
+def cmd_explain(opts: argparse.Namespace) -> int:
+    from planexec.exec.explain import explain
+    from planexec.exec.trace import read_trace
+
+    print(explain(read_trace(opts.trace)))
+    return EXIT_OK
+
+
+COMMANDS = {"validate": cmd_validate, "run": cmd_run, "skills": cmd_skills,
+            "schema": cmd_schema, "graph": cmd_graph, "explain": cmd_explain}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``planexec`` console script; returns the exit code."""
+    opts = build_parser().parse_args(argv)
+    logging.basicConfig(level=logging.WARNING - 10 * min(opts.verbose, 2),
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        for module in opts.skills:
+            try:
+                importlib.import_module(module)
+            except ImportError as exc:
+                raise InputError(f"--skills {module}: cannot import it ({exc})") from None
+        return COMMANDS[opts.command](opts)
+    except InputError as exc:
+        print(f"planexec: {exc}" if not exc.location() else str(exc), file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("planexec: interrupted", file=sys.stderr)
+        return EXIT_FAILED
+    except BrokenPipeError:
+        return EXIT_OK
+    except Exception as exc:  # a bug, not bad input: one line unless --debug
+        if opts.debug:
+            raise
+        print(f"planexec: internal error: {type(exc).__name__}: {exc} "
+              "(run with --debug for the traceback)", file=sys.stderr)
+        return EXIT_FAILED
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+
+
+__all__ = ["build_parser", "main"]

@@ -1,0 +1,97 @@
+"""``planexec explain TRACE``: why a run ended the way it did, for a person.
+
+Reads a JSONL trace and tells: the outcome; the failure chain from the root
+cause up to the run; every decision of the failure handler with the route that
+made it (file:line) and what was skipped; and for each guard violation the
+world-model facts that broke the rule.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+from planexec.errors import InputError
+
+
+def _route(decision: dict[str, Any]) -> str:
+    route = decision.get("route")
+    if not route:
+        return "no route matched"
+    match = ", ".join(f"{k}={v}" for k, v in route.get("match", {}).items()) or "any failure"
+    return f"route at {route.get('source')} (match {match})"
+
+
+def _facts(facts: dict[str, Any]) -> list[str]:
+    return [f"        {k} = {v!r}" for k, v in facts.items()]
+
+
+def explain(records: Iterable[dict[str, Any]]) -> str:
+    """The explanation of one run's trace records, as text."""
+    recs = list(records)
+    start = next((r for r in recs if r["kind"] == "run_start"), None)
+    end = next((r for r in reversed(recs) if r["kind"] == "run_end"), None)
+    if start is None:
+        raise InputError("the trace has no run_start record: not a planexec run trace")
+    lines = [f"Run of plan {start.get('plan')} (seed {start.get('seed')}, "
+             f"file {start.get('file')})"]
+    if end is None:
+        lines.append("  The trace ends before the run did (the process stopped?).")
+        status = "unfinished"
+    else:
+        status = end.get("status", "?")
+        lines.append(f"  Outcome: {status} after {end.get('steps')} skill calls, "
+                     f"t = {end.get('t', 0.0):.2f} s simulated.")
+    failures = [r for r in recs if r["kind"] == "failure"]
+    decisions = [r for r in recs if r["kind"] == "decision"]
+    guards = [r for r in recs if r["kind"] == "guard" and not r.get("ok", True)]
+    halts = [r for r in recs if r["kind"] == "halt"]
+    chain = end.get("chain", []) if end else []
+    if chain:
+        lines.append("")
+        lines.append("Failure chain, root cause first:")
+        root = failures[-1] if failures else None
+        for i, link in enumerate(chain, 1):
+            code = link.get("code", link.get("type"))
+            lines.append(f"  {i}. [{code}] {link.get('message')}")
+            if i == 1 and root is not None:
+                lines.append(f"     at {root.get('step')} (phase {root.get('phase')}, "
+                             f"attempt {root.get('attempt')}, stack "
+                             f"{'/'.join(root.get('stack', []))})")
+    if decisions:
+        lines.append("")
+        lines.append("Decisions of the failure handler:")
+        for d in decisions:
+            unit = d.get("unit") or "the run"
+            lines.append(f"  t={d.get('t', 0.0):.2f} {d.get('step')} attempt "
+                         f"{d.get('attempt')}: {d.get('failure')} -> {d.get('action')} "
+                         f"{unit} ({d.get('reason')})")
+            lines.append(f"      by {_route(d)}")
+            for s in d.get("skipped", []):
+                lines.append(f"      skipped route at {s.get('source')}: {s.get('why')}")
+    if guards:
+        lines.append("")
+        lines.append("Guard violations (thesis 5.1.6):")
+        for g in guards:
+            v = g.get("violation", {})
+            lines.append(f"  {g.get('step')}: rule {v.get('rule', g.get('rule'))}: "
+                         f"{v.get('message')}")
+            facts = v.get("facts") or {}
+            if facts:
+                lines.append("      the facts that broke it:")
+                lines.extend(_facts(facts))
+    if halts:
+        lines.append("")
+        lines.append("Safe stop:")
+        for h in halts:
+            what = h.get("action") or "halt"
+            detail = h.get("object") or h.get("skill") or ""
+            extra = ""
+            if h.get("violation"):
+                extra = f": {h['violation'].get('message')}"
+            if h.get("error"):
+                extra = f": {h['error']}"
+            lines.append(f"  {what} {detail}{extra}".rstrip())
+    if status == "succeeded" and not decisions:
+        lines.append("  No failures.")
+    return "\n".join(lines)

@@ -42,6 +42,14 @@ _NEAR = 1e-3
 """Faces with a vertex closer than this (m, c.c.s. depth) to the lens are not drawn."""
 _MIN_SIGMA = 0.15
 """Gaussian blur below this many pixels is not applied."""
+_SUBSAMPLES = 16
+_SAMPLE_OFFSETS = np.stack(np.meshgrid((np.arange(_SUBSAMPLES) + 0.5) / _SUBSAMPLES - 0.5,
+                                       (np.arange(_SUBSAMPLES) + 0.5) / _SUBSAMPLES - 0.5),
+                           axis=-1).reshape(-1, 2)
+"""Sample points (x, y offsets) used in pixels that two or more edges cross."""
+_MIN_SLANT = 1e-4
+"""Edges closer than this (|n| component) to the pixel axes are treated as this slanted:
+the coverage changes by under 1e-4 px and the trapezoid formula stays well conditioned."""
 
 # Unit-cube corner signs and the faces +x,-x,+y,-y,+z,-z as corner indices, counter-
 # clockwise seen from outside (order matters only for a consistent polygon).
@@ -85,23 +93,24 @@ class RenderBox:
 # ------------------------------------------------------------------ coverage
 
 
-def _edge_coverage(t: np.ndarray, a: float, b: float) -> np.ndarray:
+def _edge_coverage(t: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Fraction of a unit pixel inside the half-plane whose edge is ``t`` px from its centre.
 
-    ``t`` > 0 inside. (a, b) = (|nx|, |ny|) of the unit edge normal; the pixel
-    square projects onto the normal as the sum of two uniforms of widths a, b.
+    ``t`` > 0 inside. (a, b) = (|nx|, |ny|) of the unit edge normal (broadcast
+    against ``t``); the pixel square projects onto the normal as the sum of two
+    uniforms of widths a and b, so the coverage is the CDF of their trapezoid:
+    [Q(t+hi) - Q(t+lo) - Q(t-lo) + Q(t-hi)] / (2ab), Q(s) = max(s, 0)^2.
     """
-    if a < b:
-        a, b = b, a
+    a, b = np.maximum(a, b), np.maximum(np.minimum(a, b), _MIN_SLANT)
     lo, hi = (a - b) / 2.0, (a + b) / 2.0
-    lin = 0.5 + t / a
-    if b < 1e-9:
-        return np.clip(lin, 0.0, 1.0)
-    two_ab = 2.0 * a * b
-    below = np.square(np.maximum(t + hi, 0.0)) / two_ab
-    above = 1.0 - np.square(np.maximum(hi - t, 0.0)) / two_ab
-    out = np.where(t < -lo, below, np.where(t > lo, above, lin))
-    return np.clip(out, 0.0, 1.0)
+    t = np.clip(t, -hi, hi)  # F is 0 / 1 beyond; clipping also avoids cancellation
+
+    def q(s: np.ndarray) -> np.ndarray:
+        m = np.maximum(s, 0.0)
+        return m * m
+
+    out = (q(t + hi) - q(t + lo) - q(t - lo) + q(t - hi)) * (0.5 / (a * b))
+    return np.clip(out, 0.0, 1.0, out=out)
 
 
 def polygon_coverage(poly: np.ndarray, x0: int, y0: int, width: int,
@@ -110,25 +119,36 @@ def polygon_coverage(poly: np.ndarray, x0: int, y0: int, width: int,
 
     Pixel (row i, col j) is centred at image point (x = j, y = i).
     """
-    xs = np.arange(x0, x0 + width, dtype=np.float64)[None, :]
-    ys = np.arange(y0, y0 + height, dtype=np.float64)[:, None]
-    area2 = 0.0
-    n = len(poly)
-    for k in range(n):
-        (x1, y1), (x2, y2) = poly[k], poly[(k + 1) % n]
-        area2 += x1 * y2 - x2 * y1
+    poly = np.asarray(poly, dtype=np.float64)
+    nxt = np.roll(poly, -1, axis=0)
+    e = nxt - poly
+    length = np.hypot(e[:, 0], e[:, 1])
+    keep = length > 1e-12
+    if not np.any(keep):
+        return np.zeros((height, width))
+    area2 = float(np.sum(poly[:, 0] * nxt[:, 1] - nxt[:, 0] * poly[:, 1]))
     orient = 1.0 if area2 > 0 else -1.0
-    cov = np.ones((height, width), dtype=np.float64)
-    for k in range(n):
-        (x1, y1), (x2, y2) = poly[k], poly[(k + 1) % n]
-        ex, ey = x2 - x1, y2 - y1
-        length = math.hypot(ex, ey)
-        if length < 1e-12:
-            continue
-        # inward normal for a polygon of orientation ``orient`` (y down, x right)
-        nx, ny = -orient * ey / length, orient * ex / length
-        t = (xs - x1) * nx + (ys - y1) * ny
-        cov *= _edge_coverage(t, abs(nx), abs(ny))
+    p, e, length = poly[keep], e[keep], length[keep]
+    # inward unit normals for a polygon of orientation ``orient`` (x right, y down)
+    nx = (-orient * e[:, 1] / length)[:, None, None]
+    ny = (orient * e[:, 0] / length)[:, None, None]
+    xs = np.arange(x0, x0 + width, dtype=np.float64)[None, None, :]
+    ys = np.arange(y0, y0 + height, dtype=np.float64)[None, :, None]
+    c = (p[:, 0:1] * nx[:, :, 0] + p[:, 1:2] * ny[:, :, 0])[:, :, None]
+    t = xs * nx + ys * ny - c
+    per_edge = _edge_coverage(t, np.abs(nx), np.abs(ny))
+    cov = np.prod(per_edge, axis=0)
+    # Where two or more edges cross a pixel (near a vertex, or a sliver) the product is
+    # not the area: sample those few pixels on a fine grid instead.
+    partial = ((per_edge > 1e-9) & (per_edge < 1.0 - 1e-9)).sum(axis=0) >= 2
+    partial &= cov > 1e-9
+    if np.any(partial):
+        iy, ix = np.nonzero(partial)
+        tc = t[:, iy, ix]  # (E, P) signed distances of those pixel centres
+        offs = _SAMPLE_OFFSETS  # (S, 2)
+        ts = (tc[:, :, None] + nx[:, 0, 0, None, None] * offs[None, None, :, 0]
+              + ny[:, 0, 0, None, None] * offs[None, None, :, 1])
+        cov[iy, ix] = np.all(ts >= 0.0, axis=0).mean(axis=1)
     return cov
 
 
@@ -227,9 +247,16 @@ def _box_layer(box: RenderBox, corners: np.ndarray, xy: np.ndarray, w: np.ndarra
     colour = np.zeros((height, width))
     alpha = np.zeros((height, width))
     for poly, volts in faces:
-        cov = polygon_coverage(poly, x0, y0, width, height)
-        colour += volts * cov
-        alpha += cov
+        fx0 = max(x0, math.floor(poly[:, 0].min()) - 1)
+        fy0 = max(y0, math.floor(poly[:, 1].min()) - 1)
+        fx1 = min(x1, math.ceil(poly[:, 0].max()) + 1)
+        fy1 = min(y1, math.ceil(poly[:, 1].max()) + 1)
+        if fx1 < fx0 or fy1 < fy0:
+            continue
+        cov = polygon_coverage(poly, fx0, fy0, fx1 - fx0 + 1, fy1 - fy0 + 1)
+        sub = (slice(fy0 - y0, fy1 - y0 + 1), slice(fx0 - x0, fx1 - x0 + 1))
+        colour[sub] += volts * cov
+        alpha[sub] += cov
     np.clip(alpha, 0.0, 1.0, out=alpha)
     return colour, alpha, (x0, y0)
 

@@ -230,3 +230,26 @@ def test_from_objects_copies_its_input() -> None:
     assert a.stable is True
     with pytest.raises(ValueError, match="given twice"):
         WorldModel.from_objects([a, a])
+
+
+def test_a_later_run_adopts_corrections_and_htc_of_objects_still_in_place(
+        tmp_path: Path) -> None:
+    first = world()
+    with first.transaction("run1", "after_success"):
+        first.set_square_correction(5, 5, 2.0, -1.0)
+        first.set_htc("A", Pose(x=0.001, y=0.002))
+        first.set_htc("B", Pose(x=0.25, y=0.1))
+    first.save(tmp_path / "w.json")
+
+    second = WorldModel.from_objects([
+        {"name": "A", "size": CUBE, "ctc": {"x": 0.0, "y": 0.0}, "ctc_status": "fresh"},
+        {"name": "B", "size": CUBE, "ctc": {"x": 0.2, "y": 0.1}, "ctc_status": "fresh"},
+    ])
+    with second.transaction("start", "before"):
+        taken = second.adopt_learned(WorldModel.load(tmp_path / "w.json"))
+    assert taken == ["A"]  # B moved 5 cm since: its old h.t.c. would mislead the arm
+    assert second.object("A").htc == Pose(x=0.001, y=0.002) and second.object("A").htc_known
+    assert second.object("B").htc_known is False
+    sq = second.state.squares["5,5"]
+    assert (sq.dx, sq.dy, sq.known, sq.updates) == (2.0, -1.0, True, 1)
+    assert second.state.squares["0,0"].known is False

@@ -205,10 +205,11 @@ class _Linker:
                 literals[key] = value
             else:
                 exprs[key] = self.expr(text, scope, (*p, "args", key))
-        self.validate_args(cls, step.skill, literals, set(exprs), (*p, "args"))
-        step._exprs = exprs
-        if not exprs:
-            step._static_args = cls.Args.model_validate(literals)
+        checked = self.validate_args(cls, step.skill, literals, set(exprs), (*p, "args"))
+        if exprs:
+            step._exprs = exprs
+        else:
+            step._static_args = checked
         if step.save is None:
             return {}
         if not step.save.isidentifier():
@@ -222,9 +223,10 @@ class _Linker:
         return {step.save: cls.Result}
 
     def validate_args(self, cls: Any, skill: str, literals: dict[str, Any], exprs: set[str],
-                      path: PathKey) -> None:
+                      path: PathKey) -> BaseModel | None:
+        """The validated Args when every value is literal; errors for bad literals."""
         try:
-            cls.Args.model_validate(literals)
+            return cls.Args.model_validate(literals)
         except ValidationError as exc:
             for e in exc.errors():
                 loc = e.get("loc", ())
@@ -237,11 +239,14 @@ class _Linker:
                 msg = str(e.get("msg", "invalid value")).removeprefix("Value error, ")
                 sub = ".".join(str(x) for x in loc)
                 raise self.err(f"argument {sub!r} of {skill}: {msg}", where) from None
+        return None
 
     def call_step(self, step: PlanCallStep, p: PathKey, scope: Scope) -> None:
         target = self.library.resolve_call(step.plan, self.base, self.marks, (*p, "plan"))
         step._target = target
-        step._exprs = self.call_args(target, step.args, (*p, "args"), scope)
+        exprs = self.call_args(target, step.args, (*p, "args"), scope)
+        if exprs:
+            step._exprs = exprs
 
     def call_args(self, target: Plan, args: dict[str, Any], path: PathKey,
                   scope: Scope) -> dict[str, Any]:
@@ -285,11 +290,33 @@ class _Linker:
                                (*p, "match", "rule"))
             if r.action == "retry":
                 self.check_retry(r, p, covered, owner)
+            if r.action == "answer":
+                self.check_answer(r, p, covered)
             if r.action == "recover":
                 assert r.plan is not None
                 rec = self.library.resolve_call(r.plan, self.base, self.marks, (*p, "plan"))
                 r._recovery = rec
-                r._exprs = self.call_args(rec, r.args, (*p, "args"), scope)
+                exprs = self.call_args(rec, r.args, (*p, "args"), scope)
+                if exprs:
+                    r._exprs = exprs
+
+    def check_answer(self, r: Route, p: PathKey, covered: list[Any]) -> None:
+        """An answer's value must be a valid Result of the skill it answers for (7.2.5)."""
+        name = r.match.skill
+        if name is None and len(covered) == 1 and isinstance(covered[0], SkillStep):
+            name = covered[0].skill
+        if name is None or not isinstance(r.value, dict):
+            return
+        result = self.registry.get(name).Result
+        if result is None:
+            return
+        try:
+            result.model_validate(r.value)
+        except ValidationError as exc:
+            e = exc.errors()[0]
+            loc = ".".join(str(x) for x in e.get("loc", ()))
+            raise self.err(f"the answer is not a valid {result.__name__} of {name}: "
+                           f"{loc}: {e.get('msg')}", (*p, "value")) from None
 
     def check_retry(self, r: Route, p: PathKey, covered: list[Any], owner: str) -> None:
         fam = r.match.failure

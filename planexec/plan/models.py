@@ -11,6 +11,7 @@ expressions, the resolved sub-plans and recovery plans, and the default ids.
 
 from __future__ import annotations
 
+from types import MappingProxyType
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -34,6 +35,10 @@ ParamType = Literal["length", "angle", "number", "int", "bool", "string", "objec
 
 Action = Literal["retry", "recover", "answer", "escalate", "abort"]
 """What the failure handler does when a route matches (thesis 7.2.5)."""
+
+
+_NO_EXPRS: Any = MappingProxyType({})
+"""Shared read-only default of the compiled-expression maps (no per-step factory call)."""
 
 
 class _Model(BaseModel):
@@ -118,7 +123,7 @@ class Route(_Model):
 
     _source: Source | None = PrivateAttr(None)
     _recovery: Plan | None = PrivateAttr(None)
-    _exprs: dict[str, Any] = PrivateAttr(default_factory=dict)
+    _exprs: dict[str, Any] | None = PrivateAttr(None)
 
     @model_validator(mode="after")
     def _fields_fit_action(self) -> Route:
@@ -139,7 +144,7 @@ class Route(_Model):
     @property
     def expressions(self) -> dict[str, Any]:
         """Recovery-plan argument name -> compiled Expression."""
-        return self._exprs
+        return self._exprs if self._exprs is not None else _NO_EXPRS
 
     @property
     def source(self) -> Source | None:
@@ -176,7 +181,17 @@ class _StepBase(_Model):
         return self.id
 
 
-class SkillStep(_StepBase):
+class _WithExpressions(_StepBase):
+    _exprs: dict[str, Any] | None = PrivateAttr(None)
+
+    @property
+    def expressions(self) -> dict[str, Any]:
+        """Argument name -> compiled :class:`~planexec.plan.expressions.Expression`
+        for the ``"${expr}"`` arguments (empty when all are literal)."""
+        return self._exprs if self._exprs is not None else _NO_EXPRS
+
+
+class SkillStep(_WithExpressions):
     """Call a skill with arguments; ``save`` binds its Result for later conditions."""
 
     skill: str
@@ -184,14 +199,8 @@ class SkillStep(_StepBase):
     """Literal values (validated at load) or ``"${expr}"`` strings (evaluated at run)."""
     save: str | None = None
 
-    _exprs: dict[str, Any] = PrivateAttr(default_factory=dict)
     _skill: Any = PrivateAttr(None)
     _static_args: Any = PrivateAttr(None)
-
-    @property
-    def expressions(self) -> dict[str, Any]:
-        """Argument name -> compiled :class:`~planexec.plan.expressions.Expression`."""
-        return self._exprs
 
     @property
     def skill_class(self) -> Any:
@@ -211,19 +220,14 @@ class SkillStep(_StepBase):
         return build_args(self, names or {})
 
 
-class PlanCallStep(_StepBase):
+class PlanCallStep(_WithExpressions):
     """Call another plan, by name (plans folders) or relative path (``./x.yaml``)."""
 
     plan: str
     args: dict[str, Any] = Field(default_factory=dict)
     """Values for the called plan's params; ``"${expr}"`` allowed."""
 
-    _exprs: dict[str, Any] = PrivateAttr(default_factory=dict)
     _target: Plan | None = PrivateAttr(None)
-
-    @property
-    def expressions(self) -> dict[str, Any]:
-        return self._exprs
 
     @property
     def target(self) -> Plan:

@@ -13,6 +13,18 @@ _TRUE = {"true", "yes", "on", "1"}
 _FALSE = {"false", "no", "off", "0"}
 
 
+def _numeric(value: Any, conv: type, accepted: tuple[type, ...], what: str,
+             from_text: bool) -> Any:
+    if isinstance(value, accepted) and not isinstance(value, bool):
+        return conv(value)
+    if from_text and isinstance(value, str):
+        try:
+            return conv(value)
+        except ValueError:
+            pass
+    raise ValueError(f"expected {what}, got {value!r}")
+
+
 def coerce(value: Any, kind: ParamType, *, from_text: bool = False) -> Any:
     """``value`` as a parameter of type ``kind`` (lengths/angles in SI).
 
@@ -24,25 +36,9 @@ def coerce(value: Any, kind: ParamType, *, from_text: bool = False) -> Any:
     if kind == "angle":
         return parse_quantity(value, "angle")
     if kind == "number":
-        if isinstance(value, bool):
-            raise ValueError("expected a number, got a boolean")
-        if isinstance(value, int | float):
-            return float(value)
-        if from_text and isinstance(value, str):
-            try:
-                return float(value)
-            except ValueError:
-                pass
-        raise ValueError(f"expected a number, got {value!r}")
+        return _numeric(value, float, (int, float), "a number", from_text)
     if kind == "int":
-        if isinstance(value, int) and not isinstance(value, bool):
-            return value
-        if from_text and isinstance(value, str):
-            try:
-                return int(value)
-            except ValueError:
-                pass
-        raise ValueError(f"expected an integer, got {value!r}")
+        return _numeric(value, int, (int,), "an integer", from_text)
     if kind == "bool":
         if isinstance(value, bool):
             return value

@@ -63,14 +63,22 @@ def _unknown(rule: str, name: str) -> Violation:
     return Violation(rule, f"object {name!r} is not in the world model", {"object": name})
 
 
-def rule_i(wm: WorldModel, s: GuardSubject) -> Violation | None:
-    """I: the c.t.c. of an object must be known to grasp it or stack on it."""
+def _acted_on(rule: str, wm: WorldModel, s: GuardSubject) -> tuple[str, Any] | Violation:
+    """The object rules I and IV look at (the stack target, else the object)."""
     name = s.target or s.object
     if name is None:
-        return _needs("I", "an object")
+        return _needs(rule, "an object")
     if not wm.has_object(name):
-        return _unknown("I", name)
-    o = wm.object(name)
+        return _unknown(rule, name)
+    return name, wm.object(name)
+
+
+def rule_i(wm: WorldModel, s: GuardSubject) -> Violation | None:
+    """I: the c.t.c. of an object must be known to grasp it or stack on it."""
+    found = _acted_on("I", wm, s)
+    if isinstance(found, Violation):
+        return found
+    name, o = found
     if o.ctc is None or o.ctc_status != "fresh":
         return Violation("I", f"the c.t.c. of {name} are not known for its current location",
                          {f"objects.{name}.ctc_status": o.ctc_status,
@@ -115,12 +123,10 @@ def rule_iii(wm: WorldModel, s: GuardSubject) -> Violation | None:
 
 def rule_iv(wm: WorldModel, s: GuardSubject) -> Violation | None:
     """IV: an object that supports another cannot be grasped or stacked upon."""
-    name = s.target or s.object
-    if name is None:
-        return _needs("IV", "an object")
-    if not wm.has_object(name):
-        return _unknown("IV", name)
-    o = wm.object(name)
+    found = _acted_on("IV", wm, s)
+    if isinstance(found, Violation):
+        return found
+    name, o = found
     if o.supports is not None:
         return Violation("IV", f"{name} supports {o.supports}",
                          {f"objects.{name}.supports": o.supports})

@@ -24,6 +24,7 @@ from pydantic import ValidationError
 
 from planexec.errors import WorldStateError
 from planexec.hw.geometry import SQUARES_PER_SIDE, table_square
+from planexec.units import INCH
 from planexec.world.facts import Facts
 from planexec.world.journal import _MISSING, Change, JournalEntry, UndoLog
 from planexec.world.state import (
@@ -309,6 +310,34 @@ class WorldModel:
         self._set(changes, sq, "known", True, p + "known")
         self._set(changes, sq, "updates", sq.updates + 1, p + "updates")
         self._record("set_square_correction", {"square": [i, j], "dx": dx, "dy": dy}, changes)
+
+    def adopt_learned(self, saved: WorldModel, *, tolerance: float = 0.5 * INCH) -> list[str]:
+        """Take what an earlier run learned (5.1.5): every square's image corrections it
+        found, and the h.t.c. of each object still where it was (its current position
+        within ``tolerance`` of the saved h.t.c.). Returns the objects whose h.t.c. were
+        taken. The arm and camera are assumed unchanged since (5.1.5)."""
+        self._open("adopt_learned")
+        changes: list[Change] = []
+        for key, sq in saved.state.squares.items():
+            mine = self._state.squares.get(key)
+            if not sq.known or mine is None:
+                continue
+            for attr in ("dx", "dy", "known", "updates"):
+                self._set(changes, mine, attr, getattr(sq, attr), f"squares.{key}.{attr}")
+        taken: list[str] = []
+        for name, old in saved.state.objects.items():
+            obj = self._state.objects.get(name)
+            if obj is None or old.htc is None or not old.htc_known:
+                continue
+            here = obj.best_pose() or obj.htc
+            if here is None or math.hypot(here.x - old.htc.x, here.y - old.htc.y) > tolerance:
+                continue
+            p = f"objects.{name}."
+            self._set(changes, obj, "htc", old.htc, p + "htc")
+            self._set(changes, obj, "htc_known", True, p + "htc_known")
+            taken.append(name)
+        self._record("adopt_learned", {"objects": taken, "tolerance": tolerance}, changes)
+        return taken
 
     def add_object(self, obj: ObjectState | Mapping[str, Any]) -> None:
         """A new object (e.g. found by the eye)."""

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -121,7 +122,9 @@ class SimArm:
         s = np.minimum(s, max_travel)
         poses = start + (goal - start) * (s / max_travel)[:, None]
         now = hw.model_pose()
-        traj = self._plan(poses, HandPose(now[0], now[1], now[2] - max_travel, now[3]))
+        # a force-stopped move may aim into the table: the contact ends it (2.1.4 b)
+        traj = self._plan(poses, HandPose(now[0], now[1], now[2] - max_travel, now[3]),
+                          floor=-max_travel)
         bump = next((f for f in faults if f.kind == "cube_bump"), None)
         bumper = _Bumper(hw, bump) if bump is not None else None
 
@@ -153,9 +156,13 @@ class SimArm:
             return rig.welded is not None
         return True
 
-    def _plan(self, poses: np.ndarray, target: HandPose) -> tr.JointTrajectory:
+    def _plan(self, poses: np.ndarray, target: HandPose,
+              floor: float | None = None) -> tr.JointTrajectory:
+        geometry = self._hw.geometry
+        if floor is not None:
+            geometry = replace(geometry, floor=floor)
         try:
-            return tr.sample(self._hw.geometry, poses, self._hw.rig.dt)
+            return tr.sample(geometry, poses, self._hw.rig.dt)
         except ValueError as exc:
             raise IllegalCommand(f"cannot move the hand to ({target.x:.4f}, {target.y:.4f}, "
                                  f"{target.z:.4f}) m: {exc}", x=target.x, y=target.y,

@@ -33,7 +33,7 @@ ARM_MOVES = ("arm.move_to", "arm.move_incremental", "arm.move_down_until_force",
 class _Fault(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    on: str | list[str] | None = None
+    command: str | list[str] | None = None
     """Command(s) that can fire the fault; each kind has a default."""
     occurrence: int | None = Field(default=None, ge=1)
     """Fire on the n-th call of the command(s) (1-based)."""
@@ -59,9 +59,9 @@ class _Fault(BaseModel):
         return self
 
     def commands(self) -> tuple[str, ...]:
-        if self.on is None:
+        if self.command is None:
             return self.default_on
-        names = [self.on] if isinstance(self.on, str) else list(self.on)
+        names = [self.command] if isinstance(self.command, str) else list(self.command)
         out = []
         for n in names:
             if "." not in n:

@@ -40,8 +40,8 @@ class ObjectSpec(_Model):
     position: tuple[Length, Length]
     """x, y of the cube's centre (t.c.s.)."""
     yaw: Angle = 0.0
-    on: str = "table"
-    """The support: ``table`` or the name of a cube listed before this one."""
+    support: str = "table"
+    """``table`` or the name of a cube listed before this one (its top is the support)."""
     mass: Mass | None = Field(default=None, gt=0.0)
     """Default: a steel cube of this size."""
     friction: float = Field(default=0.8, gt=0.0, le=3.0)
@@ -183,17 +183,17 @@ def _place(spec: SceneSpec, marks: Marks) -> tuple[PlacedObject, ...]:
             raise marks.error(SceneError, f"object {o.name!r} is (partly) off the table "
                               f"(the table spans +-{TABLE_HALF / INCH:.0f} in)",
                               (*where, "position"))
-        if o.on == "table":
+        if o.support == "table":
             z0 = 0.0
-        elif o.on in placed:
-            below = placed[o.on]
+        elif o.support in placed:
+            below = placed[o.support]
             z0 = below.centre[2] + below.spec.size / 2
             if not _overlap(foot, _footprint(below.spec), tol=0.0):
                 raise marks.error(SceneError, f"object {o.name!r} is not over its support "
-                                  f"{o.on!r}", (*where, "position"))
+                                  f"{o.support!r}", (*where, "position"))
         else:
-            raise marks.error(SceneError, f"object {o.name!r} stands on {o.on!r}, which is "
-                              "not 'table' nor an object listed before it", (*where, "on"))
+            raise marks.error(SceneError, f"object {o.name!r} stands on {o.support!r}, which is "
+                              "not 'table' nor an object listed before it", (*where, "support"))
         centre = (o.position[0], o.position[1], z0 + o.size / 2)
         for other in placed.values():
             lo, hi = other.centre[2] - other.spec.size / 2, other.centre[2] + other.spec.size / 2
@@ -201,7 +201,7 @@ def _place(spec: SceneSpec, marks: Marks) -> tuple[PlacedObject, ...]:
                     and _overlap(foot, _footprint(other.spec))):
                 raise marks.error(SceneError, f"objects {o.name!r} and {other.spec.name!r} "
                                   "overlap", (*where, "position"))
-        placed[o.name] = PlacedObject(o, centre, o.on)
+        placed[o.name] = PlacedObject(o, centre, o.support)
     return tuple(placed.values())
 
 

@@ -1,0 +1,134 @@
+"""The simulated world's physics does what the thesis' tasks rely on (1.3, 2.1.4, 5.2, 6.4)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from sim_scenes import cube, exact_sim
+
+from planexec.hw.geometry import HAND
+from planexec.hw.protocols import HandPose
+from planexec.units import INCH
+
+
+def _hand_frame(sim, name: str) -> np.ndarray:
+    """The cube's centre in the true hand frame."""
+    t = sim.truth
+    h = t.hand_pose()
+    c = np.array(t.cube_poses()[name].centre) - np.array([h.x, h.y, h.z])
+    cy, sy = math.cos(h.yaw), math.sin(h.yaw)
+    return np.array([cy * c[0] + sy * c[1], -sy * c[0] + cy * c[1], c[2]])
+
+
+def _over(sim, name: str, z: float, dx: float = 0.0) -> HandPose:
+    p = sim.truth.cube_poses()[name]
+    x, y, _ = p.centre
+    return HandPose(x + dx * math.cos(p.yaw), y + dx * math.sin(p.yaw), z, p.yaw)
+
+
+@pytest.mark.parametrize(("offset_mm", "falls"), [(22.0, True), (2.0, False)],
+                         ids=["22mm-off-falls", "2mm-off-stays"])
+def test_cube_on_cube_falls_only_past_the_edge(offset_mm: float, falls: bool) -> None:
+    # B's half width is 19.05 mm: 22 mm puts A's centre of mass 3 mm past B's edge (1.3)
+    sim = exact_sim(objects=[
+        cube("B", "1.50 in", "0 in", "0 in"),
+        cube("A", "1.25 in", f"{offset_mm} mm", "0 in", support="B"),
+    ])
+    sim.step(1.0)
+    a = sim.truth.cube_poses()["A"]
+    if falls:
+        assert a.centre[2] < 1.25 * INCH  # on the table now (or leaning), not on B
+    else:
+        assert a.centre[2] == pytest.approx(1.5 * INCH + 1.25 * INCH / 2, abs=0.5e-3)
+        assert a.centre[0] == pytest.approx(offset_mm * 1e-3, abs=0.5e-3)
+
+
+def test_touch_trips_within_half_a_millimetre_of_first_contact() -> None:
+    sim = exact_sim()
+    size = 1.5 * INCH
+    d = 4e-3  # hand off-centre along the closing axis: finger 1 reaches the cube first
+    sim.arm.move_to(_over(sim, "B", 0.75 * size, dx=d))
+    before = np.array(sim.truth.cube_poses()["B"].centre)
+    res = sim.hand.close_until_touch()
+    assert res.touched and res.sensors == (True, False)
+    # finger 1's cushion meets the face at half-opening size/2 + d
+    assert res.opening == pytest.approx(size + 2 * d, abs=0.5e-3)
+    moved = np.linalg.norm(np.array(sim.truth.cube_poses()["B"].centre) - before)
+    assert moved < 0.5e-3  # the touch is light: the heavy cube is not pushed (5.2 b)
+    assert sim.hand.touch_sensors()[0]
+
+
+def test_fingers_closing_off_centre_sweep_the_cube_to_the_middle() -> None:
+    sim = exact_sim()
+    sim.arm.move_to(_over(sim, "B", 0.75 * 1.5 * INCH, dx=10e-3))
+    res = sim.hand.grip(5.0)
+    assert res.force_reached
+    assert res.opening == pytest.approx(1.5 * INCH, abs=0.3e-3)
+    # fig. 30: the cube ends centred between the fingers whatever its start
+    assert abs(_hand_frame(sim, "B")[0]) < 0.5e-3
+
+
+def test_gripped_cube_carried_and_set_down_without_slip() -> None:
+    sim = exact_sim()
+    s = 1.5 * INCH
+    sim.arm.move_to(_over(sim, "B", 0.75 * s))
+    assert sim.hand.grip(5.0).force_reached
+    assert sim.truth.held_cube() == "B"
+    rel0 = _hand_frame(sim, "B")
+    sim.arm.lift(5 * INCH)
+    assert sim.truth.cube_poses()["B"].centre[2] == pytest.approx(s / 2 + 5 * INCH, abs=1e-3)
+    p = sim.arm.hand_pose()
+    sim.arm.move_to(HandPose(p.x - 10 * INCH, p.y, p.z, p.yaw))
+    res = sim.arm.move_down_until_force(5.0, 6 * INCH)
+    assert res.stopped_by_force
+    slip = np.linalg.norm(_hand_frame(sim, "B") - rel0)
+    assert slip < 1e-3
+    sim.hand.open_to(HAND.max_opening)
+    assert sim.truth.held_cube() is None
+    sim.step(0.3)
+    b = sim.truth.cube_poses()["B"]
+    assert b.centre[2] == pytest.approx(s / 2, abs=0.3e-3)  # resting on the table
+    assert b.centre[0] == pytest.approx(-10 * INCH + 1.5 * INCH, abs=1e-3)
+
+
+@pytest.mark.parametrize("holding", [False, True], ids=["empty-hand", "cube-in-hand"])
+def test_move_down_until_force_stops_at_the_surface(holding: bool) -> None:
+    sim = exact_sim()
+    s = 1.5 * INCH
+    if holding:
+        sim.arm.move_to(_over(sim, "B", 0.75 * s))
+        sim.hand.grip(5.0)
+        sim.arm.lift(0.5 * INCH)
+    else:
+        sim.arm.move_to(HandPose(-5 * INCH, 5 * INCH, 2 * INCH, 0.0))
+    res = sim.arm.move_down_until_force(4.0, 4 * INCH)
+    assert res.stopped_by_force
+    if holding:
+        bottom = sim.truth.cube_poses()["B"].centre[2] - s / 2
+    else:
+        bottom = sim.truth.hand_pose().z - HAND.sensor_height  # the fingertips
+    assert bottom == pytest.approx(0.0, abs=0.5e-3)
+    # the arm model saw the same stop (no coordination error here)
+    assert res.pose.z == pytest.approx(sim.truth.hand_pose().z, abs=0.5e-3)
+
+
+def test_move_down_without_anything_below_runs_its_travel() -> None:
+    sim = exact_sim()
+    sim.arm.move_to(HandPose(-5 * INCH, 5 * INCH, 4 * INCH, 0.0))
+    res = sim.arm.move_down_until_force(4.0, 1 * INCH)
+    assert not res.stopped_by_force
+    assert res.pose.z == pytest.approx(3 * INCH, abs=0.2e-3)
+
+
+def test_closing_on_nothing_ends_with_the_fingers_together() -> None:
+    sim = exact_sim()
+    sim.arm.move_to(HandPose(-5 * INCH, 5 * INCH, 2 * INCH, 0.0))
+    res = sim.hand.close_until_touch(0.1)
+    # 6.4: the fingers miss, close till they touch each other, the sensors activate
+    assert res.touched and res.opening < 0.5e-3
+    grip = sim.hand.open_to(HAND.max_opening)
+    assert grip == pytest.approx(HAND.max_opening, abs=0.2e-3)
+    assert not sim.hand.grip(5.0).force_reached
+    assert sim.truth.held_cube() is None

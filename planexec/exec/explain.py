@@ -62,11 +62,15 @@ def explain(records: Iterable[dict[str, Any]]) -> str:
         lines.append("")
         lines.append("Decisions of the failure handler:")
         for d in decisions:
-            unit = d.get("unit") or "the run"
+            unit = d.get("unit")
+            what = f"{d.get('action')} {unit}" if unit else "fail the run"
             lines.append(f"  t={d.get('t', 0.0):.2f} {d.get('step')} attempt "
-                         f"{d.get('attempt')}: {d.get('failure')} -> {d.get('action')} "
-                         f"{unit} ({d.get('reason')})")
-            lines.append(f"      by {_route(d)}")
+                         f"{d.get('attempt')}: {d.get('failure')} -> {what} "
+                         f"({d.get('reason')})")
+            for src in d.get("escalated_by", []):
+                lines.append(f"      escalated by the route at {src}")
+            if d.get("route") or not d.get("escalated_by"):
+                lines.append(f"      decided by {_route(d)}")
             for s in d.get("skipped", []):
                 lines.append(f"      skipped route at {s.get('source')}: {s.get('why')}")
     if guards:

@@ -68,6 +68,8 @@ class Decision:
     skipped: tuple[dict[str, Any], ...] = ()
     owner: int = TOP
     """Index of the level whose step (or plan) wrote the route."""
+    escalated_by: tuple[str, ...] = ()
+    """Sources of the ``escalate`` routes the walk went through before deciding."""
     """Routes that matched but could not apply, with why (for the trace)."""
 
     def to_json(self, levels: list[Level]) -> dict[str, Any]:
@@ -79,6 +81,8 @@ class Decision:
         }
         if self.skipped:
             out["skipped"] = list(self.skipped)
+        if self.escalated_by:
+            out["escalated_by"] = list(self.escalated_by)
         return out
 
 
@@ -116,6 +120,7 @@ class FailureHandler:
         codes = tuple(type(failure).family())
         rule = failure.details.get("rule")
         skipped: list[dict[str, Any]] = []
+        escalated: list[str] = []
         for route, level, own in self.candidates(levels, origin, policy=skill is not None):
             if level > unit:
                 continue  # its owner is inside the unit that failed by now
@@ -127,9 +132,10 @@ class FailureHandler:
             action = route.action
             if action == "escalate":
                 unit = level - 1
+                escalated.append(describe_route(route)["source"])
                 if unit == TOP:
                     return Decision("escalate", TOP, route, "the route escalates to the top",
-                                    tuple(skipped), level)
+                                    tuple(skipped), level, tuple(escalated))
                 continue
             why = self._refusal(route, levels[target],
                                 guard_only=target == origin and "guard" in codes)
@@ -144,9 +150,11 @@ class FailureHandler:
                 reason = f"recover with plan {route.plan}, then retry"
             else:
                 reason = f"route says {action}"
-            return Decision(action, target, route, reason, tuple(skipped), level)
-        return Decision("escalate", TOP, None, "no route matched: the run fails",
-                        tuple(skipped))
+            return Decision(action, target, route, reason, tuple(skipped), level,
+                            tuple(escalated))
+        why = "no further route matched" if escalated else "no route matched"
+        return Decision("escalate", TOP, None, f"{why}: the run fails", tuple(skipped),
+                        TOP, tuple(escalated))
 
     def _refusal(self, route: Route, lv: Level, *, guard_only: bool) -> str | None:
         """Why ``route`` cannot apply to ``lv`` now (None: it can).

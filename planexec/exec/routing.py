@@ -126,7 +126,7 @@ def load_policy(path: str | Path | None = None) -> Policy:
     """The policy file at ``path``, or the packaged default (planexec/data/policy.yaml)."""
     if path is None:
         return _default_policy()
-    return _load_policy(f"planexec/data/{DEFAULT_POLICY}", path.read_text(encoding="utf-8"))
+    return _load_policy(str(path), None)
 
 
 @cache
@@ -149,7 +149,22 @@ def _load_policy(name: str, text: str | None) -> Policy:
         if route.action == "recover":
             raise marks.error(PlanError, "the default policy cannot name recovery plans",
                               ("on_failure", i, "action"))
+        code = route.match.failure
+        if code is not None and code not in _known_codes():
+            raise marks.error(PlanError, f"unknown failure code {code!r}; known: "
+                              f"{', '.join(sorted(_known_codes()))}",
+                              ("on_failure", i, "match", "failure"))
     return policy
+
+
+def _known_codes() -> set[str]:
+    out: set[str] = set()
+    todo: list[type[RobotFailure]] = [RobotFailure]
+    while todo:
+        cls = todo.pop()
+        out.add(cls.code)
+        todo.extend(cls.__subclasses__())
+    return out
 
 
 def describe_route(route: Route) -> dict[str, Any]:

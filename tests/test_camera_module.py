@@ -145,3 +145,10 @@ def test_robot_side_modules_stay_behind_the_wall(name: str) -> None:
         if isinstance(node, ast.Import | ast.ImportFrom):
             names = [a.name for a in node.names] + [getattr(node, "module", "") or ""]
             assert not any(n.startswith(("dartpy", "planexec.hw.sim")) for n in names)
+
+
+def test_point_under_the_head_cannot_be_centred() -> None:
+    mod, _, _ = module()
+    p = mod.params.p
+    with pytest.raises(IllegalCommand, match="centre"):
+        mod.predict((p[0], p[1], 0.0))

@@ -184,3 +184,21 @@ def test_save_frame_png_writes_a_picture_with_overlays(tmp_path: Path) -> None:
 def test_bad_overlay_is_refused(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="overlay"):
         save_frame_png(np.zeros((256, 333)), tmp_path / "x.png", overlays=[np.zeros(3)])
+
+
+def test_slightly_interpenetrating_boxes_are_still_ordered() -> None:
+    """Physics contacts overlap by a fraction of a millimetre. A cube standing on the far
+    part of a wide plate is nearer the camera than the plate there, though the plate's
+    centre is nearer: only the separating plane (with contact slack) orders them right."""
+    params, pan, tilt, foc = aimed()
+    plate = RenderBox("plate", np.array([0.0, 0.0, 0.1 * INCH]), np.eye(3),
+                      np.array([3.0, 3.0, 0.1]) * INCH, (0.3,) * 6)
+    on_plate = cube("A", 0.0, 2.2 * INCH, size=1.25 * INCH, z0=0.2 * INCH - 4e-4, yaw=0.0,
+                    volts=(0.8,) * 6)
+    eye = cm.lens_centre(params, pan, tilt)
+    assert np.linalg.norm(plate.centre - eye) < np.linalg.norm(on_plate.centre - eye)
+    # a point on the cube's front face just above the plate
+    p = on_plate.centre + [0, -0.625 * INCH, -0.55 * INCH]
+    x, y = cm.project(params, p, pan, tilt, foc)
+    for order in ([plate, on_plate], [on_plate, plate]):
+        assert sharp(order)[round(y), round(x)] == pytest.approx(0.8)

@@ -156,7 +156,11 @@ class CameraModule:
         """CAM_PRED: the state that would centre ``point`` with ``lens``; no servoing."""
         lens = self._camera.lens if lens is None else lens
         params = self.params_for(lens)
-        pan, tilt, rng = cm.centre_angles(params, point)
+        try:
+            pan, tilt, rng = cm.centre_angles(params, point)
+        except ValueError as exc:  # a point under the head: no setting centres it
+            raise IllegalCommand(f"cannot centre the camera on {tuple(point)}: {exc}",
+                                 point=list(map(float, point))) from None
         foc = cm.foc_for_range(params.focal_length, rng)
         self._pred = CameraState(params, pan, tilt, foc, rng, lens,
                                  cm.col_matrix(params, pan, tilt, foc))

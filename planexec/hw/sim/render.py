@@ -40,6 +40,9 @@ log = logging.getLogger(__name__)
 
 _NEAR = 1e-3
 """Faces with a vertex closer than this (m, c.c.s. depth) to the lens are not drawn."""
+_CONTACT_SLACK = 1e-3
+"""Boxes may interpenetrate this much (m; contacts in the physics) and still be ordered
+by the separating-plane test."""
 _MIN_SIGMA = 0.15
 """Gaussian blur below this many pixels is not applied."""
 _SUBSAMPLES = 16
@@ -162,7 +165,7 @@ def _separating_order(a: RenderBox, ca: np.ndarray, b: RenderBox, cb: np.ndarray
     A face plane of one convex box with the whole other box on its outer side
     separates them; the box on the camera's side of it is the nearer one.
     """
-    eps = 1e-7
+    eps = _CONTACT_SLACK
     for box, other in ((a, cb), (b, ca)):
         centre = np.asarray(box.centre, dtype=np.float64)
         half = np.asarray(box.half_extents, dtype=np.float64)

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 from enum import Enum
+from functools import lru_cache
 
 import numpy as np
 
@@ -50,6 +51,10 @@ class Perimeter:
 
     @classmethod
     def of(cls, width: int, height: int) -> Perimeter:
+        return _perimeter(width, height)
+
+    @classmethod
+    def build(cls, width: int, height: int) -> Perimeter:
         w, h = width, height
         pts = ([(0, y) for y in range(h)] + [(x, h - 1) for x in range(1, w)]
                + [(w - 1, y) for y in range(h - 2, -1, -1)]
@@ -64,6 +69,11 @@ class Perimeter:
         """Index of a window corner: 0 top-left, 1 bottom-left, 2 bottom-right, 3 top-right."""
         w, h = self.width, self.height
         return (0, h - 1, h - 1 + w - 1, 2 * (h - 1) + w - 1)[corner]
+
+
+@lru_cache(maxsize=64)
+def _perimeter(width: int, height: int) -> Perimeter:
+    return Perimeter.build(width, height)
 
 
 def startcorner(form_first: tuple[float, float] | None, width: int, height: int) -> int:
@@ -112,7 +122,9 @@ def perimeter(labels: Labels, per: Perimeter, start_corner: int,
 def follow(labels: Labels, x0: int, y0: int, first_dir: int,
            min_points: int) -> list[tuple[int, int]] | Rejection:
     """FOLLOW: walk the boundary of the region at (x0, y0), right hand on the wall, until
-    it meets the perimeter again (3.2.2, fig. 17).
+    it meets the perimeter again (3.2.2, fig. 17). A walk that first runs along the
+    perimeter (the region touches it there) continues until it has been inside the
+    window; the perimeter points before the last one are not kept.
 
     The neighbours are checked counter-clockwise; the first one checked is the wall
     point ahead on the perimeter at the start, then the diagonal clockwise of the last
@@ -131,6 +143,7 @@ def follow(labels: Labels, x0: int, y0: int, first_dir: int,
     first = cur
     pts = [(x0, y0)]
     d0 = first_dir
+    lead = 1  # points at the start that lie on the perimeter
     max_steps = 4 * w * h
     xmax, ymax = w - 1, h - 1
     for _ in range(max_steps):
@@ -147,13 +160,16 @@ def follow(labels: Labels, x0: int, y0: int, first_dir: int,
         y, x = divmod(cur, wp)
         x -= 1
         y -= 1
+        on_edge = x == 0 or y == 0 or x == xmax or y == ymax
+        if on_edge and lead == len(pts):
+            lead += 1  # still running along the perimeter: not yet inside the window
         pts.append((x, y))
-        if x == 0 or y == 0 or x == xmax or y == ymax:
+        if on_edge and lead < len(pts):
             break
         d0 = (d - 1) & 7 if d % 2 == 0 else (d - 2) & 7
     else:
         return Rejection.LOOP
-    pts = prune(pts)
+    pts = prune(pts[lead - 1:])
     if len(pts) < min_points:
         return Rejection.SHORT
     return pts

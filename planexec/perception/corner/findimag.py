@@ -12,8 +12,20 @@ import numpy as np
 from planexec.errors import WindowReadError
 from planexec.hw.window import Clips, ImageSource, Intensities, Window
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
-from planexec.perception.corner.fits import Fit, FitRejection, cornfit, refine
-from planexec.perception.corner.histogram import histo, openclip, setclip, slice_regions, uniform
+from planexec.perception.corner.fits import (
+    Fit,
+    FitRejection,
+    cornfit,
+    refine,
+    region_levels,
+)
+from planexec.perception.corner.histogram import (
+    histo,
+    openclip,
+    setclip,
+    slice_regions,
+    uniform,
+)
 from planexec.perception.corner.matching import colt, orient_line, relint
 from planexec.perception.corner.types import Feature, FeatureQuery, FindFailure
 
@@ -108,10 +120,8 @@ def _feature(fit: Fit, b: Boundary, window: Window, query: FeatureQuery) -> Feat
     ox, oy = window.origin
     lighter = b.region > b.wall
     if fit.is_line:
-        d = fit.dir_a
-        px, py = fit.point_a
-        s = float(((b.xs - px) * -d[1] + (b.ys - py) * d[0]).mean())
-        sides, inside = orient_line(d, 1.0 if s >= 0 else -1.0, lighter, query.inside,
+        # dir_a is the walk's direction; the traced region is on its left (as seen).
+        sides, inside = orient_line(fit.dir_a, -1.0, lighter, query.inside,
                                     query.form[0] if query.form else None)
     else:
         sides, inside = relint(fit, lighter)
@@ -141,7 +151,9 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
         return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ, detail=str(exc))
     tr.clips, tr.intensities = clips, intens
     h, w = intens.shape
-    sl = slice_regions(histo(intens), w, h, query.effective_bounds)  # SLICE
+    hist = histo(intens)
+    sl = slice_regions(hist, w, h, query.effective_bounds,           # SLICE
+                       by_mass=query.method == "improved")
     tr.maxima, tr.bounds = sl.maxima, sl.bounds
     if not sl.bounds:                                                # SLICE exit 2
         tr.outcome = FindFailure.ONE_PEAK.value
@@ -151,6 +163,8 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
     start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
     values = intens.astype(np.float64)
     ox, oy = window.origin
+    levels = (region_levels(hist, sl.maxima, sl.bounds) if query.method == "improved"
+              else {})
     worst = -1
     accepted: list[Feature] = []
 
@@ -169,7 +183,9 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
                  else FindFailure.VERTEX_OUTSIDE)
             continue
         if query.method == "improved":
-            fit = refine(fit, b.xs, b.ys, values, labels, b.region, b.wall)
+            lr, lw = levels.get(b.region), levels.get(b.wall)
+            if lr is not None and lw is not None:
+                fit = refine(fit, values, (lr, lw))
         tr.fits.append(fit)
         feat = _feature(fit, b, window, query)
         if query.inside is not None and feat.inside != query.inside:  # RELINT

@@ -24,8 +24,6 @@ from enum import Enum
 import numpy as np
 import numpy.typing as npt
 
-from planexec.perception.corner.histogram import Labels
-
 Array = npt.NDArray[np.float64]
 
 LINE_THRESHOLD = 0.25
@@ -34,9 +32,10 @@ CORNER_THRESHOLD = 0.5
 """Largest mean distance from the two lines of a corner (3.2.2 CORNFIT)."""
 BREAK_MARGIN = 3
 """The break runs from after the 3rd point to before the 3rd from last."""
-SPAN = 6
-"""Samples summed across an edge by the subpixel refinement."""
-VERTEX_CLEARANCE = 1.2
+MARGINS = (0.8, 0.15)
+"""How far beyond the edge's blur the spans reach, first and later iterations: the
+integer fit is up to half a pixel off, a refined one far less."""
+VERTEX_CLEARANCE = 0.5
 """Spans closer than this to the other side are not used (raster units)."""
 LINE_ANGLE = math.radians(8.0)
 """A refined corner whose sides are this close to a straight angle is a line."""
@@ -72,7 +71,8 @@ class Fit:
 
 def tls_line(xs: Array, ys: Array) -> tuple[float, float, float, float]:
     """Total-least-squares line: centroid (cx, cy) and unit direction (dx, dy)."""
-    cx, cy = float(xs.mean()), float(ys.mean())
+    n = len(xs)
+    cx, cy = float(xs.sum()) / n, float(ys.sum()) / n
     u, v = xs - cx, ys - cy
     a, b, c = float(u @ u), float(u @ v), float(v @ v)
     theta = 0.5 * math.atan2(2.0 * b, a - c)
@@ -165,45 +165,61 @@ def cornfit(xs: Array, ys: Array, width: int, height: int) -> Fit | FitRejection
 # ------------------------------------------------------------------ improved path
 
 
-def interior_mean(values: Array, labels: Labels, label: int) -> float | None:
-    """Mean intensity of the samples of region ``label`` whose 8 neighbours share it."""
-    h, w = labels.shape
-    pad = np.pad(labels, 1, mode="edge")
-    same = labels == label
-    inner = same.copy()
-    for dy in (0, 1, 2):
-        for dx in (0, 1, 2):
-            if dx != 1 or dy != 1:
-                inner &= pad[dy:dy + h, dx:dx + w] == label
-    if inner.any():
-        return float(values[inner].mean())
-    return float(values[same].mean()) if same.any() else None
+LEVEL_REACH = 2
+"""Region levels are histogram means within this many levels of the region's peak."""
+
+
+def region_levels(hist: npt.NDArray[np.int64], maxima: tuple[int, ...],
+                  bounds: tuple[float, ...]) -> dict[int, float]:
+    """The intensity of each SLICE region: the mean of the histogram within
+    LEVEL_REACH levels of its highest maximum, so that the blurred edge samples and
+    the noise tails do not bias it."""
+    edges = (-1.0, *bounds, 16.0)
+    out: dict[int, float] = {}
+    for k in range(len(edges) - 1):
+        lo, hi = edges[k], edges[k + 1]
+        peaks = [m for m in maxima if lo < m <= hi]
+        if not peaks:
+            continue
+        p = max(peaks, key=lambda m: hist[m])
+        a = max(int(math.floor(lo)) + 1, p - LEVEL_REACH)
+        b = min(int(math.floor(hi)), p + LEVEL_REACH, len(hist) - 1)
+        hs = hist[a:b + 1]
+        n = int(hs.sum())
+        out[k] = float((np.arange(a, b + 1) * hs).sum() / n) if n else float(p)
+    return out
 
 
 def edge_samples(values: Array, line: tuple[float, float, float, float], region_side: float,
-                 level_region: float, level_wall: float) -> tuple[Array, Array]:
-    """Subpixel edge positions along the rows (steep lines) or columns (flat lines)
-    the line crosses: (j0 - 0.5) + the sum of the normalised intensities over a span
-    starting on the side of lower index. ``region_side`` is the sign of the normal
-    (-dy, dx) on the traced region's side."""
+                 level_region: float, level_wall: float, steep: bool,
+                 margin: float) -> tuple[Array, Array]:
+    """Subpixel edge positions along the rows (``steep``) or columns the line crosses:
+    (j0 - 0.5) + the sum of the normalised intensities over a span from j0 that
+    covers the edge's blur plus ``margin`` (the line's uncertainty) on each side.
+    ``region_side`` is the sign of the normal (-dy, dx) on the traced region's side."""
     h, w = values.shape
     cx, cy, dx, dy = line
-    steep = abs(dy) >= abs(dx)
     if not steep:  # scan columns: transpose the problem
         values = values.T
         cx, cy, dx, dy = cy, cx, dy, dx
         h, w = w, h
         region_side = -region_side  # transposing mirrors the normal
+    if abs(dy) < 1e-6:
+        empty = np.empty(0)
+        return empty, empty
+    slope = dx / dy
+    reach = 0.5 + 0.5 * abs(slope) + margin
+    length = int(math.floor(2.0 * reach)) + 2
     rows = np.arange(h, dtype=np.float64)
-    xl = cx + (rows - cy) * dx / dy
-    j0 = np.floor(xl).astype(np.int64) - 2
-    ok = (j0 >= 0) & (j0 + SPAN - 1 <= w - 1)
+    xl = cx + (rows - cy) * slope
+    j0 = np.ceil(xl - reach).astype(np.int64)
+    ok = (j0 >= 0) & (j0 + length - 1 <= w - 1)
     if not ok.any():
         empty = np.empty(0)
         return empty, empty
     rows_i = np.flatnonzero(ok)
     j0 = j0[ok]
-    span = values[rows_i[:, None], j0[:, None] + np.arange(SPAN)]
+    span = values[rows_i[:, None], j0[:, None] + np.arange(length)]
     # The lower-index side is where the normal (-dy, dx) points along -x: sign(dy).
     low_is_region = (region_side > 0) == (dy > 0)
     lo_level, hi_level = ((level_region, level_wall) if low_is_region
@@ -214,86 +230,112 @@ def edge_samples(values: Array, line: tuple[float, float, float, float], region_
     return (pos, along) if steep else (along, pos)
 
 
+_SPAN_POINTS = np.linspace(-1.0, 1.0, 7)
+
+
 def _ray_clearance(px: Array, py: Array, steep: bool, vertex: tuple[float, float],
-                   d: tuple[float, float]) -> Array:
-    """Smallest distance from each sample's span to the ray from the vertex along d."""
-    offs = np.linspace(-3.0, 3.0, 13)
+                   d: tuple[float, float], reach: float) -> Array:
+    """Distance from each sample's span (half-length ``reach`` along the scan axis,
+    probed at 7 points) to the ray from the vertex along d."""
+    offs = _SPAN_POINTS * reach
     if steep:
-        sx, sy = px[:, None] + offs, np.broadcast_to(py[:, None], (len(py), 13))
+        rx, ry = (px - vertex[0])[:, None] + offs, (py - vertex[1])[:, None]
     else:
-        sx, sy = np.broadcast_to(px[:, None], (len(px), 13)), py[:, None] + offs
-    rx, ry = sx - vertex[0], sy - vertex[1]
+        rx, ry = (px - vertex[0])[:, None], (py - vertex[1])[:, None] + offs
     t = np.maximum(rx * d[0] + ry * d[1], 0.0)
     return np.hypot(rx - t * d[0], ry - t * d[1]).min(axis=1)
 
 
+BOTH_SCANS = 0.5
+"""Lines whose normal has both components above this are scanned along rows and
+columns (edges within 30-60 degrees of the axes)."""
+
+
 def _side_samples(values: Array, line: tuple[float, float, float, float], region_side: float,
                   levels: tuple[float, float], vertex: tuple[float, float] | None,
-                  own: tuple[float, float] | None, other: tuple[float, float] | None
-                  ) -> tuple[Array, Array]:
-    xs, ys = edge_samples(values, line, region_side, *levels)
-    if vertex is not None and other is not None and own is not None and len(xs):
-        steep = abs(line[3]) >= abs(line[2])
-        keep = ((xs - vertex[0]) * own[0] + (ys - vertex[1]) * own[1] > 0.5)
-        keep &= _ray_clearance(xs, ys, steep, vertex, other) > VERTEX_CLEARANCE
-        xs, ys = xs[keep], ys[keep]
-    return xs, ys
+                  own: tuple[float, float] | None, other: tuple[float, float] | None,
+                  margin: float) -> tuple[Array, Array]:
+    _, _, dx, dy = line
+    scans = [abs(dy) >= abs(dx)]
+    if min(abs(dx), abs(dy)) >= BOTH_SCANS:
+        scans = [True, False]
+    out_x, out_y = [], []
+    for steep in scans:
+        xs, ys = edge_samples(values, line, region_side, *levels, steep, margin)
+        if vertex is not None and other is not None and own is not None and len(xs):
+            slope = abs(dx / dy) if steep else abs(dy / dx)
+            reach = 1.0 + 0.5 * slope + margin
+            keep = ((xs - vertex[0]) * own[0] + (ys - vertex[1]) * own[1] > 0.5)
+            keep &= _ray_clearance(xs, ys, steep, vertex, other, reach) > VERTEX_CLEARANCE
+            xs, ys = xs[keep], ys[keep]
+        out_x.append(xs)
+        out_y.append(ys)
+    if len(out_x) == 1:
+        return out_x[0], out_y[0]
+    return np.concatenate(out_x), np.concatenate(out_y)
 
 
-def _region_side(xs: Array, ys: Array, line: tuple[float, float, float, float]) -> float:
-    cx, cy, dx, dy = line
-    s = float(((xs - cx) * -dy + (ys - cy) * dx).mean())
-    return 1.0 if s >= 0 else -1.0
+def _aligned(new: tuple[float, float, float, float],
+             old: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+    """``new`` with its direction flipped, if need be, to agree with ``old``'s."""
+    if new[2] * old[2] + new[3] * old[3] < 0:
+        return new[0], new[1], -new[2], -new[3]
+    return new
 
 
-def refine(fit: Fit, bxs: Array, bys: Array, values: Array, labels: Labels,
-           region: int, wall: int, iterations: int = 2) -> Fit:
-    """The improved fit: lines through subpixel edge positions (module docstring).
-    Falls back to ``fit`` when the window gives too few samples."""
-    lr = interior_mean(values, labels, region)
-    lw = interior_mean(values, labels, wall)
-    if lr is None or lw is None or abs(lr - lw) < 1.0:
+def refine(fit: Fit, values: Array, levels: tuple[float, float],
+           iterations: int = len(MARGINS)) -> Fit:
+    """The improved fit: lines through subpixel edge positions (module docstring),
+    started from the integer fit. ``levels`` are the intensities of the traced region
+    and of the wall. Falls back to ``fit`` when the window gives too few samples.
+
+    The traced region lies left (as seen) of the walk, so it is on the side of the
+    normal (-dy, dx) of side a's direction from the vertex, and on the other side
+    for side b and for a line's walk direction.
+    """
+    if abs(levels[0] - levels[1]) < 1.0:
         return fit
-    levels = (lr, lw)
-    h, w = labels.shape
+    h, w = values.shape
     if fit.is_line:
-        line = tls_line(bxs, bys)
-        side = _region_side(bxs, bys, line)
-        for _ in range(iterations):
-            sx, sy = _side_samples(values, line, side, levels, None, None, None)
+        d = fit.dir_a
+        line = (fit.point_a[0], fit.point_a[1], d[0], d[1])
+        for it in range(iterations):
+            sx, sy = _side_samples(values, line, -1.0, levels, None, None, None, MARGINS[it])
             if len(sx) < 3:
                 return fit
-            line = tls_line(sx, sy)
+            line = _aligned(tls_line(sx, sy), line)
         res = mean_distance(sx, sy, line)
-        out = _line_fit(sx, sy, line, res, refined=True)
-        t0 = _project_span(bxs, bys, line)
-        return Fit(True, t0, out.dir_a, out.dir_b, res, out.point_a, out.point_b,
-                   fit.split, True)
-    k = fit.split
-    la, lb = tls_line(bxs[:k], bys[:k]), tls_line(bxs[k:], bys[k:])
-    sa, sb = _region_side(bxs[:k], bys[:k], la), _region_side(bxs[k:], bys[k:], lb)
-    v, da, db = fit.vertex, fit.dir_a, fit.dir_b
-    for _ in range(iterations):
-        ax, ay = _side_samples(values, la, sa, levels, v, da, db)
-        bx, by = _side_samples(values, lb, sb, levels, v, db, da)
+        cx, cy, dx, dy = line
+        # Keep the vertex where the integer fit's midpoint projects onto the new line.
+        t = (fit.vertex[0] - cx) * dx + (fit.vertex[1] - cy) * dy
+        return Fit(True, (cx + t * dx, cy + t * dy), (dx, dy), (-dx, -dy), res, (cx, cy),
+                   (cx, cy), fit.split, True)
+    da, db = fit.dir_a, fit.dir_b
+    la = (fit.point_a[0], fit.point_a[1], da[0], da[1])
+    lb = (fit.point_b[0], fit.point_b[1], db[0], db[1])
+    v = fit.vertex
+    for it in range(iterations):
+        m = MARGINS[it]
+        ax, ay = _side_samples(values, la, 1.0, levels, v, da, db, m)
+        bx, by = _side_samples(values, lb, -1.0, levels, v, db, da, m)
         if len(ax) < 3 or len(bx) < 3:
             return fit
-        la, lb = tls_line(ax, ay), tls_line(bx, by)
+        la, lb = _aligned(tls_line(ax, ay), la), _aligned(tls_line(bx, by), lb)
         nv = intersect(la, lb)
         if nv is None:
             return fit
         v = nv
-        da = _toward((la[2], la[3]), v, (float(ax.mean()), float(ay.mean())))
-        db = _toward((lb[2], lb[3]), v, (float(bx.mean()), float(by.mean())))
+        da, db = (la[2], la[3]), (lb[2], lb[3])
     res = (mean_distance(ax, ay, la) * len(ax) + mean_distance(bx, by, lb) * len(bx)) / (
         len(ax) + len(bx))
     if math.acos(max(-1.0, min(1.0, -(da[0] * db[0] + da[1] * db[1])))) < LINE_ANGLE:
-        return refine(Fit(True, fit.vertex, fit.dir_a, fit.dir_b, fit.residual, fit.point_a,
-                          fit.point_a, len(bxs)), bxs, bys, values, labels, region, wall,
-                      iterations)
+        # Nearly straight: a line, walked in along side a and out along side b.
+        walk = (-fit.dir_a[0], -fit.dir_a[1])
+        return refine(Fit(True, fit.vertex, walk, fit.dir_a, fit.residual, fit.vertex,
+                          fit.vertex, fit.split), values, levels, iterations)
     if not inside_window(v, w, h):
         return fit
-    return Fit(False, v, da, db, res, (la[0], la[1]), (lb[0], lb[1]), k, True)
+    return Fit(False, v, da, db, res, (la[0], la[1]), (lb[0], lb[1]), fit.split, True)
 
 
 def _project_span(xs: Array, ys: Array, line: tuple[float, float, float, float]

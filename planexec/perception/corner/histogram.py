@@ -83,12 +83,49 @@ def find_maxima(hist: npt.NDArray[np.int64], threshold: float) -> tuple[int, ...
     return tuple(int(i) for i in np.flatnonzero(ok))
 
 
+VALLEY = 0.5
+"""Improved SLICE: two maxima are distinct regions only if the histogram between them
+falls below this share of the lower one."""
+
+
+def find_maxima_by_mass(hist: npt.NDArray[np.int64], threshold: float) -> tuple[int, ...]:
+    """The improved SLICE ("a more detailed analysis of the histogram", 3.2.2): a
+    maximum counts when the samples in its hill, not at its top level alone, exceed
+    the threshold, and neighbouring maxima without a noticeable valley between them
+    are one region. Noise spreads a small region over several levels; this keeps it."""
+    h = [0, *(int(v) for v in hist), 0]
+    n = len(h)
+    tops = [i for i in range(1, n - 1) if h[i] > 0 and h[i] >= h[i - 1] and h[i] > h[i + 1]]
+    kept: list[int] = []
+    for i in tops:
+        lo = i
+        while lo > 1 and h[lo - 1] <= h[lo] and h[lo - 1] > 0:
+            lo -= 1
+        hi = i
+        while hi < n - 2 and h[hi + 1] <= h[hi] and h[hi + 1] > 0:
+            hi += 1
+        if sum(h[lo:hi + 1]) <= threshold:
+            continue
+        if kept:
+            j = kept[-1]
+            valley = min(h[j:i + 1])
+            if valley > VALLEY * min(h[i], h[j]):
+                if h[i] > h[j]:
+                    kept[-1] = i
+                continue
+        kept.append(i)
+    return tuple(i - 1 for i in kept)
+
+
 def slice_regions(hist: npt.NDArray[np.int64], width: int, height: int,
-                  bounds: Literal["high", "low", "all"] = "all") -> Slicing:
+                  bounds: Literal["high", "low", "all"] = "all",
+                  by_mass: bool = False) -> Slicing:
     """SLICE: bounds at the midpoints between maxima (3.2.2, fig. 14); ``high`` / ``low``
     merge all regions but the highest / lowest into one (the anti-shadow option, fig. 15).
-    Fewer than two maxima gives an empty ``bounds``."""
-    maxima = find_maxima(hist, peak_threshold(width, height))
+    Fewer than two maxima gives an empty ``bounds``. ``by_mass`` selects the improved
+    maxima (:func:`find_maxima_by_mass`) instead of the thesis' rule."""
+    thr = peak_threshold(width, height)
+    maxima = find_maxima_by_mass(hist, thr) if by_mass else find_maxima(hist, thr)
     mids = tuple((a + b) / 2.0 for a, b in zip(maxima, maxima[1:], strict=False))
     if mids and bounds == "high":
         mids = mids[-1:]

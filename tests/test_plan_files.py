@@ -270,3 +270,32 @@ def test_schema_rejects_bad_plans_an_editor_can_see(name: str) -> None:
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate(_yaml(PLANS / "bad" / f"{name}.yaml"),
                             plan_json_schema(testing=True))
+
+
+LOOP_OPEN_MOVE = ("  - loop: {until: 'attempt > 1', max: 2, steps: "
+                  "[{skill: PLT_OPEN, args: {opening: 1 in}}, {skill: PLT_MOVE_BY}]}\n")
+RETRY_CASES = {
+    "guard-on-incremental-move": (
+        "steps:\n  - skill: PLT_MOVE_BY\n"
+        "    on_failure: [{match: {failure: guard}, action: retry}]\n", None),
+    "skill-outside-loops": (
+        "steps:\n  - {skill: PLT_OPEN, args: {opening: 1 in}}\n  - {skill: PLT_MOVE_BY}\n"
+        "on_failure: [{match: {skill: PLT_OPEN}, action: retry}]\n", None),
+    "skill-inside-a-loop-with-a-move": (
+        f"steps:\n{LOOP_OPEN_MOVE}on_failure: [{{match: {{skill: PLT_OPEN}}, action: retry}}]\n",
+        "could repeat PLT_MOVE_BY (inside step 'loop_1'"),
+    "guard-escalated-to-a-loop": (
+        f"steps:\n{LOOP_OPEN_MOVE}on_failure: [{{match: {{failure: guard}}, action: retry}}]\n",
+        "could repeat PLT_MOVE_BY (inside step 'loop_1'"),
+}
+
+
+@pytest.mark.parametrize("case", RETRY_CASES)
+def test_retry_is_refused_only_where_it_could_repeat_a_move(tmp_path: Path, case: str) -> None:
+    body, fragment = RETRY_CASES[case]
+    text = f"plan: R\n{body}"
+    if fragment is None:
+        load_plan(tmp_path / "r.yaml", text=text)
+    else:
+        with pytest.raises(PlanError, match=re.escape(fragment)):
+            load_plan(tmp_path / "r.yaml", text=text)

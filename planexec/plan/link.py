@@ -319,21 +319,38 @@ class _Linker:
                            f"{loc}: {e.get('msg')}", (*p, "value")) from None
 
     def check_retry(self, r: Route, p: PathKey, covered: list[Any], owner: str) -> None:
+        """A retry may repeat any unit the route can apply to: a skill step, or (after an
+        escalation) a loop or plan call with all it contains. Each such unit the route
+        can match must repeat only idempotent skills (5.1.6)."""
         fam = r.match.failure
-        if fam is not None and (fam == "guard" or fam.startswith("guard.")):
-            return  # a guard fails before the command: repeating it repeats nothing
-        if r.match.skill is not None:
-            cands = [r.match.skill]
-        else:
-            cands = sorted({s.skill for s in _skills_under(covered)})
-        for name in cands:
-            cls = self.registry.get(name)
-            if not cls.idempotent:
-                how = ("" if r.match.skill else
-                       "; narrow the route with match.skill, or use action: recover")
-                raise self.err(f"a retry route of {owner} could repeat {name}, which is not "
-                               "idempotent (an incremental move must not be repeated "
+        guard_only = fam is not None and (fam == "guard" or fam.startswith("guard."))
+        for unit in _units(covered):
+            inside = _skills_under([unit])
+            names = {s.skill for s in inside}
+            if r.match.skill is not None and r.match.skill not in names:
+                continue
+            if guard_only and isinstance(unit, SkillStep):
+                continue  # a guard fails before the command: repeating it repeats nothing
+            for name in sorted(names):
+                if self.registry.get(name).idempotent:
+                    continue
+                what = ("" if isinstance(unit, SkillStep) else
+                        f" (inside step {unit.id!r}, which a retry would run again)")
+                how = ("; narrow the route with match.skill, or use "
+                       "action: recover" if len(covered) > 1 or what else "")
+                raise self.err(f"a retry route of {owner} could repeat {name}{what}, which "
+                               "is not idempotent (an incremental move must not be repeated "
                                f"blindly, thesis 5.1.6){how}", (*p, "action"))
+
+
+def _units(steps: list[Any]) -> list[Any]:
+    """Every step a route over ``steps`` may act on: the steps and, in loops, theirs."""
+    out: list[Any] = []
+    for s in steps:
+        out.append(s)
+        if isinstance(s, LoopStep):
+            out.extend(_units(s.loop.steps))
+    return out
 
 
 def link(plan: Plan, marks: Marks, path: Path, library: Any) -> None:

@@ -19,7 +19,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from planexec.errors import CameraFault, IllegalCommand, PotNoise, WindowReadError
+from planexec.errors import IllegalCommand, PotNoise, WindowReadError
 from planexec.hw.clock import SimClock
 from planexec.hw.protocols import PotReading
 from planexec.hw.sim.render import RenderBox, render_frame
@@ -232,10 +232,6 @@ class SimCamera:
             "tilt_pot_offset": b.tilt_pot_offset + d_tilt_offset,
             "focus_offset": b.focus_offset + d_focus_offset,
         })
-
-    def fail_servo(self, message: str = "camera servo error") -> None:
-        """Raise the fault a stuck servo reports (for the injector's use)."""
-        raise CameraFault(message)
 
     # --------------------------------------------------------------- truth
 

@@ -136,3 +136,41 @@ def test_focus_updating_corrects_the_focus_pot_constants() -> None:
     assert np.max(np.abs(old - true)) > 5 * INCH
     assert np.max(np.abs(new - true)) < 0.6 * INCH
     assert rig.module.params.focus_offset == update.params.focus_offset
+
+
+# ------------------------------------------------------------- on the simulator
+
+
+def calibration_scene(field: bool = False) -> dict[str, object]:
+    """The default scene with the table cleared (4.4: nothing else on the table),
+    the pot constants drifted by 12 and -10 mrad (about 20 raster units), the
+    arm's repeatability as built and, unless ``field``, no coordination error field."""
+    import copy
+    from pathlib import Path
+
+    import yaml
+
+    path = Path(__file__).resolve().parents[1] / "planexec" / "data" / "scenes" / "default.yaml"
+    data = copy.deepcopy(yaml.safe_load(path.read_text(encoding="utf-8")))
+    data["objects"] = []
+    data["camera"]["drift"] = {"pan_pot_offset": "12 mrad", "tilt_pot_offset": "-10 mrad"}
+    if not field:
+        data["arm"]["error_field"] = {"max": 0.0, "z_max": 0.0}
+    return data
+
+
+def test_on_the_simulator_one_run_brings_20_raster_units_under_1() -> None:
+    from planexec.hw.sim import Simulator
+    from planexec.perception.calibration import model_disagreement
+
+    sim = Simulator.from_scene(calibration_scene(), seed=0)
+    true = sim.truth.camera_params()           # for scoring only; the robot never sees it
+    module = CameraModule(sim.camera, sim.believed.camera)
+    rig = HandMarkRig(sim.arm, sim.hand, sim.camera, module)
+    before = model_disagreement(module.params, true)
+    update = update_pan_tilt(rig)
+    after = model_disagreement(module.params, true)
+    assert 17 < before < 25
+    assert update.found == 13
+    assert 17 < update.before < 25               # measured on the hand-mark
+    assert after < 1.0

@@ -34,8 +34,11 @@ from planexec.hw.window import Window
 from planexec.perception.autofocus import PotFocusDrive, autofocus
 from planexec.perception.camera import (
     CameraParams,
+    angles_to_pots,
     centre_angles,
     foc_for_range,
+    foc_to_focus_pot,
+    focus_pot_to_foc,
     image_to_camera_direction,
     pots_to_angles,
     project,
@@ -303,6 +306,32 @@ def prediction_errors(rig: HandMarkRig,
             continue
         out.append(obs.error)
     return out
+
+
+def model_disagreement(model: CameraParams, reference: CameraParams, *, count: int = 200,
+                       spread: float = 40.0, seed: int = 0) -> float:
+    """Mean image distance (raster units) between what ``model`` and ``reference``
+    predict for the same pot readings: table points up to 4 in high anywhere over
+    the middle 24 x 24 in of the table, seen up to ``spread`` raster units from the
+    image centre. Benchmarks and tests use it with the true model as reference
+    (the measured hand-mark errors also contain the arm's repeatability)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        pt = np.array([rng.uniform(-12, 12) * INCH, rng.uniform(-12, 12) * INCH,
+                       rng.uniform(0, 4) * INCH])
+        pan, tilt, w = centre_angles(reference, pt)
+        foc = foc_for_range(reference.focal_length, w)
+        per_raster = 1.0 / (foc * reference.kx)
+        pan += rng.uniform(-spread, spread) * per_raster
+        tilt += rng.uniform(-spread, spread) * per_raster
+        pan_pot, tilt_pot = angles_to_pots(reference, pan, tilt)
+        x0, y0 = project(reference, pt, pan, tilt, foc)
+        mpan, mtilt = pots_to_angles(model, pan_pot, tilt_pot)
+        mfoc = focus_pot_to_foc(model, foc_to_focus_pot(reference, foc))
+        x1, y1 = project(model, pt, mpan, mtilt, mfoc)
+        out.append(math.hypot(x1 - x0, y1 - y0))
+    return float(np.mean(out))
 
 
 # ------------------------------------------------------------------ focus (4.5)

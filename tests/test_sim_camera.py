@@ -91,15 +91,20 @@ def test_injected_read_failures_then_recovery() -> None:
     assert clock.now > 0.0
 
 
-def test_window_read_takes_up_to_a_frame_time() -> None:
+def test_window_read_waits_for_the_sampled_field_scan() -> None:
+    """One field in two is sampled (a field every 1/30 s); lines are scanned in 1/60 s."""
     cam, clock, _ = sim_camera([])
     times = []
-    for y in (20, 240, 128, 128):
+    for y in (20, 240, 128, 128, 20):
         t0 = clock.now
         cam.read_window(Window(166, y), OPEN)
         times.append(clock.now - t0)
-    assert all(0.0 < t <= 1 / 30 + 1e-12 for t in times)
-    assert times[1] > times[0]  # lower windows are scanned later in the field
+    scan = 18 / 256 / 60
+    assert all(0.0 < t <= 1 / 30 + scan + 1e-12 for t in times)
+    assert times[0] == pytest.approx(29 / 256 / 60)  # lines 11..28 of the first field
+    assert times[1] == pytest.approx((249 - 29) / 256 / 60)  # further down the same field
+    assert times[3] == pytest.approx(1 / 30)  # the same window again: the next sampled field
+    assert times[4] < times[3]
 
 
 def test_frame_is_rendered_only_when_something_changed() -> None:

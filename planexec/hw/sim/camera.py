@@ -39,7 +39,9 @@ from planexec.units import INCH, Angle, Length
 log = logging.getLogger(__name__)
 
 FIELD_TIME = 1.0 / 60.0
-"""One field of the 60 fields/s raster (2.1.2); a window read waits for the next field."""
+"""One field of the 60 fields/s, 2:1 interlaced raster (2.1.2)."""
+SAMPLED_FIELD_PERIOD = 2 * FIELD_TIME
+"""Only one of the two fields is sampled (2.1.2): a sampled field starts every 1/30 s."""
 SERVO_PERIOD = 1.0 / 60.0
 """The servo compares pots with their targets 60 times a second (2.1.3)."""
 TURRET_STEP_TIME = 1.0
@@ -281,8 +283,12 @@ class SimCamera:
                                  pan=pan, tilt=tilt, foc=foc)
 
     def _advance_for_read(self, window: Window) -> None:
+        """Wait until a sampled field's scan has passed the whole window (2.1.2): the
+        scan must reach the window's first line after the request; the read ends when
+        it has passed the last line. At most 1/30 s plus the window's own scan time."""
         now = self._clock.now
-        start = math.ceil(now / FIELD_TIME - 1e-9) * FIELD_TIME
-        end = start + (window.lline + 1) / FRAME_HEIGHT * FIELD_TIME
-        self._clock.advance(max(0.0, end - now))
+        first = window.fline / FRAME_HEIGHT * FIELD_TIME
+        last = (window.lline + 1) / FRAME_HEIGHT * FIELD_TIME
+        start = math.ceil((now - first) / SAMPLED_FIELD_PERIOD - 1e-9) * SAMPLED_FIELD_PERIOD
+        self._clock.advance(max(0.0, start + last - now))
 

@@ -81,7 +81,7 @@ def transfer_duration(start: Array, goal: Array) -> float:
     """Seconds for a move_to: longer for longer moves, always under 4 s."""
     dist = float(np.linalg.norm(goal[:3] - start[:3])) + 2 * CLEARANCE
     turn = abs(math.remainder(float(goal[3] - start[3]), 2 * math.pi))
-    return min(MAX_DURATION, 0.8 + dist / 0.35 + turn / 2.0)
+    return min(MAX_DURATION, 1.0 + dist / 0.25 + turn / 2.0)
 
 
 def straight_duration(start: Array, goal: Array, speed: float) -> float:

@@ -192,9 +192,9 @@ def test_literal_args_are_validated_once_and_expressions_at_run_time() -> None:
 
 
 def test_expression_value_of_the_wrong_type_fails_naming_the_step(tmp_path: Path) -> None:
-    text = ("plan: T\nparams: {cube: {type: object, default: A}}\nsteps:\n"
+    text = ("plan: T\nparams: {cube: {type: object}}\nsteps:\n"
             "  - {id: mv, skill: PLT_MOVE_BY, args: {dx: '${cube}'}}\n")
-    step = load_plan(tmp_path / "t.yaml", text=text).steps[0]
+    step = load_plan(tmp_path / "t.yaml", text=text, overrides={"cube": "A"}).steps[0]
     assert isinstance(step, SkillStep)
     with pytest.raises(PlanError, match="t.yaml:4:5: step 'mv': argument dx of PLT_MOVE_BY"):
         step.make_args({"cube": "A"})

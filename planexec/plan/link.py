@@ -9,6 +9,7 @@ plans, and retry routes that could repeat a non-idempotent skill (5.1.6).
 
 from __future__ import annotations
 
+import ast
 import difflib
 from pathlib import Path
 from typing import Any
@@ -205,7 +206,9 @@ class _Linker:
                 literals[key] = value
             else:
                 exprs[key] = self.expr(text, scope, (*p, "args", key))
-        checked = self.validate_args(cls, step.skill, literals, set(exprs), (*p, "args"))
+        samples = self.param_samples(exprs)
+        checked = self.validate_args(cls, step.skill, literals, set(exprs), (*p, "args"),
+                                     samples)
         if exprs:
             step._exprs = exprs
         else:
@@ -222,11 +225,26 @@ class _Linker:
                            (*p, "save"))
         return {step.save: cls.Result}
 
+    def param_samples(self, exprs: dict[str, Any]) -> dict[str, tuple[Any, str]]:
+        """For ``"${name}"`` arguments naming a parameter with a default: that value, so
+        a parameter of the wrong type (an object name for a length) fails at load."""
+        out: dict[str, tuple[Any, str]] = {}
+        for key, expr in exprs.items():
+            spec = self.plan.params.get(expr.text)
+            if isinstance(expr.tree, ast.Name) and spec is not None and spec.default is not None:
+                out[key] = (coerce(spec.default, spec.type), expr.text)
+        return out
+
     def validate_args(self, cls: Any, skill: str, literals: dict[str, Any], exprs: set[str],
-                      path: PathKey) -> BaseModel | None:
-        """The validated Args when every value is literal; errors for bad literals."""
+                      path: PathKey, samples: dict[str, tuple[Any, str]] | None = None
+                      ) -> BaseModel | None:
+        """The validated Args when every value is literal; errors for bad literals (and
+        for parameters, at their defaults, passed whole as ``"${name}"``)."""
+        samples = samples or {}
+        values = {**literals, **{k: v for k, (v, _) in samples.items()}}
         try:
-            return cls.Args.model_validate(literals)
+            checked = cls.Args.model_validate(values)
+            return None if samples else checked
         except ValidationError as exc:
             for e in exc.errors():
                 loc = e.get("loc", ())
@@ -235,9 +253,14 @@ class _Linker:
                 key = loc[0] if loc else None
                 if e.get("type") == "missing":
                     raise self.err(f"{skill} needs argument {key!r}", path) from None
-                where = (*path, key) if key is not None and key in literals else path
+                where = (*path, key) if key is not None and key in values else path
                 msg = str(e.get("msg", "invalid value")).removeprefix("Value error, ")
                 sub = ".".join(str(x) for x in loc)
+                if key in samples:
+                    name = samples[key][1]
+                    spec = self.plan.params[name]
+                    msg += (f" (it is parameter {name!r}, of type {spec.type}, default "
+                            f"{spec.default!r})")
                 raise self.err(f"argument {sub!r} of {skill}: {msg}", where) from None
         return None
 

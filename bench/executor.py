@@ -20,7 +20,7 @@ from planexec.world import WorldModel
 
 
 def plan_text(steps: int) -> str:
-    body = "\n".join(f"  - skill: NOOP\n    guards: [II]" if i % 10 == 0 else "  - skill: NOOP"
+    body = "\n".join("  - skill: NOOP\n    guards: [II]" if i % 10 == 0 else "  - skill: NOOP"
                      for i in range(steps))
     return f"plan: BENCH\ndoc: {steps} no-op skill calls\nsteps:\n{body}\n"
 

@@ -104,12 +104,57 @@ def _overrides(items: Sequence[str]) -> dict[str, str]:
     return out
 
 
+SIM_MODULE = "planexec.hw.sim"
+DEFAULT_SCENE = Path(__file__).resolve().parent / "data" / "scenes" / "default.yaml"
+
+
+def _simulator_class() -> Any:
+    """The simulator class, or MissingComponentError saying what is not built."""
+    try:
+        module = importlib.import_module(SIM_MODULE)
+        cls = getattr(module, "Simulator", None)
+    except ImportError as exc:
+        raise MissingComponentError(
+            f"the DART simulation ({SIM_MODULE}) cannot be imported ({exc}); run with "
+            "--hardware none to use test doubles") from None
+    if cls is None or not hasattr(cls, "from_scene"):
+        raise MissingComponentError(
+            f"the DART simulation is not built yet: {SIM_MODULE}.Simulator.from_scene is "
+            "missing; run with --hardware none to use test doubles")
+    return cls
+
+
+def make_rig(kind: str, *, scene: str | None = None, faults: str | None = None,
+             seed: int = 0, world_state: str | None = None) -> Any:
+    """The hardware, believed models and starting world model for ``planexec run``.
+
+    The CLI, not the executor, touches the simulator (the wall). ``world_state``,
+    when it names an existing file, replaces the world model the scene gives
+    (what an earlier run learned serves the next, 5.1.5).
+    """
+    from planexec.exec.hardware import Rig, world_from_believed
+    from planexec.skills.base import Hardware
+    from planexec.world import WorldModel
+
+    saved = WorldModel.load(world_state) if world_state and Path(world_state).exists() else None
+    if kind == "none":
+        if scene is not None or faults is not None:
+            raise MissingComponentError("--scene and --faults need the simulator "
+                                        "(--hardware sim)")
+        from planexec.skills.testing import fake_hardware
+
+        return Rig(fake_hardware(), saved or WorldModel.empty())
+    sim = _simulator_class().from_scene(scene or DEFAULT_SCENE, seed=seed, faults=faults)
+    hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock)
+    believed = sim.believed
+    world = saved or world_from_believed(believed.objects)
+    return Rig(hw, world, believed, sim)
+
+
 def _missing_for_run(opts: argparse.Namespace) -> None:
     """Name everything a run lacks in one message (before loading anything heavy)."""
     missing: list[str] = []
     if opts.hardware == "sim":
-        from planexec.exec.hardware import _simulator_class
-
         try:
             _simulator_class()
         except MissingComponentError as exc:
@@ -122,7 +167,6 @@ def _missing_for_run(opts: argparse.Namespace) -> None:
 
 def cmd_run(opts: argparse.Namespace) -> int:
     from planexec.exec import JsonlSink, Trace, load_policy, run_plan
-    from planexec.exec.hardware import make_rig
 
     _missing_for_run(opts)
     plan = _load(opts.plan, opts, _overrides(opts.params))
@@ -133,7 +177,7 @@ def cmd_run(opts: argparse.Namespace) -> int:
     trace = Trace(sinks)
     try:
         report = run_plan(plan, hardware=rig.hardware, world=rig.world, seed=opts.seed,
-                          trace=trace, policy=policy)
+                          trace=trace, policy=policy, believed=rig.believed)
     finally:
         trace.close()
     if opts.world_state:

@@ -96,7 +96,7 @@ def test_bad_input_exits_2_with_one_line(plans, tmp_path, capsys, argv, message)
     assert len(err) == 1 and message in err[0], err
 
 
-def test_run_without_the_simulator_names_what_is_missing(tmp_path):
+def test_run_of_a_missing_plan_names_what_is_missing(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "planexec.cli", "run", "plans/stack.yaml"],
                           capture_output=True, text=True, cwd=tmp_path, timeout=60)
     assert proc.returncode == 2
@@ -124,3 +124,18 @@ def test_schema_prints_the_plan_json_schema(capsys):
 def test_graph_prints_mermaid(plans, capsys):
     assert main(["graph", str(plans["good"])]) == 0
     assert capsys.readouterr().out.startswith("flowchart")
+
+
+def test_run_on_the_simulator_starts_from_the_believed_scene(tmp_path, capsys):
+    plan = tmp_path / "move.yaml"
+    plan.write_text("plan: MOVE\nsteps:\n  - {skill: MOVETO_TEST, args: {x: 0, y: 0.1 in, "
+                    "z: 6 in}}\n", encoding="utf-8")
+    state, trace = tmp_path / "wm.json", tmp_path / "t.jsonl"
+    assert main(["run", str(plan), "--trace", str(trace), "--world-state", str(state)]) == 0
+    assert "MOVE: succeeded after 1 skill calls" in capsys.readouterr().out
+    wm = WorldModel.load(state)
+    assert {"A", "B"} <= set(wm.state.objects)  # the default scene's cubes, as believed
+    records = [json.loads(line) for line in trace.read_text().splitlines()]
+    moves = [r for r in records if r["kind"] == "hardware"]
+    assert [(m["part"], m["command"]) for m in moves] == [("arm", "move_to")]
+    assert moves[0]["t"] > 0  # the simulated clock ran

@@ -99,17 +99,17 @@ class Executor:
 
     def __init__(self, *, hardware: Hardware | None = None, world: WorldModel | None = None,
                  seed: int = 0, trace: Trace | None = None, policy: Policy | None = None,
-                 budgets: Budgets | None = None) -> None:
+                 budgets: Budgets | None = None, believed: Any = None) -> None:
         self.world = world if world is not None else WorldModel.empty()
         self.seed = seed
         hw = hardware or Hardware()
         self.trace = trace or Trace()
         self.trace.now = lambda: hw.now
-        self.hardware = record_hardware(hw, self.trace.emit)
+        self.hardware = record_hardware(hw, lambda kind, **data: self._record(kind, **data))
         self.policy = policy or load_policy()
         self.handler = FailureHandler(self.policy, budgets)
         self.ctx = SkillContext(hardware=self.hardware, rng=np.random.default_rng(seed),
-                                world=self.world, recorder=self._record)
+                                world=self.world, recorder=self._record, believed=believed)
         self.levels: list[Level] = []
         self._skills: dict[type[Skill], Skill] = {}
         self._idem: dict[int, bool] = {}
@@ -478,10 +478,10 @@ class Executor:
 
 def run_plan(plan: Plan, *, hardware: Hardware | None = None, world: WorldModel | None = None,
              seed: int = 0, trace: Trace | None = None, policy: Policy | None = None,
-             budgets: Budgets | None = None) -> RunReport:
+             budgets: Budgets | None = None, believed: Any = None) -> RunReport:
     """Run ``plan`` once; see :class:`Executor`."""
     ex = Executor(hardware=hardware, world=world, seed=seed, trace=trace, policy=policy,
-                  budgets=budgets)
+                  budgets=budgets, believed=believed)
     return ex.run(plan)
 
 

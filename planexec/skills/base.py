@@ -84,6 +84,8 @@ class SkillContext:
     step: str = ""
     attempt: int = 1
     recorder: Callable[..., None] = _no_record
+    believed: Any = None
+    """The robot's believed models (camera parameters, hand geometry: never truth)."""
 
     @property
     def arm(self) -> Arm:

@@ -132,3 +132,28 @@ def test_closing_on_nothing_ends_with_the_fingers_together() -> None:
     assert grip == pytest.approx(HAND.max_opening, abs=0.2e-3)
     assert not sim.hand.grip(5.0).force_reached
     assert sim.truth.held_cube() is None
+
+
+def test_enabled_touch_sensor_stops_a_move_at_the_contact() -> None:
+    sim = exact_sim()
+    s = 1.5 * INCH
+    sim.hand.open_to(1.0 * INCH)  # narrower than the cube: the cushions land on its top
+    sim.arm.move_to(_over(sim, "B", s + 2 * INCH))
+    res = sim.arm.move_to(_over(sim, "B", s - 0.2 * INCH), stop_on_touch=True)
+    assert res.stopped_by_touch
+    fingertips = sim.truth.hand_pose().z - HAND.sensor_height
+    assert fingertips == pytest.approx(s, abs=0.5e-3)
+    assert res.pose.z == pytest.approx(sim.truth.hand_pose().z, abs=0.5e-3)
+
+
+@pytest.mark.parametrize("pose", [HandPose(0.0, -40 * INCH, 2 * INCH, 0.0),
+                                  HandPose(0.0, 0.0, -1 * INCH, 0.0)],
+                         ids=["out-of-reach", "through-the-table"])
+def test_impossible_moves_are_refused_before_moving(pose: HandPose) -> None:
+    from planexec.errors import IllegalCommand
+
+    sim = exact_sim()
+    before = sim.truth.hand_pose()
+    with pytest.raises(IllegalCommand):
+        sim.arm.move_to(pose)
+    assert sim.truth.hand_pose() == before

@@ -168,3 +168,41 @@ def test_retried_step_reapplies_before_updates_and_journals_each_phase(tmp_path)
 
 def test_skills_defined_here_are_registered():
     assert registry.get("FLAKY_GRIP_TEST") is _Flaky
+
+
+LOOP = """
+    plan: LOOP
+    params:
+      threshold: {{type: length, default: "0.1 in"}}
+    steps:
+      - id: correct
+        loop:
+          until: "err.max_abs < threshold and world.held == None"
+          max: 4
+          steps:
+            - {{id: measure, skill: MEASURE_TEST, args: {{start: 0.5 in, factor: {factor}}},
+               save: err}}
+        {routes}
+"""
+
+
+@pytest.mark.parametrize(("factor", "calls"), [(0.1, 2), (0.3, 3), (0.5, 4)])
+def test_a_loop_stops_when_until_holds(tmp_path, factor, calls):
+    report, records, _ = run(load(tmp_path, LOOP.format(factor=factor, routes="")))
+    assert report.ok and report.steps == calls
+    assert [r["done"] for r in kinds(records, "loop")] == [False] * (calls - 1) + [True]
+    assert report.saved["err"].max_abs < 0.1 * 0.0254
+
+
+def test_a_loop_that_runs_out_of_max_raises_tolerance_not_reached(tmp_path):
+    report, _, _ = run(load(tmp_path, LOOP.format(factor=1.0, routes="")))
+    assert report.status == "failed" and report.steps == 4
+    assert report.chain[0]["code"] == "tolerance"
+    assert "max of 4 iterations" in report.chain[0]["message"]
+
+
+def test_a_tolerance_failure_is_routed_like_any_other(tmp_path):
+    routes = "on_failure: [{match: {failure: tolerance}, action: answer}]"
+    report, records, _ = run(load(tmp_path, LOOP.format(factor=1.0, routes=routes)))
+    assert report.ok and report.steps == 4
+    assert kinds(records, "decision")[0]["action"] == "answer"

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 from typing import Annotated
 
 import numpy as np
@@ -210,15 +211,18 @@ def project_table_point(params: CameraParams, x: float, y: float, pan: float, ti
 # ------------------------------------------------------------ back-projection
 
 
+@dataclass(frozen=True, eq=False)
 class Ray:
     """A ray in t.c.s. from the lens centre through an image point (4.2.1)."""
 
-    __slots__ = ("origin", "direction")
+    origin: Vec3
+    direction: Vec3
+    """Unit vector (normalised on construction)."""
 
-    def __init__(self, origin: Vec3, direction: Vec3) -> None:
-        self.origin = np.asarray(origin, dtype=np.float64)
-        d = np.asarray(direction, dtype=np.float64)
-        self.direction = d / np.linalg.norm(d)
+    def __post_init__(self) -> None:
+        d = np.asarray(self.direction, dtype=np.float64)
+        object.__setattr__(self, "origin", np.asarray(self.origin, dtype=np.float64))
+        object.__setattr__(self, "direction", d / np.linalg.norm(d))
 
     def at(self, t: float) -> Vec3:
         return self.origin + t * self.direction
@@ -242,8 +246,6 @@ class Ray:
         """The support hypothesis (4.1.2, 5.1.4): the point lies on the plane z = height."""
         return self.intersect_plane((0.0, 0.0, 1.0), height)
 
-    def __repr__(self) -> str:
-        return f"Ray(origin={self.origin.tolist()}, direction={self.direction.tolist()})"
 
 
 def image_to_camera_direction(params: CameraParams, xi: float, yi: float,

@@ -16,7 +16,7 @@ from planexec.perception.corner.fits import (
     Fit,
     FitRejection,
     cornfit,
-    refine,
+    cornfit_improved,
     region_levels,
 )
 from planexec.perception.corner.histogram import (
@@ -177,15 +177,15 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
             note(FindFailure.NO_BOUNDARY)
             continue
         tr.boundaries.append(np.column_stack((b.xs + ox, b.ys + oy)))
-        fit = cornfit(b.xs, b.ys, w, h)                              # CORNFIT
+        lr, lw = levels.get(b.region), levels.get(b.wall)
+        if lr is not None and lw is not None:                        # CORNFIT
+            fit = cornfit_improved(b.xs, b.ys, w, h, values, (lr, lw))
+        else:
+            fit = cornfit(b.xs, b.ys, w, h)
         if isinstance(fit, FitRejection):
             note(FindFailure.FIT_REJECTED if fit is FitRejection.FIT
                  else FindFailure.VERTEX_OUTSIDE)
             continue
-        if query.method == "improved":
-            lr, lw = levels.get(b.region), levels.get(b.wall)
-            if lr is not None and lw is not None:
-                fit = refine(fit, values, (lr, lw))
         tr.fits.append(fit)
         feat = _feature(fit, b, window, query)
         if query.inside is not None and feat.inside != query.inside:  # RELINT

@@ -134,6 +134,28 @@ def _line_fit(xs: Array, ys: Array, line: tuple[float, float, float, float],
     return Fit(True, v, d, (-d[0], -d[1]), residual, (cx, cy), (cx, cy), len(xs), refined)
 
 
+SUBPIXEL_LINE_TEST = 0.4
+"""Improved CORNFIT: a boundary whose integer points miss the line test by little ...
+"""
+SUBPIXEL_LINE_THRESHOLD = 0.12
+"""... is a line when its subpixel edge positions lie this close to one (raster units)."""
+
+
+def cornfit_improved(xs: Array, ys: Array, width: int, height: int, values: Array,
+                     levels: tuple[float, float]) -> Fit | FitRejection:
+    """CORNFIT with the subpixel refinement: a boundary the integer line test rejects
+    because of digitisation jogs is still a line if its subpixel edge positions say
+    so; corners are refined (:func:`refine`)."""
+    line = tls_line(xs, ys)
+    err = mean_distance(xs, ys, line)
+    if LINE_THRESHOLD < err <= SUBPIXEL_LINE_TEST:
+        as_line = refine(_line_fit(xs, ys, line, err), values, levels)
+        if as_line.refined and as_line.residual <= SUBPIXEL_LINE_THRESHOLD:
+            return as_line
+    fit = cornfit(xs, ys, width, height)
+    return fit if isinstance(fit, FitRejection) else refine(fit, values, levels)
+
+
 def inside_window(v: tuple[float, float], width: int, height: int) -> bool:
     return -0.5 <= v[0] <= width - 0.5 and -0.5 <= v[1] <= height - 0.5
 

@@ -157,3 +157,19 @@ def test_impossible_moves_are_refused_before_moving(pose: HandPose) -> None:
     with pytest.raises(IllegalCommand):
         sim.arm.move_to(pose)
     assert sim.truth.hand_pose() == before
+
+
+def test_a_planned_move_into_a_cube_stops_on_the_opposing_force() -> None:
+    from planexec.errors import ArmStopped
+
+    sim = exact_sim()
+    s = 1.5 * INCH
+    sim.hand.open_to(1.0 * INCH)
+    sim.arm.move_to(_over(sim, "B", s + 2 * INCH))
+    before = np.array(sim.truth.cube_poses()["B"].centre)
+    with pytest.raises(ArmStopped) as info:  # fig. 38 a: pressing the cube from above
+        sim.arm.move_to(_over(sim, "B", s - 0.5 * INCH))
+    assert info.value.details["reason"] == "opposing force"
+    fingertips = sim.truth.hand_pose().z - HAND.sensor_height
+    assert fingertips == pytest.approx(s, abs=1.5e-3)
+    assert np.linalg.norm(np.array(sim.truth.cube_poses()["B"].centre) - before) < 1e-3

@@ -36,6 +36,9 @@ RESOLUTION = 1e-5
 """Reading resolution of the arm model's pose (m)."""
 SLIP_DETECT = 1.0e-3
 """An opening lost by this much during a move means the held object slipped."""
+COLLISION_FORCE = 20.0
+"""N of vertical opposing force that stops a planned move (the hand pressing on a cube
+from above, fig. 38 a): the arm stops and reports it instead of crushing on."""
 
 
 def _pose(v: tuple[float, float, float, float]) -> HandPose:
@@ -179,20 +182,25 @@ class SimArm:
         slip_at = int(slip.at_fraction * n) if slip is not None else -1
         opening0 = rig.half_opening() * 2
         touched: list[bool] = []
+        pressed: list[float] = []
+        tare = rig.slide()
 
         def monitor(i: int) -> bool:
             if i == slip_at:
                 cube = rig.release_weld()
-                rig.set_finger(0.0, 0.5 * INCH, 0.05)
+                rig.set_finger(0.0, 1.0 * INCH, 0.05)
                 hw.injector.record(slip, command, cube=cube, fraction=slip.at_fraction)
+            force = rig.slide_force(tare)
+            if force > COLLISION_FORCE:
+                pressed.append(force)
+                return True
             if stop_on_touch and any(hw.touch()):
                 touched.append(True)
                 return True
             return i + 1 >= stop_at
 
         t0 = rig.clock.now
-        watch = stop_on_touch or slip is not None or stop is not None
-        steps = rig.run(n, traj, monitor if watch else None)
+        steps = rig.run(n, traj, monitor)
         progress = tr.quintic((u[steps - 1] - 0.2) / 0.6) if command == "arm.move_to" else \
             float(u[steps - 1])
         if steps < n:
@@ -203,7 +211,12 @@ class SimArm:
         rig.settle(SETTLE)
         result = MoveResult(self.hand_pose(), rig.clock.now - t0,
                             stopped_by_touch=bool(touched))
-        if stop is not None and steps >= stop_at and not touched:
+        if pressed:
+            raise ArmStopped(f"the arm stopped during {command}: an opposing force of "
+                             f"{pressed[0]:.0f} N (the hand pressed on something)",
+                             command=command, reason="opposing force", force=pressed[0],
+                             pose=[result.pose.x, result.pose.y, result.pose.z])
+        if stop is not None and steps >= stop_at and not touched and not pressed:
             hw.injector.record(stop, command, fraction=stop.at_fraction)
             raise ArmStopped(f"the arm stopped with an error during {command} "
                              f"({100 * stop.at_fraction:.0f} % of the trajectory)",

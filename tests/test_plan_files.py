@@ -1,7 +1,8 @@
 """Plan files: good ones load into resolved plans, bad ones fail with a located message.
 
-The test skills (PLT_*) are defined here; the bad files under tests/plans/bad/ each say
-on their first line which line the error must name and a fragment of its message.
+The plans use the test skills of planexec.skills.testing; the bad files under
+tests/plans/bad/ each say on their first line which line the error must name and a
+fragment of its message.
 """
 
 from __future__ import annotations
@@ -11,7 +12,6 @@ import re
 from pathlib import Path
 
 import pytest
-from pydantic import BaseModel, ConfigDict
 
 from planexec.errors import PlanError
 from planexec.plan import (
@@ -22,65 +22,13 @@ from planexec.plan import (
     plan_json_schema,
     plan_to_mermaid,
 )
-from planexec.skills.base import Skill
-from planexec.units import INCH, Length
+from planexec.skills.testing import RELEASE_TEST, EmptyResult, ErrorResult
+from planexec.units import INCH
 from planexec.world import WorldModel
 
 PLANS = Path(__file__).parent / "plans"
 BAD = sorted((PLANS / "bad").glob("*.yaml"))
 GOOD = PLANS / "good"
-
-
-class OpenArgs(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    opening: Length
-
-
-class LookArgs(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    object: str | None = None
-
-
-class LookResult(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    max_abs: float
-    dx: float = 0.0
-    found: bool = True
-
-
-class MoveArgs(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    dx: Length = 0.0
-    dy: Length = 0.0
-
-
-class PltNoop(Skill):
-    """Does nothing."""
-    name = "PLT_NOOP"
-    testing = True
-
-
-class PltOpen(Skill):
-    """Opens the hand (test double)."""
-    name = "PLT_OPEN"
-    Args = OpenArgs
-    testing = True
-
-
-class PltLook(Skill):
-    """Measures an error (test double)."""
-    name = "PLT_LOOK"
-    Args = LookArgs
-    Result = LookResult
-    testing = True
-
-
-class PltMoveBy(Skill):
-    """An incremental move: never repeated blindly (5.1.6)."""
-    name = "PLT_MOVE_BY"
-    Args = MoveArgs
-    idempotent = False
-    testing = True
 
 
 def _expectation(path: Path) -> tuple[int, str]:
@@ -123,13 +71,13 @@ def test_good_plan_resolves_skills_subplans_and_ids() -> None:
     assert [s.id for s in plan.steps] == ["open", "correct", "helper_1", "helper_2"]
     loop = plan.steps[1]
     assert isinstance(loop, LoopStep)
-    assert [s.id for s in loop.loop.steps] == ["look", "plt_move_by_1"]
+    assert [s.id for s in loop.loop.steps] == ["look", "move_incremental_test_1"]
     call, by_path = plan.steps[2], plan.steps[3]
     assert isinstance(call, PlanCallStep) and isinstance(by_path, PlanCallStep)
     assert call.target is by_path.target  # one file, loaded once
     assert call.target.name == "HELPER"
     assert plan.on_failure[1].recovery is call.target
-    assert isinstance(plan.steps[0], SkillStep) and plan.steps[0].skill_class is PltOpen
+    assert isinstance(plan.steps[0], SkillStep) and plan.steps[0].skill_class is RELEASE_TEST
 
 
 def test_steps_and_routes_carry_their_source_line() -> None:
@@ -186,17 +134,18 @@ def test_literal_args_are_validated_once_and_expressions_at_run_time() -> None:
     assert open_step.make_args() is open_step.make_args()
     assert open_step.make_args().opening == pytest.approx(2.4 * INCH)
     move = plan.steps[1].loop.steps[1]  # type: ignore[union-attr]
-    args = move.make_args({"err": LookResult(max_abs=0.01, dx=0.003)})
-    assert args.dx == pytest.approx(-0.003)
+    args = move.make_args({"err": ErrorResult(max_abs=0.01, dx=0.003, dy=-0.001)})
+    assert (args.dx, args.dy) == (pytest.approx(-0.003), pytest.approx(0.001))
 
 
 
 def test_expression_value_of_the_wrong_type_fails_naming_the_step(tmp_path: Path) -> None:
     text = ("plan: T\nparams: {cube: {type: object}}\nsteps:\n"
-            "  - {id: mv, skill: PLT_MOVE_BY, args: {dx: '${cube}'}}\n")
+            "  - {id: mv, skill: MOVE_INCREMENTAL_TEST, args: {dx: '${cube}'}}\n")
     step = load_plan(tmp_path / "t.yaml", text=text, overrides={"cube": "A"}).steps[0]
     assert isinstance(step, SkillStep)
-    with pytest.raises(PlanError, match="t.yaml:4:5: step 'mv': argument dx of PLT_MOVE_BY"):
+    with pytest.raises(PlanError,
+                       match="t.yaml:4:5: step 'mv': argument dx of MOVE_INCREMENTAL_TEST"):
         step.make_args({"cube": "A"})
 
 
@@ -205,7 +154,7 @@ def test_loop_condition_reads_saved_results_params_and_world() -> None:
     cond = plan.steps[1].loop.condition  # type: ignore[union-attr]
     wm = WorldModel.from_objects([{"name": "A", "size": 0.03}])
     names = {**plan.param_values, "world": wm.facts(), "attempt": 1,
-             "seen": LookResult(max_abs=1.0, found=False)}
+             "seen": EmptyResult(empty=False)}
     assert cond.evaluate(names) is False
     with wm.transaction("t", "before"):
         wm.set_held("A")
@@ -214,7 +163,7 @@ def test_loop_condition_reads_saved_results_params_and_world() -> None:
 
 
 def test_plan_text_can_be_given_without_a_file(tmp_path: Path) -> None:
-    text = "plan: INLINE\nsteps:\n  - skill: PLT_OPEN\n    args: {opening: 3}\n"
+    text = "plan: INLINE\nsteps:\n  - skill: RELEASE_TEST\n    args: {opening: 3}\n"
     plan = load_plan(tmp_path / "inline.yaml", text=text)
     assert plan.steps[0].make_args().opening == 3.0  # type: ignore[union-attr]
 
@@ -222,7 +171,7 @@ def test_plan_text_can_be_given_without_a_file(tmp_path: Path) -> None:
 def test_plan_found_in_library_dir(tmp_path: Path) -> None:
     lib = tmp_path / "lib"
     lib.mkdir()
-    (lib / "tool.yaml").write_text("plan: TOOL\nsteps: [{skill: PLT_NOOP}]\n")
+    (lib / "tool.yaml").write_text("plan: TOOL\nsteps: [{skill: NOOP}]\n")
     top = tmp_path / "top.yaml"
     top.write_text("plan: TOP\nsteps: [{plan: tool}]\n")
     with pytest.raises(PlanError, match="unknown plan 'tool'"):
@@ -233,11 +182,11 @@ def test_plan_found_in_library_dir(tmp_path: Path) -> None:
 def test_mermaid_shows_steps_loops_calls_and_routes() -> None:
     text = plan_to_mermaid(load_plan(GOOD / "grasp_like.yaml"))
     assert text.startswith("flowchart TD")
-    assert '"open: PLT_OPEN / guards II"' in text
-    assert "until abs(err.dx) #lt; threshold and err.found" in text
+    assert '"open: RELEASE_TEST / guards II"' in text
+    assert "until abs(err.dx) #lt; threshold and abs(err.dy) #lt; threshold" in text
     assert '[["helper_1: plan helper"]]' in text
-    assert '-. "hardware.arm_stopped, skill PLT_OPEN, stack GRASP_LIKE/*, attempt #gt;= 2" .->' \
-        in text
+    assert ('-. "hardware.arm_stopped, skill RELEASE_TEST, stack GRASP_LIKE/*, '
+            'attempt #gt;= 2" .->') in text
     assert "recover: helper, then resume" in text
     assert text.count("subgraph") == text.count("\n  end")
 
@@ -247,7 +196,7 @@ def test_schema_is_json_and_describes_plan_files() -> None:
     json.dumps(schema)
     assert schema["$schema"].startswith("https://json-schema.org/")
     step = schema["$defs"]["SkillStep"]
-    assert "PLT_OPEN" in step["properties"]["skill"]["enum"]
+    assert "RELEASE_TEST" in step["properties"]["skill"]["enum"]
     assert "hardware.arm_stopped" in json.dumps(schema["$defs"]["RouteMatch"])
 
 
@@ -273,20 +222,23 @@ def test_schema_rejects_bad_plans_an_editor_can_see(name: str) -> None:
 
 
 LOOP_OPEN_MOVE = ("  - loop: {until: 'attempt > 1', max: 2, steps: "
-                  "[{skill: PLT_OPEN, args: {opening: 1 in}}, {skill: PLT_MOVE_BY}]}\n")
+                  "[{skill: RELEASE_TEST, args: {opening: 1 in}}, "
+                  "{skill: MOVE_INCREMENTAL_TEST}]}\n")
 RETRY_CASES = {
     "guard-on-incremental-move": (
-        "steps:\n  - skill: PLT_MOVE_BY\n"
+        "steps:\n  - skill: MOVE_INCREMENTAL_TEST\n"
         "    on_failure: [{match: {failure: guard}, action: retry}]\n", None),
     "skill-outside-loops": (
-        "steps:\n  - {skill: PLT_OPEN, args: {opening: 1 in}}\n  - {skill: PLT_MOVE_BY}\n"
-        "on_failure: [{match: {skill: PLT_OPEN}, action: retry}]\n", None),
+        "steps:\n  - {skill: RELEASE_TEST, args: {opening: 1 in}}\n"
+        "  - {skill: MOVE_INCREMENTAL_TEST}\n"
+        "on_failure: [{match: {skill: RELEASE_TEST}, action: retry}]\n", None),
     "skill-inside-a-loop-with-a-move": (
-        f"steps:\n{LOOP_OPEN_MOVE}on_failure: [{{match: {{skill: PLT_OPEN}}, action: retry}}]\n",
-        "could repeat PLT_MOVE_BY (inside step 'loop_1'"),
+        f"steps:\n{LOOP_OPEN_MOVE}"
+        "on_failure: [{match: {skill: RELEASE_TEST}, action: retry}]\n",
+        "could repeat MOVE_INCREMENTAL_TEST (inside step 'loop_1'"),
     "guard-escalated-to-a-loop": (
         f"steps:\n{LOOP_OPEN_MOVE}on_failure: [{{match: {{failure: guard}}, action: retry}}]\n",
-        "could repeat PLT_MOVE_BY (inside step 'loop_1'"),
+        "could repeat MOVE_INCREMENTAL_TEST (inside step 'loop_1'"),
 }
 
 

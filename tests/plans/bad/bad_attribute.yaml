@@ -1,8 +1,8 @@
-# expect line 6: LookResult has no attribute 'maxabs'
+# expect line 6: ErrorResult has no attribute 'maxabs'
 plan: ATTR
 steps:
   - loop:
       max: 3
       until: "err.maxabs < 0.001"
       steps:
-        - {skill: PLT_LOOK, save: err}
+        - {skill: MEASURE_TEST, save: err}

@@ -3,4 +3,4 @@ plan: BAD_DEFAULT
 params:
   threshold: {type: length, default: "3 parsecs"}
 steps:
-  - skill: PLT_NOOP
+  - skill: NOOP

@@ -1,6 +1,6 @@
 # expect line 6: duplicate step id 'look'
 plan: DUP
 steps:
-  - {id: look, skill: PLT_LOOK}
-  - skill: PLT_NOOP
+  - {id: look, skill: MEASURE_TEST}
+  - skill: NOOP
     id: look

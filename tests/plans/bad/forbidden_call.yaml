@@ -4,4 +4,4 @@ steps:
   - loop:
       max: 2
       until: "__import__('os').system('true') == 0"
-      steps: [{skill: PLT_NOOP}]
+      steps: [{skill: NOOP}]

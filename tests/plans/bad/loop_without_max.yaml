@@ -6,4 +6,4 @@ steps:
   - loop:
       until: "err.max_abs < threshold"
       steps:
-        - {skill: PLT_LOOK, save: err}
+        - {skill: MEASURE_TEST, save: err}

@@ -4,4 +4,4 @@ steps:
   - loop:
       max: five
       until: "attempt > 1"
-      steps: [{skill: PLT_NOOP}]
+      steps: [{skill: NOOP}]

@@ -1,5 +1,5 @@
-# expect line 5: PLT_OPEN needs argument 'opening'
+# expect line 5: GRIP_TEST needs argument 'object'
 plan: MISSING_ARG
 steps:
-  - skill: PLT_OPEN
-    args: {}
+  - skill: GRIP_TEST
+    args: {fail: false}

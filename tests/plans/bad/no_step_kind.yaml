@@ -1,5 +1,5 @@
 # expect line 5: a step needs one of the keys 'skill' (call a skill), 'plan' (call a plan) or 'loop'
 plan: NO_KIND
 steps:
-  - skill: PLT_NOOP
-  - skil: PLT_NOOP
+  - skill: NOOP
+  - skil: NOOP

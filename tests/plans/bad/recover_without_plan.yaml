@@ -1,7 +1,7 @@
 # expect line 6: a recover route needs `plan:`
 plan: NO_RECOVERY_PLAN
 steps:
-  - skill: PLT_NOOP
+  - skill: NOOP
 on_failure:
   - match: {failure: guard}
     action: recover

@@ -1,7 +1,7 @@
-# expect line 8: could repeat PLT_MOVE_BY, which is not idempotent
+# expect line 8: could repeat MOVE_INCREMENTAL_TEST, which is not idempotent
 plan: BLIND_RETRY
 steps:
-  - skill: PLT_MOVE_BY
+  - skill: MOVE_INCREMENTAL_TEST
     args: {dx: "0.2 in"}
     on_failure:
       - match: {failure: hardware.arm_stopped}

@@ -1,7 +1,7 @@
-# expect line 8: a retry route of the plan could repeat PLT_MOVE_BY
+# expect line 8: a retry route of the plan could repeat MOVE_INCREMENTAL_TEST
 plan: BLIND_RETRY_PLAN
 steps:
-  - {skill: PLT_NOOP}
+  - {skill: NOOP}
   - {plan: ./lib/moves.yaml}
 on_failure:
   - match: {failure: hardware}

@@ -1,6 +1,6 @@
-# expect line 6: PLT_OPEN returns no result, so there is nothing to save
+# expect line 6: RELEASE_TEST returns no result, so there is nothing to save
 plan: NOTHING_TO_SAVE
 steps:
-  - skill: PLT_OPEN
+  - skill: RELEASE_TEST
     args: {opening: "1 in"}
     save: opened

@@ -3,4 +3,4 @@ plan: UNDEFINED_ARG
 params:
   threshold: {type: length, default: "0.1 in"}
 steps:
-  - {skill: PLT_LOOK, args: {object: "${cube}"}}
+  - {skill: GRIP_TEST, args: {object: "${cube}"}}

@@ -8,5 +8,5 @@ steps:
       max: 5
       until: "err.max_abs < threshhold"
       steps:
-        - skill: PLT_LOOK
+        - skill: MEASURE_TEST
           save: err

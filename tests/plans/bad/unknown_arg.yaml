@@ -1,5 +1,5 @@
-# expect line 5: PLT_OPEN has no argument 'width'
+# expect line 5: RELEASE_TEST has no argument 'width'
 plan: UNKNOWN_ARG
 steps:
-  - skill: PLT_OPEN
+  - skill: RELEASE_TEST
     args: {width: "2 in", opening: "1 in"}

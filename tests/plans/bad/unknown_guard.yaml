@@ -1,5 +1,5 @@
 # expect line 5: Input should be 'I', 'II', 'III', 'IV' or 'V'
 plan: BAD_GUARD
 steps:
-  - skill: PLT_NOOP
+  - skill: NOOP
     guards: [I, VI]

@@ -1,5 +1,5 @@
 # expect line 5: unknown key 'arg' in a skill step (did you mean 'args'?)
 plan: TYPO
 steps:
-  - skill: PLT_OPEN
+  - skill: RELEASE_TEST
     arg: {opening: "2 in"}

@@ -1,5 +1,5 @@
 # expect line 5: unknown plan 'no_such_plan'
 plan: CALLS_NOTHING
 steps:
-  - skill: PLT_NOOP
+  - skill: NOOP
   - plan: no_such_plan

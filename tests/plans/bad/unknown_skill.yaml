@@ -1,6 +1,6 @@
-# expect line 5: unknown skill 'PLT_OPNE' (did you mean 'PLT_OPEN'?)
+# expect line 5: unknown skill 'RELEASE_TST' (did you mean 'RELEASE_TEST'?)
 plan: TYPO
 steps:
-  - skill: PLT_NOOP
-  - skill: PLT_OPNE
+  - skill: NOOP
+  - skill: RELEASE_TST
     args: {opening: "2 in"}

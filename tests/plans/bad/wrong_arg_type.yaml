@@ -1,6 +1,6 @@
-# expect line 6: argument 'opening' of PLT_OPEN: expected a length such as '0.1 in'
+# expect line 6: argument 'opening' of RELEASE_TEST: expected a length such as '0.1 in'
 plan: WRONG_TYPE
 steps:
-  - skill: PLT_OPEN
+  - skill: RELEASE_TEST
     args:
       opening: two inches

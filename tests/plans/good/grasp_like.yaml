@@ -6,29 +6,29 @@ params:
   tries:     {type: int, default: 3}
 steps:
   - id: open
-    skill: PLT_OPEN
+    skill: RELEASE_TEST
     args: {opening: "2.4 in"}
     guards: [II]
   - id: correct
     loop:
-      until: "abs(err.dx) < threshold and err.found"
+      until: "abs(err.dx) < threshold and abs(err.dy) < threshold"
       max: 5
       steps:
         - id: look
-          skill: PLT_LOOK
-          args: {object: "${cube}"}
+          skill: MEASURE_TEST
+          args: {start: "${threshold * 4}"}
           save: err
           on_failure:
             - match: {failure: perception.not_found}
               action: answer
-              value: {max_abs: 0.0, dx: 0.0, found: false}
-        - skill: PLT_MOVE_BY
-          args: {dx: "${-err.dx}"}
+              value: {max_abs: 0.0, dx: 0.0, dy: 0.0}
+        - skill: MOVE_INCREMENTAL_TEST
+          args: {dx: "${-err.dx}", dy: "${-err.dy}"}
   - plan: helper
     args: {width: "${threshold * 2}"}
   - plan: ./helper.yaml
 on_failure:
-  - match: {failure: hardware.arm_stopped, skill: PLT_OPEN, stack: "GRASP_LIKE/*", attempt: 2}
+  - match: {failure: hardware.arm_stopped, skill: RELEASE_TEST, stack: "GRASP_LIKE/*", attempt: 2}
     action: retry
     max: 2
     backoff: "0.5 s"

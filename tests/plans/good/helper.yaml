@@ -2,6 +2,6 @@ plan: HELPER
 params:
   width: {type: length, default: "2 in"}
 steps:
-  - skill: PLT_OPEN
+  - skill: RELEASE_TEST
     args: {opening: "${width}"}
-  - {skill: PLT_NOOP}
+  - {skill: NOOP}

@@ -5,10 +5,10 @@ params:
   turn: {type: angle, default: "3 deg"}
   gain: {type: number, default: 0.5}
 steps:
-  - skill: PLT_LOOK
-    args: {object: "${cube}"}
+  - skill: CHECK_EMPTY_TEST
+    args: {feature: true}
     save: seen
   - loop:
-      until: "seen.found or world.held == cube or attempt >= 2"
+      until: "seen.empty or world.held == cube or attempt >= 2"
       max: 2
-      steps: [{skill: PLT_NOOP}]
+      steps: [{skill: GRIP_TEST, args: {object: "${cube}"}}]

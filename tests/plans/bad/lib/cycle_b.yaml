@@ -1,4 +1,4 @@
 plan: CYCLE_B
 steps:
-  - {skill: PLT_NOOP}
+  - {skill: NOOP}
   - plan: ../plan_cycle.yaml

@@ -1,3 +1,3 @@
 plan: MOVES
 steps:
-  - {skill: PLT_MOVE_BY, args: {dx: "1 mm"}}
+  - {skill: MOVE_INCREMENTAL_TEST, args: {dx: "1 mm"}}

@@ -147,7 +147,12 @@ def make_rig(kind: str, *, scene: str | None = None, faults: str | None = None,
     sim = _simulator_class().from_scene(scene or DEFAULT_SCENE, seed=seed, faults=faults)
     hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock)
     believed = sim.believed
-    world = saved or world_from_believed(believed.objects)
+    world = world_from_believed(believed.objects)
+    if saved is not None:  # 5.1.5: keep the corrections and h.t.c. an earlier run learned
+        with world.transaction("run", "start"):
+            taken = world.adopt_learned(saved)
+        log.info("adopted from %s: square corrections and the h.t.c. of %s", world_state,
+                 ", ".join(taken) or "no object")
     return Rig(hw, world, believed, sim)
 
 

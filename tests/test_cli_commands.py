@@ -25,6 +25,11 @@ FAILS = """
     steps:
       - {id: boom, skill: FAIL, args: {code: perception.not_found}}
 """
+UNKNOWN_SKILL = """
+    plan: UNKNOWN
+    steps:
+      - {id: open, skill: UNGRASP}
+"""
 BAD = """
     plan: BAD
     steps:
@@ -35,7 +40,7 @@ BAD = """
 
 @pytest.fixture
 def plans(tmp_path):
-    return write_plans(tmp_path, good=GOOD, fails=FAILS, bad=BAD)
+    return write_plans(tmp_path, good=GOOD, fails=FAILS, bad=BAD, unknown=UNKNOWN_SKILL)
 
 
 def _world_with_cube(path):
@@ -85,12 +90,14 @@ def test_a_failed_run_exits_1_and_points_at_explain(plans, tmp_path, capsys):
     (["run", "{good}", "--hardware", "none", "--policy", "{bad}"],
      "bad.yaml:1:1: unknown key 'plan'"),
     (["--skills", "no.such.module", "skills"], "--skills no.such.module: cannot import"),
+    (["run", "{unknown}", "--hardware", "none"], "unknown.yaml:3:23: unknown skill 'UNGRASP'"),
 ], ids=["unknown-param", "bad-override", "bad-world-state", "explain-not-a-trace",
-        "bad-policy", "bad-skills-module"])
+        "bad-policy", "bad-skills-module", "unknown-skill"])
 def test_bad_input_exits_2_with_one_line(plans, tmp_path, capsys, argv, message):
     bad_state = tmp_path / "state.json"
     bad_state.write_text("{", encoding="utf-8")
-    args = [a.format(good=plans["good"], bad=plans["bad"], bad_state=bad_state) for a in argv]
+    args = [a.format(good=plans["good"], bad=plans["bad"], unknown=plans["unknown"],
+                     bad_state=bad_state) for a in argv]
     assert main(args) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0], err

@@ -24,9 +24,7 @@ from planexec.exec.report import RunReport, failure_chain
 from planexec.exec.routing import Budgets, Policy, load_policy
 from planexec.exec.safety import safe_stop
 from planexec.exec.trace import Trace
-from planexec.plan.loader import build_args
 from planexec.plan.models import LoopStep, Plan, PlanCallStep, Route, SkillStep
-from planexec.plan.params import bind
 from planexec.skills.base import Hardware, Skill, SkillContext, registry
 from planexec.world import GuardSubject, WorldModel, check_rule
 
@@ -113,9 +111,7 @@ class Executor:
         self.levels: list[Level] = []
         self._skills: dict[type[Skill], Skill] = {}
         self._idem: dict[int, bool] = {}
-        self._const_args: dict[int, BaseModel] = {}
         self._srcs: dict[int, str | None] = {}
-        self._args_by_value: dict[tuple[Any, ...], BaseModel] = {}
         self.steps_run = 0
         self.lifecycle = RunLifecycle()
 
@@ -175,9 +171,12 @@ class Executor:
     def _src(self, step: Any) -> str | None:
         """``file:line:column`` of a step, for the trace (cached: str() is not free)."""
         key = id(step)
-        if key not in self._srcs:
-            self._srcs[key] = str(step.source) if step.source is not None else None
-        return self._srcs[key]
+        try:
+            return self._srcs[key]
+        except KeyError:
+            src = step.source
+            out = self._srcs[key] = str(src) if src is not None else None
+            return out
 
     def _run_step(self, frame: Frame, step: Any, path: str, top: bool) -> None:
         level = self._level(frame, step, path, top)
@@ -248,30 +247,12 @@ class Executor:
     # ------------------------------------------------------------ a skill call
 
     def _args(self, frame: Frame, step: SkillStep, attempt: int) -> BaseModel:
-        if not step.expressions:  # constant arguments: validated once per run
-            cached = self._const_args.get(id(step))
-            if cached is None:
-                cached = self._const_args[id(step)] = self._shared_args(step)
-            return cached
+        if not step.expressions:  # literal arguments: the instance validated at load
+            return step.make_args()
         try:
-            return build_args(step, self._names(frame, attempt))
+            return step.make_args(self._names(frame, attempt))
         except PlanError as exc:
             raise SkillError(f"arguments of step {step.step_id!r}: {exc}") from exc
-
-    def _shared_args(self, step: SkillStep) -> BaseModel:
-        """Constant arguments; steps with equal ones share one frozen Args object."""
-        cls = registry.get(step.skill).Args
-        if not cls.model_config.get("frozen"):
-            return build_args(step, {})
-        try:
-            key = (step.skill, tuple(sorted(step.args.items())))
-            hash(key)
-        except TypeError:
-            return build_args(step, {})
-        args = self._args_by_value.get(key)
-        if args is None:
-            args = self._args_by_value[key] = build_args(step, {})
-        return args
 
     def _call_skill(self, frame: Frame, step: SkillStep, level: Level) -> None:
         cls = registry.get(step.skill)
@@ -398,9 +379,9 @@ class Executor:
     def _sub_frame(self, frame: Frame, target: Plan, values: dict[str, Any],
                    path: str) -> Frame:
         try:
-            names = bind(target.params, values)
-        except (KeyError, ValueError) as exc:
-            raise SkillError(f"calling plan {target.name}: {exc.args[0]}") from exc
+            names = target.bind(values)
+        except PlanError as exc:
+            raise SkillError(str(exc)) from exc
         return Frame(target, dict(names), frame.stack + (target.name,), f"{path}/{target.name}")
 
     def _call_plan(self, frame: Frame, step: PlanCallStep, level: Level) -> None:
@@ -441,7 +422,7 @@ class Executor:
         if target is None:
             raise RuntimeError(f"recover route at {route.source} has no resolved plan")
         values = dict(route.args)
-        exprs = getattr(route, "_exprs", None) or {}
+        exprs = route.expressions
         if exprs:
             names = self._names(owner, level.attempt)
             try:

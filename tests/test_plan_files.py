@@ -122,6 +122,8 @@ def test_bad_override_is_a_plan_error(overrides: dict, fragment: str) -> None:
 def test_missing_required_param_names_it() -> None:
     with pytest.raises(PlanError, match="parameter 'cube' .* has no default"):
         load_plan(GOOD / "needs_param.yaml")
+    assert "cube" not in load_plan(GOOD / "needs_param.yaml",
+                                   require_params=False).param_values
     plan = load_plan(GOOD / "needs_param.yaml", overrides={"cube": "B", "fast": "yes"})
     assert plan.param_values["fast"] is True
     assert plan.param_values["turn"] == pytest.approx(3 * 3.141592653589793 / 180)

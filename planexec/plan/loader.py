@@ -142,18 +142,20 @@ class _Untagged:
 
 def load_plan(path: str | Path, library_dirs: Sequence[str | Path] = (),
               overrides: Mapping[str, Any] | None = None, *, text: str | None = None,
-              registry: Any = None) -> Plan:
+              registry: Any = None, require_params: bool = True) -> Plan:
     """Load, check and resolve a plan file and every plan it calls.
 
     ``library_dirs``: where plan names are looked up (after the plan's own folder;
     the built-in plans come last). ``overrides``: parameter values, strings as typed
     on the command line (``-p name=value``) or typed values. ``text``: the file's
-    contents when they do not come from disk. Raises PlanError.
+    contents when they do not come from disk. ``require_params=False`` (for
+    ``validate``) accepts parameters without a value; ``param_values`` then holds only
+    those that have one. Raises PlanError.
     """
     from planexec.plan.resolve import PlanLibrary
 
     library = PlanLibrary(library_dirs, registry=registry)
-    return library.load_top(path, overrides or {}, text=text)
+    return library.load_top(path, overrides or {}, text=text, require_params=require_params)
 
 
 def build_args(step: SkillStep, names: Mapping[str, Any]) -> BaseModel:

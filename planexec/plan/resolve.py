@@ -122,7 +122,7 @@ class PlanLibrary:
             raise marks.error(PlanError, f"plan cycle: {cyc}", at) from None
 
     def load_top(self, path: str | Path, overrides: Mapping[str, Any], *,
-                 text: str | None = None) -> Plan:
+                 text: str | None = None, require_params: bool = True) -> Plan:
         """The plan a user runs, with its parameter values (overrides over defaults)."""
         from planexec.plan.params import bind
 
@@ -132,8 +132,14 @@ class PlanLibrary:
                             file=str(path))
         plan = self.load(p, text=text)
         from_text = all(isinstance(v, str) for v in overrides.values())
+        params = plan.params
+        if not require_params:
+            params = {n: s for n, s in params.items() if s.default is not None or n in overrides}
+            unknown = [n for n in overrides if n not in plan.params]
+            if unknown:
+                params = dict(plan.params)  # let bind() name the unknown one
         try:
-            values = bind(plan.params, overrides, from_text=from_text)
+            values = bind(params, overrides, from_text=from_text)
         except (KeyError, ValueError) as exc:
             msg = exc.args[0] if exc.args else str(exc)
             name = next((n for n in plan.params if repr(n) in msg), None)

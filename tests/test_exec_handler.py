@@ -306,3 +306,16 @@ def test_abort_releases_an_object_known_to_be_stable(tmp_path):
     assert hw.hand.commands == ["grip", "open_to"]
     assert wm.held is None and not wm.object("A").firmly_held
     assert [h.get("action") for h in kinds(records, "halt")] == [None, "released"]
+
+
+def test_a_failed_recovery_says_what_it_was_recovering_from(tmp_path):
+    plan = load(tmp_path, RECOVER_STABLE, putdown="""
+        plan: PUTDOWN
+        steps:
+          - {id: down, skill: FAIL, args: {code: hardware.touch}}
+    """)
+    report, records, _ = run(plan, wm=world("A"))
+    assert report.status == "failed"
+    assert report.chain[0]["code"] == "hardware.touch"
+    assert report.chain[-1]["message"].startswith(
+        "recovery plan PUTDOWN failed (recovering REL/release from guard:")

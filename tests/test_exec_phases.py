@@ -206,3 +206,26 @@ def test_a_tolerance_failure_is_routed_like_any_other(tmp_path):
     report, records, _ = run(load(tmp_path, LOOP.format(factor=1.0, routes=routes)))
     assert report.ok and report.steps == 4
     assert kinds(records, "decision")[0]["action"] == "answer"
+
+
+class _Lies(Skill):
+    """Declares a Result but returns nothing: caught before after_success runs."""
+
+    name = "LIES_TEST"
+    testing = True
+
+    class Result(BaseModel):
+        model_config = ConfigDict(extra="forbid")
+        value: float
+
+    def after_success(self, args, result, world, ctx):
+        world.set_held("A")
+
+
+def test_a_command_that_returns_the_wrong_result_fails_as_a_skill_error(tmp_path):
+    plan = load(tmp_path, "plan: P\nsteps:\n  - skill: LIES_TEST\n")
+    wm = world("A")
+    report, _, _ = run(plan, wm=wm)
+    assert report.status == "failed" and report.chain[0]["code"] == "skill_error"
+    assert "returned NoneType, not its Result Result" in report.chain[0]["message"]
+    assert wm.held is None

@@ -201,7 +201,7 @@ class Executor:
                     continue
                 if decision.action == "recover":
                     owner = levels[decision.owner].frame if decision.owner >= 0 else frame
-                    self._recover(frame, owner, level, decision.route)
+                    self._recover(frame, owner, level, decision.route, failure)
                     if decision.route.then == "resume":
                         self.trace.emit("step_end", step=path, outcome="resumed")
                         return
@@ -288,6 +288,9 @@ class Executor:
                 self._emit_world(path, "before", tx.entries)
             fire("ok")
             result = skill.command(args, ctx)
+            if cls.Result is not None and not isinstance(result, cls.Result):
+                raise SkillError(f"{step.skill}.command returned {type(result).__name__}, "
+                                 f"not its Result {cls.Result.__name__}")
             fire("ok")
             with world.transaction(path, "after_success") as tx:
                 skill.after_success(args, result, world, ctx)
@@ -414,7 +417,8 @@ class Executor:
             self.trace.emit("wait", seconds=route.backoff, why="retry backoff")
             self.hardware.wait(route.backoff)
 
-    def _recover(self, frame: Frame, owner: Frame, level: Level, route: Route | None) -> None:
+    def _recover(self, frame: Frame, owner: Frame, level: Level, route: Route | None,
+                 failure: RobotFailure) -> None:
         """Run the recovery plan of ``route`` (its arguments evaluated in the plan that
         wrote the route) as a sub-plan of the failed unit's plan."""
         assert route is not None
@@ -436,6 +440,11 @@ class Executor:
         self.handler.recovering.add(id(route))
         try:
             self._run_steps(sub, target.steps, sub.path)
+        except _Escalation as esc:  # say what the recovery was for
+            esc.failure = chained(esc.failure, f"recovery plan {target.name} failed "
+                                  f"(recovering {level.path} from {failure.code}: "
+                                  f"{failure.message})", recovering_from=failure.code)
+            raise
         finally:
             self.handler.recovering.discard(id(route))
 

@@ -253,3 +253,15 @@ def test_a_later_run_adopts_corrections_and_htc_of_objects_still_in_place(
     sq = second.state.squares["5,5"]
     assert (sq.dx, sq.dy, sq.known, sq.updates) == (2.0, -1.0, True, 1)
     assert second.state.squares["0,0"].known is False
+
+
+def test_poses_may_be_given_as_mappings_but_must_be_finite() -> None:
+    wm = world()
+    with wm.transaction("s", "p"):
+        wm.set_ctc("A", {"x": 0.1, "y": 0.2})
+        wm.set_in_hand("A", {"along_x": 0.001})
+    assert wm.object("A").ctc == Pose(x=0.1, y=0.2)
+    assert wm.object("A").in_hand == InHand(along_x=0.001)
+    with pytest.raises(ValueError, match="finite"), wm.transaction("s", "p"):
+        wm.set_htc("A", Pose(x=float("nan"), y=0.0))
+    assert wm.object("A").htc_known is False

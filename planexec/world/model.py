@@ -234,9 +234,10 @@ class WorldModel:
         self._obj_set("set_firmly_held", name, {"object": name, "value": value},
                       firmly_held=bool(value))
 
-    def set_ctc(self, name: str, pose: Pose) -> None:
+    def set_ctc(self, name: str, pose: Pose | Mapping[str, float]) -> None:
         """WM6 := ``pose``, WM7 := fresh; WM8 gets a copy as a first guess if not known."""
         self._open("set_ctc")
+        pose = _pose(pose)
         obj = self.object(name)
         p = f"objects.{name}."
         changes: list[Change] = []
@@ -254,8 +255,9 @@ class WorldModel:
         """WM7 := unknown (the cube was carried away, MOVETO 5.1.7)."""
         self._obj_set("mark_ctc_unknown", name, {"object": name}, ctc_status="unknown")
 
-    def set_htc(self, name: str, pose: Pose) -> None:
+    def set_htc(self, name: str, pose: Pose | Mapping[str, float]) -> None:
         """WM8 := the hand's reference point when the cube was released (5.1.5a)."""
+        pose = _pose(pose)
         self._obj_set("set_htc", name, {"object": name, "pose": pose}, htc=pose, htc_known=True)
 
     def set_support(self, name: str, support: str | None) -> None:
@@ -279,8 +281,10 @@ class WorldModel:
         """WM11."""
         self._obj_set("set_stable", name, {"object": name, "value": value}, stable=bool(value))
 
-    def set_in_hand(self, name: str, in_hand: InHand | None) -> None:
+    def set_in_hand(self, name: str, in_hand: InHand | Mapping[str, float] | None) -> None:
         """WM4 := the grasp's remaining errors (None when released)."""
+        if in_hand is not None and not isinstance(in_hand, InHand):
+            in_hand = InHand.model_validate(in_hand)
         self._obj_set("set_in_hand", name, {"object": name, "in_hand": in_hand},
                       in_hand=in_hand)
 
@@ -360,6 +364,14 @@ class WorldModel:
             raise ValueError(f"object {name!r} is still referenced by {refs or ['WM1']}")
         self._undo.set_item(self._state.objects, name, _MISSING)
         self._record("remove_object", {"object": name}, [Change(f"objects.{name}", obj, None)])
+
+
+def _pose(p: Pose | Mapping[str, float]) -> Pose:
+    """A Pose from a Pose or its fields; finite values only (a NaN pose misleads rule V)."""
+    pose = p if isinstance(p, Pose) else Pose.model_validate(p)
+    if not all(math.isfinite(v) for v in (pose.x, pose.y, pose.z, pose.yaw)):
+        raise ValueError(f"a pose must be finite, got {pose}")
+    return pose
 
 
 def _check_links(state: WorldState) -> None:

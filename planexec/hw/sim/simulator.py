@@ -29,7 +29,7 @@ from planexec.hw.sim.render import RenderBox
 from planexec.hw.sim.rig import Rig
 from planexec.hw.sim.scene import Scene, load_scene
 from planexec.hw.sim.truth import BelievedModels, ObjectEstimate, Truth
-from planexec.hw.sim.world import CubeSpec, PhysicsSpec, build
+from planexec.hw.sim.world import CubeSpec, PhysicsSpec, build, fold_yaw
 
 log = logging.getLogger(__name__)
 
@@ -135,7 +135,8 @@ class Simulator:
                 below = estimates[o.support]
                 h = below.z + self._sizes[o.support] / 2
             p = cm.image_to_table(believed, xi, yi, bpan, btilt, bfoc, height=h)
-            yaw = o.spec.yaw + rng.normal(0.0, np.radians(0.5))
+            yaw = fold_yaw(o.spec.yaw + rng.normal(0.0, np.radians(0.5)))
             estimates[o.spec.name] = ObjectEstimate(o.spec.name, s, float(p[0]), float(p[1]),
                                                     h + s / 2, float(yaw), o.support)
-        return BelievedModels(believed, tuple(estimates.values()), HAND)
+        return BelievedModels(believed, tuple(estimates.values()), HAND,
+                              tuple(cfg.lens_focal_lengths))

@@ -42,6 +42,8 @@ class BelievedModels:
     """planexec.perception.camera.CameraParams for the lens in use."""
     objects: tuple[ObjectEstimate, ...]
     hand: HandGeometry
+    lenses: tuple[float, float, float, float] = (0.0254, 0.0508, 0.0762, 0.1651)
+    """Focal lengths of the turret's lenses (design data): ``camera.with_lens(lenses[n])``."""
 
     def object(self, name: str) -> ObjectEstimate:
         for o in self.objects:

@@ -278,7 +278,11 @@ def build(spec: PhysicsSpec, cubes: list[CubeSpec], arm_q: np.ndarray,
     return h
 
 
+def fold_yaw(a: float) -> float:
+    """A cube's yaw folded into [-pi/4, pi/4): its four vertical faces look alike."""
+    return (a + math.pi / 4) % (math.pi / 2) - math.pi / 4
+
+
 def yaw_of(rotation: np.ndarray) -> float:
     """Yaw of a cube (its x axis projected on the table), folded into [-pi/4, pi/4)."""
-    a = math.atan2(rotation[1, 0], rotation[0, 0])
-    return (a + math.pi / 4) % (math.pi / 2) - math.pi / 4
+    return fold_yaw(math.atan2(rotation[1, 0], rotation[0, 0]))

@@ -265,3 +265,17 @@ def test_poses_may_be_given_as_mappings_but_must_be_finite() -> None:
     with pytest.raises(ValueError, match="finite"), wm.transaction("s", "p"):
         wm.set_htc("A", Pose(x=float("nan"), y=0.0))
     assert wm.object("A").htc_known is False
+
+
+def test_world_and_plan_stay_behind_the_wall() -> None:
+    """The robot side never imports the simulator (DESIGN: the wall)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, planexec.plan, planexec.world, planexec.plan.schema;"
+            "planexec.plan.plan_json_schema();"
+            "bad = [m for m in sys.modules if m == 'dartpy' or m.startswith('planexec.hw.sim')];"
+            "print(bad); sys.exit(1 if bad else 0)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 0, out.stdout + out.stderr

@@ -23,17 +23,18 @@ Prints one JSON object on its last line.
 
 from __future__ import annotations
 
-import copy
 import json
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
-import yaml
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from planexec.hw.sim import Simulator
-from planexec.perception.calibration import (
+from eye_doubles import calibration_scene  # noqa: E402
+
+from planexec.hw.sim import Simulator  # noqa: E402
+from planexec.perception.calibration import (  # noqa: E402
     HandMarkRig,
     calibration_positions,
     mean_error,
@@ -41,22 +42,11 @@ from planexec.perception.calibration import (
     prediction_errors,
     update_pan_tilt,
 )
-from planexec.perception.camera_module import CameraModule
-
-SCENE = Path(__file__).resolve().parents[1] / "planexec" / "data" / "scenes" / "default.yaml"
-
-
-def scene(field: bool) -> dict[str, Any]:
-    data = copy.deepcopy(yaml.safe_load(SCENE.read_text(encoding="utf-8")))
-    data["objects"] = []
-    data["camera"]["drift"] = {"pan_pot_offset": "12 mrad", "tilt_pot_offset": "-10 mrad"}
-    if not field:
-        data["arm"]["error_field"] = {"max": 0.0, "z_max": 0.0}
-    return data
+from planexec.perception.camera_module import CameraModule  # noqa: E402
 
 
 def run(field: bool, solver: str, seed: int) -> dict[str, Any]:
-    sim = Simulator.from_scene(scene(field), seed=seed)
+    sim = Simulator.from_scene(calibration_scene(field), seed=seed)
     true = sim.truth.camera_params()
     module = CameraModule(sim.camera, sim.believed.camera)
     rig = HandMarkRig(sim.arm, sim.hand, sim.camera, module)

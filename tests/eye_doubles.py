@@ -7,9 +7,12 @@ without the DART simulator. Every random thing takes a seed.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -40,6 +43,25 @@ TRUE_CAMERA = CameraParams(
     swing=0.01,
 )
 """A camera off the -y edge of the table, 2 in lens, about 40 in from the centre."""
+
+DEFAULT_SCENE = (Path(__file__).resolve().parents[1] / "planexec" / "data" / "scenes"
+                 / "default.yaml")
+"""The packaged default scene (the simulator tests' starting point)."""
+
+
+def calibration_scene(field: bool = False) -> dict[str, Any]:
+    """The default scene with the table cleared (4.4: nothing else on the table),
+    the pot constants drifted by 12 and -10 mrad (about 20 raster units), the
+    arm's repeatability as built and, unless ``field``, no coordination error field."""
+    import yaml
+
+    data = copy.deepcopy(yaml.safe_load(DEFAULT_SCENE.read_text(encoding="utf-8")))
+    data["objects"] = []
+    data["camera"]["drift"] = {"pan_pot_offset": "12 mrad", "tilt_pot_offset": "-10 mrad"}
+    if not field:
+        data["arm"]["error_field"] = {"max": 0.0, "z_max": 0.0}
+    return data
+
 
 SUPERSAMPLE = 8
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from eye_doubles import TRUE_CAMERA, FocusCamera
+from eye_doubles import DEFAULT_SCENE, TRUE_CAMERA, FocusCamera
 
 from planexec.errors import FocusFailed
 from planexec.hw.window import Clips, Window
@@ -92,3 +92,37 @@ def test_an_illegal_window_is_reported_not_raised() -> None:
 def test_clips_stay_legal_for_a_saturated_window() -> None:
     clips = set_clips(np.full((4, 4), 15))
     assert clips == Clips(0, 0)
+
+
+def test_autofocus_on_the_simulated_hand_mark() -> None:
+    import math
+
+    from planexec.hw.protocols import HandPose
+    from planexec.hw.sim import Simulator
+    from planexec.perception import camera as cm
+    from planexec.perception.camera_module import CameraModule
+    from planexec.perception.handmark import find_hand_mark
+    from planexec.perception.predict import hand_mark_centre, yaw_facing
+
+    sim = Simulator.from_scene(DEFAULT_SCENE, seed=0)
+    module = CameraModule(sim.camera, sim.believed.camera)
+    x, y = -0.1, 0.25
+    pose = sim.arm.move_to(HandPose(x, y, 4 * INCH, yaw_facing(x, y, module.params.p)
+                                    + math.radians(10))).pose
+    state = module.center(hand_mark_centre(pose, sim.hand.opening(), 2))
+    mark = find_hand_mark(sim.camera, state, pose, sim.hand.opening())
+    believed_range = float(cm.to_camera(state.params, mark.prediction.right.point,
+                                        state.pan, state.tilt)[2])
+    x0, y0 = mark.right.vertex
+    result = autofocus(PotFocusDrive(sim.camera, module.params), Window(x0 - 2, y0 - 2),
+                       believed_range + 1 * INCH, 2 * INCH)
+    assert result.ok, result.failure
+    # scoring: the range the TRUE focus constants put in focus at the pot now read
+    true = sim.truth.camera_params()
+    in_focus = cm.range_for_focus_pot(true, sim.camera.read_pots().focus)
+    pan, tilt, _ = sim.truth.camera_head()
+    hp = sim.truth.hand_pose()
+    corner = np.asarray(mark.prediction.right.point) + np.array([hp.x - pose.x, hp.y - pose.y,
+                                                                 hp.z - pose.z])
+    depth = float(cm.to_camera(true, corner, pan, tilt)[2])
+    assert abs(in_focus - depth) < depth_of_field(depth, true.focal_length) / 2

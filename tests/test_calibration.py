@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from eye_doubles import TRUE_CAMERA, HandEye
+from eye_doubles import TRUE_CAMERA, HandEye, calibration_scene
 
 from planexec.perception.calibration import (
     HandMarkRig,
@@ -139,24 +139,6 @@ def test_focus_updating_corrects_the_focus_pot_constants() -> None:
 
 
 # ------------------------------------------------------------- on the simulator
-
-
-def calibration_scene(field: bool = False) -> dict[str, object]:
-    """The default scene with the table cleared (4.4: nothing else on the table),
-    the pot constants drifted by 12 and -10 mrad (about 20 raster units), the
-    arm's repeatability as built and, unless ``field``, no coordination error field."""
-    import copy
-    from pathlib import Path
-
-    import yaml
-
-    path = Path(__file__).resolve().parents[1] / "planexec" / "data" / "scenes" / "default.yaml"
-    data = copy.deepcopy(yaml.safe_load(path.read_text(encoding="utf-8")))
-    data["objects"] = []
-    data["camera"]["drift"] = {"pan_pot_offset": "12 mrad", "tilt_pot_offset": "-10 mrad"}
-    if not field:
-        data["arm"]["error_field"] = {"max": 0.0, "z_max": 0.0}
-    return data
 
 
 def test_on_the_simulator_one_run_brings_20_raster_units_under_1() -> None:

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from eye_doubles import TABLE_VOLTS, TRUE_CAMERA, hand_polygons, render_polygons
+from eye_doubles import DEFAULT_SCENE, TABLE_VOLTS, TRUE_CAMERA, hand_polygons, render_polygons
 
 from planexec.errors import FeatureNotFound
 from planexec.hw.geometry import HAND, HandGeometry
@@ -154,3 +154,28 @@ def test_a_mark_of_the_wrong_width_is_not_taken_for_the_hand_mark() -> None:
     with pytest.raises(FeatureNotFound) as info:
         find_hand_mark(image, view, pose, OPENING)
     assert info.value.details["reason"] == "width_mismatch"
+
+
+# ------------------------------------------------------------- on the simulator
+
+
+@pytest.mark.parametrize(("x", "y"), [(0.0, 0.15), (0.15, 0.05)])
+def test_find_hand_on_the_simulator_matches_the_true_image(x: float, y: float) -> None:
+    from planexec.hw.sim import Simulator
+    from planexec.perception.camera_module import CameraModule
+
+    sim = Simulator.from_scene(DEFAULT_SCENE, seed=0)
+    module = CameraModule(sim.camera, sim.believed.camera)
+    yaw = yaw_facing(x, y, module.params.p) + math.radians(10)
+    pose = sim.arm.move_to(HandPose(x, y, 4 * INCH, yaw)).pose
+    opening = sim.hand.opening()
+    state = module.center(hand_mark_centre(pose, opening, 2))
+    found = find_hand_mark(sim.camera, state, pose, opening)
+    # scoring only: the true hand through the true camera at the true head state
+    pan, tilt, foc = sim.truth.camera_head()
+    truth = predict_hand_mark(View(sim.truth.camera_params(), pan, tilt, foc),
+                              sim.truth.hand_pose(), opening, 2)
+    assert found.right_first
+    assert math.dist(found.right.vertex, truth.right.vertex) < 0.5
+    assert math.dist(found.left.vertex, truth.left.vertex) < 0.5
+    assert math.hypot(*found.error) > 3          # the drifted model's error is measured

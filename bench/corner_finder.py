@@ -1,0 +1,222 @@
+"""Benchmark: the corner-finder (faithful and improved) against generic OpenCV tools on
+synthetic 18 x 18 windows drawn as in shared/notes/peers.md.
+
+Windows: antialiased two-level wedges, Gaussian noise 1/60 of the 1 V range, 4-bit
+reads, vertex within 1.5 px of the window centre, inside angle 60-150 degrees, any
+orientation, contrast 0.5 and 0.2 of the range. Every method sees the same window
+read with the clips SETCLIP chooses; planexec reads its own windows (two reads: open
+clips, then SETCLIP's) and its time includes them, the OpenCV timings are the
+detector alone. Times are CPU time of this process (time.process_time), which the
+other jobs on a shared machine disturb less than wall-clock time.
+
+Figures per method and contrast: median and p95 vertex error (px, over the windows
+answered), share of windows answered with a corner, microseconds per window and,
+for the methods that can match a form, the share of wrong corners accepted when the
+query's form differs from the window's by 15-45 degrees on a side (TOLER = 1 - cos 6
+deg). Prints one JSON object on its last line.
+
+    python bench/corner_finder.py            # 1000 windows per contrast
+    python bench/corner_finder.py --quick    # 100
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Callable
+
+import cv2
+import numpy as np
+
+from planexec.perception import ArrayImage, FeatureQuery, Window, find_feature
+from planexec.perception.corner.histogram import histo, openclip, setclip
+from planexec.perception.synthetic import CornerCase, random_corner, unit
+
+NOISE = 1.0 / 60.0
+TOLER = 1.0 - math.cos(math.radians(6.0))
+Answer = tuple[float, float] | None
+
+
+def setclip_read(case: CornerCase, seed: int) -> tuple[np.ndarray, Window]:
+    """The window as the corner-finder sees it after SETCLIP, for the OpenCV tools."""
+    img = ArrayImage(case.volts, NOISE, seed)
+    win = Window(*case.window_centre)
+    clips = setclip(histo(img.read_window(win, openclip())))
+    return img.read_window(win, clips), win
+
+
+def gftt(win8: np.ndarray) -> Answer:
+    pts = cv2.goodFeaturesToTrack(win8, maxCorners=1, qualityLevel=0.01, minDistance=3,
+                                  blockSize=3)
+    if pts is None:
+        return None
+    crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 40, 0.001)
+    pts = cv2.cornerSubPix(win8.astype(np.float32), pts.astype(np.float32), (4, 4),
+                           (-1, -1), crit)
+    return float(pts[0, 0, 0]), float(pts[0, 0, 1])
+
+
+def make_lsd() -> Callable[[np.ndarray], tuple[Answer, tuple | None]] | None:
+    try:
+        lsd = cv2.createLineSegmentDetector(cv2.LSD_REFINE_STD, 1.0)  # scale 1, as peers.md
+    except (AttributeError, cv2.error):
+        return None
+
+    def run(win8: np.ndarray) -> tuple[Answer, tuple | None]:
+        lines = lsd.detect(win8)[0]
+        if lines is None or len(lines) < 2:
+            return None, None
+        segs = lines.reshape(-1, 4).astype(np.float64)
+        lengths = np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1])
+        order = np.argsort(-lengths)
+        a = segs[order[0]]
+        da = unit(math.atan2(a[3] - a[1], a[2] - a[0]))
+        for k in order[1:]:
+            b = segs[k]
+            db = unit(math.atan2(b[3] - b[1], b[2] - b[0]))
+            det = da[0] * db[1] - da[1] * db[0]
+            if abs(det) < math.sin(math.radians(20)):
+                continue
+            t = ((b[0] - a[0]) * db[1] - (b[1] - a[1]) * db[0]) / det
+            v = (a[0] + t * da[0], a[1] + t * da[1])
+            # Sides from the vertex toward each segment's far end.
+            sides = []
+            for s in (a, b):
+                e = max(((s[0], s[1]), (s[2], s[3])), key=lambda p: math.dist(p, v))
+                sides.append(unit(math.atan2(e[1] - v[1], e[0] - v[0])))
+            return v, tuple(sides)
+        return None, None
+
+    return run
+
+
+def form_ok(sides: tuple, form: tuple) -> bool:
+    """COLT's both-sides test, in either order (LSD does not know first from second)."""
+    def ok(s, f):
+        return 1.0 - (s[0] * f[0] + s[1] * f[1]) <= TOLER
+    a, b = sides
+    return (ok(a, form[0]) and ok(b, form[1])) or (ok(a, form[1]) and ok(b, form[0]))
+
+
+def wrong_form(case: CornerCase, rng: np.random.Generator) -> tuple:
+    """The case's form with one or both sides turned by 15-45 degrees, still a corner."""
+    (a, b) = case.sides
+    ta, tb = math.atan2(a[1], a[0]), math.atan2(b[1], b[0])
+    turn = math.radians(rng.uniform(15, 45)) * (1 if rng.integers(2) else -1)
+    which = rng.integers(3)
+    if which in (0, 2):
+        ta += turn
+    if which in (1, 2):
+        tb += turn if which == 1 else -turn
+    fa, fb = unit(ta), unit(tb)
+    if fa[0] * fb[1] - fa[1] * fb[0] <= 0:
+        fa, fb = unit(ta - 2 * turn), fb
+    return fa, fb
+
+
+def summary(errs: list[float], answered: int, n: int, us: float) -> dict:
+    e = np.asarray(errs) if errs else np.asarray([np.nan])
+    return {"median_px": round(float(np.median(e)), 4),
+            "p95_px": round(float(np.percentile(e, 95)), 4),
+            "found": round(answered / n, 4), "us_per_window": round(us, 1)}
+
+
+def run_contrast(contrast: float, n: int, seed: int, lsd) -> dict:
+    rng = np.random.default_rng(seed)
+    cases = [random_corner(rng, contrast) for _ in range(n)]
+    out: dict[str, dict] = {}
+    for method in ("faithful", "improved"):
+        errs, answered, t = [], 0, 0.0
+        q = FeatureQuery(method=method)
+        for k, c in enumerate(cases):
+            img = ArrayImage(c.volts, NOISE, seed * 100003 + k)
+            t0 = time.process_time()
+            got = find_feature(img, Window(*c.window_centre), q)
+            t += time.process_time() - t0
+            f = got.feature
+            if f is not None and not f.is_line:
+                answered += 1
+                errs.append(math.dist(f.vertex, c.vertex))
+        out[f"planexec_{method}"] = summary(errs, answered, n, t / n * 1e6)
+        # Form match: the right form must be found, a wrong one rejected.
+        right = wrong = 0
+        frng = np.random.default_rng(seed + 1)
+        for k, c in enumerate(cases):
+            win = Window(*c.window_centre)
+            good = find_feature(ArrayImage(c.volts, NOISE, seed * 7 + k), win, FeatureQuery(
+                method=method, inside=c.inside, form=c.sides, tolerance=TOLER))
+            right += good.found
+            bad = find_feature(ArrayImage(c.volts, NOISE, seed * 11 + k), win, FeatureQuery(
+                method=method, inside=c.inside, form=wrong_form(c, frng), tolerance=TOLER))
+            wrong += bad.found
+        out[f"planexec_{method}"]["found_with_form_match"] = round(right / n, 4)
+        out[f"planexec_{method}"]["wrong_accepted"] = round(wrong / n, 4)
+    reads = [setclip_read(c, seed * 100003 + k) for k, c in enumerate(cases)]
+    errs, answered, t = [], 0, 0.0
+    for c, (win, w) in zip(cases, reads, strict=True):
+        w8 = (win * 17).astype(np.uint8)
+        t0 = time.process_time()
+        v = gftt(w8)
+        t += time.process_time() - t0
+        if v is not None:
+            answered += 1
+            errs.append(math.dist((v[0] + w.lside, v[1] + w.fline), c.vertex))
+    out["opencv_gftt_cornersubpix"] = summary(errs, answered, n, t / n * 1e6)
+    if lsd is None:
+        out["opencv_lsd_intersection"] = {"unavailable": "cv2.createLineSegmentDetector "
+                                          "is missing in this OpenCV"}
+    else:
+        errs, answered, t, wrong = [], 0, 0.0, 0
+        frng = np.random.default_rng(seed + 1)
+        for c, (win, w) in zip(cases, reads, strict=True):
+            w8 = (win * 17).astype(np.uint8)
+            t0 = time.process_time()
+            v, sides = lsd(w8)
+            t += time.process_time() - t0
+            bad_form = wrong_form(c, frng)
+            if v is not None:
+                answered += 1
+                errs.append(math.dist((v[0] + w.lside, v[1] + w.fline), c.vertex))
+                wrong += form_ok(sides, bad_form)
+        out["opencv_lsd_intersection"] = summary(errs, answered, n, t / n * 1e6)
+        out["opencv_lsd_intersection"]["wrong_accepted"] = round(wrong / n, 4)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="100 windows per contrast")
+    ap.add_argument("-n", type=int, default=None, help="windows per contrast")
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args(argv)
+    n = args.n or (100 if args.quick else 1000)
+    lsd = make_lsd()
+    t0, w0 = time.process_time(), time.perf_counter()
+    result = {"bench": "corner_finder", "windows_per_contrast": n, "noise": round(NOISE, 5),
+              "toler": round(TOLER, 6), "seed": args.seed,
+              "contrast": {str(c): run_contrast(c, n, args.seed + i, lsd)
+                           for i, c in enumerate((0.5, 0.2))}}
+    result["cpu_seconds"] = round(time.process_time() - t0, 1)
+    result["wall_seconds"] = round(time.perf_counter() - w0, 1)
+    imp = result["contrast"]
+    result["targets"] = {
+        "c0.5_median_le_0.08": imp["0.5"]["planexec_improved"]["median_px"] <= 0.08,
+        "c0.5_p95_le_0.2": imp["0.5"]["planexec_improved"]["p95_px"] <= 0.2,
+        "c0.2_p95_le_0.5": imp["0.2"]["planexec_improved"]["p95_px"] <= 0.5,
+        "found_ge_0.99": min(imp[c]["planexec_improved"]["found"] for c in imp) >= 0.99,
+        "wrong_le_0.001": max(imp[c]["planexec_improved"]["wrong_accepted"]
+                              for c in imp) <= 0.001,
+        "us_lt_300": max(imp[c]["planexec_improved"]["us_per_window"] for c in imp) < 300,
+    }
+    for c, methods in result["contrast"].items():
+        for name, fig in methods.items():
+            print(f"contrast {c:>4} {name:28s} {fig}", file=sys.stderr)
+    print(json.dumps(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -17,7 +17,6 @@ from typing import Any
 import cv2
 import numpy as np
 
-from planexec.errors import WindowReadError
 from planexec.hw.geometry import HAND, HandGeometry
 from planexec.hw.protocols import HandPose, MoveResult, PotReading
 from planexec.hw.window import FRAME_SHAPE, Clips, Window, check_window, digitise
@@ -82,8 +81,39 @@ def render_polygons(polygons: Sequence[tuple[np.ndarray, float]], background: fl
     return frame
 
 
+class _Vidicon:
+    """What both doubles share: a fixed lens, no filters, and window reads of
+    ``frame()`` with fresh video noise (1/60 V) and 4-bit digitising."""
+
+    rng: np.random.Generator
+    window_reads: int = 0
+
+    @property
+    def frame_shape(self) -> tuple[int, int]:
+        return FRAME_SHAPE
+
+    @property
+    def lens(self) -> int:
+        return 1
+
+    def change_lens(self, lens: int) -> float:
+        return 0.0
+
+    def set_filter(self, name: str) -> None:
+        return None
+
+    def frame(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def read_window(self, window: Window, clips: Clips) -> np.ndarray:
+        check_window(window)
+        self.window_reads += 1
+        v = self.frame()[window.fline:window.lline + 1, window.lside:window.rside + 1]
+        return digitise(v + self.rng.normal(0, 1 / 60, v.shape), clips)
+
+
 @dataclass
-class FocusCamera:
+class FocusCamera(_Vidicon):
     """A fixed camera looking at a light square at ``depth``: only focus moves.
 
     Implements the Camera protocol's read_pots/servo_to with the *true* focus pot
@@ -102,14 +132,6 @@ class FocusCamera:
         square = np.array([[150, 110], [185, 112], [183, 146], [148, 144]], float)
         self._sharp = [(square, 0.8)]
 
-    @property
-    def frame_shape(self) -> tuple[int, int]:
-        return FRAME_SHAPE
-
-    @property
-    def lens(self) -> int:
-        return 1
-
     def read_pots(self, count: int = 40) -> PotReading:
         return PotReading(0.0, 0.0, self.focus_pot, (0.0, 0.0, 0.0), count)
 
@@ -121,12 +143,6 @@ class FocusCamera:
         self.focus_pot = focus_pot
         return 0.1
 
-    def change_lens(self, lens: int) -> float:
-        return 0.0
-
-    def set_filter(self, name: str) -> None:
-        return None
-
     def frame(self) -> np.ndarray:
         foc = focus_pot_to_foc(self.true, self.focus_pot)
         key = round(foc * 1e7)
@@ -134,11 +150,6 @@ class FocusCamera:
             sigma = 0.4 + blur_diameter(self.true, foc, self.depth) / 4
             self._cache[key] = render_polygons(self._sharp, 0.1, blur_sigma=sigma)
         return self._cache[key]
-
-    def read_window(self, window: Window, clips: Clips) -> np.ndarray:
-        check_window(window)
-        v = self.frame()[window.fline:window.lline + 1, window.lside:window.rside + 1]
-        return digitise(v + self.rng.normal(0, 1 / 60, v.shape), clips)
 
 
 # ------------------------------------------------------- arm + camera (calibration)
@@ -165,7 +176,7 @@ def hand_polygons(true: CameraParams, pan: float, tilt: float, foc: float, pose:
     return out
 
 
-class HandEye:
+class HandEye(_Vidicon):
     """Arm + camera double: the true arm puts the hand at the commanded pose plus
     a coordination error; the true camera (``true``) renders the facing finger and
     its hand-mark. The robot side sees only pots, window reads and the arm model's
@@ -204,14 +215,6 @@ class HandEye:
         return self._pose.moved(*self.arm_error)
 
     # Camera
-    @property
-    def frame_shape(self) -> tuple[int, int]:
-        return FRAME_SHAPE
-
-    @property
-    def lens(self) -> int:
-        return 1
-
     def read_pots(self, count: int = 40) -> PotReading:
         noisy = [p + self.rng.normal(0, self.pot_noise / math.sqrt(count)) for p in self.pots]
         return PotReading(*noisy, noise=(0.0, 0.0, 0.0), count=count)
@@ -220,12 +223,6 @@ class HandEye:
         self.pots = [pan_pot, tilt_pot, focus_pot]
         self._frame = None
         return 1.0
-
-    def change_lens(self, lens: int) -> float:
-        return 0.0
-
-    def set_filter(self, name: str) -> None:
-        return None
 
     def frame(self) -> np.ndarray:
         if self._frame is None:
@@ -238,10 +235,3 @@ class HandEye:
             blur = 0.4 + blur_diameter(self.true, foc, depth) / 4
             self._frame = render_polygons(polys, TABLE_VOLTS, blur_sigma=blur)
         return self._frame
-
-    def read_window(self, window: Window, clips: Clips) -> np.ndarray:
-        if not window.inside(FRAME_SHAPE):
-            raise WindowReadError("window off the frame")
-        self.window_reads += 1
-        v = self.frame()[window.fline:window.lline + 1, window.lside:window.rside + 1]
-        return digitise(v + self.rng.normal(0, 1 / 60, v.shape), clips)

@@ -145,7 +145,8 @@ def make_rig(kind: str, *, scene: str | None = None, faults: str | None = None,
 
         return Rig(fake_hardware(), saved or WorldModel.empty())
     sim = _simulator_class().from_scene(scene or DEFAULT_SCENE, seed=seed, faults=faults)
-    hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock)
+    hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock,
+                  hold=sim.step)
     believed = sim.believed
     world = world_from_believed(believed.objects)
     if saved is not None:  # 5.1.5: keep the corrections and h.t.c. an earlier run learned

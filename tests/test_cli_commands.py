@@ -146,3 +146,23 @@ def test_run_on_the_simulator_starts_from_the_believed_scene(tmp_path, capsys):
     moves = [r for r in records if r["kind"] == "hardware"]
     assert [(m["part"], m["command"]) for m in moves] == [("arm", "move_to")]
     assert moves[0]["t"] > 0  # the simulated clock ran
+
+
+def test_an_injected_arm_stop_on_the_simulator_is_retried_by_the_policy(tmp_path, capsys):
+    plan = tmp_path / "move.yaml"
+    plan.write_text("plan: MOVE\nsteps:\n  - {skill: MOVETO_TEST, args: {x: 0, y: 0.1 in, "
+                    "z: 6 in}}\n", encoding="utf-8")
+    faults = tmp_path / "faults.yaml"
+    faults.write_text("faults:\n  - {kind: arm_stop, command: move_to, occurrence: 1}\n",
+                      encoding="utf-8")
+    trace = tmp_path / "t.jsonl"
+    assert main(["run", str(plan), "--faults", str(faults), "--trace", str(trace)]) == 0
+    assert "succeeded after 2 skill calls" in capsys.readouterr().out
+    assert main(["explain", str(trace)]) == 0
+    text = capsys.readouterr().out
+    assert "hardware.arm_stopped -> retry MOVE/moveto_test_1" in text
+    assert "decided by route at planexec/data/policy.yaml:14:5" in text
+    records = [json.loads(line) for line in trace.read_text().splitlines()]
+    wait = next(r for r in records if r["kind"] == "wait")
+    after = next(r for r in records if r["seq"] > wait["seq"] and r["kind"] == "step_start")
+    assert after["t"] == pytest.approx(wait["t"] + 0.5)  # the backoff held the arm 0.5 s

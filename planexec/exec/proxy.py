@@ -71,4 +71,5 @@ def record_hardware(hw: Hardware, emit: Callable[..., None]) -> Hardware:
         target = getattr(hw, part)
         return None if target is None else Recording(target, part, emit)
 
-    return Hardware(arm=wrap("arm"), hand=wrap("hand"), camera=wrap("camera"), clock=hw.clock)
+    return Hardware(arm=wrap("arm"), hand=wrap("hand"), camera=wrap("camera"), clock=hw.clock,
+                    hold=hw.hold)

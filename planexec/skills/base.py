@@ -51,11 +51,19 @@ class Hardware:
     hand: Hand | None = None
     camera: Camera | None = None
     clock: Clock | None = None
+    hold: Callable[[float], None] | None = None
+    """Let time pass with everything holding still (the simulator's ``step``)."""
 
     def wait(self, seconds: float) -> None:
-        """Let simulated time pass (retry backoff); a clock without ``advance`` ignores it."""
+        """Let simulated time pass (retry backoff): through ``hold`` when given, else by
+        advancing a clock that can (the test doubles' SimClock)."""
+        if seconds <= 0:
+            return
+        if self.hold is not None:
+            self.hold(seconds)
+            return
         advance = getattr(self.clock, "advance", None)
-        if advance is not None and seconds > 0:
+        if advance is not None:
             advance(seconds)
 
     @property

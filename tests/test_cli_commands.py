@@ -166,3 +166,16 @@ def test_an_injected_arm_stop_on_the_simulator_is_retried_by_the_policy(tmp_path
     wait = next(r for r in records if r["kind"] == "wait")
     after = next(r for r in records if r["seq"] > wait["seq"] and r["kind"] == "step_start")
     assert after["t"] == pytest.approx(wait["t"] + 0.5)  # the backoff held the arm 0.5 s
+
+
+def test_the_same_seed_gives_the_same_trace_on_the_simulator(tmp_path):
+    plan = tmp_path / "move.yaml"
+    plan.write_text("plan: MOVE\nsteps:\n  - {skill: MOVETO_TEST, args: {x: 2 in, y: 0, "
+                    "z: 5 in}}\n", encoding="utf-8")
+    texts = []
+    for name, seed in (("a", 5), ("b", 5), ("c", 6)):
+        trace = tmp_path / f"{name}.jsonl"
+        assert main(["run", str(plan), "--seed", str(seed), "--trace", str(trace)]) == 0
+        texts.append(trace.read_text(encoding="utf-8"))
+    assert texts[0] == texts[1]
+    assert texts[0] != texts[2]

@@ -7,6 +7,7 @@ from exec_support import kinds, load, run, world, write_plans
 
 from planexec.errors import PlanError
 from planexec.exec import Budgets
+from planexec.exec.explain import explain
 from planexec.exec.routing import stack_matches
 from planexec.plan import load_plan
 from planexec.skills.testing import EmptyResult
@@ -295,6 +296,7 @@ def test_abort_never_releases_an_unstable_object(tmp_path):
     assert wm.held == "A" and wm.object("A").firmly_held
     keep = [h for h in kinds(records, "halt") if h.get("action") == "keep_grip"]
     assert keep and keep[0]["violation"]["rule"] == "II"
+    assert "keep_grip A: A is not known to be stable" in explain(records)
     assert "halt" in hw.arm.commands
 
 
@@ -306,6 +308,9 @@ def test_abort_releases_an_object_known_to_be_stable(tmp_path):
     assert hw.hand.commands == ["grip", "open_to"]
     assert wm.held is None and not wm.object("A").firmly_held
     assert [h.get("action") for h in kinds(records, "halt")] == [None, "released"]
+    text = explain(records)
+    assert "Safe stop:\n  halt FAIL\n  released A" in text
+    assert "hardware.touch -> abort P/fail_1" in text
 
 
 def test_a_failed_recovery_says_what_it_was_recovering_from(tmp_path):

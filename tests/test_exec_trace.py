@@ -108,3 +108,23 @@ def test_a_bad_trace_file_is_an_input_error_with_its_line(tmp_path, content, mes
     with pytest.raises(InputError) as err:
         list(read_trace(path))
     assert str(err.value).startswith(f"{path}:1:1: {message}")
+
+
+def test_an_executor_runs_once(tmp_path):
+    from planexec.exec import Executor
+
+    plan = load(tmp_path, "plan: P\nsteps:\n  - skill: NOOP\n")
+    ex = Executor(hardware=fake_hardware())
+    assert ex.run(plan).ok
+    with pytest.raises(RuntimeError, match="runs one plan once"):
+        ex.run(plan)
+
+
+def test_a_failure_a_skill_did_not_declare_is_flagged(tmp_path):
+    plan = load(tmp_path, """
+        plan: P
+        steps:
+          - {skill: MOVE_INCREMENTAL_TEST, args: {fail: perception.focus}}
+    """)
+    _, records, _ = run(plan)
+    assert kinds(records, "failure")[0]["undeclared"] is True

@@ -120,6 +120,8 @@ class Executor:
     def run(self, plan: Plan) -> RunReport:
         """Run ``plan`` (loaded by ``load_plan``) to success, failure or abort."""
         emit = self.trace.emit
+        if self.lifecycle.state != "loaded":
+            raise RuntimeError("an Executor runs one plan once; make a new one per run")
         self.lifecycle.start()
         params = dict(plan.param_values)
         emit("run_start", plan=plan.name, file=str(plan.source) if plan.source else None,
@@ -299,8 +301,15 @@ class Executor:
             fire("ok")
         except Exception as exc:
             failure = self._as_failure(exc, step.skill, cursor.phase)
+            declared = cls.failure_codes
+            note = {}
+            if (cursor.phase == "command" and declared and failure is exc
+                    and not isinstance(failure, declared)):
+                note = {"undeclared": True}  # the skill's failure_codes do not list it
+                log.warning("%s raised %s, not among its failure codes", step.skill,
+                            failure.code)
             emit("failure", step=path, phase=cursor.phase, attempt=level.attempt,
-                 stack=list(ctx.stack), failure=failure.to_json())
+                 stack=list(ctx.stack), failure=failure.to_json(), **note)
             if cursor.phase in ("command", "after_success") and args is not None:
                 fire("fail")
                 self._after_failure(skill, args, failure, path)

@@ -111,7 +111,8 @@ class SceneAnalysis(_Model):
 
 
 class PhysicsSection(_Model):
-    timestep: Duration = Field(default=0.001, ge=0.0002, le=0.004)
+    timestep: Duration = Field(default=0.001, ge=0.0002, le=0.001)
+    """DART step; longer steps stall the finger servo after arm moves (measured, dartpy 6.20)."""
     table_friction: float = Field(default=1.0, gt=0.0, le=3.0)
     """The black rubber pad covering the table (6.4)."""
 

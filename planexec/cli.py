@@ -167,8 +167,37 @@ def _missing_for_run(opts: argparse.Namespace) -> None:
             missing.append(exc.message)
     if not Path(opts.plan).exists():
         missing.append(f"the plan file {opts.plan} does not exist")
+    else:
+        unknown = _unknown_skills(opts.plan)
+        if unknown:
+            missing.append(f"{opts.plan} calls skills that are not built (or not loaded with "
+                           f"--skills): {', '.join(unknown)}")
     if missing:
         raise MissingComponentError("cannot run: " + "; ".join(missing))
+
+
+def _unknown_skills(path: str) -> list[str]:
+    """Skills the plan file's own steps call that no module registered (sub-plans are
+    checked when the plan loads)."""
+    from planexec.plan.loader import parse_plan
+    from planexec.plan.models import LoopStep, SkillStep
+    from planexec.skills.base import registry
+
+    try:
+        plan, _ = parse_plan(path)
+    except InputError:
+        return []  # the loader reports it, located
+    names: list[str] = []
+
+    def walk(steps: list[Any]) -> None:
+        for step in steps:
+            if isinstance(step, SkillStep) and step.skill not in registry:
+                names.append(step.skill)
+            elif isinstance(step, LoopStep):
+                walk(step.loop.steps)
+
+    walk(plan.steps)
+    return sorted(set(names))
 
 
 def cmd_run(opts: argparse.Namespace) -> int:

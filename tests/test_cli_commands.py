@@ -90,9 +90,11 @@ def test_a_failed_run_exits_1_and_points_at_explain(plans, tmp_path, capsys):
     (["run", "{good}", "--hardware", "none", "--policy", "{bad}"],
      "bad.yaml:1:1: unknown key 'plan'"),
     (["--skills", "no.such.module", "skills"], "--skills no.such.module: cannot import"),
-    (["run", "{unknown}", "--hardware", "none"], "unknown.yaml:3:23: unknown skill 'UNGRASP'"),
+    (["run", "{unknown}", "--hardware", "none"],
+     "unknown.yaml calls skills that are not built (or not loaded with --skills): UNGRASP"),
+    (["validate", "{unknown}"], "unknown.yaml:3:23: unknown skill 'UNGRASP'"),
 ], ids=["unknown-param", "bad-override", "bad-world-state", "explain-not-a-trace",
-        "bad-policy", "bad-skills-module", "unknown-skill"])
+        "bad-policy", "bad-skills-module", "run-unknown-skill", "validate-unknown-skill"])
 def test_bad_input_exits_2_with_one_line(plans, tmp_path, capsys, argv, message):
     bad_state = tmp_path / "state.json"
     bad_state.write_text("{", encoding="utf-8")

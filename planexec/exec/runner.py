@@ -138,6 +138,9 @@ class Executor:
         except _Escalation as esc:
             failure, decision = esc.failure, esc.decision
             self.lifecycle.fail()
+        except RobotFailure as exc:  # raised outside any step's handling (a recovery's setup)
+            failure = exc
+            self.lifecycle.fail()
         chain = failure_chain(failure) if failure is not None else []
         report = RunReport(status=self.lifecycle.state, plan=plan.name, seed=self.seed,
                            steps=self.steps_run, sim_time=self.hardware.now,
@@ -371,7 +374,11 @@ class Executor:
         emit("step_start", step=level.path, loop=loop.until, max=loop.max,
              attempt=level.attempt, src=self._src(step))
         for i in range(1, loop.max + 1):
-            self._run_steps(frame, loop.steps, level.path, top=False)
+            try:
+                self._run_steps(frame, loop.steps, level.path, top=False)
+            except _Escalation:
+                emit("step_end", step=level.path, outcome="failed", iterations=i)
+                raise
             try:
                 done = bool(loop.condition.evaluate(self._names(frame, level.attempt)))
             except PlanError as exc:

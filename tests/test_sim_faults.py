@@ -101,11 +101,11 @@ def test_lighting_and_pot_drift_change_what_the_camera_reports() -> None:
     assert d_pan == pytest.approx(-2e-3 / scale, abs=2.0)
 
 
-def test_bottom_cube_is_bumped_when_a_cube_is_set_on_it() -> None:
+def _stack_a_on_b(faults: dict) -> tuple[Simulator, np.ndarray]:
+    """Grip A, set it down on B by force, let go; returns the sim and B's start."""
     objects = [{"name": "B", "size": "1.5 in", "position": ["2 in", "0 in"]},
                {"name": "A", "size": "1.25 in", "position": ["-2 in", "0.5 in"]}]
-    sim = Simulator.from_scene(scene(exact_arm=True, objects=objects), seed=0,
-                               faults={"faults": [{"kind": "cube_bump", "distance": "0.2 in"}]})
+    sim = Simulator.from_scene(scene(exact_arm=True, objects=objects), seed=0, faults=faults)
     t = sim.truth
     a = t.cube_poses()["A"]
     sim.arm.move_to(HandPose(a.centre[0], a.centre[1], 0.75 * 1.25 * INCH, 0.0))
@@ -115,9 +115,24 @@ def test_bottom_cube_is_bumped_when_a_cube_is_set_on_it() -> None:
     sim.arm.move_down_until_force(5.0, 1 * INCH)
     sim.hand.open_to(2.4 * INCH)
     sim.step(0.5)
-    moved = np.linalg.norm(np.array(t.cube_poses()["B"].centre)[:2] - b0[:2])
+    return sim, b0
+
+
+def test_bottom_cube_is_bumped_when_a_cube_is_set_on_it() -> None:
+    sim, b0 = _stack_a_on_b({"faults": [{"kind": "cube_bump", "distance": "0.2 in"}]})
+    moved = np.linalg.norm(np.array(sim.truth.cube_poses()["B"].centre)[:2] - b0[:2])
     assert moved > 1e-3
     assert [f["kind"] for f in sim.faults_injected] == ["cube_bump"]
+    assert sim.faults_injected[0]["cube"] == "B"
+    assert 0.5e-3 < sim.faults_injected[0]["moved"] <= moved + 1e-3
+
+
+def test_without_the_bump_the_bottom_cube_stays_put() -> None:
+    sim, b0 = _stack_a_on_b({"faults": []})
+    t = sim.truth
+    assert np.linalg.norm(np.array(t.cube_poses()["B"].centre) - b0) < 0.2e-3
+    assert t.cube_poses()["A"].centre[2] == pytest.approx(1.5 * INCH + 0.625 * INCH, abs=0.5e-3)
+    assert sim.faults_injected == []
 
 
 def test_probability_triggers_repeat_with_the_seed() -> None:

@@ -142,6 +142,8 @@ class SimArm:
         if forced:
             rig.hold_q = rig.joints().copy()
         rig.settle(SETTLE)
+        if bumper is not None:
+            bumper.measure()
         return MoveResult(self.hand_pose(), rig.clock.now - t0, stopped_by_force=forced)
 
     def halt(self) -> None:
@@ -239,6 +241,9 @@ class _Bumper:
         self.fault = fault
         self.done = False
         self.held = f"cube_{hw.rig.welded}"
+        self.entry: dict[str, Any] | None = None
+        self.start = np.zeros(3)
+        self.name = ""
 
     def check(self) -> None:
         if self.done:
@@ -259,5 +264,14 @@ class _Bumper:
         v = skel.getVelocities()
         v[3:5] = speed * np.array([math.cos(angle), math.sin(angle)])
         skel.setVelocities(v)
-        hw.injector.record(self.fault, "arm.move_down_until_force", cube=name,
-                           direction=round(angle, 4), distance=self.fault.distance)
+        self.name = name
+        self.start = skel.getPositions()[3:6].copy()
+        self.entry = hw.injector.record(self.fault, "arm.move_down_until_force", cube=name,
+                                        direction=round(angle, 4),
+                                        distance=self.fault.distance)
+
+    def measure(self) -> None:
+        """Add how far the bumped cube actually moved to the fault's record."""
+        if self.entry is not None:
+            now = self.hw.rig.h.cubes[self.name].getPositions()[3:6]
+            self.entry["moved"] = round(float(np.linalg.norm(now[:2] - self.start[:2])), 6)

@@ -215,9 +215,11 @@ class FaultInjector:
                 out.append(f)
         return out
 
-    def record(self, fault: Any, command: str, **details: Any) -> None:
-        """Note a fault that took effect (for ``Simulator.faults_injected``)."""
+    def record(self, fault: Any, command: str, **details: Any) -> dict[str, Any]:
+        """Note a fault that took effect (for ``Simulator.faults_injected``); the entry
+        is returned so its effect can be added once measured."""
         entry = {"kind": fault.kind, "command": command, "time": round(self._now(), 6),
                  "call": self._calls.get(command, 0), **details}
         self.injected.append(entry)
         log.info("fault injected: %s", entry)
+        return entry

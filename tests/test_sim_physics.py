@@ -173,3 +173,27 @@ def test_a_planned_move_into_a_cube_stops_on_the_opposing_force() -> None:
     fingertips = sim.truth.hand_pose().z - HAND.sensor_height
     assert fingertips == pytest.approx(s, abs=1.5e-3)
     assert np.linalg.norm(np.array(sim.truth.cube_poses()["B"].centre) - before) < 1e-3
+
+
+@pytest.mark.parametrize(("offset_mm", "falls"), [(22.0, True), (2.0, False)],
+                         ids=["22mm-off-falls", "2mm-off-stays"])
+def test_cube_released_on_a_cube_by_the_hand(offset_mm: float, falls: bool) -> None:
+    sim = exact_sim(objects=[cube("B", "1.50 in", "2 in", "0 in"),
+                             cube("A", "1.25 in", "-2 in", "0.5 in")])
+    t = sim.truth
+    sim.arm.move_to(_over(sim, "A", 0.75 * 1.25 * INCH))
+    assert sim.hand.grip(5.0).force_reached
+    sim.arm.lift(0.5 * INCH)
+    b = t.cube_poses()["B"].centre
+    a_yaw = t.cube_poses()["A"].yaw
+    sim.arm.move_to(HandPose(b[0] + offset_mm * 1e-3, b[1], 1.5 * INCH + 0.9 * 1.25 * INCH, a_yaw))
+    assert sim.arm.move_down_until_force(5.0, 1 * INCH).stopped_by_force
+    sim.hand.open_to(HAND.max_opening)
+    sim.arm.lift(2 * INCH)
+    sim.step(1.0)
+    a = t.cube_poses()["A"]
+    if falls:
+        assert a.centre[2] < 1.25 * INCH
+    else:
+        assert a.centre[2] == pytest.approx(1.5 * INCH + 0.625 * INCH, abs=0.5e-3)
+        assert a.centre[0] - b[0] == pytest.approx(offset_mm * 1e-3, abs=0.5e-3)

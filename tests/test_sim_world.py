@@ -162,3 +162,13 @@ def test_hand_is_seen_by_the_camera_above_the_cubes() -> None:
     for x, y in pts:
         assert 0 <= x < 333 and 0 <= y < 256
     assert np.abs(seen - empty).max() > 0.3
+
+
+def test_scene_analysis_is_exact_with_a_true_camera_model_and_no_image_noise() -> None:
+    data = scene()
+    data["camera"]["drift"] = {}
+    data["scene_analysis"] = {"image_noise": 0.0}
+    sim = Simulator.from_scene(data, seed=0)
+    truth = sim.truth.cube_poses()
+    for est in sim.believed.objects:
+        assert (est.x, est.y, est.z) == pytest.approx(truth[est.name].centre, abs=1e-6)

@@ -165,6 +165,8 @@ def test_an_injected_arm_stop_on_the_simulator_is_retried_by_the_policy(tmp_path
     assert "hardware.arm_stopped -> retry MOVE/moveto_test_1" in text
     assert "decided by route at planexec/data/policy.yaml:14:5" in text
     records = [json.loads(line) for line in trace.read_text().splitlines()]
+    stopped = [r for r in records if r["kind"] == "hardware" and "error" in r]
+    assert [(r["command"], r["error"]) for r in stopped] == [("move_to", "hardware.arm_stopped")]
     wait = next(r for r in records if r["kind"] == "wait")
     after = next(r for r in records if r["seq"] > wait["seq"] and r["kind"] == "step_start")
     assert after["t"] == pytest.approx(wait["t"] + 0.5)  # the backoff held the arm 0.5 s

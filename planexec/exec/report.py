@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -28,11 +29,23 @@ def failure_chain(failure: BaseException) -> list[dict[str, Any]]:
     return links[::-1]
 
 
+class Status(StrEnum):
+    """How a run ended (the run lifecycle's final states)."""
+
+    SUCCEEDED = "succeeded"
+    """Every step succeeded, or its failure was routed to an answer, a retry that
+    worked or a recovery (thesis 6.1 kind (a) as far as the robot knows)."""
+    FAILED = "failed"
+    """A failure escalated to the top: no route took it (exit code 1)."""
+    ABORTED = "aborted"
+    """A route aborted the run; the halt actions ran (exit code 1)."""
+
+
 @dataclass
 class RunReport:
     """How a run ended: ``status`` is succeeded, failed or aborted."""
 
-    status: str
+    status: Status
     plan: str
     seed: int
     steps: int
@@ -49,7 +62,7 @@ class RunReport:
 
     @property
     def ok(self) -> bool:
-        return self.status == "succeeded"
+        return self.status == Status.SUCCEEDED
 
     @property
     def exit_code(self) -> int:
@@ -60,7 +73,7 @@ class RunReport:
         from planexec.exec.trace import _default
 
         return json.loads(json.dumps({
-            "status": self.status, "plan": self.plan, "seed": self.seed, "steps": self.steps,
+            "status": str(self.status), "plan": self.plan, "seed": self.seed, "steps": self.steps,
             "sim_time": self.sim_time, "failure": self.failure, "chain": self.chain,
             "saved": self.saved, "decision": self.decision,
         }, default=_default))

@@ -20,7 +20,7 @@ from planexec.errors import PlanError, RobotFailure, SkillError, ToleranceNotRea
 from planexec.exec.handler import TOP, Decision, FailureHandler, Level
 from planexec.exec.phases import PhaseCursor, RunLifecycle
 from planexec.exec.proxy import record_hardware
-from planexec.exec.report import RunReport, failure_chain
+from planexec.exec.report import RunReport, Status, failure_chain
 from planexec.exec.routing import Budgets, Policy, load_policy
 from planexec.exec.safety import safe_stop
 from planexec.exec.trace import Trace
@@ -142,12 +142,12 @@ class Executor:
             failure = exc
             self.lifecycle.fail()
         chain = failure_chain(failure) if failure is not None else []
-        report = RunReport(status=self.lifecycle.state, plan=plan.name, seed=self.seed,
+        report = RunReport(status=Status(self.lifecycle.state), plan=plan.name, seed=self.seed,
                            steps=self.steps_run, sim_time=self.hardware.now,
                            failure=failure.to_json() if failure is not None else None,
                            chain=chain, saved=frame.saved,
                            decision=decision.reason if decision is not None else None)
-        emit("run_end", status=report.status, steps=report.steps, failure=report.failure,
+        emit("run_end", status=str(report.status), steps=report.steps, failure=report.failure,
              chain=chain)
         return report
 

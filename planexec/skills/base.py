@@ -94,6 +94,9 @@ class SkillContext:
     recorder: Callable[..., None] = _no_record
     believed: Any = None
     """The robot's believed models (camera parameters, hand geometry: never truth)."""
+    shared: dict[str, Any] = field(default_factory=dict)
+    """Run-scoped objects skills share (e.g. one camera module whose believed model
+    calibration updating refines); fresh for every run."""
 
     @property
     def arm(self) -> Arm:

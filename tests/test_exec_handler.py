@@ -6,7 +6,7 @@ import pytest
 from exec_support import kinds, load, run, world, write_plans
 
 from planexec.errors import PlanError
-from planexec.exec import Budgets
+from planexec.exec import Budgets, load_policy
 from planexec.exec.explain import explain
 from planexec.exec.routing import stack_matches
 from planexec.plan import load_plan
@@ -324,3 +324,44 @@ def test_a_failed_recovery_says_what_it_was_recovering_from(tmp_path):
     assert report.chain[0]["code"] == "hardware.touch"
     assert report.chain[-1]["message"].startswith(
         "recovery plan PUTDOWN failed (recovering REL/release from guard:")
+
+
+def test_a_policy_can_recover_with_a_plan_found_next_to_it(tmp_path):
+    write_plans(tmp_path, putdown=PUTDOWN)
+    (tmp_path / "policy.yaml").write_text(
+        "policy: mine\non_failure:\n"
+        "  - {match: {failure: guard, rule: II}, action: recover, plan: putdown}\n",
+        encoding="utf-8")
+    policy = load_policy(tmp_path / "policy.yaml")
+    plan = load(tmp_path, """
+        plan: REL
+        steps:
+          - {skill: GRIP_TEST, args: {object: A}}
+          - skill: LIFT_TEST
+          - skill: RELEASE_TEST
+    """)
+    wm = world("A")
+    from planexec.exec import MemorySink, Trace, run_plan
+    from planexec.skills.testing import fake_hardware
+
+    sink = MemorySink()
+    report = run_plan(plan, hardware=fake_hardware(), world=wm, trace=Trace([sink]),
+                      policy=policy)
+    assert report.ok and wm.held is None
+    assert kinds(sink.records, "decision")[0]["route"]["source"].endswith("policy.yaml:3:5")
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("policy: p\non_failure:\n  - {match: {failure: nope}, action: escalate}\n",
+     "policy.yaml:3:23: unknown failure code 'nope'"),
+    ("policy: p\non_failure:\n  - {action: recover, plan: missing}\n",
+     "policy.yaml:3:29: unknown plan 'missing'"),
+    ("policy: p\non_failure:\n  - {action: recover, plan: putdown, args: {x: '${y}'}}\n",
+     "policy.yaml:3:48: policy routes take literal recovery arguments only"),
+], ids=["unknown-code", "unknown-plan", "expression-args"])
+def test_a_bad_policy_is_a_located_error(tmp_path, text, message):
+    write_plans(tmp_path, putdown=PUTDOWN)
+    (tmp_path / "policy.yaml").write_text(text, encoding="utf-8")
+    with pytest.raises(PlanError) as err:
+        load_policy(tmp_path / "policy.yaml")
+    assert str(err.value).startswith(f"{tmp_path}/{message}"), str(err.value)

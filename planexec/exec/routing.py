@@ -126,16 +126,34 @@ def load_policy(path: str | Path | None = None) -> Policy:
     """The policy file at ``path``, or the packaged default (planexec/data/policy.yaml)."""
     if path is None:
         return _default_policy()
-    return _load_policy(str(path), None)
+    return _load_policy(str(path), None, Path(path).resolve().parent)
 
 
 @cache
 def _default_policy() -> Policy:
     path = Path(__file__).resolve().parent.parent / "data" / DEFAULT_POLICY
-    return _load_policy(f"planexec/data/{DEFAULT_POLICY}", path.read_text(encoding="utf-8"))
+    return _load_policy(f"planexec/data/{DEFAULT_POLICY}", path.read_text(encoding="utf-8"),
+                        None)
 
 
-def _load_policy(name: str, text: str | None) -> Policy:
+def _resolve_recovery(route: Route, marks: Any, at: tuple[str | int, ...],
+                      base: Path | None) -> None:
+    """A policy's recovery plan, looked up next to the policy and among the built-in
+    plans (thesis 5.1.6: a missing rule III correction is found, then the step retried)."""
+    from planexec.plan.expressions import embedded
+    from planexec.plan.resolve import PlanLibrary
+
+    if route.plan is None:
+        raise marks.error(PlanError, "a recover route needs a 'plan'", at)
+    for key, value in route.args.items():
+        if embedded(value) is not None:
+            raise marks.error(PlanError, "policy routes take literal recovery arguments "
+                              "only (there is no plan scope to evaluate in)",
+                              (*at, "args", key))
+    route._recovery = PlanLibrary().resolve_call(route.plan, base, marks, (*at, "plan"))
+
+
+def _load_policy(name: str, text: str | None, base: Path | None) -> Policy:
     data, marks = load_yaml(name, text=text, error_cls=PlanError)
     if not isinstance(data, dict):
         raise marks.error(PlanError, "a policy file is a mapping with 'policy' and 'on_failure'")
@@ -147,8 +165,7 @@ def _load_policy(name: str, text: str | None) -> Policy:
         pos = marks.find(("on_failure", i)) or (None, None)
         route._source = Source(file=name, line=pos[0], column=pos[1])
         if route.action == "recover":
-            raise marks.error(PlanError, "the default policy cannot name recovery plans",
-                              ("on_failure", i, "action"))
+            _resolve_recovery(route, marks, ("on_failure", i), base)
         code = route.match.failure
         if code is not None and code not in _known_codes():
             raise marks.error(PlanError, f"unknown failure code {code!r}; known: "

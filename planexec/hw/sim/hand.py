@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import logging
 
-from planexec.errors import IllegalCommand
+from planexec.errors import IllegalCommand, SimulationError
 from planexec.hw.geometry import HAND
 from planexec.hw.protocols import GripResult, TouchResult
 from planexec.hw.sim.core import Hardware
@@ -63,7 +63,9 @@ class SimHand:
         def arrived(i: int) -> bool:
             return abs(rig.half_opening() - target) < TOLERANCE
 
+        before = rig.half_opening()
         rig.run(limit, monitor=arrived)
+        self._check_moved(before, target)
         rig.settle(0.02)
         return self.opening()
 
@@ -88,7 +90,10 @@ class SimHand:
         if any(hw.touch()):
             state.append(hw.touch())
         else:
+            before = rig.half_opening()
             rig.run(limit, monitor=touched)
+            if not state:
+                self._check_moved(before, 0.0)
         # the reflex stops the fingers at once; they stay lightly against the object
         rig.set_finger(max(0.0, rig.half_opening() - 0.02e-3), 0.002, TOUCH_CLOSE_FORCE)
         rig.settle(0.02)
@@ -119,8 +124,24 @@ class SimHand:
                 return True
             return False
 
+        before = rig.half_opening()
         rig.run(limit, monitor=squeezed)
+        if not reached:
+            self._check_moved(before, 0.0)
         if held:
             rig.weld_to(held[0])
         rig.settle(0.02)
         return GripResult(force_reached=bool(reached), opening=self.opening())
+
+    def _check_moved(self, before: float, target: float) -> None:
+        """A finger servo that did not move at all with nothing touching the fingers is a
+        simulator failure, not a hardware outcome: say so instead of reporting a result."""
+        rig = self._hw.rig
+        now = rig.half_opening()
+        if abs(now - before) > 0.1e-3 or abs(now - target) < 0.5e-3:
+            return
+        names = ("finger1", "finger2", "pad1", "pad2")
+        if any(a in names or b in names for a, b, _f in rig.contacts()):
+            return  # held back by something it touches: physics
+        raise SimulationError(f"the finger servo did not move (opening {2 * now:.5f} m, "
+                              f"target {2 * target:.5f} m) with nothing in the way")

@@ -110,17 +110,28 @@ def perimeter(labels: Labels, per: Perimeter, start_corner: int,
     boundary, then the walk continues from the next point."""
     n = len(per.points)
     s = per.corner_index(start_corner)
+    rows = labels.tolist()
+    pts = per.points
     for k in range(n):
         i = (s + k) % n
-        x, y = per.points[i]
-        nx, ny = per.points[(i + 1) % n]
-        a, b = labels[y, x], labels[ny, nx]
+        x, y = pts[i]
+        nx, ny = pts[(i + 1) % n]
+        a, b = rows[y][x], rows[ny][nx]
         if (b > a) if trace_lower else (b < a):
             yield x, y, per.steps[i]
 
 
-def follow(labels: Labels, x0: int, y0: int, first_dir: int,
-           min_points: int) -> list[tuple[int, int]] | Rejection:
+def padded(labels: Labels) -> list[int]:
+    """The labels as a flat list with a border of -1, so that the outside of the window
+    is always wall to FOLLOW."""
+    h, w = labels.shape
+    pad = np.full((h + 2, w + 2), -1, dtype=np.int16)
+    pad[1:-1, 1:-1] = labels
+    return pad.ravel().tolist()
+
+
+def follow(labels: Labels, x0: int, y0: int, first_dir: int, min_points: int,
+           flat: list[int] | None = None) -> list[tuple[int, int]] | Rejection:
     """FOLLOW: walk the boundary of the region at (x0, y0), right hand on the wall, until
     it meets the perimeter again (3.2.2, fig. 17). A walk that first runs along the
     perimeter (the region touches it there) continues until it has been inside the
@@ -129,14 +140,13 @@ def follow(labels: Labels, x0: int, y0: int, first_dir: int,
     The neighbours are checked counter-clockwise; the first one checked is the wall
     point ahead on the perimeter at the start, then the diagonal clockwise of the last
     step (D2 = D1 - 1 after a straight step, D1 - 2 after a diagonal one). Returns the
-    points in order or the reason the boundary was given up.
+    points in order or the reason the boundary was given up. ``flat`` is
+    :func:`padded` of the labels, when the caller has it already.
     """
     h, w = labels.shape
     wp = w + 2
-    # Pad with -1 so that the outside of the window is always "wall".
-    pad = np.full((h + 2, wp), -1, dtype=np.int16)
-    pad[1:-1, 1:-1] = labels
-    flat = pad.ravel().tolist()
+    if flat is None:
+        flat = padded(labels)
     offs = [DY[d] * wp + DX[d] for d in range(8)]
     region = flat[(y0 + 1) * wp + x0 + 1]
     cur = (y0 + 1) * wp + x0 + 1
@@ -204,11 +214,14 @@ def boundaries(labels: Labels, start_corner: int, trace_lower: bool
     h, w = labels.shape
     per = Perimeter.of(w, h)
     need = min_boundary_points(w, h)
+    flat = padded(labels)
+    wp = w + 2
     for x, y, step in perimeter(labels, per, start_corner, trace_lower):
-        got = follow(labels, x, y, step, need)
+        got = follow(labels, x, y, step, need, flat)
         if isinstance(got, Rejection):
             yield got
             continue
-        arr = np.asarray(got, dtype=np.float64)
+        arr = np.array(got, dtype=np.float64)
         nx, ny = x + DX[step], y + DY[step]
-        yield Boundary(arr[:, 0], arr[:, 1], int(labels[y, x]), int(labels[ny, nx]))
+        yield Boundary(arr[:, 0], arr[:, 1], flat[(y + 1) * wp + x + 1],
+                       flat[(ny + 1) * wp + nx + 1])

@@ -25,6 +25,8 @@ import numpy as np
 import numpy.typing as npt
 
 Array = npt.NDArray[np.float64]
+Line = tuple[float, float, float, float]
+"""A line as (x, y) of a point on it and its unit direction (dx, dy)."""
 
 LINE_THRESHOLD = 0.25
 """Largest mean distance of the boundary points from a line (3.2.2 CORNFIT)."""
@@ -32,7 +34,7 @@ CORNER_THRESHOLD = 0.5
 """Largest mean distance from the two lines of a corner (3.2.2 CORNFIT)."""
 BREAK_MARGIN = 3
 """The break runs from after the 3rd point to before the 3rd from last."""
-MARGINS = (0.8, 0.15)
+MARGINS = (0.2,)
 """How far beyond the edge's blur the spans reach, first and later iterations: the
 integer fit is up to half a pixel off, a refined one far less."""
 VERTEX_CLEARANCE = 0.5
@@ -81,10 +83,13 @@ def tls_line(xs: Array, ys: Array) -> tuple[float, float, float, float]:
 
 def mean_distance(xs: Array, ys: Array, line: tuple[float, float, float, float]) -> float:
     cx, cy, dx, dy = line
-    return float(np.abs((xs - cx) * dy - (ys - cy) * dx).mean())
+    return float(np.abs((xs - cx) * dy - (ys - cy) * dx).sum()) / len(xs)
 
 
-def _lambda_min(n: Array, sx: Array, sy: Array, sxx: Array, sxy: Array, syy: Array) -> Array:
+def _lambda_min(n: Array, sums: Array) -> Array:
+    """Smallest eigenvalue of the scatter matrix from running sums (x, y, xx, xy, yy):
+    the summed squared normal distance from the TLS line."""
+    sx, sy, sxx, sxy, syy = sums
     a = sxx - sx * sx / n
     b = sxy - sx * sy / n
     c = syy - sy * sy / n
@@ -96,12 +101,9 @@ def best_break(xs: Array, ys: Array) -> int:
     normal distance, from running sums (3.2.2 CORNFIT)."""
     n = len(xs)
     ks = np.arange(BREAK_MARGIN, n - BREAK_MARGIN + 1)
-    cs = [np.concatenate(([0.0], np.cumsum(v))) for v in (xs, ys, xs * xs, xs * ys, ys * ys)]
-    tot = [c[-1] for c in cs]
-    pre = [c[ks] for c in cs]
-    suf = [t - p for t, p in zip(tot, pre, strict=True)]
-    kf = ks.astype(np.float64)
-    sse = _lambda_min(kf, *pre) + _lambda_min(n - kf, *suf)
+    cum = np.cumsum(np.stack((xs, ys, xs * xs, xs * ys, ys * ys)), axis=1)
+    pre = cum[:, ks - 1]
+    sse = _lambda_min(ks, pre) + _lambda_min(n - ks, cum[:, -1:] - pre)
     return int(ks[int(np.argmin(sse))])
 
 
@@ -152,7 +154,7 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int, values: Arra
         as_line = refine(_line_fit(xs, ys, line, err), values, levels)
         if as_line.refined and as_line.residual <= SUBPIXEL_LINE_THRESHOLD:
             return as_line
-    fit = cornfit(xs, ys, width, height)
+    fit = cornfit(xs, ys, width, height, line)
     return fit if isinstance(fit, FitRejection) else refine(fit, values, levels)
 
 
@@ -160,9 +162,11 @@ def inside_window(v: tuple[float, float], width: int, height: int) -> bool:
     return -0.5 <= v[0] <= width - 0.5 and -0.5 <= v[1] <= height - 0.5
 
 
-def cornfit(xs: Array, ys: Array, width: int, height: int) -> Fit | FitRejection:
-    """CORNFIT on integer boundary points, as the thesis does (3.2.2, fig. 19)."""
-    line = tls_line(xs, ys)
+def cornfit(xs: Array, ys: Array, width: int, height: int,
+            line: Line | None = None) -> Fit | FitRejection:
+    """CORNFIT on integer boundary points, as the thesis does (3.2.2, fig. 19).
+    ``line`` is the TLS line through all the points, when the caller has it."""
+    line = line or tls_line(xs, ys)
     err = mean_distance(xs, ys, line)
     if err <= LINE_THRESHOLD:
         return _line_fit(xs, ys, line, err)
@@ -212,89 +216,82 @@ def region_levels(hist: npt.NDArray[np.int64], maxima: tuple[int, ...],
     return out
 
 
-def edge_samples(values: Array, line: tuple[float, float, float, float], region_side: float,
-                 level_region: float, level_wall: float, steep: bool,
-                 margin: float) -> tuple[Array, Array]:
-    """Subpixel edge positions along the rows (``steep``) or columns the line crosses:
-    (j0 - 0.5) + the sum of the normalised intensities over a span from j0 that
-    covers the edge's blur plus ``margin`` (the line's uncertainty) on each side.
-    ``region_side`` is the sign of the normal (-dy, dx) on the traced region's side."""
-    h, w = values.shape
-    cx, cy, dx, dy = line
-    if not steep:  # scan columns: transpose the problem
-        values = values.T
-        cx, cy, dx, dy = cy, cx, dy, dx
-        h, w = w, h
-        region_side = -region_side  # transposing mirrors the normal
-    if abs(dy) < 1e-6:
-        empty = np.empty(0)
-        return empty, empty
-    slope = dx / dy
-    reach = 0.5 + 0.5 * abs(slope) + margin
-    length = int(math.floor(2.0 * reach)) + 2
-    rows = np.arange(h, dtype=np.float64)
-    xl = cx + (rows - cy) * slope
-    j0 = np.ceil(xl - reach).astype(np.int64)
-    ok = (j0 >= 0) & (j0 + length - 1 <= w - 1)
-    if not ok.any():
-        empty = np.empty(0)
-        return empty, empty
-    rows_i = np.flatnonzero(ok)
-    j0 = j0[ok]
-    span = values[rows_i[:, None], j0[:, None] + np.arange(length)]
-    # The lower-index side is where the normal (-dy, dx) points along -x: sign(dy).
-    low_is_region = (region_side > 0) == (dy > 0)
-    lo_level, hi_level = ((level_region, level_wall) if low_is_region
-                          else (level_wall, level_region))
-    cov = (span - hi_level) / (lo_level - hi_level)
-    pos = j0 - 0.5 + cov.sum(axis=1)
-    along = rows_i.astype(np.float64)
-    return (pos, along) if steep else (along, pos)
-
-
-_SPAN_POINTS = np.linspace(-1.0, 1.0, 7)
-
-
-def _ray_clearance(px: Array, py: Array, steep: bool, vertex: tuple[float, float],
-                   d: tuple[float, float], reach: float) -> Array:
-    """Distance from each sample's span (half-length ``reach`` along the scan axis,
-    probed at 7 points) to the ray from the vertex along d."""
-    offs = _SPAN_POINTS * reach
-    if steep:
-        rx, ry = (px - vertex[0])[:, None] + offs, (py - vertex[1])[:, None]
-    else:
-        rx, ry = (px - vertex[0])[:, None], (py - vertex[1])[:, None] + offs
-    t = np.maximum(rx * d[0] + ry * d[1], 0.0)
-    return np.hypot(rx - t * d[0], ry - t * d[1]).min(axis=1)
-
-
 BOTH_SCANS = 0.5
 """Lines whose normal has both components above this are scanned along rows and
 columns (edges within 30-60 degrees of the axes)."""
+_PROBES = np.linspace(-1.0, 1.0, 7)[None, None, :]
+
+SideSpec = tuple[Line, float, tuple[float, float] | None, tuple[float, float] | None]
+"""A side to sample: its line, the sign of its normal (-dy, dx) on the traced region's
+side, its direction from the vertex and the other side's (None for a line)."""
 
 
-def _side_samples(values: Array, line: tuple[float, float, float, float], region_side: float,
-                  levels: tuple[float, float], vertex: tuple[float, float] | None,
-                  own: tuple[float, float] | None, other: tuple[float, float] | None,
-                  margin: float) -> tuple[Array, Array]:
-    _, _, dx, dy = line
-    scans = [abs(dy) >= abs(dx)]
-    if min(abs(dx), abs(dy)) >= BOTH_SCANS:
-        scans = [True, False]
-    out_x, out_y = [], []
-    for steep in scans:
-        xs, ys = edge_samples(values, line, region_side, *levels, steep, margin)
-        if vertex is not None and other is not None and own is not None and len(xs):
-            slope = abs(dx / dy) if steep else abs(dy / dx)
-            reach = 1.0 + 0.5 * slope + margin
-            keep = ((xs - vertex[0]) * own[0] + (ys - vertex[1]) * own[1] > 0.5)
-            keep &= _ray_clearance(xs, ys, steep, vertex, other, reach) > VERTEX_CLEARANCE
-            xs, ys = xs[keep], ys[keep]
-        out_x.append(xs)
-        out_y.append(ys)
-    if len(out_x) == 1:
-        return out_x[0], out_y[0]
-    return np.concatenate(out_x), np.concatenate(out_y)
+def edge_samples(values: Array, specs: list[SideSpec], vertex: tuple[float, float] | None,
+                 levels: tuple[float, float], margin: float) -> list[tuple[Array, Array]]:
+    """Subpixel edge positions of each side, all sides and scans in one vectorised pass.
+
+    Along each row (steep sides) or column the side crosses, the position is
+    (j0 - 0.5) + the sum of the normalised intensities over a span from j0 covering
+    the edge's blur plus ``margin`` (the line's uncertainty): exact for an
+    area-sampling sensor. Near a corner's vertex, spans closer than
+    VERTEX_CLEARANCE to the other side, or behind the vertex, are dropped.
+    """
+    h, w = values.shape
+    lr, lw = levels
+    rows = []
+    for k, (line, sign, _own, _other) in enumerate(specs):
+        cx, cy, dx, dy = line
+        scans = (True, False) if min(abs(dx), abs(dy)) >= BOTH_SCANS else (abs(dy) >= abs(dx),)
+        for steep in scans:
+            # Along = the scanned index (row for steep sides), across = the span index.
+            if steep:
+                a_c, b_c, da, db, n_along, n_across, sgn = cy, cx, dy, dx, h, w, sign
+            else:
+                a_c, b_c, da, db, n_along, n_across, sgn = cx, cy, dx, dy, w, h, -sign
+            if abs(da) < 1e-6:
+                continue
+            slope = db / da
+            reach = 0.5 + 0.5 * abs(slope) + margin
+            # The lower-index side is where the normal points along -across: sign(da).
+            lo, hi = (lr, lw) if (sgn > 0) == (da > 0) else (lw, lr)
+            rows.append((k, float(steep), a_c, b_c, slope, reach, math.floor(2 * reach) + 2,
+                         n_along, n_across, lo, hi))
+    if not rows:
+        return [(np.empty(0), np.empty(0)) for _ in specs]
+    t = np.array(rows)
+    side, steep, a_c, b_c, slope, reach, length, n_along, n_across, lo, hi = (
+        t[:, i:i + 1] for i in range(11))
+    lmax = int(t[:, 6].max())
+    along = np.arange(max(h, w), dtype=np.float64)[None, :]
+    j0 = np.ceil(b_c + (along - a_c) * slope - reach)
+    ok = (j0 >= 0) & (j0 + length - 1 <= n_across - 1) & (along < n_along)
+    jj = np.arange(lmax, dtype=np.float64)[None, None, :]
+    across = np.where(ok, j0, 0.0)[:, :, None] + jj
+    across = np.minimum(across, (n_across - 1)[:, :, None])
+    alongb = np.where(ok, along, 0.0)[:, :, None]
+    st = steep[:, :, None]
+    idx = np.where(st > 0, alongb * w + across, across * w + alongb).astype(np.int64)
+    cov = (values.ravel()[idx] - hi[:, :, None]) / (lo - hi)[:, :, None]
+    cov *= jj < length[:, :, None]
+    pos = j0 - 0.5 + cov.sum(axis=2)
+    xs = np.where(steep > 0, pos, along)
+    ys = np.where(steep > 0, along, pos)
+    if vertex is not None:
+        own = np.array([specs[int(k)][2] for k in t[:, 0]])
+        other = np.array([specs[int(k)][3] for k in t[:, 0]])
+        rx0, ry0 = xs - vertex[0], ys - vertex[1]
+        ok &= rx0 * own[:, 0:1] + ry0 * own[:, 1:2] > 0.5
+        probe = _PROBES * (reach + 0.5)[:, :, None]
+        rx = rx0[:, :, None] + probe * st
+        ry = ry0[:, :, None] + probe * (1.0 - st)
+        ox, oy = other[:, 0:1, None], other[:, 1:2, None]
+        tt = np.maximum(rx * ox + ry * oy, 0.0)
+        ok &= np.hypot(rx - tt * ox, ry - tt * oy).min(axis=2) > VERTEX_CLEARANCE
+    out = []
+    for k in range(len(specs)):
+        m = ok & (side == k)
+        out.append((xs[m], ys[m]))
+    return out
 
 
 def _aligned(new: tuple[float, float, float, float],
@@ -303,6 +300,19 @@ def _aligned(new: tuple[float, float, float, float],
     if new[2] * old[2] + new[3] * old[3] < 0:
         return new[0], new[1], -new[2], -new[3]
     return new
+
+
+OUTWARD = 0.5
+"""The integer boundary lies on the traced region's pixels: the edge is about this far
+outside it, along the nearer axis (raster units)."""
+
+
+def _outward(line: Line, region_sign: float) -> Line:
+    """The line moved from the traced region's pixels out to where the edge should be."""
+    cx, cy, dx, dy = line
+    nx, ny = -dy * region_sign, dx * region_sign  # toward the region
+    k = OUTWARD * max(abs(dx), abs(dy))
+    return cx - k * nx, cy - k * ny, dx, dy
 
 
 def refine(fit: Fit, values: Array, levels: tuple[float, float],
@@ -320,9 +330,10 @@ def refine(fit: Fit, values: Array, levels: tuple[float, float],
     h, w = values.shape
     if fit.is_line:
         d = fit.dir_a
-        line = (fit.point_a[0], fit.point_a[1], d[0], d[1])
+        line = _outward((fit.point_a[0], fit.point_a[1], d[0], d[1]), -1.0)
         for it in range(iterations):
-            sx, sy = _side_samples(values, line, -1.0, levels, None, None, None, MARGINS[it])
+            ((sx, sy),) = edge_samples(values, [(line, -1.0, None, None)], None, levels,
+                                       MARGINS[it])
             if len(sx) < 3:
                 return fit
             line = _aligned(tls_line(sx, sy), line)
@@ -333,13 +344,13 @@ def refine(fit: Fit, values: Array, levels: tuple[float, float],
         return Fit(True, (cx + t * dx, cy + t * dy), (dx, dy), (-dx, -dy), res, (cx, cy),
                    (cx, cy), fit.split, True)
     da, db = fit.dir_a, fit.dir_b
-    la = (fit.point_a[0], fit.point_a[1], da[0], da[1])
-    lb = (fit.point_b[0], fit.point_b[1], db[0], db[1])
-    v = fit.vertex
+    la = _outward((fit.point_a[0], fit.point_a[1], da[0], da[1]), 1.0)
+    lb = _outward((fit.point_b[0], fit.point_b[1], db[0], db[1]), -1.0)
+    v = intersect(la, lb) or fit.vertex
     for it in range(iterations):
         m = MARGINS[it]
-        ax, ay = _side_samples(values, la, 1.0, levels, v, da, db, m)
-        bx, by = _side_samples(values, lb, -1.0, levels, v, db, da, m)
+        (ax, ay), (bx, by) = edge_samples(values, [(la, 1.0, da, db), (lb, -1.0, db, da)], v,
+                                          levels, m)
         if len(ax) < 3 or len(bx) < 3:
             return fit
         la, lb = _aligned(tls_line(ax, ay), la), _aligned(tls_line(bx, by), lb)

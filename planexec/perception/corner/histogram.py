@@ -34,16 +34,18 @@ def setclip(hist: npt.NDArray[np.int64], snip_tails: bool = True) -> Clips:
     ``snip_tails`` the few samples on each tail (at most 1/64 of the window) are not
     counted in MAXI / MINI, which closes the clips further.
     """
-    nz = np.flatnonzero(hist)
-    mini, maxi = int(nz[0]), int(nz[-1])
-    if snip_tails:
-        budget = int(hist.sum() * TAIL_SNIP_FRACTION)
-        cum = np.cumsum(hist)
-        mini = int(np.searchsorted(cum, budget, side="right"))
-        rcum = np.cumsum(hist[::-1])
-        maxi = LEVELS - 1 - int(np.searchsorted(rcum, budget, side="right"))
-        if maxi < mini:  # everything in one level: keep that level
-            mini = maxi = int(np.argmax(hist))
+    h = [int(v) for v in hist]
+    budget = int(sum(h) * TAIL_SNIP_FRACTION) if snip_tails else 0
+    mini, acc = 0, h[0]
+    while acc <= budget and mini < LEVELS - 1:
+        mini += 1
+        acc += h[mini]
+    maxi, acc = LEVELS - 1, h[-1]
+    while acc <= budget and maxi > 0:
+        maxi -= 1
+        acc += h[maxi]
+    if maxi < mini:  # everything in one level: keep that level
+        mini = maxi = h.index(max(h))
     return Clips((LEVELS - 1 - maxi) // 2, (LEVELS - 1 - mini) // 2)
 
 

@@ -16,7 +16,13 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
-from planexec.errors import PlanError, RobotFailure, SkillError, ToleranceNotReached
+from planexec.errors import (
+    GuardViolation,
+    PlanError,
+    RobotFailure,
+    SkillError,
+    ToleranceNotReached,
+)
 from planexec.exec.handler import TOP, Decision, FailureHandler, Level
 from planexec.exec.phases import PhaseCursor, RunLifecycle
 from planexec.exec.proxy import record_hardware
@@ -334,8 +340,6 @@ class Executor:
 
     def _check_guards(self, skill: Skill, args: BaseModel, rules: tuple[str, ...],
                       path: str) -> None:
-        from planexec.errors import GuardViolation
-
         subject: GuardSubject = skill.guard_subject(args, self.ctx)
         for rule in rules:
             violation = check_rule(rule, self.world, subject)

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from planexec.errors import ArmStopped, GripSlipped, IllegalCommand
+from planexec.errors import ArmStopped, GripSlipped, IllegalCommand, SimulationError
 from planexec.hw.protocols import HandPose, MoveResult
 from planexec.hw.sim import trajectory as tr
 from planexec.hw.sim.core import Hardware
@@ -211,6 +211,10 @@ class SimArm:
         else:
             hw.offset = offset
         rig.settle(SETTLE)
+        lag = float(np.max(np.abs(rig.joints() - rig.hold_q)))
+        if lag > 2e-3:
+            raise SimulationError(f"the arm servo did not follow {command} (joint error "
+                                  f"{lag:.4f}); the physics step failed")
         result = MoveResult(self.hand_pose(), rig.clock.now - t0,
                             stopped_by_touch=bool(touched))
         if pressed:

@@ -15,6 +15,11 @@ positions. For each case and solver it reports, in raster units:
   found                 corners found in the run (of 13)
   run_s / sim_s         wall-clock and simulated seconds of the run
 
+and, after the no-field exact run, focus updating (4.5: 8 positions, auto-focus on
+the corner, line fit) from a focus pot offset drifted by 0.01 in: ``focus_before`` /
+``focus_after``, the mean |range in focus| error in inches of the believed against
+the true model at 16-40 in, ``focus_s`` its wall-clock seconds.
+
 Cases: ``no_field`` (the coordination error is the pots' only) and ``field`` (the
 default arm error field of up to 0.4 in as well: not a pot error, so it cannot all
 be fitted away). Thesis (6.3.1): from up to 20 to under 4 in one or two runs.
@@ -37,16 +42,22 @@ from planexec.hw.sim import Simulator  # noqa: E402
 from planexec.perception.calibration import (  # noqa: E402
     HandMarkRig,
     calibration_positions,
+    focus_disagreement,
     mean_error,
     model_disagreement,
     prediction_errors,
+    update_focus,
     update_pan_tilt,
 )
 from planexec.perception.camera_module import CameraModule  # noqa: E402
+from planexec.units import INCH  # noqa: E402
 
 
-def run(field: bool, solver: str, seed: int) -> dict[str, Any]:
-    sim = Simulator.from_scene(calibration_scene(field), seed=seed)
+def run(field: bool, solver: str, seed: int, focus: bool = False) -> dict[str, Any]:
+    scene = calibration_scene(field)
+    if focus:
+        scene["camera"]["drift"]["focus_offset"] = "0.01 in"
+    sim = Simulator.from_scene(scene, seed=seed)
     true = sim.truth.camera_params()
     module = CameraModule(sim.camera, sim.believed.camera)
     rig = HandMarkRig(sim.arm, sim.hand, sim.camera, module)
@@ -58,7 +69,15 @@ def run(field: bool, solver: str, seed: int) -> dict[str, Any]:
                              positions=calibration_positions(module.params.p, seed=seed))
     run_s, sim_s = time.perf_counter() - t0, sim.clock.now - s0
     after = mean_error(prediction_errors(rig, check))
-    return {"before": round(before, 3), "after": round(after, 3),
+    extra: dict[str, Any] = {}
+    if focus:
+        f0 = focus_disagreement(module.params, true) / INCH
+        t1 = time.perf_counter()
+        update_focus(rig)
+        extra = {"focus_before": round(f0, 3),
+                 "focus_after": round(focus_disagreement(module.params, true) / INCH, 3),
+                 "focus_s": round(time.perf_counter() - t1, 2)}
+    return {**extra, "before": round(before, 3), "after": round(after, 3),
             "model_before": round(model_before, 3),
             "model_after": round(model_disagreement(module.params, true), 3),
             "found": update.found, "run_s": round(run_s, 2), "sim_s": round(sim_s, 1)}
@@ -68,7 +87,8 @@ def main(seeds: int = 3) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for field in (False, True):
         for solver in ("exact", "approximate"):
-            rows = [run(field, solver, s) for s in range(seeds)]
+            focus = not field and solver == "exact"
+            rows = [run(field, solver, s, focus) for s in range(seeds)]
             key = f"{'field' if field else 'no_field'}_{solver}"
             out[key] = {k: round(sum(r[k] for r in rows) / len(rows), 3) for k in rows[0]}
             print(key, rows, file=sys.stderr)

@@ -156,3 +156,22 @@ def test_on_the_simulator_one_run_brings_20_raster_units_under_1() -> None:
     assert update.found == 13
     assert 17 < update.before < 25               # measured on the hand-mark
     assert after < 1.0
+
+
+def test_on_the_simulator_focus_updating_follows_pan_tilt_updating() -> None:
+    """4.6: pan/tilt first (so the mark is found), then focus (4.5)."""
+    from planexec.hw.sim import Simulator
+    from planexec.perception.calibration import focus_disagreement
+
+    scene = calibration_scene()
+    scene["camera"]["drift"]["focus_offset"] = "0.01 in"  # type: ignore[index]
+    sim = Simulator.from_scene(scene, seed=1)
+    true = sim.truth.camera_params()
+    module = CameraModule(sim.camera, sim.believed.camera)
+    rig = HandMarkRig(sim.arm, sim.hand, sim.camera, module)
+    update_pan_tilt(rig)
+    before = focus_disagreement(module.params, true)
+    update = update_focus(rig, calibration_positions(module.params.p, count=6, seed=2))
+    assert update.failures <= 1
+    assert before > 1.2 * INCH
+    assert focus_disagreement(module.params, true) < 0.35 * INCH

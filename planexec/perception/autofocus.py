@@ -56,6 +56,8 @@ RISING_RATIO = 0.95
 """Rule (b) extended (not in the thesis): when one end of the interval scores
 above this fraction of the best, the score is still rising there and the search
 moves to that end rather than trusting the top 3 (a rising slope with noise)."""
+PLATEAU_RATIO = 0.97
+"""Scores within this fraction of the best belong to the plateau around focus."""
 MAX_MEASURES = 12
 """Guard against rule (b) walking forever (not in the thesis): then FOCFLG."""
 AUTO_CUT_FRACTION = 0.6
@@ -205,25 +207,42 @@ class _Estimate:
 def acomeval_estimate(samples: list[FocusSample], kept: int = KEPT) -> _Estimate:
     """ACOMEVAL's estimate from the ``kept`` highest scores: the score-weighted
     mean of their ranges, the spread of their ranges as the uncertainty, and
-    whether the best one sits on the interval's boundary (rule (b))."""
-    order = sorted(range(len(samples)), key=lambda k: samples[k].score, reverse=True)
+    whether the best one sits on the interval's boundary (rule (b)).
+
+    Two measured additions: a *plateau* (more than ``kept`` scores within
+    :data:`PLATEAU_RATIO` of the best: at 4 bits the Sobel score cannot tell blur
+    circles under about 1.5 raster units apart, so near focus the 3 best are a
+    random pick of a plateau) is estimated by its centre and width; and a score
+    still rising at an end (:data:`RISING_RATIO`) counts as the boundary."""
+    n = len(samples)
+    order = sorted(range(n), key=lambda k: samples[k].score, reverse=True)
     best = [samples[k] for k in order[:kept]]
     weights = np.array([s.score for s in best])
     ranges = np.array([s.range for s in best])
     if weights.sum() <= 0:
-        return _Estimate(samples[len(samples) // 2].range, math.inf, False, True)
+        return _Estimate(samples[n // 2].range, math.inf, False, True)
+    top = best[0].score
     ends = (samples[0].score, samples[-1].score)
-    flat = min(ends) > FLAT_RATIO * best[0].score
-    estimate = float((weights * ranges).sum() / weights.sum())
-    spread = float(ranges.max() - ranges.min())
+    near = [k for k in range(n) if samples[k].score >= PLATEAU_RATIO * top]
+    lo, hi = min(near), max(near)
+    low_end, high_end = lo <= BOUNDARY_POINTS, hi >= n - 1 - BOUNDARY_POINTS
+    if min(ends) > FLAT_RATIO * top or (len(near) > kept and low_end and high_end):
+        return _Estimate(float(np.mean([s.range for s in samples])), math.inf, False, False,
+                         True)
+    if len(near) > kept and not (low_end or high_end):       # a plateau inside
+        return _Estimate((samples[lo].range + samples[hi].range) / 2,
+                         samples[hi].range - samples[lo].range, False, False)
+    if len(near) > kept:          # a plateau running out at one end: move there, wider
+        span = samples[-1].range - samples[0].range
+        return _Estimate(samples[0 if low_end else -1].range, 2 * span, True, False)
     # "too close to the boundary": one of the two outermost points at either end
-    at_boundary = min(order[0], len(samples) - 1 - order[0]) <= BOUNDARY_POINTS
-    if at_boundary:
-        estimate = samples[order[0]].range
-    elif not flat and max(ends) > RISING_RATIO * best[0].score:
-        at_boundary = True
-        estimate = samples[0 if ends[0] > ends[1] else -1].range
-    return _Estimate(estimate, spread, at_boundary, False, flat)
+    if min(order[0], n - 1 - order[0]) <= BOUNDARY_POINTS:
+        return _Estimate(samples[order[0]].range, float(np.ptp(ranges)), True, False)
+    if max(ends) > RISING_RATIO * top:
+        return _Estimate(samples[0 if ends[0] > ends[1] else -1].range, float(np.ptp(ranges)),
+                         True, False)
+    estimate = float((weights * ranges).sum() / weights.sum())
+    return _Estimate(estimate, float(np.ptp(ranges)), False, False)
 
 
 def autofocus(drive: FocusDrive, window: Window, est_range: float, interval: float,
@@ -278,8 +297,10 @@ def _autofocus(drive: FocusDrive, window: Window, est_range: float, interval: fl
         if new.all_zero:                       # rule (a)
             failure = "all scores are zero (nothing in the window above CUT)"
             break
-        if new.at_boundary:                    # rule (b)
+        if new.at_boundary:                    # rule (b); a plateau also widens
             estimate = new.range
+            if new.uncertainty > span:
+                uncertainty = new.uncertainty
             continue
         if new.flat:                           # no peak seen: widen (not in the thesis)
             uncertainty = 2 * span

@@ -38,10 +38,12 @@ from planexec.perception.camera import (
     centre_angles,
     foc_for_range,
     foc_to_focus_pot,
+    focus_pot_for_range,
     focus_pot_to_foc,
     image_to_camera_direction,
     pots_to_angles,
     project,
+    range_for_focus_pot,
     to_camera,
 )
 from planexec.perception.camera_module import CameraModule
@@ -332,6 +334,16 @@ def model_disagreement(model: CameraParams, reference: CameraParams, *, count: i
         x1, y1 = project(model, pt, mpan, mtilt, mfoc)
         out.append(math.hypot(x1 - x0, y1 - y0))
     return float(np.mean(out))
+
+
+def focus_disagreement(model: CameraParams, reference: CameraParams,
+                       ranges: Sequence[float] = tuple(r * INCH for r in (16, 22, 28, 34, 40))
+                       ) -> float:
+    """Mean |range in focus| difference (m) of two models at the focus pot
+    settings ``reference`` uses to focus at ``ranges`` (for benchmarks and tests)."""
+    pots = [focus_pot_for_range(reference, r) for r in ranges]
+    return float(np.mean([abs(range_for_focus_pot(model, p) - r) for p, r in zip(pots, ranges,
+                                                                                 strict=True)]))
 
 
 # ------------------------------------------------------------------ focus (4.5)

@@ -6,7 +6,7 @@ import textwrap
 from pathlib import Path
 from typing import Any
 
-from planexec.exec import Budgets, MemorySink, Trace, run_plan
+from planexec.exec import Budgets, MemorySink, Policy, Trace, run_plan
 from planexec.exec.report import RunReport
 from planexec.plan import Plan, load_plan
 from planexec.skills.base import Hardware
@@ -42,13 +42,13 @@ def world(*names: str, **fields: Any) -> WorldModel:
 
 
 def run(plan: Plan, *, wm: WorldModel | None = None, seed: int = 0,
-        hardware: Hardware | None = None,
-        budgets: Budgets | None = None) -> tuple[RunReport, list[dict[str, Any]], Hardware]:
+        hardware: Hardware | None = None, budgets: Budgets | None = None,
+        policy: Policy | None = None) -> tuple[RunReport, list[dict[str, Any]], Hardware]:
     """Run ``plan`` on test doubles; return the report, the trace records, the hardware."""
     hw = hardware or fake_hardware()
     sink = MemorySink()
     report = run_plan(plan, hardware=hw, world=wm if wm is not None else world("A", "B"),
-                      seed=seed, trace=Trace([sink]), budgets=budgets)
+                      seed=seed, trace=Trace([sink]), budgets=budgets, policy=policy)
     return report, sink.records, hw
 
 

@@ -62,14 +62,17 @@ def test_a_guard_violation_goes_through_the_handler_to_a_recovery(tmp_path):
     assert hw.hand.commands == ["grip", "open_to"]
 
 
+RELEASE_UNSTABLE = """
+    plan: REL
+    steps:
+      - {skill: GRIP_TEST, args: {object: A}}
+      - skill: LIFT_TEST
+      - skill: RELEASE_TEST
+"""
+
+
 def test_an_unrouted_guard_violation_fails_the_run_with_the_facts(tmp_path):
-    plan = load(tmp_path, """
-        plan: REL
-        steps:
-          - {skill: GRIP_TEST, args: {object: A}}
-          - skill: LIFT_TEST
-          - skill: RELEASE_TEST
-    """)
+    plan = load(tmp_path, RELEASE_UNSTABLE)
     report, records, _ = run(plan, wm=world("A"))
     assert report.status == "failed"
     root = report.chain[0]
@@ -333,22 +336,10 @@ def test_a_policy_can_recover_with_a_plan_found_next_to_it(tmp_path):
         "  - {match: {failure: guard, rule: II}, action: recover, plan: putdown}\n",
         encoding="utf-8")
     policy = load_policy(tmp_path / "policy.yaml")
-    plan = load(tmp_path, """
-        plan: REL
-        steps:
-          - {skill: GRIP_TEST, args: {object: A}}
-          - skill: LIFT_TEST
-          - skill: RELEASE_TEST
-    """)
     wm = world("A")
-    from planexec.exec import MemorySink, Trace, run_plan
-    from planexec.skills.testing import fake_hardware
-
-    sink = MemorySink()
-    report = run_plan(plan, hardware=fake_hardware(), world=wm, trace=Trace([sink]),
-                      policy=policy)
+    report, records, _ = run(load(tmp_path, RELEASE_UNSTABLE), wm=wm, policy=policy)
     assert report.ok and wm.held is None
-    assert kinds(sink.records, "decision")[0]["route"]["source"].endswith("policy.yaml:3:5")
+    assert kinds(records, "decision")[0]["route"]["source"].endswith("policy.yaml:3:5")
 
 
 @pytest.mark.parametrize(("text", "message"), [

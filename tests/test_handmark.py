@@ -13,7 +13,7 @@ from planexec.hw.geometry import HAND, HandGeometry
 from planexec.hw.protocols import HandPose
 from planexec.perception import ArrayImage, find_feature
 from planexec.perception.camera import centre_angles, foc_for_range
-from planexec.perception.handmark import find_hand_mark
+from planexec.perception.handmark import find_hand_mark, look_at_hand
 from planexec.perception.predict import (
     View,
     facing_finger,
@@ -169,7 +169,7 @@ def test_find_hand_on_the_simulator_matches_the_true_image(x: float, y: float) -
     yaw = yaw_facing(x, y, module.params.p) + math.radians(10)
     pose = sim.arm.move_to(HandPose(x, y, 4 * INCH, yaw)).pose
     opening = sim.hand.opening()
-    state = module.center(hand_mark_centre(pose, opening, 2))
+    state = look_at_hand(module, pose, opening)
     found = find_hand_mark(sim.camera, state, pose, opening)
     # scoring only: the true hand through the true camera at the true head state
     pan, tilt, foc = sim.truth.camera_head()
@@ -179,3 +179,19 @@ def test_find_hand_on_the_simulator_matches_the_true_image(x: float, y: float) -
     assert math.dist(found.right.vertex, truth.right.vertex) < 0.5
     assert math.dist(found.left.vertex, truth.left.vertex) < 0.5
     assert math.hypot(*found.error) > 3          # the drifted model's error is measured
+
+
+def test_the_eye_modules_stay_on_the_robots_side_of_the_wall() -> None:
+    """DESIGN.md's wall: these modules never import the simulator or dartpy."""
+    import subprocess
+    import sys
+
+    code = ("import sys\n"
+            "import planexec.perception.autofocus, planexec.perception.calibration\n"
+            "import planexec.perception.handmark, planexec.perception.edges\n"
+            "import planexec.perception.predict\n"
+            "bad = [m for m in sys.modules if m.startswith('planexec.hw.sim') or m == 'dartpy']\n"
+            "print(bad)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[]"

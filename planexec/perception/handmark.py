@@ -23,12 +23,15 @@ from planexec.hw.geometry import HAND, HandGeometry
 from planexec.hw.protocols import HandPose
 from planexec.hw.window import FRAME_SHAPE, ImageSource, Window
 from planexec.perception.camera import Ray
+from planexec.perception.camera_module import CameraModule, CameraState
 from planexec.perception.corner.types import Feature, FeatureQuery, FindResult
 from planexec.perception.predict import (
     HandMarkPrediction,
     HeadModel,
     Point2,
     PredictedCorner,
+    facing_finger,
+    hand_mark_centre,
     predict_hand_mark,
     ray_through,
 )
@@ -136,6 +139,15 @@ def width_ok(found: float, predicted: float, rel: float = WIDTH_TOLERANCE,
              slack: float = WIDTH_SLACK) -> bool:
     """Whether the found hand-mark width agrees with the predicted one."""
     return abs(found - predicted) <= rel * predicted + slack
+
+
+def look_at_hand(module: CameraModule, pose: HandPose, opening: float,
+                 finger: int | None = None, geometry: HandGeometry = HAND) -> CameraState:
+    """FIND_HAND's first step: CAM_CENTER on the hand-mark facing the camera (or
+    ``finger``'s); returns the camera state to predict with."""
+    if finger is None:
+        finger = facing_finger(pose, module.params.p)
+    return module.center(hand_mark_centre(pose, opening, finger, geometry))
 
 
 def find_hand_mark(source: ImageSource, view: HeadModel, pose: HandPose, opening: float, *,

@@ -172,3 +172,13 @@ def test_scene_analysis_is_exact_with_a_true_camera_model_and_no_image_noise() -
     truth = sim.truth.cube_poses()
     for est in sim.believed.objects:
         assert (est.x, est.y, est.z) == pytest.approx(truth[est.name].centre, abs=1e-6)
+
+
+def test_truth_says_what_rests_on_what() -> None:
+    stacked = DEFAULT.parent / "stacked.yaml"
+    sim = Simulator.from_scene(stacked)
+    sim.step(0.2)
+    assert sim.truth.supports() == {"B": "table", "A": "B"}
+    assert sim.truth.at_rest()
+    sim = Simulator.from_scene(DEFAULT)
+    assert sim.truth.supports() == {"A": "table", "B": "table"}

@@ -81,6 +81,32 @@ class Truth:
                                  yaw_of(r), tilt)
         return out
 
+    def supports(self, tolerance: float = 1e-3) -> dict[str, str]:
+        """What each cube truly rests on: ``table``, another cube's name, or ``none``
+        (held, tilted, leaning or in the air): for scoring a run (6.1)."""
+        poses = self.cube_poses()
+        sizes = self._sim._sizes
+        held = self.held_cube()
+        out: dict[str, str] = {}
+        for name, p in poses.items():
+            bottom = p.centre[2] - sizes[name] / 2
+            if name == held or p.tilt > 0.02:
+                out[name] = "none"
+            elif abs(bottom) < tolerance:
+                out[name] = "table"
+            else:
+                out[name] = next(
+                    (o for o, q in poses.items() if o != name
+                     and abs(q.centre[2] + sizes[o] / 2 - bottom) < tolerance
+                     and max(abs(q.centre[0] - p.centre[0]), abs(q.centre[1] - p.centre[1]))
+                     < (sizes[o] + sizes[name]) / 2), "none")
+        return out
+
+    def at_rest(self, speed: float = 1e-3) -> bool:
+        """Whether every cube is still (m/s, rad/s): a stack is judged only at rest."""
+        return all(float(np.max(np.abs(s.getVelocities()))) < speed
+                   for s in self._sim._handles.cubes.values())
+
     def hand_pose(self) -> HandPose:
         """Where the hand's reference point really is."""
         m = self._sim._handles.palm.getWorldTransform().matrix()

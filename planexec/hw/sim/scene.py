@@ -8,6 +8,7 @@ file, line and column and what was wrong.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -264,7 +265,7 @@ def _true_key(data: dict[str, Any], marks: Marks) -> None:
 def load_scene(source: str | Path | dict[str, Any]) -> Scene:
     """Read and validate a scene from a YAML file path or an already-parsed dict."""
     if isinstance(source, dict):
-        data, marks = source, Marks("<scene dict>")
+        data, marks = copy.deepcopy(source), Marks("<scene dict>")
         name = "<scene dict>"
     else:
         data, marks = load_yaml(source, error_cls=SceneError)

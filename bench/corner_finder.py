@@ -15,8 +15,8 @@ for the methods that can match a form, the share of wrong corners accepted when 
 query's form differs from the window's by 15-45 degrees on a side (TOLER = 1 - cos 6
 deg). Prints one JSON object on its last line.
 
-    python bench/corner_finder.py            # 1000 windows per contrast
-    python bench/corner_finder.py --quick    # 100
+    python bench/corner_finder.py            # 2000 windows per contrast
+    python bench/corner_finder.py --quick    # 200
 """
 
 from __future__ import annotations
@@ -188,11 +188,11 @@ def run_contrast(contrast: float, n: int, seed: int, lsd) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true", help="100 windows per contrast")
+    ap.add_argument("--quick", action="store_true", help="200 windows per contrast")
     ap.add_argument("-n", type=int, default=None, help="windows per contrast")
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
-    n = args.n or (100 if args.quick else 1000)
+    n = args.n or (200 if args.quick else 2000)
     lsd = make_lsd()
     t0, w0 = time.process_time(), time.perf_counter()
     result = {"bench": "corner_finder", "windows_per_contrast": n, "noise": round(NOISE, 5),

@@ -192,6 +192,18 @@ def test_wrong_corner_rejected_by_form_then_search_finds_the_right_one():
     assert any(t.outcome == "contra-match" for t in got.traces)  # P contra-matched first
 
 
+def test_foline_follows_a_line_to_the_corner():
+    # A light square's corner 27 px from where the window first sees its top edge.
+    img = ArrayImage(polygon((100, 100), [(10.2, 30.4), (62.3, 30.4), (62.3, 90), (10.2, 90)],
+                             0.8, 0.2), 1 / 60, 6)
+    start = Window(35, 30)
+    assert find_feature(img, start).failure is FindFailure.WRONG_KIND
+    got = find_feature(img, start, FeatureQuery(search=3))
+    assert got.found, got.detail
+    assert math.dist(got.feature.vertex, (62.3, 30.4)) < 0.3
+    assert any(t.outcome.startswith("line found") for t in got.traces)
+
+
 MARK = [(40.3, 50.2), (80.1, 50.2), (80.1, 74.6), (40.3, 74.6)]
 LOWER_RIGHT = (80.1, 74.6)
 

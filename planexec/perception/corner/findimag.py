@@ -109,11 +109,15 @@ def input_check(window: Window, frame_shape: tuple[int, int]) -> str | None:
     return None
 
 
-def _off_centre(v: tuple[float, float], window: Window) -> bool:
+def recenter(v: tuple[float, float], window: Window) -> Window | None:
+    """RECENTER (3.2.2): the window centred on the vertex (or a line's midpoint) when it
+    is farther than 1/8 of the window dimension from the centre, else None."""
     cx = window.lside + (window.width - 1) / 2.0
     cy = window.fline + (window.height - 1) / 2.0
-    return (abs(v[0] - cx) > window.width * RECENTER_FRACTION
-            or abs(v[1] - cy) > window.height * RECENTER_FRACTION)
+    if (abs(v[0] - cx) > window.width * RECENTER_FRACTION
+            or abs(v[1] - cy) > window.height * RECENTER_FRACTION):
+        return Window(v[0], v[1], window.width, window.height)
+    return None
 
 
 def _feature(fit: Fit, b: Boundary, window: Window, query: FeatureQuery) -> Feature:
@@ -192,9 +196,10 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
             note(FindFailure.INTENSITY_MISMATCH)
             continue
         kind_ok = feat.is_line == (query.kind == "line")
-        if may_recenter and (kind_ok or searching) and _off_centre(feat.vertex, window):
-            tr.outcome = "recenter"                                  # RECENTER
-            return Window(feat.vertex[0], feat.vertex[1], window.width, window.height)
+        moved = recenter(feat.vertex, window) if may_recenter and (kind_ok or searching) else None
+        if moved is not None:                                        # RECENTER
+            tr.outcome = "recenter"
+            return moved
         if query.form is not None and query.tolerance is not None:   # COLT
             ok, code, contra = colt(feat.sides, query.form, query.tolerance, query.match)
             feat = Feature(feat.vertex, feat.sides, feat.is_line, feat.inside, code, contra,

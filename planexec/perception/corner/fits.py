@@ -238,60 +238,67 @@ def edge_samples(values: Array, specs: list[SideSpec], vertex: tuple[float, floa
     """
     h, w = values.shape
     lr, lw = levels
+    no = (0.0, 0.0)
     rows = []
-    for k, (line, sign, _own, _other) in enumerate(specs):
+    for k, (line, sign, own, other) in enumerate(specs):
         cx, cy, dx, dy = line
         scans = (True, False) if min(abs(dx), abs(dy)) >= BOTH_SCANS else (abs(dy) >= abs(dx),)
         for steep in scans:
             # Along = the scanned index (row for steep sides), across = the span index.
             if steep:
-                a_c, b_c, da, db, n_along, n_across, sgn = cy, cx, dy, dx, h, w, sign
+                a_c, b_c, da, db, n_along, n_across, sgn, ma, mb = cy, cx, dy, dx, h, w, sign, w, 1
             else:
-                a_c, b_c, da, db, n_along, n_across, sgn = cx, cy, dx, dy, w, h, -sign
+                a_c, b_c, da, db, n_along, n_across, sgn, ma, mb = cx, cy, dx, dy, w, h, -sign, 1, w
             if abs(da) < 1e-6:
                 continue
             slope = db / da
             reach = 0.5 + 0.5 * abs(slope) + margin
+            length = math.floor(2 * reach) + 2
             # The lower-index side is where the normal points along -across: sign(da).
             lo, hi = (lr, lw) if (sgn > 0) == (da > 0) else (lw, lr)
-            rows.append((k, float(steep), a_c, b_c, slope, reach, math.floor(2 * reach) + 2,
-                         n_along, n_across, lo, hi))
+            o, q = own or no, other or no
+            rows.append((k, float(steep), a_c, b_c - reach, slope, length, n_across - length,
+                         n_along, ma, mb, hi, 1.0 / (lo - hi), reach + 0.5, o[0], o[1], q[0],
+                         q[1]))
     if not rows:
         return [(np.empty(0), np.empty(0)) for _ in specs]
-    t = np.array(rows)
-    side, steep, a_c, b_c, slope, reach, length, n_along, n_across, lo, hi = (
-        t[:, i:i + 1] for i in range(11))
-    lmax = int(t[:, 6].max())
-    along = np.arange(max(h, w), dtype=np.float64)[None, :]
-    j0 = np.ceil(b_c + (along - a_c) * slope - reach)
-    ok = (j0 >= 0) & (j0 + length - 1 <= n_across - 1) & (along < n_along)
-    jj = np.arange(lmax, dtype=np.float64)[None, None, :]
-    across = np.where(ok, j0, 0.0)[:, :, None] + jj
-    across = np.minimum(across, (n_across - 1)[:, :, None])
-    alongb = np.where(ok, along, 0.0)[:, :, None]
-    st = steep[:, :, None]
-    idx = np.where(st > 0, alongb * w + across, across * w + alongb).astype(np.int64)
-    cov = (values.ravel()[idx] - hi[:, :, None]) / (lo - hi)[:, :, None]
+    t = np.array(rows).T[:, :, None]
+    (side, steep, a_c, b_start, slope, length, last, n_along, ma, mb, hi, inv, probe_len,
+     own_x, own_y, oth_x, oth_y) = t
+    lmax = int(length.max())
+    along = _ALONG[:, :max(h, w)]
+    j0 = np.ceil(b_start + (along - a_c) * slope)
+    ok = (j0 >= 0.0) & (j0 <= last) & (along < n_along)
+    j0 = np.maximum(j0, 0.0)
+    jj = _JJ[:, :, :lmax]
+    # Flat sample indices; those of masked entries may fall anywhere, so clip them.
+    idx = np.minimum(along[:, :, None] * ma[:, :, None] + mb[:, :, None]
+                     * (j0[:, :, None] + jj), values.size - 1).astype(np.int64)
+    cov = (values.ravel()[idx] - hi[:, :, None]) * inv[:, :, None]
     cov *= jj < length[:, :, None]
     pos = j0 - 0.5 + cov.sum(axis=2)
     xs = np.where(steep > 0, pos, along)
     ys = np.where(steep > 0, along, pos)
     if vertex is not None:
-        own = np.array([specs[int(k)][2] for k in t[:, 0]])
-        other = np.array([specs[int(k)][3] for k in t[:, 0]])
         rx0, ry0 = xs - vertex[0], ys - vertex[1]
-        ok &= rx0 * own[:, 0:1] + ry0 * own[:, 1:2] > 0.5
-        probe = _PROBES * (reach + 0.5)[:, :, None]
-        rx = rx0[:, :, None] + probe * st
-        ry = ry0[:, :, None] + probe * (1.0 - st)
-        ox, oy = other[:, 0:1, None], other[:, 1:2, None]
+        ok &= rx0 * own_x + ry0 * own_y > 0.5
+        probe = _PROBES * probe_len[:, :, None]
+        rx = rx0[:, :, None] + probe * steep[:, :, None]
+        ry = ry0[:, :, None] + probe * (1.0 - steep)[:, :, None]
+        ox, oy = oth_x[:, :, None], oth_y[:, :, None]
         tt = np.maximum(rx * ox + ry * oy, 0.0)
         ok &= np.hypot(rx - tt * ox, ry - tt * oy).min(axis=2) > VERTEX_CLEARANCE
+    if len(specs) == 1:
+        return [(xs[ok], ys[ok])]
     out = []
     for k in range(len(specs)):
         m = ok & (side == k)
         out.append((xs[m], ys[m]))
     return out
+
+
+_ALONG = np.arange(64, dtype=np.float64)[None, :]
+_JJ = np.arange(16, dtype=np.float64)[None, None, :]
 
 
 def _aligned(new: tuple[float, float, float, float],

@@ -178,6 +178,8 @@ class _Linker:
             if step.id is None:
                 step.id = self.default_id(step)
             here = {**scope, **saved}
+            if step.when is not None:
+                step._when = self.expr(step.when, here, (*p, "when"))
             if isinstance(step, SkillStep):
                 saved.update(self.skill_step(step, p, here))
             elif isinstance(step, PlanCallStep):

@@ -165,8 +165,17 @@ class _StepBase(_Model):
     """Guard rules checked before this step, added to the skill's own."""
     on_failure: list[Route] = Field(default_factory=list)
     """Step-level routes, tried before the plan's."""
+    when: str | None = None
+    """A condition: the step runs only when it holds, else it is skipped (a feedback
+    loop's correction runs only while the error is above the threshold, 5.2 e)."""
 
     _source: Source | None = PrivateAttr(None)
+    _when: Any = PrivateAttr(None)
+
+    @property
+    def when_expression(self) -> Any:
+        """The compiled ``when`` expression, or None when the step always runs."""
+        return self._when
 
     @property
     def source(self) -> Source | None:

@@ -8,9 +8,10 @@ the interior points, thresholded by CUT and summed) and ACOMEVAL (new range and
 uncertainty from the 3 best, exit rules (a)-(d)). AUTOFOC(est_range, interval,
 ncut) is :func:`autofocus`.
 
-Focus is driven through :class:`FocusDrive`; :class:`PotFocusDrive` is the
-robot-side drive over the :class:`~planexec.hw.protocols.Camera` protocol and
-the believed camera model (the focus equation and the focus pot constants).
+Focus is driven through :class:`FocusDrive`: :class:`ModuleFocusDrive` over the
+robot's camera module (keeps its state current), or :class:`PotFocusDrive`
+straight over the :class:`~planexec.hw.protocols.Camera` protocol and the
+believed camera model (the focus equation and the focus pot constants).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from planexec.errors import FocusFailed, HardwareFault
 from planexec.hw.protocols import Camera
 from planexec.hw.window import LEVELS, Clips, ImageSource, Window, check_window
 from planexec.perception.camera import CameraParams, depth_of_field, focus_pot_for_range
+from planexec.perception.camera_module import CameraModule
 
 log = logging.getLogger(__name__)
 
@@ -130,6 +132,23 @@ class PotFocusDrive:
 
     def read_window(self, window: Window, clips: Clips) -> npt.NDArray[np.uint8]:
         return self.camera.read_window(window, clips)
+
+
+class ModuleFocusDrive:
+    """Focus through the robot's camera module (CHNG_FOCUS, A.1), so its state
+    (CAMRANG, the pot readings) stays current while auto-focus moves the vidicon."""
+
+    def __init__(self, module: CameraModule, source: ImageSource) -> None:
+        self.module = module
+        self.source = source
+        self.focal_length = module.params.focal_length
+        self.f_number = module.params.f_number
+
+    def focus_at(self, range_: float) -> None:
+        self.module.focus(range_)
+
+    def read_window(self, window: Window, clips: Clips) -> npt.NDArray[np.uint8]:
+        return self.source.read_window(window, clips)
 
 
 def _screen(source: ImageSource, window: Window, clips: Clips, reads: int) -> FloatArray:

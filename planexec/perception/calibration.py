@@ -31,7 +31,7 @@ from planexec.errors import FeatureNotFound, HardwareFault
 from planexec.hw.geometry import HAND, TABLE_HALF, HandGeometry
 from planexec.hw.protocols import Arm, Camera, Hand, HandPose
 from planexec.hw.window import Window
-from planexec.perception.autofocus import PotFocusDrive, autofocus
+from planexec.perception.autofocus import ModuleFocusDrive, autofocus
 from planexec.perception.camera import (
     CameraParams,
     angles_to_pots,
@@ -391,11 +391,12 @@ def update_focus(rig: HandMarkRig, positions: Sequence[tuple[float, float, float
         rng = float(to_camera(old, obs.point, state.pan, state.tilt)[2])
         x, y = obs.found
         window = Window(x - 2, y - 2, 18, 18)   # mostly the mark's corner and its edges
-        result = autofocus(PotFocusDrive(rig.camera, rig.module.params), window, rng, interval)
+        result = autofocus(ModuleFocusDrive(rig.module, rig.camera), window, rng, interval)
         if not result.ok:
             failures += 1
             continue
-        pots.append(rig.camera.read_pots().focus)
+        reading = rig.module.state.pots
+        pots.append(reading.focus if reading is not None else rig.camera.read_pots().focus)
         focs.append(foc_for_range(old.focal_length, rng))
     params = old
     if len(pots) >= 2:

@@ -1,0 +1,78 @@
+"""Benchmark of FIND_HAND's eye part on the DART simulator (h6, thesis 5.1.7).
+
+The default scene (cubes A and B on the table, drifted camera model, arm error
+field), the hand moved 4 in above random table points with the hand-mark turned
+towards the camera +-25 deg, the camera centred on the mark with the believed
+model. Scored against the true image of the true hand (truth, for scoring only):
+
+  found          share of positions where both lower corners were found
+  right_first    share found in the normal order (right corner first)
+  median_px /    median and p95 distance of the found corners from their true
+  p95_px         images (raster units)
+  error_px       mean image prediction error measured (what WM2 stores)
+  ms             wall-clock milliseconds per FIND_HAND (corner-finder included)
+Prints one JSON object on its last line.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from eye_doubles import DEFAULT_SCENE  # noqa: E402
+
+from planexec.errors import FeatureNotFound  # noqa: E402
+from planexec.hw.protocols import HandPose  # noqa: E402
+from planexec.hw.sim import Simulator  # noqa: E402
+from planexec.perception.camera_module import CameraModule  # noqa: E402
+from planexec.perception.handmark import find_hand_mark, look_at_hand  # noqa: E402
+from planexec.perception.predict import View, predict_hand_mark, yaw_facing  # noqa: E402
+from planexec.units import INCH  # noqa: E402
+
+
+def main(count: int = 40, seed: int = 0) -> dict[str, float]:
+    rng = np.random.default_rng(seed)
+    sim = Simulator.from_scene(DEFAULT_SCENE, seed=seed)
+    module = CameraModule(sim.camera, sim.believed.camera)
+    dists: list[float] = []
+    errors: list[float] = []
+    times: list[float] = []
+    found = right_first = 0
+    for _ in range(count):
+        x, y = rng.uniform(-10, 10) * INCH, rng.uniform(-6, 12) * INCH
+        yaw = yaw_facing(x, y, module.params.p) + math.radians(rng.uniform(-25, 25))
+        pose = sim.arm.move_to(HandPose(x, y, 4 * INCH, yaw)).pose
+        opening = sim.hand.opening()
+        state = look_at_hand(module, pose, opening)
+        t0 = time.perf_counter()
+        try:
+            mark = find_hand_mark(sim.camera, state, pose, opening)
+        except FeatureNotFound:
+            continue
+        finally:
+            times.append((time.perf_counter() - t0) * 1e3)
+        found += 1
+        right_first += mark.right_first
+        pan, tilt, foc = sim.truth.camera_head()
+        truth = predict_hand_mark(View(sim.truth.camera_params(), pan, tilt, foc),
+                                  sim.truth.hand_pose(), opening, mark.prediction.finger)
+        dists += [math.dist(mark.right.vertex, truth.right.vertex),
+                  math.dist(mark.left.vertex, truth.left.vertex)]
+        errors.append(math.hypot(*mark.error))
+    return {"positions": count, "found": found / count,
+            "right_first": right_first / max(found, 1),
+            "median_px": round(float(np.median(dists)), 3),
+            "p95_px": round(float(np.percentile(dists, 95)), 3),
+            "error_px": round(float(np.mean(errors)), 2),
+            "ms": round(float(np.median(times)), 1)}
+
+
+if __name__ == "__main__":
+    print(json.dumps(main(int(sys.argv[1]) if len(sys.argv) > 1 else 40)))

@@ -101,6 +101,9 @@ def test_one_run_brings_20_raster_units_under_1(solver: str) -> None:
     assert after < (0.3 if solver == "exact" else 0.6)
     assert rig.module.params == update.params != update.old
     assert update.report()["found"] == 13
+    corrections = update.corrections()           # WM2 seeds: what is left, per square
+    assert len(corrections) >= 10
+    assert max(math.hypot(*c) for c in corrections.values()) < 1.5
 
 
 def test_instant_adaptation_finds_corners_a_fixed_search_misses() -> None:

@@ -28,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planexec.errors import FeatureNotFound, HardwareFault
-from planexec.hw.geometry import HAND, TABLE_HALF, HandGeometry
+from planexec.hw.geometry import HAND, TABLE_HALF, HandGeometry, table_square
 from planexec.hw.protocols import Arm, Camera, Hand, HandPose
 from planexec.hw.window import Window
 from planexec.perception.autofocus import ModuleFocusDrive, autofocus
@@ -206,6 +206,18 @@ class PanTiltUpdate:
     @property
     def found(self) -> int:
         return sum(o.found is not None for o in self.observations)
+
+    def corrections(self) -> dict[tuple[int, int], Point2]:
+        """Image corrections (found - predicted by the new model) by 4-inch table
+        square, to seed WM2/WM3 (5.1.5) with what the run measured."""
+        out: dict[tuple[int, int], Point2] = {}
+        for o in self.observations:
+            if o.found is None:
+                continue
+            pan, tilt = pots_to_angles(self.params, o.pan_pot, o.tilt_pot)
+            x, y = project(self.params, o.point, pan, tilt, o.foc)
+            out[table_square(o.position[0], o.position[1])] = (o.found[0] - x, o.found[1] - y)
+        return out
 
     def report(self) -> dict[str, object]:
         """JSON-able summary (errors in raster units, constants in SI)."""

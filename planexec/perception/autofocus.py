@@ -269,11 +269,13 @@ def autofocus(drive: FocusDrive, window: Window, est_range: float, interval: flo
               reads: int = READS) -> FocusResult:
     """AUTOFOC(EST_RANGE, RANGINVAL, NCUT) of appendix B.
 
-    ``ncut`` > 0 is CUT itself (in 4-bit gradient units); ``ncut`` < 0 asks for
-    CUT to be set automatically: |ncut| of the largest gradient seen at INIT if
-    |ncut| < 1, else :data:`AUTO_CUT_FRACTION` of it. The camera is left focused
-    at the returned range. Hardware faults of the camera module and an illegal
-    window are reported as FOCFLG reasons, as in the thesis.
+    ``ncut`` > 0 is CUT itself (in 4-bit gradient units); ``ncut`` <= 0 asks for
+    CUT to be set automatically: |ncut| (if under 1, else :data:`AUTO_CUT_FRACTION`)
+    of the largest gradient G seen so far, from INIT on -- the thesis' "fraction of
+    the maximum at the point of highest score", kept current as focus improves.
+    The camera is left focused at the returned range. Hardware faults of the
+    camera module and an illegal window are reported as FOCFLG reasons, as in
+    the thesis.
     """
     try:
         check_window(window)

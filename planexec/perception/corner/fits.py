@@ -216,9 +216,9 @@ def region_levels(hist: npt.NDArray[np.int64], maxima: tuple[int, ...],
     return out
 
 
-BOTH_SCANS = 0.5
-"""Lines whose normal has both components above this are scanned along rows and
-columns (edges within 30-60 degrees of the axes)."""
+SCAN_MIN = 0.3
+"""A side is scanned along rows when |dy| is at least this, along columns when |dx| is
+(both for edges within about 17-73 degrees of the axes): flatter scans blur too wide."""
 _PROBES = np.linspace(-1.0, 1.0, 7)[None, None, :]
 
 SideSpec = tuple[Line, float, tuple[float, float] | None, tuple[float, float] | None]
@@ -242,15 +242,13 @@ def edge_samples(values: Array, specs: list[SideSpec], vertex: tuple[float, floa
     rows = []
     for k, (line, sign, own, other) in enumerate(specs):
         cx, cy, dx, dy = line
-        scans = (True, False) if min(abs(dx), abs(dy)) >= BOTH_SCANS else (abs(dy) >= abs(dx),)
+        scans = [st for st, d in ((True, dy), (False, dx)) if abs(d) >= SCAN_MIN]
         for steep in scans:
             # Along = the scanned index (row for steep sides), across = the span index.
             if steep:
                 a_c, b_c, da, db, n_along, n_across, sgn, ma, mb = cy, cx, dy, dx, h, w, sign, w, 1
             else:
                 a_c, b_c, da, db, n_along, n_across, sgn, ma, mb = cx, cy, dx, dy, w, h, -sign, 1, w
-            if abs(da) < 1e-6:
-                continue
             slope = db / da
             reach = 0.5 + 0.5 * abs(slope) + margin
             length = math.floor(2 * reach) + 2

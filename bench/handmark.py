@@ -11,6 +11,13 @@ model. Scored against the true image of the true hand (truth, for scoring only):
   p95_px         images (raster units)
   error_px       mean image prediction error measured (what WM2 stores)
   ms             wall-clock milliseconds per FIND_HAND (corner-finder included)
+
+and auto-focus (appendix B) on a window at the found right corner, started 1 in
+off the believed range with a 2 in interval:
+  focus_ok       share that succeeded
+  focus_dof      median and p95 of |true range in focus - true depth of the corner|
+  focus_dof_p95  in depths of field (DOFREQ at that depth)
+  focus_s        median wall-clock seconds per AUTOFOC
 Prints one JSON object on its last line.
 """
 
@@ -31,6 +38,9 @@ from eye_doubles import DEFAULT_SCENE  # noqa: E402
 from planexec.errors import FeatureNotFound  # noqa: E402
 from planexec.hw.protocols import HandPose  # noqa: E402
 from planexec.hw.sim import Simulator  # noqa: E402
+from planexec.hw.window import Window  # noqa: E402
+from planexec.perception import camera as cm  # noqa: E402
+from planexec.perception.autofocus import ModuleFocusDrive, autofocus  # noqa: E402
 from planexec.perception.camera_module import CameraModule  # noqa: E402
 from planexec.perception.handmark import find_hand_mark, look_at_hand  # noqa: E402
 from planexec.perception.predict import View, predict_hand_mark, yaw_facing  # noqa: E402
@@ -44,7 +54,9 @@ def main(count: int = 40, seed: int = 0) -> dict[str, float]:
     dists: list[float] = []
     errors: list[float] = []
     times: list[float] = []
-    found = right_first = 0
+    found = right_first = focus_ok = 0
+    focus: list[float] = []
+    focus_s: list[float] = []
     for _ in range(count):
         x, y = rng.uniform(-10, 10) * INCH, rng.uniform(-6, 12) * INCH
         yaw = yaw_facing(x, y, module.params.p) + math.radians(rng.uniform(-25, 25))
@@ -66,12 +78,33 @@ def main(count: int = 40, seed: int = 0) -> dict[str, float]:
         dists += [math.dist(mark.right.vertex, truth.right.vertex),
                   math.dist(mark.left.vertex, truth.left.vertex)]
         errors.append(math.hypot(*mark.error))
+        believed = float(cm.to_camera(state.params, mark.prediction.right.point, state.pan,
+                                      state.tilt)[2])
+        x0, y0 = mark.right.vertex
+        t0 = time.perf_counter()
+        result = autofocus(ModuleFocusDrive(module, sim.camera), Window(x0 - 2, y0 - 2),
+                           believed + 1 * INCH, 2 * INCH)
+        focus_s.append(time.perf_counter() - t0)
+        if result.ok:
+            focus_ok += 1
+            true = sim.truth.camera_params()
+            pan, tilt, _ = sim.truth.camera_head()
+            hp = sim.truth.hand_pose()
+            corner = np.asarray(mark.prediction.right.point) + np.array(
+                [hp.x - pose.x, hp.y - pose.y, hp.z - pose.z])
+            depth = float(cm.to_camera(true, corner, pan, tilt)[2])
+            in_focus = cm.range_for_focus_pot(true, sim.camera.read_pots().focus)
+            focus.append(abs(in_focus - depth) / cm.depth_of_field(depth, true.focal_length))
     return {"positions": count, "found": found / count,
             "right_first": right_first / max(found, 1),
             "median_px": round(float(np.median(dists)), 3),
             "p95_px": round(float(np.percentile(dists, 95)), 3),
             "error_px": round(float(np.mean(errors)), 2),
-            "ms": round(float(np.median(times)), 1)}
+            "ms": round(float(np.median(times)), 1),
+            "focus_ok": focus_ok / max(found, 1),
+            "focus_dof": round(float(np.median(focus)), 3),
+            "focus_dof_p95": round(float(np.percentile(focus, 95)), 3),
+            "focus_s": round(float(np.median(focus_s)), 2)}
 
 
 if __name__ == "__main__":

@@ -71,14 +71,30 @@ class Fit:
     refined: bool = False
 
 
-def tls_line(xs: Array, ys: Array) -> tuple[float, float, float, float]:
-    """Total-least-squares line: centroid (cx, cy) and unit direction (dx, dy)."""
+def tls_fit(xs: Array, ys: Array) -> tuple[Line, float]:
+    """Total-least-squares line (centroid and unit direction) and its summed squared
+    normal distances."""
     n = len(xs)
     cx, cy = float(xs.sum()) / n, float(ys.sum()) / n
     u, v = xs - cx, ys - cy
     a, b, c = float(u @ u), float(u @ v), float(v @ v)
+    return _tls(cx, cy, a, b, c)
+
+
+def _tls(cx: float, cy: float, a: float, b: float, c: float) -> tuple[Line, float]:
     theta = 0.5 * math.atan2(2.0 * b, a - c)
-    return cx, cy, math.cos(theta), math.sin(theta)
+    sse = 0.5 * (a + c) - math.sqrt(0.25 * (a - c) ** 2 + b * b)
+    return (cx, cy, math.cos(theta), math.sin(theta)), max(sse, 0.0)
+
+
+def _tls_sums(n: int, sx: float, sy: float, sxx: float, sxy: float, syy: float) -> Line:
+    """The TLS line from running sums of x, y, xx, xy, yy over n points."""
+    return _tls(sx / n, sy / n, sxx - sx * sx / n, sxy - sx * sy / n, syy - sy * sy / n)[0]
+
+
+def tls_line(xs: Array, ys: Array) -> Line:
+    """Total-least-squares line: centroid (cx, cy) and unit direction (dx, dy)."""
+    return tls_fit(xs, ys)[0]
 
 
 def mean_distance(xs: Array, ys: Array, line: tuple[float, float, float, float]) -> float:
@@ -96,15 +112,18 @@ def _lambda_min(n: Array, sums: Array) -> Array:
     return 0.5 * (a + c) - np.sqrt(0.25 * (a - c) ** 2 + b * b)
 
 
-def best_break(xs: Array, ys: Array) -> int:
+def best_break(xs: Array, ys: Array) -> tuple[int, Line, Line]:
     """The break k (side a = the first k points) with the least summed squared
-    normal distance, from running sums (3.2.2 CORNFIT)."""
+    normal distance, from running sums (3.2.2 CORNFIT), and the two sides' lines."""
     n = len(xs)
     ks = np.arange(BREAK_MARGIN, n - BREAK_MARGIN + 1)
     cum = np.cumsum(np.stack((xs, ys, xs * xs, xs * ys, ys * ys)), axis=1)
     pre = cum[:, ks - 1]
     sse = _lambda_min(ks, pre) + _lambda_min(n - ks, cum[:, -1:] - pre)
-    return int(ks[int(np.argmin(sse))])
+    k = int(ks[int(np.argmin(sse))])
+    p, tot = cum[:, k - 1].tolist(), cum[:, -1].tolist()
+    return (k, _tls_sums(k, *p),
+            _tls_sums(n - k, *(t - q for t, q in zip(tot, p, strict=True))))
 
 
 def intersect(la: tuple[float, float, float, float],
@@ -139,8 +158,9 @@ def _line_fit(xs: Array, ys: Array, line: tuple[float, float, float, float],
 SUBPIXEL_LINE_TEST = 0.4
 """Improved CORNFIT: a boundary whose integer points miss the line test by little ...
 """
-SUBPIXEL_LINE_THRESHOLD = 0.12
-"""... is a line when its subpixel edge positions lie this close to one (raster units)."""
+SUBPIXEL_LINE_THRESHOLD = 0.15
+"""... is a line when its subpixel edge positions lie this close to one (RMS, raster
+units)."""
 
 
 def cornfit_improved(xs: Array, ys: Array, width: int, height: int, values: Array,
@@ -172,8 +192,7 @@ def cornfit(xs: Array, ys: Array, width: int, height: int,
         return _line_fit(xs, ys, line, err)
     if len(xs) < 2 * BREAK_MARGIN:
         return FitRejection.FIT
-    k = best_break(xs, ys)
-    la, lb = tls_line(xs[:k], ys[:k]), tls_line(xs[k:], ys[k:])
+    k, la, lb = best_break(xs, ys)
     err = (mean_distance(xs[:k], ys[:k], la) * k
            + mean_distance(xs[k:], ys[k:], lb) * (len(xs) - k)) / len(xs)
     if err > CORNER_THRESHOLD:
@@ -341,8 +360,9 @@ def refine(fit: Fit, values: Array, levels: tuple[float, float],
                                        MARGINS[it])
             if len(sx) < 3:
                 return fit
-            line = _aligned(tls_line(sx, sy), line)
-        res = mean_distance(sx, sy, line)
+            new, sse = tls_fit(sx, sy)
+            line = _aligned(new, line)
+        res = math.sqrt(sse / len(sx))
         cx, cy, dx, dy = line
         # Keep the vertex where the integer fit's midpoint projects onto the new line.
         t = (fit.vertex[0] - cx) * dx + (fit.vertex[1] - cy) * dy
@@ -358,14 +378,14 @@ def refine(fit: Fit, values: Array, levels: tuple[float, float],
                                           levels, m)
         if len(ax) < 3 or len(bx) < 3:
             return fit
-        la, lb = _aligned(tls_line(ax, ay), la), _aligned(tls_line(bx, by), lb)
+        (na, sa), (nb, sb) = tls_fit(ax, ay), tls_fit(bx, by)
+        la, lb = _aligned(na, la), _aligned(nb, lb)
         nv = intersect(la, lb)
         if nv is None:
             return fit
         v = nv
         da, db = (la[2], la[3]), (lb[2], lb[3])
-    res = (mean_distance(ax, ay, la) * len(ax) + mean_distance(bx, by, lb) * len(bx)) / (
-        len(ax) + len(bx))
+    res = math.sqrt((sa + sb) / (len(ax) + len(bx)))
     if math.acos(max(-1.0, min(1.0, -(da[0] * db[0] + da[1] * db[1])))) < LINE_ANGLE:
         # Nearly straight: a line, walked in along side a and out along side b.
         walk = (-fit.dir_a[0], -fit.dir_a[1])

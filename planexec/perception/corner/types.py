@@ -154,7 +154,9 @@ class Feature:
     match: int = -1
     contra: bool = False
     residual: float = 0.0
-    """Mean distance of the boundary points from the fitted line(s), raster units."""
+    """How well the line(s) fit, raster units: the mean distance of the boundary points
+    (faithful, the thesis' measure), the RMS distance of the subpixel edge positions
+    (improved)."""
     window: Window | None = None
     """The window this feature was found in."""
 

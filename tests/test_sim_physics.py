@@ -135,15 +135,32 @@ def test_closing_on_nothing_ends_with_the_fingers_together() -> None:
 
 
 def test_enabled_touch_sensor_stops_a_move_at_the_contact() -> None:
-    sim = exact_sim()
+    sim = exact_sim(objects=[cube("B", "1.50 in", "0 in", "0 in"),
+                             cube("A", "1.25 in", "0 in", "0 in", support="B")])
     s = 1.5 * INCH
-    sim.hand.open_to(1.0 * INCH)  # narrower than the cube: the cushions land on its top
-    sim.arm.move_to(_over(sim, "B", s + 2 * INCH))
-    res = sim.arm.move_to(_over(sim, "B", s - 0.2 * INCH), stop_on_touch=True)
+    sim.arm.move_to(_over(sim, "B", 0.75 * s))  # fingers open around the stack
+    before = {n: np.array(p.centre) for n, p in sim.truth.cube_poses().items()}
+    res = sim.arm.move_to(_over(sim, "B", 0.75 * s, dx=20e-3), stop_on_touch=True)
+    # finger 1's cushion meets the stack's -x face on the way: the reflex stops the arm
     assert res.stopped_by_touch
-    fingertips = sim.truth.hand_pose().z - HAND.sensor_height
-    assert fingertips == pytest.approx(s, abs=0.5e-3)
-    assert res.pose.z == pytest.approx(sim.truth.hand_pose().z, abs=0.5e-3)
+    pad_x = _hand_frame(sim, "B")[0] + sim.hand.opening() / 2  # finger 1 to the centre
+    assert pad_x == pytest.approx(s / 2, abs=0.5e-3) or pad_x == pytest.approx(
+        1.25 * INCH / 2, abs=0.5e-3)
+    for n, p in sim.truth.cube_poses().items():
+        assert np.linalg.norm(np.array(p.centre) - before[n]) < 0.5e-3
+
+
+def test_cushions_can_grip_a_cube_their_sensors_miss() -> None:
+    # fig. 38 c: a large error along the fingers' width: the rubber closes on the cube's
+    # edge but the sensors in the middle of the cushions do not touch it
+    sim = exact_sim()
+    p = sim.truth.cube_poses()["B"]
+    d = 1.03 * INCH
+    sim.arm.move_to(HandPose(p.centre[0] - d * math.sin(p.yaw), p.centre[1] + d * math.cos(p.yaw),
+                             0.75 * 1.5 * INCH, p.yaw))
+    res = sim.hand.close_until_touch()
+    assert not res.touched
+    assert res.opening == pytest.approx(1.5 * INCH, abs=0.5e-3)
 
 
 @pytest.mark.parametrize("pose", [HandPose(0.0, -40 * INCH, 2 * INCH, 0.0),

@@ -5,7 +5,9 @@ the opposing force exceeds a threshold (2.1.4 a).
 A firm grip is modelled by a weld between palm and cube, made only once both
 cushions press the same cube with the threshold force, and removed on release
 or slip (a grip without force never welds). Fingers closing on an off-centre
-cube push it along (fig. 30): that is plain contact physics.
+cube push it along (fig. 30): that is plain contact physics. Each touch sensor is
+a 0.4 x 0.4 in contact in the middle of its cushion, so a cube held near the
+cushion's edge can be gripped without a touch (fig. 38 c).
 """
 
 from __future__ import annotations

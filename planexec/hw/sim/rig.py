@@ -18,6 +18,7 @@ import numpy as np
 from planexec.hw.clock import SimClock
 from planexec.hw.sim.trajectory import JointTrajectory
 from planexec.hw.sim.world import SLIDE_STIFFNESS, Handles, dart
+from planexec.units import INCH
 
 log = logging.getLogger(__name__)
 
@@ -28,6 +29,10 @@ TOUCH_FORCE = 0.03
 """Newtons to open a touch-sensor contact: about 0.1 oz (2.1.4)."""
 FINGERS_MEET = 0.3e-3
 """Opening (m) at which the two cushions press on each other."""
+SENSOR_HALF_WIDTH = 0.2 * INCH
+SENSOR_HALF_HEIGHT = 0.2 * INCH
+"""The touch sensor's contact area in the cushion: 0.4 x 0.4 in, centred on the
+reference point's height (HandGeometry.sensor_height) and the finger's middle."""
 
 
 class Rig:
@@ -135,12 +140,39 @@ class Rig:
         return f[0], f[1], other[0], other[1]
 
     def pads_touching(self) -> tuple[bool, bool]:
-        """Raw touch-sensor states: a cushion pressed by more than 0.1 oz, or the
-        two cushions pressed on each other (fingers closed on nothing, 6.4)."""
+        """Raw touch-sensor states: the sensor inside a cushion pressed by more than
+        0.1 oz, or the two cushions pressed on each other (fingers closed on nothing).
+
+        The sensor is a contact in the middle of the cushion (fig. 6), smaller than
+        the cushion: a cube gripped near its edge by the rubber can miss it (fig. 38 c).
+        """
         if self.half_opening() * 2 <= FINGERS_MEET:
             return True, True
-        f1, f2, _, _ = self.pad_contacts()
-        return f1 > TOUCH_FORCE, f2 > TOUCH_FORCE
+        contacts = self.world.getLastCollisionResult().getContacts()
+        if not contacts:
+            return False, False
+        force = [0.0, 0.0]
+        points: list[list[np.ndarray]] = [[], []]
+        for c in contacts:
+            a = c.collisionObject1.getShapeFrame().getName()
+            b = c.collisionObject2.getShapeFrame().getName()
+            for k, pad in enumerate(self.pad_names):
+                if pad in (a, b):
+                    force[k] += float(np.linalg.norm(c.force))
+                    points[k].append(np.asarray(c.point))
+        out = []
+        for k in (0, 1):
+            hit = False
+            if force[k] > TOUCH_FORCE:
+                # the contact patch (the box of the contact points, in the finger's frame)
+                # must overlap the sensor's area
+                m = np.linalg.inv(self.h.fingers[k].getWorldTransform().matrix())
+                local = np.asarray(points[k]) @ m[:3, :3].T + m[:3, 3]
+                lo, hi = local.min(axis=0), local.max(axis=0)
+                hit = bool(lo[1] <= SENSOR_HALF_WIDTH and hi[1] >= -SENSOR_HALF_WIDTH
+                           and lo[2] <= SENSOR_HALF_HEIGHT and hi[2] >= -SENSOR_HALF_HEIGHT)
+            out.append(hit)
+        return out[0], out[1]
 
     # -------------------------------------------------------------------- grip
     def weld_to(self, cube: str) -> None:

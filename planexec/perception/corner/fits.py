@@ -112,15 +112,22 @@ def _lambda_min(n: Array, sums: Array) -> Array:
     return 0.5 * (a + c) - np.sqrt(0.25 * (a - c) ** 2 + b * b)
 
 
-def best_break(xs: Array, ys: Array) -> tuple[int, Line, Line]:
+def _running_sums(xs: Array, ys: Array) -> Array:
+    """Running sums of x, y, xx, xy, yy along the boundary, shape (5, n)."""
+    return np.cumsum(np.stack((xs, ys, xs * xs, xs * ys, ys * ys)), axis=1)
+
+
+def best_break(xs: Array, ys: Array, cum: Array | None = None) -> tuple[int, Line, Line]:
     """The break k (side a = the first k points) with the least summed squared
     normal distance, from running sums (3.2.2 CORNFIT), and the two sides' lines."""
     n = len(xs)
+    cum = _running_sums(xs, ys) if cum is None else cum
     ks = np.arange(BREAK_MARGIN, n - BREAK_MARGIN + 1)
-    cum = np.cumsum(np.stack((xs, ys, xs * xs, xs * ys, ys * ys)), axis=1)
+    m = len(ks)
     pre = cum[:, ks - 1]
-    sse = _lambda_min(ks, pre) + _lambda_min(n - ks, cum[:, -1:] - pre)
-    k = int(ks[int(np.argmin(sse))])
+    both = _lambda_min(np.concatenate((ks, n - ks)),
+                       np.concatenate((pre, cum[:, -1:] - pre), axis=1))
+    k = int(ks[int(np.argmin(both[:m] + both[m:]))])
     p, tot = cum[:, k - 1].tolist(), cum[:, -1].tolist()
     return (k, _tls_sums(k, *p),
             _tls_sums(n - k, *(t - q for t, q in zip(tot, p, strict=True))))
@@ -186,13 +193,14 @@ def cornfit(xs: Array, ys: Array, width: int, height: int,
             line: Line | None = None) -> Fit | FitRejection:
     """CORNFIT on integer boundary points, as the thesis does (3.2.2, fig. 19).
     ``line`` is the TLS line through all the points, when the caller has it."""
-    line = line or tls_line(xs, ys)
+    cum = _running_sums(xs, ys)
+    line = line or _tls_sums(len(xs), *cum[:, -1].tolist())
     err = mean_distance(xs, ys, line)
     if err <= LINE_THRESHOLD:
         return _line_fit(xs, ys, line, err)
     if len(xs) < 2 * BREAK_MARGIN:
         return FitRejection.FIT
-    k, la, lb = best_break(xs, ys)
+    k, la, lb = best_break(xs, ys, cum)
     err = (mean_distance(xs[:k], ys[:k], la) * k
            + mean_distance(xs[k:], ys[k:], lb) * (len(xs) - k)) / len(xs)
     if err > CORNER_THRESHOLD:
@@ -220,18 +228,18 @@ def region_levels(hist: npt.NDArray[np.int64], maxima: tuple[int, ...],
     LEVEL_REACH levels of its highest maximum, so that the blurred edge samples and
     the noise tails do not bias it."""
     edges = (-1.0, *bounds, 16.0)
+    h = [int(v) for v in hist]
     out: dict[int, float] = {}
     for k in range(len(edges) - 1):
         lo, hi = edges[k], edges[k + 1]
         peaks = [m for m in maxima if lo < m <= hi]
         if not peaks:
             continue
-        p = max(peaks, key=lambda m: hist[m])
-        a = max(int(math.floor(lo)) + 1, p - LEVEL_REACH)
-        b = min(int(math.floor(hi)), p + LEVEL_REACH, len(hist) - 1)
-        hs = hist[a:b + 1]
-        n = int(hs.sum())
-        out[k] = float((np.arange(a, b + 1) * hs).sum() / n) if n else float(p)
+        p = max(peaks, key=lambda m: h[m])
+        levels = range(max(int(math.floor(lo)) + 1, p - LEVEL_REACH),
+                       min(int(math.floor(hi)), p + LEVEL_REACH, len(h) - 1) + 1)
+        n = sum(h[i] for i in levels)
+        out[k] = sum(i * h[i] for i in levels) / n if n else float(p)
     return out
 
 

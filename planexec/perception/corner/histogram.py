@@ -64,10 +64,8 @@ class Slicing:
 
     def labels(self, intensities: Intensities) -> Labels:
         """Region number of every sample: how many bounds its intensity exceeds."""
-        lut = np.zeros(LEVELS, dtype=np.int8)
-        levels = np.arange(LEVELS)
-        for b in self.bounds:
-            lut += (levels > b).astype(np.int8)
+        lut = np.array([sum(level > b for b in self.bounds) for level in range(LEVELS)],
+                       dtype=np.int8)
         return lut[intensities]
 
 

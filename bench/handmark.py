@@ -18,6 +18,11 @@ off the believed range with a 2 in interval:
   focus_dof      median and p95 of |true range in focus - true depth of the corner|
   focus_dof_p95  in depths of field (DOFREQ at that depth)
   focus_s        median wall-clock seconds per AUTOFOC
+
+and edge location (5.4 b) of the top and bottom corners of cubes A and B over
+``seeds`` fresh scenes, believed model and object estimates, scored against the
+true image of the true cube:
+  corner_found   share found;  corner_median_px / corner_p95_px  image error
 Prints one JSON object on its last line.
 """
 
@@ -42,8 +47,18 @@ from planexec.hw.window import Window  # noqa: E402
 from planexec.perception import camera as cm  # noqa: E402
 from planexec.perception.autofocus import ModuleFocusDrive, autofocus  # noqa: E402
 from planexec.perception.camera_module import CameraModule  # noqa: E402
+from planexec.perception.edges import (  # noqa: E402
+    CubePlacement,
+    locate_cube_corner,
+    predict_cube_edges,
+)
 from planexec.perception.handmark import find_hand_mark, look_at_hand  # noqa: E402
-from planexec.perception.predict import View, predict_hand_mark, yaw_facing  # noqa: E402
+from planexec.perception.predict import (  # noqa: E402
+    View,
+    image_of,
+    predict_hand_mark,
+    yaw_facing,
+)
 from planexec.units import INCH  # noqa: E402
 
 
@@ -107,5 +122,35 @@ def main(count: int = 40, seed: int = 0) -> dict[str, float]:
             "focus_s": round(float(np.median(focus_s)), 2)}
 
 
+def corners(seeds: int = 10) -> dict[str, float]:
+    dists: list[float] = []
+    tried = 0
+    for seed in range(seeds):
+        sim = Simulator.from_scene(DEFAULT_SCENE, seed=seed)
+        module = CameraModule(sim.camera, sim.believed.camera)
+        for name in ("A", "B"):
+            est = sim.believed.object(name)
+            cube = CubePlacement(est.x, est.y, est.z - est.size / 2, est.size, est.yaw)
+            state = module.center((cube.x, cube.y, cube.bottom + cube.size))
+            pan, tilt, foc = sim.truth.camera_head()
+            tv = View(sim.truth.camera_params(), pan, tilt, foc)
+            p = sim.truth.cube_poses()[name]
+            true = CubePlacement(p.centre[0], p.centre[1], p.centre[2] - est.size / 2,
+                                 est.size, p.yaw)
+            for level in ("top", "bottom"):
+                tried += 1
+                try:
+                    found = locate_cube_corner(sim.camera, state, cube, level)
+                except FeatureNotFound:
+                    continue
+                corner = predict_cube_edges(tv, true, level).corner
+                if corner is not None:
+                    dists.append(math.dist(found.image_corner, image_of(tv, corner)))
+    return {"corner_found": round(len(dists) / tried, 3),
+            "corner_median_px": round(float(np.median(dists)), 3),
+            "corner_p95_px": round(float(np.percentile(dists, 95)), 3)}
+
+
 if __name__ == "__main__":
-    print(json.dumps(main(int(sys.argv[1]) if len(sys.argv) > 1 else 40)))
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 40
+    print(json.dumps({**main(n), **corners(max(2, n // 4))}))

@@ -38,7 +38,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from eye_doubles import DEFAULT_SCENE  # noqa: E402
+from eye_doubles import DEFAULT_SCENE, sim_cube_views  # noqa: E402
 
 from planexec.errors import FeatureNotFound  # noqa: E402
 from planexec.hw.protocols import HandPose  # noqa: E402
@@ -47,11 +47,7 @@ from planexec.hw.window import Window  # noqa: E402
 from planexec.perception import camera as cm  # noqa: E402
 from planexec.perception.autofocus import ModuleFocusDrive, autofocus  # noqa: E402
 from planexec.perception.camera_module import CameraModule  # noqa: E402
-from planexec.perception.edges import (  # noqa: E402
-    CubePlacement,
-    locate_cube_corner,
-    predict_cube_edges,
-)
+from planexec.perception.edges import locate_cube_corner, predict_cube_edges  # noqa: E402
 from planexec.perception.handmark import find_hand_mark, look_at_hand  # noqa: E402
 from planexec.perception.predict import (  # noqa: E402
     View,
@@ -127,16 +123,8 @@ def corners(seeds: int = 10) -> dict[str, float]:
     tried = 0
     for seed in range(seeds):
         sim = Simulator.from_scene(DEFAULT_SCENE, seed=seed)
-        module = CameraModule(sim.camera, sim.believed.camera)
         for name in ("A", "B"):
-            est = sim.believed.object(name)
-            cube = CubePlacement(est.x, est.y, est.z - est.size / 2, est.size, est.yaw)
-            state = module.center((cube.x, cube.y, cube.bottom + cube.size))
-            pan, tilt, foc = sim.truth.camera_head()
-            tv = View(sim.truth.camera_params(), pan, tilt, foc)
-            p = sim.truth.cube_poses()[name]
-            true = CubePlacement(p.centre[0], p.centre[1], p.centre[2] - est.size / 2,
-                                 est.size, p.yaw)
+            cube, state, true, tv = sim_cube_views(sim, name)
             for level in ("top", "bottom"):
                 tried += 1
                 try:

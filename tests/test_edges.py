@@ -160,22 +160,13 @@ def test_without_the_bottom_cubes_lines_the_wrong_edges_are_taken() -> None:
 @pytest.mark.parametrize("seed", [0, 1])
 def test_cube_corners_on_the_simulator_match_the_true_image(seed: int) -> None:
     """5.4 b on the DART scene: the believed model predicts, truth only scores."""
-    from eye_doubles import DEFAULT_SCENE
+    from eye_doubles import DEFAULT_SCENE, sim_cube_views
 
     from planexec.hw.sim import Simulator
-    from planexec.perception.camera_module import CameraModule
 
     sim = Simulator.from_scene(DEFAULT_SCENE, seed=seed)
-    module = CameraModule(sim.camera, sim.believed.camera)
     for name in ("A", "B"):
-        est = sim.believed.object(name)
-        cube = CubePlacement(est.x, est.y, est.z - est.size / 2, est.size, est.yaw)
-        state = module.center((cube.x, cube.y, cube.bottom + cube.size))
-        pan, tilt, foc = sim.truth.camera_head()
-        true_view = View(sim.truth.camera_params(), pan, tilt, foc)
-        pose = sim.truth.cube_poses()[name]
-        true = CubePlacement(pose.centre[0], pose.centre[1], pose.centre[2] - est.size / 2,
-                             est.size, pose.yaw)
+        cube, state, true, true_view = sim_cube_views(sim, name)
         for level in ("top", "bottom"):
             found = locate_cube_corner(sim.camera, state, cube, level)  # type: ignore[arg-type]
             truth = predict_cube_edges(true_view, true, level).corner  # type: ignore[arg-type]

@@ -1,7 +1,8 @@
 # The thesis' setting (6.4): cube A (1.25 in) and cube B (1.50 in) on the rubber-padded
 # table in front of the camera, about 27-30 in from the lens, 2 in lens. The robot's
-# camera model has drifted pot constants and the arm a coordination error of up to
-# 0.4 in. Format: scenes/README.md.
+# camera model's pot constants have drifted a little (about 4 raster units, what
+# calibration updating leaves, 6.3.1), so its scene analysis is a few mm off, and the
+# arm has a coordination error of up to 0.4 in. Format: scenes/README.md.
 seed: 0
 description: cubes A and B side by side in front of the camera
 objects:
@@ -37,8 +38,8 @@ camera:
     lens_focal_lengths: [1 in, 2 in, 3 in, 6.5 in]
     background_volts: 0.1
   drift:                  # the believed model = the true one plus these
-    pan_pot_offset: 4 mrad
-    tilt_pot_offset: -6 mrad
+    pan_pot_offset: 2 mrad
+    tilt_pot_offset: -3 mrad
     focus_offset: 0.003 in
 arm:
   start: [0 in, 14 in, 8 in]

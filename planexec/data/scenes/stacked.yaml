@@ -36,8 +36,8 @@ camera:
     lens_focal_lengths: [1 in, 2 in, 3 in, 6.5 in]
     background_volts: 0.1
   drift:                  # the believed model = the true one plus these
-    pan_pot_offset: 4 mrad
-    tilt_pot_offset: -6 mrad
+    pan_pot_offset: 2 mrad
+    tilt_pot_offset: -3 mrad
     focus_offset: 0.003 in
 arm:
   start: [0 in, 14 in, 8 in]

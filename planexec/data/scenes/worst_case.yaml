@@ -1,6 +1,7 @@
 # The default setting at the thesis' worst case: pot constants drifted by about 20 raster
-# units of prediction error (6.3.1) and coordination errors up to 0.6 in (6.4), the most
-# visual feedback corrected. Format: scenes/README.md.
+# units of prediction error (6.3.1: calibration updating brings that under 4; run it
+# first) and coordination errors up to 0.6 in (6.4), the most visual feedback corrected.
+# Format: scenes/README.md.
 seed: 1
 description: default cubes, worst-case drift and coordination error
 objects:

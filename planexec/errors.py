@@ -209,3 +209,11 @@ class Aborted(RobotFailure):
 
 class SimulationError(PlanexecError):
     """The simulator itself failed (not a modelled hardware fault)."""
+
+
+class ArmBlocked(ArmStopped):
+    """A planned move stopped because the hand pressed on something (thesis 6.4, fig. 38 a:
+    the hand pressing a cube from above): not a transient, repeating the move presses
+    again. Appended by the simulator engineer (h3)."""
+
+    code = "hardware.arm_stopped.opposing_force"

@@ -177,16 +177,17 @@ def test_impossible_moves_are_refused_before_moving(pose: HandPose) -> None:
 
 
 def test_a_planned_move_into_a_cube_stops_on_the_opposing_force() -> None:
-    from planexec.errors import ArmStopped
+    from planexec.errors import ArmBlocked
 
     sim = exact_sim()
     s = 1.5 * INCH
     sim.hand.open_to(1.0 * INCH)
     sim.arm.move_to(_over(sim, "B", s + 2 * INCH))
     before = np.array(sim.truth.cube_poses()["B"].centre)
-    with pytest.raises(ArmStopped) as info:  # fig. 38 a: pressing the cube from above
+    with pytest.raises(ArmBlocked) as info:  # fig. 38 a: pressing the cube from above
         sim.arm.move_to(_over(sim, "B", s - 0.5 * INCH))
     assert info.value.details["reason"] == "opposing force"
+    assert "hardware.arm_stopped" in ArmBlocked.family()  # routes for ArmStopped match it
     fingertips = sim.truth.hand_pose().z - HAND.sensor_height
     assert fingertips == pytest.approx(s, abs=1.5e-3)
     assert np.linalg.norm(np.array(sim.truth.cube_poses()["B"].centre) - before) < 1e-3

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from planexec.errors import ArmStopped, GripSlipped, IllegalCommand, SimulationError
+from planexec.errors import ArmBlocked, ArmStopped, GripSlipped, IllegalCommand, SimulationError
 from planexec.hw.protocols import HandPose, MoveResult
 from planexec.hw.sim import trajectory as tr
 from planexec.hw.sim.core import Hardware
@@ -218,7 +218,7 @@ class SimArm:
         result = MoveResult(self.hand_pose(), rig.clock.now - t0,
                             stopped_by_touch=bool(touched))
         if pressed:
-            raise ArmStopped(f"the arm stopped during {command}: an opposing force of "
+            raise ArmBlocked(f"the arm stopped during {command}: an opposing force of "
                              f"{pressed[0]:.0f} N (the hand pressed on something)",
                              command=command, reason="opposing force", force=pressed[0],
                              pose=[result.pose.x, result.pose.y, result.pose.z])

@@ -89,8 +89,9 @@ def test_incremental_move_shifts_the_hand_by_about_the_increment() -> None:
     assert after.y - before.y == pytest.approx(-0.2 * INCH, abs=0.15 * INCH)
 
 
-def test_pot_readings_average_to_the_true_value_within_the_a1_bound() -> None:
-    sim = Simulator.from_scene(DEFAULT, seed=5)
+@pytest.mark.parametrize("seed", [5, 6, 7])
+def test_pot_readings_average_to_the_true_value_within_the_a1_bound(seed: int) -> None:
+    sim = Simulator.from_scene(DEFAULT, seed=seed)
     true = sim.truth.camera_params()
     pan, tilt, foc = sim.truth.camera_head()
     pan_pot, tilt_pot = cm.angles_to_pots(true, pan, tilt)

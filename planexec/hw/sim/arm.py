@@ -5,6 +5,9 @@ The coordination error is modelled where the thesis puts it (4.1.2, 5.1.4):
 the arm model believes the hand is where it was sent, while the hand really
 sits at the commanded pose plus the error field there plus repeatability noise.
 ``hand_pose()`` is the arm model's reading (h.t.c.), never the true pose.
+
+A planned move that presses on something (a wrist force over 20 N) stops and
+raises ``ArmBlocked``; an injected transient raises ``ArmStopped`` (5.1.6).
 """
 
 from __future__ import annotations

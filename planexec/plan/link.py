@@ -139,6 +139,26 @@ class _Linker:
         self.routes(plan.on_failure, ("on_failure",), route_scope, plan.steps, "the plan")
         if all(spec.default is not None for spec in plan.params.values()):
             plan._values = bind(plan.params, {})
+        if plan.goal is not None:
+            self.goal(plan)
+
+    def goal(self, plan: Plan) -> None:
+        """Compile the goal's expressions over the parameters alone (the goal is judged
+        after the run, on parameter values) and check it at the defaults."""
+        goal = plan.goal
+        assert goal is not None
+        scope: Scope = {n: None for n in plan.params}
+        for key, text in goal.expression_texts().items():
+            path = ("goal", *(int(k) if k.isdigit() else k for k in key.split(".")))
+            goal._exprs[key] = self.expr(text, scope, path)
+        if all(spec.default is not None for spec in plan.params.values()):
+            try:
+                spec = goal.resolve(plan._values)
+            except (ValueError, PlanError) as exc:
+                raise self.err(str(exc), ("goal",)) from None
+            if spec.object is not None and spec.object in (spec.on, spec.into):
+                raise self.err(f"goal: {spec.object} cannot be {goal.kind} on itself",
+                               ("goal",))
 
     def collect_ids(self, steps: list[Any], path: PathKey) -> None:
         for i, s in enumerate(steps):

@@ -16,6 +16,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from planexec.errors import PlanError
+from planexec.plan.goal import Goal
 from planexec.plan.models import (
     STEP_TAGS,
     Loop,
@@ -102,6 +103,18 @@ def _check_steps(data: Any, marks: Marks, path: Path_) -> None:
                 _check_steps(loop.get("steps"), marks, (*p, "loop", "steps"))
 
 
+def _check_goal(goal: Any, marks: Marks) -> None:
+    """Unknown goal keys; YAML 1.1 reads a bare ``on:`` key as true: map it back."""
+    if not isinstance(goal, dict):
+        return
+    if True in goal and "on" not in goal:
+        goal["on"] = goal.pop(True)
+        for table in (marks.values, marks.keys):
+            if ("goal", True) in table:
+                table[("goal", "on")] = table[("goal", True)]
+    _check_mapping(goal, marks, ("goal",), Goal, "a goal")
+
+
 def parse_plan(source: str | Path, *, text: str | None = None) -> tuple[Plan, Marks]:
     """One plan file, validated against the schema (no registry or sub-plan checks)."""
     data, marks = load_yaml(source, text=text, error_cls=PlanError)
@@ -121,6 +134,7 @@ def parse_plan(source: str | Path, *, text: str | None = None) -> tuple[Plan, Ma
             _check_mapping(spec, marks, ("params", name), ParamSpec, "a parameter")
     _check_steps(data.get("steps"), marks, ("steps",))
     _check_routes(data.get("on_failure"), marks, ("on_failure",))
+    _check_goal(data.get("goal"), marks)
     try:
         plan = Plan.model_validate(data)
     except ValidationError as exc:

@@ -25,6 +25,7 @@ from pydantic import (
     model_validator,
 )
 
+from planexec.plan.goal import Goal
 from planexec.units import Duration
 
 RuleName = Literal["I", "II", "III", "IV", "V"]
@@ -305,6 +306,9 @@ class Plan(_Model):
     params: dict[str, ParamSpec] = Field(default_factory=dict)
     steps: list[Step] = Field(min_length=1)
     on_failure: list[Route] = Field(default_factory=list)
+    goal: Goal | None = None
+    """What the plan claims to achieve, for the evaluator (planexec.plan.goal); the
+    robot never reads it."""
 
     _source: Source | None = PrivateAttr(None)
     _values: dict[str, Any] = PrivateAttr(default_factory=dict)

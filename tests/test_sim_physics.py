@@ -28,14 +28,16 @@ def _over(sim, name: str, z: float, dx: float = 0.0) -> HandPose:
     return HandPose(x + dx * math.cos(p.yaw), y + dx * math.sin(p.yaw), z, p.yaw)
 
 
+@pytest.mark.parametrize("step", ["1 ms", "2 ms"])
 @pytest.mark.parametrize(("offset_mm", "falls"), [(22.0, True), (2.0, False)],
                          ids=["22mm-off-falls", "2mm-off-stays"])
-def test_cube_on_cube_falls_only_past_the_edge(offset_mm: float, falls: bool) -> None:
+def test_cube_on_cube_falls_only_past_the_edge(offset_mm: float, falls: bool,
+                                               step: str) -> None:
     # B's half width is 19.05 mm: 22 mm puts A's centre of mass 3 mm past B's edge (1.3)
     sim = exact_sim(objects=[
         cube("B", "1.50 in", "0 in", "0 in"),
         cube("A", "1.25 in", f"{offset_mm} mm", "0 in", support="B"),
-    ])
+    ], physics={"timestep": step})
     sim.step(1.0)
     a = sim.truth.cube_poses()["A"]
     if falls:
@@ -45,8 +47,9 @@ def test_cube_on_cube_falls_only_past_the_edge(offset_mm: float, falls: bool) ->
         assert a.centre[0] == pytest.approx(offset_mm * 1e-3, abs=0.5e-3)
 
 
-def test_touch_trips_within_half_a_millimetre_of_first_contact() -> None:
-    sim = exact_sim()
+@pytest.mark.parametrize("step", ["1 ms", "2 ms"])
+def test_touch_trips_within_half_a_millimetre_of_first_contact(step: str) -> None:
+    sim = exact_sim(physics={"timestep": step})
     size = 1.5 * INCH
     d = 4e-3  # hand off-centre along the closing axis: finger 1 reaches the cube first
     sim.arm.move_to(_over(sim, "B", 0.75 * size, dx=d))
@@ -215,3 +218,26 @@ def test_cube_released_on_a_cube_by_the_hand(offset_mm: float, falls: bool) -> N
     else:
         assert a.centre[2] == pytest.approx(1.5 * INCH + 0.625 * INCH, abs=0.5e-3)
         assert a.centre[0] - b[0] == pytest.approx(offset_mm * 1e-3, abs=0.5e-3)
+
+
+@pytest.mark.parametrize("seed", [1, 4, 7, 17])
+def test_blind_pick_and_place_with_coordination_errors(seed: int) -> None:
+    """With the default errors the hand still closes on B, grips and sets it down: the
+    hardware never stalls (these seeds once left the finger servo stuck on its stop)."""
+    from sim_scenes import DEFAULT
+
+    from planexec.hw.sim import Simulator
+
+    sim = Simulator.from_scene(DEFAULT, seed=seed)
+    b = sim.believed.object("B")
+    sim.hand.open_to(HAND.max_opening)
+    sim.arm.move_to(HandPose(b.x, b.y, b.z + 0.25 * b.size, b.yaw))
+    touch = sim.hand.close_until_touch()
+    assert touch.touched and b.size - 0.5e-3 < touch.opening < HAND.max_opening
+    sim.hand.open_to(HAND.max_opening)
+    assert sim.hand.grip(5.0).force_reached and sim.truth.held_cube() == "B"
+    sim.arm.lift(0.5 * INCH)
+    sim.arm.move_to(HandPose(b.x - 6 * INCH, b.y + 2 * INCH, b.z + 0.75 * b.size, b.yaw))
+    assert sim.arm.move_down_until_force(5.0, 1 * INCH).stopped_by_force
+    sim.hand.open_to(HAND.max_opening)
+    assert sim.truth.supports()["B"] == "table"

@@ -43,7 +43,7 @@ class SimHand:
 
     def opening(self) -> float:
         """Distance between the touch-sensor tips."""
-        return round(self._hw.rig.half_opening() * 2, 6)
+        return round(min(self.max_opening, max(0.0, self._hw.rig.half_opening() * 2)), 6)
 
     def touch_sensors(self) -> tuple[bool, bool]:
         return self._hw.touch()

@@ -30,9 +30,10 @@ TOUCH_FORCE = 0.03
 FINGERS_MEET = 0.3e-3
 """Opening (m) at which the two cushions press on each other."""
 SENSOR_HALF_WIDTH = 0.2 * INCH
-SENSOR_HALF_HEIGHT = 0.2 * INCH
 """The touch sensor's contact area in the cushion: 0.4 x 0.4 in, centred on the
 reference point's height (HandGeometry.sensor_height) and the finger's middle."""
+SENSOR_REACH = 1.0e-3
+"""How far the rubber gives: a face within this distance of the sensor presses it."""
 
 
 class Rig:
@@ -144,35 +145,34 @@ class Rig:
         0.1 oz, or the two cushions pressed on each other (fingers closed on nothing).
 
         The sensor is a contact in the middle of the cushion (fig. 6), smaller than
-        the cushion: a cube gripped near its edge by the rubber can miss it (fig. 38 c).
+        the cushion: it activates when the cushion presses a cube whose face covers
+        the sensor's place (the rubber gives, so a face a little out of parallel
+        still presses it); a cube gripped near the cushion's edge misses it (fig. 38 c).
         """
         if self.half_opening() * 2 <= FINGERS_MEET:
             return True, True
-        contacts = self.world.getLastCollisionResult().getContacts()
-        if not contacts:
-            return False, False
-        force = [0.0, 0.0]
-        points: list[list[np.ndarray]] = [[], []]
-        for c in contacts:
-            a = c.collisionObject1.getShapeFrame().getName()
-            b = c.collisionObject2.getShapeFrame().getName()
-            for k, pad in enumerate(self.pad_names):
-                if pad in (a, b):
-                    force[k] += float(np.linalg.norm(c.force))
-                    points[k].append(np.asarray(c.point))
-        out = []
-        for k in (0, 1):
-            hit = False
-            if force[k] > TOUCH_FORCE:
-                # the contact patch (the box of the contact points, in the finger's frame)
-                # must overlap the sensor's area
-                m = np.linalg.inv(self.h.fingers[k].getWorldTransform().matrix())
-                local = np.asarray(points[k]) @ m[:3, :3].T + m[:3, 3]
-                lo, hi = local.min(axis=0), local.max(axis=0)
-                hit = bool(lo[1] <= SENSOR_HALF_WIDTH and hi[1] >= -SENSOR_HALF_WIDTH
-                           and lo[2] <= SENSOR_HALF_HEIGHT and hi[2] >= -SENSOR_HALF_HEIGHT)
-            out.append(hit)
-        return out[0], out[1]
+        f1, f2, o1, o2 = self.pad_contacts()
+        return (f1 > TOUCH_FORCE and self._sensor_covered(0, o1),
+                f2 > TOUCH_FORCE and self._sensor_covered(1, o2))
+
+    def _sensor_covered(self, k: int, touched: set[str]) -> bool:
+        m = self.h.fingers[k].getWorldTransform().matrix()
+        sensor = m[:3, 3]  # the cushion's surface at the reference point's height
+        normal = m[:3, 0] * (1.0 if k == 0 else -1.0)
+        for name in touched:
+            if not name.startswith("cube_"):
+                continue
+            cube = name[len("cube_"):]
+            t = self.h.cube_bodies[cube].getWorldTransform().matrix()
+            r = t[:3, :3]
+            local = r.T @ (sensor - t[:3, 3])
+            half = self.h.cube_sizes[cube] / 2
+            axis = int(np.argmax(np.abs(r.T @ normal)))
+            lateral = [j for j in range(3) if j != axis]
+            if (abs(local[axis]) - half <= SENSOR_REACH
+                    and all(abs(local[j]) <= half + SENSOR_HALF_WIDTH for j in lateral)):
+                return True
+        return False
 
     # -------------------------------------------------------------------- grip
     def weld_to(self, cube: str) -> None:

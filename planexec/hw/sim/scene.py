@@ -112,8 +112,9 @@ class SceneAnalysis(_Model):
 
 
 class PhysicsSection(_Model):
-    timestep: Duration = Field(default=0.001, ge=0.0002, le=0.001)
-    """DART step; longer steps stall the finger servo after arm moves (measured, dartpy 6.20)."""
+    timestep: Duration = Field(default=0.002, ge=0.0002, le=0.002)
+    """DART step: 2 ms keeps every physics test's figure and runs twice as fast as 1 ms;
+    at 4 ms a cube set on another comes to rest visibly tilted."""
     table_friction: float = Field(default=1.0, gt=0.0, le=3.0)
     """The black rubber pad covering the table (6.4)."""
 

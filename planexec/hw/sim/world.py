@@ -31,6 +31,8 @@ SLIDE_STIFFNESS = 20000.0
 """N/m of the compliant wrist slide: 5 N is 0.25 mm of deflection."""
 SLIDE_DAMPING = 150.0
 ARM_FORCE_LIMIT = 3000.0
+FINGER_STOP_MARGIN = 1.0e-3
+"""How far past the commanded range (0 to max opening) the fingers' hard stops lie."""
 HAND_MASS = 0.4
 FINGER_MASS = 0.08
 
@@ -58,7 +60,7 @@ class CubeSpec:
 class PhysicsSpec:
     """Physical constants of a world."""
 
-    timestep: float = 0.001
+    timestep: float = 0.002
     table_friction: float = 1.0
     pad_friction: float = 1.2
     arm: ArmGeometry = field(default_factory=ArmGeometry)
@@ -73,6 +75,7 @@ class Handles:
         self.arm: Any = None
         self.cubes: dict[str, Any] = {}
         self.cube_bodies: dict[str, Any] = {}
+        self.cube_sizes: dict[str, float] = {}
         self.palm: Any = None
         self.fingers: tuple[Any, Any] = (None, None)
         self.finger_joints: tuple[Any, Any] = (None, None)
@@ -213,8 +216,10 @@ def _build_arm(spec: PhysicsSpec, h: Handles) -> Any:
              (sign * PAD_THICKNESS / 2, 0.0, (pad_z0 + pad_z1) / 2), spec.pad_friction,
              f"pad{i}")
         _mass(body, FINGER_MASS, (hand.finger_thickness, hand.finger_width, hand.finger_length))
-        joint.setPositionLowerLimit(0, 0.0)
-        joint.setPositionUpperLimit(0, hand.max_opening / 2)
+        # the mechanical stops lie just beyond the commanded range: a SERVO joint resting
+        # on an enforced limit can stall in DART 6.20 (measured: 16 of 20 seeds)
+        joint.setPositionLowerLimit(0, -FINGER_STOP_MARGIN)
+        joint.setPositionUpperLimit(0, hand.max_opening / 2 + FINGER_STOP_MARGIN)
         joint.setLimitEnforcement(True)
     f1.setActuatorType(d.dynamics.ActuatorType.SERVO)
     f1.setForceLowerLimit(0, -5.0)
@@ -273,6 +278,7 @@ def build(spec: PhysicsSpec, cubes: list[CubeSpec], arm_q: np.ndarray,
         world.addSkeleton(skel)
         h.cubes[c.name] = skel
         h.cube_bodies[c.name] = skel.getBodyNode(0)
+        h.cube_sizes[c.name] = c.size
     h.world = world
     h.arm = arm
     return h

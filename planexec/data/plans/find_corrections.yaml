@@ -1,0 +1,19 @@
+plan: FIND_CORRECTIONS
+doc: >
+  Rule III's recovery (5.1.6, 5.1.5 b): put the open hand high over a table point,
+  its hand-mark turned to the camera, and find it (FIND_HAND), so the image
+  corrections of that 4-inch square (WM2/WM3) become known. High enough that the
+  corner-finder does not take a cube's corner for the hand-mark.
+params:
+  x: {type: length}
+  y: {type: length}
+  height: {type: length, default: "4 in"}
+steps:
+  - id: open
+    skill: UNGRASP
+    args: {opening: "2.4 in"}
+  - id: over
+    skill: MOVETO
+    args: {x: "${x}", y: "${y}", z: "${height}", face_camera: true}
+  - id: look
+    skill: FIND_HAND

@@ -1,0 +1,248 @@
+"""Hand-eye skills: CENTER_CAMERA, FIND_HAND (5.1.7) and GRASP_ERROR (5.2 c-e).
+
+They see the world only through the camera protocol and the believed camera
+model of the run's camera module (:mod:`planexec.skills.services`), and the arm
+model's hand pose (h.t.c.): never the simulator's truth.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from planexec.errors import (
+    CameraFault,
+    FeatureNotFound,
+    IllegalCommand,
+    PerceptionFailure,
+    SkillError,
+    WindowReadError,
+)
+from planexec.hw.protocols import HandPose
+from planexec.perception.handmark import SEARCH, HandMarkFound, find_hand_mark, look_at_hand
+from planexec.skills.base import Skill, SkillContext
+from planexec.skills.grasp_geometry import (
+    grasp_offset,
+    hand_error,
+    mark_plane,
+    touched_finger,
+)
+from planexec.skills.services import services
+from planexec.units import INCH, Length
+from planexec.world import GuardSubject, WorldModel
+
+log = logging.getLogger(__name__)
+
+KNOWN_SEARCH = 1
+"""Spiral search space when the square's corrections are known (5.1.5 b: a corrected
+prediction needs a smaller search than :data:`SEARCH`)."""
+HEIGHT_GAP = 0.15 * INCH
+"""5.2 d: the two lower corners must have about the same height."""
+WIDTH_SLACK = 0.2 * INCH
+"""5.2 d: their distance must match the hand-mark's width within this."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+@dataclass(frozen=True)
+class HandSighting:
+    """One FIND_HAND finding with the arm-model pose and opening it was made at."""
+
+    found: HandMarkFound
+    pose: HandPose
+    opening: float
+
+    def matches(self, pose: HandPose, opening: float, tol: float = 1e-5) -> bool:
+        """Whether the hand is still where this sighting was made."""
+        return (max(abs(pose.x - self.pose.x), abs(pose.y - self.pose.y),
+                    abs(pose.z - self.pose.z)) <= tol and abs(opening - self.opening) <= tol)
+
+
+# ------------------------------------------------------------------ CENTER_CAMERA
+
+
+class CenterArgs(_Model):
+    on: str = "hand"
+    """``hand`` (its hand-mark facing the camera), ``point``, or an object's name."""
+    point: tuple[Length, Length, Length] | None = None
+    """The t.c.s. point to centre on when ``on`` is ``point``."""
+
+
+class CENTER_CAMERA(Skill):
+    """CAM_CENTER (A.1) on the hand-mark, a table point or an object (its best known
+    position: fresh c.t.c., else h.t.c.). Idempotent."""
+
+    name = "CENTER_CAMERA"
+    Args = CenterArgs
+    failure_codes = (IllegalCommand, CameraFault)
+
+    def guard_subject(self, args: CenterArgs, ctx: SkillContext) -> GuardSubject:
+        known = args.on not in ("hand", "point")
+        return GuardSubject(object=args.on if known else None)
+
+    def command(self, args: CenterArgs, ctx: SkillContext) -> None:
+        svc = services(ctx)
+        if args.on == "hand":
+            look_at_hand(svc.camera, ctx.arm.hand_pose(), ctx.hand.opening(),
+                         geometry=svc.hand)
+            return
+        if args.on == "point":
+            if args.point is None:
+                raise SkillError("CENTER_CAMERA on a point needs `point: [x, y, z]`")
+            svc.camera.center(np.asarray(args.point, dtype=np.float64))
+            return
+        if ctx.world is None:
+            raise SkillError("CENTER_CAMERA on an object needs a world model")
+        pose = ctx.world.object(args.on).best_pose()
+        if pose is None:
+            raise SkillError(f"CENTER_CAMERA: no position known for {args.on}")
+        svc.camera.center(np.array([pose.x, pose.y, pose.z]))
+
+
+# ---------------------------------------------------------------------- FIND_HAND
+
+
+class FindHandArgs(_Model):
+    finger: int | None = None
+    """The finger whose hand-mark to find; default the one facing the camera."""
+
+
+class FindHandResult(_Model):
+    dx: float
+    dy: float
+    """The prediction error found (raster units): the square's new WM2."""
+    i: int
+    j: int
+    """The table square under the hand."""
+    corrected: bool
+    """Whether the square's stored corrections (WM3 known) corrected the prediction."""
+    windows_read: int
+
+
+class FIND_HAND(Skill):
+    """5.1.7 FIND_HAND: centre the camera on the hand-mark; predict both lower corners
+    with the arm and camera models, corrected by the square's WM2 if WM3; seek the
+    right corner first and the left corrected by the right's error (left first if the
+    right is not found); check the width. After success WM2 := the prediction errors
+    (against the uncorrected prediction), WM3 := known, for the square under the hand.
+    With corrections known the search space is smaller (5.1.5 b); if that fails the
+    full search is tried before giving up. Fails ``perception.not_found``. Idempotent."""
+
+    name = "FIND_HAND"
+    Args = FindHandArgs
+    Result = FindHandResult
+    failure_codes = (FeatureNotFound, WindowReadError, CameraFault, IllegalCommand)
+
+    def guard_subject(self, args: FindHandArgs, ctx: SkillContext) -> GuardSubject:
+        pose = ctx.arm.hand_pose()
+        return GuardSubject(position=(pose.x, pose.y))
+
+    def command(self, args: FindHandArgs, ctx: SkillContext) -> FindHandResult:
+        svc = services(ctx)
+        pose, opening = ctx.arm.hand_pose(), ctx.hand.opening()
+        module = svc.camera
+        look_at_hand(module, pose, opening, args.finger, geometry=svc.hand)
+        corr = svc.correction(ctx.world, pose.x, pose.y) if ctx.world is not None else None
+        searches = [(corr, SEARCH)] if corr is None else [(corr, KNOWN_SEARCH), (corr, SEARCH)]
+        found: HandMarkFound | None = None
+        reads = 0
+        for n, (c, search) in enumerate(searches):
+            try:
+                found = find_hand_mark(ctx.camera, module.state, pose, opening, correction=c,
+                                       finger=args.finger, search=search, geometry=svc.hand)
+                break
+            except FeatureNotFound as exc:
+                reads += int(exc.details.get("windows_read", 0))
+                if n == len(searches) - 1:
+                    raise
+                log.info("hand-mark not found with the stored corrections and search %d; "
+                         "searching wider", search)
+        assert found is not None
+        svc.last_hand = HandSighting(found, pose, opening)
+        i, j = svc.square_of(pose.x, pose.y)
+        dx, dy = found.error
+        ctx.record("find_hand", square=[i, j], error=[dx, dy], corrected=corr is not None,
+                   right=list(found.right.vertex), left=list(found.left.vertex),
+                   predicted=[list(found.prediction.right.vertex),
+                              list(found.prediction.left.vertex)],
+                   right_first=found.right_first, windows_read=reads + found.windows_read)
+        return FindHandResult(dx=dx, dy=dy, i=i, j=j, corrected=corr is not None,
+                              windows_read=reads + found.windows_read)
+
+    def after_success(self, args: FindHandArgs, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        assert isinstance(result, FindHandResult)
+        world.set_square_correction(result.i, result.j, result.dx, result.dy)
+
+
+# -------------------------------------------------------------------- GRASP_ERROR
+
+
+class GraspErrorArgs(_Model):
+    object: str
+    """The cube being grasped (its c.t.c., WM6, is the reference)."""
+
+
+class GraspErrorResult(_Model):
+    dx: float
+    dy: float
+    dz: float
+    """The hand's position error in t.c.s. (measured minus the grasp position), m:
+    correct by moving (-dx, -dy, -dz)."""
+    max_abs: float
+    """The largest of |dx|, |dy|, |dz| (5.2 e compares each with the threshold)."""
+    along_x: float
+    along_y: float
+    """The error along h.c.s. x (closing axis) and y (the hand-mark's horizontal edge)."""
+
+
+class GRASP_ERROR(Skill):
+    """5.2 c-e: the plane of the camera-side hand-mark from the touched face (fingers
+    parallel to it), the touch-sensor opening and the finger thickness; the rays of the
+    two lower corners FIND_HAND found, cut with that plane; their heights and distance
+    checked (not the hand-mark otherwise: ``perception.not_found``); the hand's position
+    error against the grasp position (over the cube's centre, half way above it).
+    Needs CLOSE_TOUCH and FIND_HAND at the current hand pose first. Idempotent."""
+
+    name = "GRASP_ERROR"
+    Args = GraspErrorArgs
+    Result = GraspErrorResult
+    failure_codes = (PerceptionFailure,)
+
+    def command(self, args: GraspErrorArgs, ctx: SkillContext) -> GraspErrorResult:
+        svc = services(ctx)
+        if ctx.world is None:
+            raise SkillError("GRASP_ERROR needs a world model")
+        pose, opening = ctx.arm.hand_pose(), ctx.hand.opening()
+        sight, touch = svc.last_hand, svc.last_touch
+        if sight is None or not sight.matches(pose, opening):
+            raise SkillError("GRASP_ERROR needs FIND_HAND at the current hand pose first")
+        if touch is None or abs(touch.opening - opening) > 1e-4:
+            raise SkillError("GRASP_ERROR needs CLOSE_TOUCH at the current opening first")
+        obj = ctx.world.object(args.object)
+        if obj.ctc is None:
+            raise SkillError(f"GRASP_ERROR: the c.t.c. of {args.object} are not known")
+        centre = (obj.ctc.x, obj.ctc.y, obj.ctc.z)
+        found = sight.found
+        n, d = mark_plane(centre, obj.size, pose.yaw, opening, found.prediction.finger,
+                          touched_finger(touch.sensors), svc.hand)
+        corners = found.corners_on_mark_plane(tuple(n), d)
+        pred = found.prediction.corners
+        goal = (centre[0], centre[1], centre[2] + grasp_offset(obj.size))
+        err = hand_error(corners, (pred[0], pred[1]), (pose.x, pose.y, pose.z), pose.yaw, goal)
+        ctx.record("grasp_error", object=args.object, error=[err.dx, err.dy, err.dz],
+                   along=[err.along_x, err.along_y], height_gap=err.height_gap,
+                   width=err.width, sensors=list(touch.sensors), opening=opening)
+        if err.height_gap > HEIGHT_GAP or abs(err.width - svc.hand.mark_width) > WIDTH_SLACK:
+            raise FeatureNotFound(
+                f"GRASP_ERROR: the corners found are {err.width / INCH:.2f} in apart and "
+                f"{err.height_gap / INCH:.2f} in different in height: not the hand-mark",
+                reason="not_hand_mark", width=err.width, height_gap=err.height_gap)
+        svc.last_grasp_error[args.object] = err
+        return GraspErrorResult(dx=err.dx, dy=err.dy, dz=err.dz, max_abs=err.max_abs,
+                                along_x=err.along_x, along_y=err.along_y)

@@ -1,0 +1,414 @@
+"""Manipulations not under visual feedback (thesis 5.1.7) and GRASP's hand commands (5.2).
+
+Each skill makes its world-model updates at the thesis' times (DESIGN.md's
+update-timing table): the *before* updates stay even if the command fails, the
+*after-success* ones only follow a command that succeeded.
+
+- UNGRASP(opening): rule II; WM12 := not firmly held; open; WM8 := h.t.c., WM1 cleared.
+- LIFT(height): held cube unsupported, unstable, c.t.c. stale; lift; support's WM9 cleared.
+- PUTDOWN(onto, force, max_travel): WM9 of ``onto`` := held; down until force;
+  WM10 := onto, WM11 := stable on the table.
+- MOVETO(object | x, y; z, above, yaw): held cube unstable, c.t.c. unknown, WM10
+  cleared; planned move; the former support's WM9 cleared.
+- CLOSE_TOUCH(speed): 5.2 b, close with the touch sensors until one touches.
+- GRIP(object, force): 5.2 f, WM1 before the close-hand command (kept on failure);
+  WM12 and WM4 after success.
+- CORRECT(dx, dy, dz): the incremental move of the "wait" segment: NOT idempotent.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from planexec.errors import (
+    ArmBlocked,
+    ArmStopped,
+    GripFailed,
+    GripSlipped,
+    HardwareFault,
+    IllegalCommand,
+    RobotFailure,
+    SkillError,
+    TouchTripped,
+)
+from planexec.hw.protocols import HandPose
+from planexec.perception.predict import yaw_facing
+from planexec.skills.base import Skill, SkillContext
+from planexec.skills.grasp_geometry import grasp_offset, grasp_yaw
+from planexec.skills.services import services
+from planexec.units import INCH, Angle, Force, Length
+from planexec.world import TABLE, GuardSubject, InHand, Pose, WorldModel
+
+log = logging.getLogger(__name__)
+
+FULL_OPENING = 2.4 * INCH
+"""The hand's largest opening between the touch-sensor tips (5.2 a)."""
+GRIP_FORCE = 5.0
+"""N of opposing force that makes a firm grip."""
+PUTDOWN_FORCE = 4.0
+"""N of opposing force that ends a PUTDOWN (the cube rests on its support)."""
+TOUCH_SPEED = 1.0 * INCH
+"""5.2 b: about 1/4 of the usual speed, about 1 in/s."""
+
+
+class _Args(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+def _cube_moves_with_hand(world: WorldModel) -> str | None:
+    """The cube pointed to by WM1 if it is firmly held (WM12): it moves with the arm."""
+    held = world.held
+    if held is not None and world.has_object(held) and world.object(held).firmly_held:
+        return held
+    return None
+
+
+def _clear_supporter(world: WorldModel, name: str) -> None:
+    """Delete the pointer to ``name`` from WM9 of whatever supported it."""
+    for other in list(world.state.objects.values()):
+        if other.supports == name:
+            world.set_supported(other.name, None)
+
+
+# ------------------------------------------------------------------------ UNGRASP
+
+
+class UngraspArgs(_Args):
+    opening: Length = Field(FULL_OPENING, gt=0)
+    """Distance between the touch-sensor tips to open to (at most 2.4 in)."""
+
+
+class UNGRASP(Skill):
+    """Open the hand (5.1.7 UNGRASP). Rule II first: an unstable cube is never released.
+    Before: WM12 of the held cube := not firmly gripped. After success: WM8 := its h.t.c.
+    (the arm model's hand pose minus the grasp offset and WM4: the cube's centre), WM4
+    and WM1 cleared (5.1.5 a). A failed open leaves WM1 (the cube may still be held).
+    Idempotent (opening to a distance twice is harmless)."""
+
+    name = "UNGRASP"
+    Args = UngraspArgs
+    guards = ("II",)
+    failure_codes = (HardwareFault,)
+
+    def guard_subject(self, args: UngraspArgs, ctx: SkillContext) -> GuardSubject:
+        return GuardSubject(object=ctx.world.held if ctx.world is not None else None)
+
+    def before(self, args: UngraspArgs, world: WorldModel, ctx: SkillContext) -> None:
+        held = world.held
+        if held is not None and world.object(held).firmly_held:
+            world.set_firmly_held(held, False)
+
+    def command(self, args: UngraspArgs, ctx: SkillContext) -> None:
+        if args.opening > ctx.hand.max_opening + 1e-9:
+            raise IllegalCommand(f"UNGRASP to {args.opening / INCH:.2f} in: the hand opens "
+                                 f"at most {ctx.hand.max_opening / INCH:.2f} in",
+                                 opening=args.opening)
+        ctx.hand.open_to(args.opening)
+
+    def after_success(self, args: UngraspArgs, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        held = world.held
+        if held is None:
+            return
+        obj = world.object(held)
+        pose = ctx.arm.hand_pose()
+        along = obj.in_hand or InHand()
+        # the cube's centre in h.c.s. is -WM4 along x, y and the grasp offset below
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+        x = pose.x - c * along.along_x + s * along.along_y
+        y = pose.y - s * along.along_x - c * along.along_y
+        world.set_htc(held, Pose(x=x, y=y, z=pose.z - grasp_offset(obj.size),
+                                 yaw=obj.ctc.yaw if obj.ctc is not None else 0.0))
+        world.set_in_hand(held, None)
+        world.clear_held()
+
+
+# --------------------------------------------------------------------------- LIFT
+
+
+class LiftArgs(_Args):
+    height: Length = Field(0.5 * INCH, gt=0)
+    """How far to lift above the support (5.1.7: about 0.5 in)."""
+
+
+class LIFT(Skill):
+    """Lift straight up (5.1.7 LIFT). Before: the held cube is unsupported (WM10),
+    unstable (WM11) and its c.t.c. stale (WM7). After success: WM9 of the former support
+    cleared. Not idempotent (a second lift goes higher)."""
+
+    name = "LIFT"
+    Args = LiftArgs
+    idempotent = False
+    failure_codes = (ArmStopped, GripSlipped, IllegalCommand)
+
+    def before(self, args: LiftArgs, world: WorldModel, ctx: SkillContext) -> None:
+        held = _cube_moves_with_hand(world)
+        if held is not None:
+            world.set_support(held, None)
+            world.set_stable(held, False)
+            world.mark_ctc_stale(held)
+
+    def command(self, args: LiftArgs, ctx: SkillContext) -> None:
+        ctx.arm.lift(args.height)
+
+    def after_success(self, args: LiftArgs, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        held = _cube_moves_with_hand(world)
+        if held is not None:
+            _clear_supporter(world, held)
+
+
+# ------------------------------------------------------------------------ PUTDOWN
+
+
+class PutdownArgs(_Args):
+    onto: str = TABLE
+    """The support: ``table`` or the name of the cube placed upon."""
+    force: Force = Field(PUTDOWN_FORCE, gt=0)
+    """Opposing force (N) that stops the downward move."""
+    max_travel: Length = Field(1.0 * INCH, gt=0)
+    """The longest way down before the move gives up."""
+
+
+class PUTDOWN(Skill):
+    """Place the held cube on its support by force feedback (5.1.7 PUTDOWN). Before:
+    WM9 of the cube placed upon := the held cube. After success: WM10 := the support,
+    WM11 := stable if the support is the table (on a cube, stability needs the visual
+    check, rule II). Fails ``hardware.grip_failed`` if nothing stopped the descent.
+    Idempotent (a second force-stopped descent stops at once)."""
+
+    name = "PUTDOWN"
+    Args = PutdownArgs
+    failure_codes = (ArmStopped, GripFailed, IllegalCommand)
+
+    def guard_subject(self, args: PutdownArgs, ctx: SkillContext) -> GuardSubject:
+        pose = ctx.arm.hand_pose()
+        held = ctx.world.held if ctx.world is not None else None
+        return GuardSubject(object=held, target=None if args.onto == TABLE else args.onto,
+                            position=(pose.x, pose.y))
+
+    def before(self, args: PutdownArgs, world: WorldModel, ctx: SkillContext) -> None:
+        if args.onto != TABLE:
+            world.object(args.onto)
+        held = world.held
+        if held is not None and args.onto != TABLE:
+            world.set_supported(args.onto, held)
+
+    def command(self, args: PutdownArgs, ctx: SkillContext) -> None:
+        res = ctx.arm.move_down_until_force(args.force, args.max_travel)
+        if not res.stopped_by_force:
+            raise GripFailed(f"PUTDOWN: nothing stopped the hand within "
+                             f"{args.max_travel / INCH:.2f} in (no support felt)",
+                             reason="no_support", travel=args.max_travel)
+
+    def after_success(self, args: PutdownArgs, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        held = world.held
+        if held is not None:
+            world.set_support(held, args.onto)
+            if args.onto == TABLE:
+                world.set_stable(held, True)
+
+
+# ------------------------------------------------------------------------- MOVETO
+
+
+class MovetoArgs(_Args):
+    object: str | None = None
+    """Move over this object (its WM8 h.t.c. if known, else its WM6 c.t.c., 5.1.5 a)."""
+    x: Length | None = None
+    y: Length | None = None
+    """...or to this table point."""
+    z: Length | None = None
+    """Height of the reference point; default: the grasp height over ``object``
+    (half way above its centre, 5.2), else the current height."""
+    above: Length = 0.0
+    """Extra height above that (FIND_HAND over a cube looks from high enough, 5.1.5 b)."""
+    yaw: Angle | None = None
+    """Hand yaw; default: fingers parallel to the object's MVVF (5.2 a), else unchanged."""
+    face_camera: bool = False
+    """Over a table point: turn finger 2's hand-mark straight to the camera (fig. 28 a)."""
+
+
+class MOVETO(Skill):
+    """A planned move (5.1.7 MOVETO), vertical at both ends. Before: the cube in the hand
+    (WM1 and firmly held) := unstable, c.t.c. unknown, unsupported. After success: WM9
+    of the cube that supported it cleared. Idempotent (an absolute target)."""
+
+    name = "MOVETO"
+    Args = MovetoArgs
+    failure_codes = (ArmStopped, ArmBlocked, GripSlipped, IllegalCommand)
+
+    def target(self, args: MovetoArgs, ctx: SkillContext) -> HandPose:
+        """The hand pose (h.t.c.) this call moves to."""
+        now = ctx.arm.hand_pose()
+        if args.object is not None:
+            world = ctx.world
+            if world is None:
+                raise SkillError("MOVETO over an object needs a world model")
+            obj = world.object(args.object)
+            pose = obj.htc if obj.htc_known and obj.htc is not None else obj.ctc
+            if pose is None:
+                raise SkillError(f"MOVETO: no position known for {args.object}")
+            x, y = pose.x, pose.y
+            z = pose.z + grasp_offset(obj.size) if args.z is None else args.z
+            if args.yaw is not None:
+                yaw = args.yaw
+            else:
+                cam = services(ctx).camera.params.p
+                yaw = grasp_yaw(x, y, pose.yaw, cam)
+        else:
+            if args.x is None or args.y is None:
+                raise SkillError("MOVETO needs an object or both x and y")
+            x, y = args.x, args.y
+            z = now.z if args.z is None else args.z
+            if args.yaw is not None:
+                yaw = args.yaw
+            elif args.face_camera:
+                yaw = yaw_facing(x, y, services(ctx).camera.params.p)
+            else:
+                yaw = now.yaw
+        return HandPose(x, y, z + args.above, yaw)
+
+    def guard_subject(self, args: MovetoArgs, ctx: SkillContext) -> GuardSubject:
+        if args.object is not None and ctx.world is not None \
+                and ctx.world.has_object(args.object):
+            obj = ctx.world.object(args.object)
+            pose = obj.htc if obj.htc_known and obj.htc is not None else obj.ctc
+            position = (pose.x, pose.y) if pose is not None else None
+        elif args.x is not None and args.y is not None:
+            position = (args.x, args.y)
+        else:
+            position = None
+        return GuardSubject(object=args.object, position=position)
+
+    def before(self, args: MovetoArgs, world: WorldModel, ctx: SkillContext) -> None:
+        held = _cube_moves_with_hand(world)
+        if held is not None:
+            world.set_stable(held, False)
+            world.mark_ctc_unknown(held)
+            world.set_support(held, None)
+
+    def command(self, args: MovetoArgs, ctx: SkillContext) -> None:
+        pose = self.target(args, ctx)
+        ctx.record("moveto", x=pose.x, y=pose.y, z=pose.z, yaw=pose.yaw)
+        ctx.arm.move_to(pose)
+
+    def after_success(self, args: MovetoArgs, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        held = _cube_moves_with_hand(world)
+        if held is not None:
+            _clear_supporter(world, held)
+
+
+# --------------------------------------------------------------------- CLOSE_TOUCH
+
+
+class CloseTouchArgs(_Args):
+    speed: Length = Field(TOUCH_SPEED, gt=0)
+    """Closing speed: this much opening per second (5.2 b: about 1 in/s)."""
+
+
+class TouchResultModel(BaseModel):
+    """What the touch close found."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    finger1: bool
+    finger2: bool
+    opening: float
+    """Distance between the touch-sensor tips when the motion stopped (m)."""
+
+
+class CLOSE_TOUCH(Skill):
+    """5.2 b: close slowly with the touch sensors enabled until a finger touches the
+    cube's face (lightly: the cube does not move). Fails ``hardware.touch`` if the hand
+    closed without a touch (nothing between the fingers). Idempotent."""
+
+    name = "CLOSE_TOUCH"
+    Args = CloseTouchArgs
+    Result = TouchResultModel
+    failure_codes = (TouchTripped, IllegalCommand)
+
+    def command(self, args: CloseTouchArgs, ctx: SkillContext) -> TouchResultModel:
+        res = ctx.hand.close_until_touch(args.speed)
+        svc = services(ctx)
+        svc.last_touch = res
+        if not res.touched:
+            raise TouchTripped("CLOSE_TOUCH: the hand closed without touching anything",
+                               reason="no_touch", opening=res.opening)
+        return TouchResultModel(finger1=res.sensors[0], finger2=res.sensors[1],
+                                opening=res.opening)
+
+
+# --------------------------------------------------------------------------- GRIP
+
+
+class GripArgs(_Args):
+    object: str
+    """The cube gripped."""
+    force: Force = Field(GRIP_FORCE, gt=0)
+    """Opposing force (N) that makes a firm grip."""
+
+
+class GRIP(Skill):
+    """5.2 f: WM1 := the cube before the close-hand command (kept if the grip fails: it
+    may have moved the cube); after success WM12 := firmly gripped and WM4 := the
+    remaining errors along the hand-mark's edges (from the last GRASP_ERROR). Fails
+    ``hardware.grip_failed`` when the force is not reached or the fingers close far
+    past the cube's size (nothing gripped). Idempotent (closing to force again holds)."""
+
+    name = "GRIP"
+    Args = GripArgs
+    failure_codes = (GripFailed, IllegalCommand)
+
+    def before(self, args: GripArgs, world: WorldModel, ctx: SkillContext) -> None:
+        world.set_held(args.object)
+
+    def command(self, args: GripArgs, ctx: SkillContext) -> None:
+        res = ctx.hand.grip(args.force)
+        size = ctx.world.object(args.object).size if ctx.world is not None else 0.0
+        if not res.force_reached or res.opening < size - 0.25 * INCH:
+            raise GripFailed(f"GRIP on {args.object}: force reached {res.force_reached}, "
+                             f"opening {res.opening / INCH:.2f} in",
+                             object=args.object, opening=res.opening,
+                             force_reached=res.force_reached)
+
+    def after_success(self, args: GripArgs, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        world.set_firmly_held(args.object, True)
+        err = services(ctx).last_grasp_error.get(args.object)
+        # the grip centres the cube along the closing axis (fig. 30); along the
+        # hand-mark's horizontal edge the last measured error remains
+        world.set_in_hand(args.object, InHand(along_x=0.0,
+                                              along_y=err.along_y if err else 0.0))
+
+
+# ------------------------------------------------------------------------ CORRECT
+
+
+class CorrectArgs(_Args):
+    dx: Length = 0.0
+    dy: Length = 0.0
+    dz: Length = 0.0
+    """The correcting move in t.c.s. (the negated measured error)."""
+
+
+class CORRECT(Skill):
+    """The correcting move of a feedback loop (5.2 e, 2.1.4 "wait" segment): an
+    incremental move, NOT idempotent (repeating it moves the hand again), so a failed
+    CORRECT is never blindly retried: the loop measures again."""
+
+    name = "CORRECT"
+    Args = CorrectArgs
+    idempotent = False
+    failure_codes = (ArmStopped, ArmBlocked, IllegalCommand)
+
+    def command(self, args: CorrectArgs, ctx: SkillContext) -> None:
+        ctx.arm.move_incremental(args.dx, args.dy, args.dz)
+
+    def after_failure(self, args: CorrectArgs, failure: RobotFailure, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        services(ctx).last_hand = None  # the hand moved an unknown part of the way

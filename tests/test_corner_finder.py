@@ -155,6 +155,60 @@ def test_lines_of_known_geometry(angle):
     assert f.sides[0] == pytest.approx(d, abs=0.03)  # light side clockwise of sides[0]
 
 
+LINE_SLOPES = [0.0, 0.05, 0.1, 0.2, 0.5, 1.0, 3.0, 10.0, math.inf]
+
+
+def line_windows(slope: float, noise: float):
+    """100 straight edges of the given slope (dy/dx, either way round), at offsets of
+    up to 4 px from windows placed anywhere within a pixel, contrast 0.5 or 0.2."""
+    rng = np.random.default_rng(int(1000 * min(slope, 99.0)) + int(noise > 0))
+    for k in range(100):
+        angle = math.atan(slope) + (math.pi if k % 2 else 0.0)
+        d = unit(angle)
+        centre = (24 + rng.uniform(-0.5, 0.5), 24 + rng.uniform(-0.5, 0.5))
+        off = -4.0 + 8.0 * (k // 10) / 9.0
+        point = (centre[0] - off * d[1], centre[1] + off * d[0])
+        contrast = 0.5 if k % 4 < 2 else 0.2
+        mid = rng.uniform(0.4, 0.6)
+        volts = half_plane((48, 48), point, d, mid + contrast / 2, mid - contrast / 2, n=4)
+        yield ArrayImage(volts, noise, k), Window(*centre), point, d
+
+
+# A line has no vertex: a straight edge must not be split into a corner whose vertex
+# lies outside the window (fig. 19) or into a flat corner (3.2.2, line first).
+@pytest.mark.parametrize("noise", [0.0, 1 / 60], ids=["clean", "noisy"])
+@pytest.mark.parametrize("slope", LINE_SLOPES)
+def test_line_queries_find_straight_edges_of_any_slope_and_offset(slope, noise):
+    found = 0
+    for img, win, point, d in line_windows(slope, noise):
+        got = find_feature(img, win, FeatureQuery(kind="line"))
+        if not got.found:
+            continue
+        found += 1
+        f = got.feature
+        normal = (-d[1], d[0])
+        off = (f.vertex[0] - point[0]) * normal[0] + (f.vertex[1] - point[1]) * normal[1]
+        assert f.is_line and abs(off) < 0.25  # 4-bit steps on axis-aligned edges: 0.17
+        assert abs(f.sides[0][0] * d[1] - f.sides[0][1] * d[0]) < math.sin(math.radians(2))
+        last = got.windows[-1]
+        assert abs(f.vertex[0] - last.x) <= last.width / 2 and abs(
+            f.vertex[1] - last.y) <= last.height / 2  # the midpoint, within the window
+    assert found >= 99
+
+
+@pytest.mark.parametrize("opening", [60, 120, 150])
+def test_corners_up_to_150_degrees_are_not_taken_for_lines(opening):
+    rng = np.random.default_rng(opening)
+    corners = 0
+    for k in range(40):
+        v = (C[0] + rng.uniform(-1.5, 1.5), C[1] + rng.uniform(-1.5, 1.5))
+        img, _ = corner_image(v, unit(rng.uniform(0, 2 * math.pi)), math.radians(opening),
+                              seed=k)
+        got = find_feature(img, W, FeatureQuery(kind="corner"))
+        corners += got.found and math.dist(got.feature.vertex, v) < 1.0
+    assert corners == 40
+
+
 def test_improved_fit_is_several_times_better_than_the_faithful_one():
     errs = {"faithful": [], "improved": []}
     rng = np.random.default_rng(3)

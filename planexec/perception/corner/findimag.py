@@ -18,6 +18,7 @@ from planexec.perception.corner.fits import (
     cornfit,
     cornfit_improved,
     region_levels,
+    side_levels,
 )
 from planexec.perception.corner.histogram import (
     histo,
@@ -181,9 +182,9 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
             note(FindFailure.NO_BOUNDARY)
             continue
         tr.boundaries.append(np.column_stack((b.xs + ox, b.ys + oy)))
-        lr, lw = levels.get(b.region), levels.get(b.wall)
-        if lr is not None and lw is not None:                        # CORNFIT
-            fit = cornfit_improved(b.xs, b.ys, w, h, values, (lr, lw))
+        sides = side_levels(b.xs, b.ys, labels, levels, b.region, b.wall) if levels else None
+        if sides is not None:                                        # CORNFIT
+            fit = cornfit_improved(b.xs, b.ys, w, h, values, sides)
         else:
             fit = cornfit(b.xs, b.ys, w, h)
         if isinstance(fit, FitRejection):

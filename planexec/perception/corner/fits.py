@@ -162,40 +162,70 @@ def _line_fit(xs: Array, ys: Array, line: tuple[float, float, float, float],
     return Fit(True, v, d, (-d[0], -d[1]), residual, (cx, cy), (cx, cy), len(xs), refined)
 
 
-SUBPIXEL_LINE_TEST = 0.4
-"""Improved CORNFIT: a boundary whose integer points miss the line test by little ...
-"""
-SUBPIXEL_LINE_THRESHOLD = 0.15
-"""... is a line when its subpixel edge positions lie this close to one (RMS, raster
-units)."""
+SUBPIXEL_LINE_TEST = 0.6
+"""Improved CORNFIT: a boundary whose integer points miss the line test by up to this
+mean distance may still be a line: a nearly horizontal or vertical edge near half a
+pixel digitises to points jumping between two rows (mean distance up to 0.5), noise
+adds jogs. Such a boundary is settled by its subpixel edge positions."""
+SUBPIXEL_LINE_THRESHOLD = 0.3
+"""A line is kept, where the corner is rejected, when its subpixel edge positions lie
+this close to it (RMS, raster units; noise at contrast 0.2 gives about 0.2)."""
+REFINED_LINE_LIMIT = 0.5
+"""Largest RMS of the subpixel positions along a line the integer test accepted."""
+LINE_RMS_RATIO = 1.5
+"""... and kept over an accepted corner when its RMS is at most this many times the
+corner's: a corner fits a line's samples a little better (two more parameters, a
+vertex anywhere), a true corner of the window's assumptions fits several times better."""
 
 
 def cornfit_improved(xs: Array, ys: Array, width: int, height: int, values: Array,
                      levels: tuple[float, float]) -> Fit | FitRejection:
-    """CORNFIT with the subpixel refinement: a boundary the integer line test rejects
-    because of digitisation jogs is still a line if its subpixel edge positions say
-    so; corners are refined (:func:`refine`)."""
-    line = tls_line(xs, ys)
+    """CORNFIT with the subpixel refinement, line first (3.2.2).
+
+    A boundary the integer line test accepts is a line, refined. One the test rejects
+    only by digitisation jogs (mean distance up to SUBPIXEL_LINE_TEST) is fitted both
+    ways through subpixel edge positions, and the line wins unless the corner fits
+    clearly better: the thesis' alternative rule (a line is tried when the corner's
+    angle is close to pi or a side is short) in measurable form. Without this, a
+    noisy line was split into two nearly parallel sides meeting outside the window
+    (fig. 19) or into a flat corner. Other corners are refined (:func:`refine`)."""
+    cum = _running_sums(xs, ys)
+    line = _tls_sums(len(xs), *cum[:, -1].tolist())
     err = mean_distance(xs, ys, line)
-    if LINE_THRESHOLD < err <= SUBPIXEL_LINE_TEST:
-        as_line = refine(_line_fit(xs, ys, line, err), values, levels)
-        if as_line.refined and as_line.residual <= SUBPIXEL_LINE_THRESHOLD:
-            return as_line
-    fit = cornfit(xs, ys, width, height, line)
-    return fit if isinstance(fit, FitRejection) else refine(fit, values, levels)
+    if err <= LINE_THRESHOLD:
+        fit = _line_fit(xs, ys, line, err)
+        refined = refine(fit, values, levels)
+        # Subpixel positions far off a line the integer points lie on: the levels are
+        # not the edge's; the integer line is the better answer.
+        return fit if refined.residual > REFINED_LINE_LIMIT else refined
+    fit = cornfit(xs, ys, width, height, line, cum, err)
+    corner = fit if isinstance(fit, FitRejection) else refine(fit, values, levels)
+    if err > SUBPIXEL_LINE_TEST:
+        return corner
+    as_line = refine(_line_fit(xs, ys, line, err), values, levels)
+    if not as_line.refined:
+        return corner
+    if isinstance(corner, FitRejection) or not corner.refined:
+        return as_line if as_line.residual <= SUBPIXEL_LINE_THRESHOLD else corner
+    if corner.is_line or as_line.residual <= LINE_RMS_RATIO * corner.residual:
+        return as_line
+    return corner
 
 
 def inside_window(v: tuple[float, float], width: int, height: int) -> bool:
     return -0.5 <= v[0] <= width - 0.5 and -0.5 <= v[1] <= height - 0.5
 
 
-def cornfit(xs: Array, ys: Array, width: int, height: int,
-            line: Line | None = None) -> Fit | FitRejection:
+def cornfit(xs: Array, ys: Array, width: int, height: int, line: Line | None = None,
+            cum: Array | None = None, err: float | None = None) -> Fit | FitRejection:
     """CORNFIT on integer boundary points, as the thesis does (3.2.2, fig. 19).
-    ``line`` is the TLS line through all the points, when the caller has it."""
-    cum = _running_sums(xs, ys)
+    ``line``, ``cum`` and ``err`` are the TLS line through all the points, their
+    running sums and mean distance, when the caller has them."""
+    if cum is None:
+        cum = _running_sums(xs, ys)
     line = line or _tls_sums(len(xs), *cum[:, -1].tolist())
-    err = mean_distance(xs, ys, line)
+    if err is None:
+        err = mean_distance(xs, ys, line)
     if err <= LINE_THRESHOLD:
         return _line_fit(xs, ys, line, err)
     if len(xs) < 2 * BREAK_MARGIN:
@@ -241,6 +271,38 @@ def region_levels(hist: npt.NDArray[np.int64], maxima: tuple[int, ...],
         n = sum(h[i] for i in levels)
         out[k] = sum(i * h[i] for i in levels) / n if n else float(p)
     return out
+
+
+SIDE_REACH = 2.0
+"""How far across the boundary (raster units) :func:`side_levels` looks for the
+regions on its two sides."""
+
+
+def side_levels(xs: Array, ys: Array, labels: npt.NDArray[np.int8],
+                levels: dict[int, float], region: int, wall: int
+                ) -> tuple[float, float] | None:
+    """The intensities on the two sides of a boundary when SLICE found more than two
+    regions: those of the regions SIDE_REACH across the boundary, left (the traced
+    region) and right (the wall) of the walk. An edge through pixel centres at 45
+    degrees, or a noisy one, digitises to a strip of middle levels that SLICE can take
+    for a region of its own; the edge's contrast is that of the regions beyond it."""
+    lr, lw = levels.get(region), levels.get(wall)
+    if len(levels) <= 2 or len(xs) < 5:
+        return None if lr is None or lw is None else (lr, lw)
+    dx, dy = xs[4:] - xs[:-4], ys[4:] - ys[:-4]
+    k = SIDE_REACH / np.maximum(np.hypot(dx, dy), 1e-9)
+    h, w = labels.shape
+    picked = []
+    for sign, default in ((-1.0, region), (1.0, wall)):
+        qx = np.rint(xs[2:-2] - sign * k * dy).astype(np.int64)
+        qy = np.rint(ys[2:-2] + sign * k * dx).astype(np.int64)
+        ok = (qx >= 0) & (qx < w) & (qy >= 0) & (qy < h)
+        lab = labels[qy[ok], qx[ok]]
+        picked.append(int(np.bincount(lab).argmax()) if len(lab) else default)
+    a, b = picked
+    if a == b or a not in levels or b not in levels:
+        return None if lr is None or lw is None else (lr, lw)
+    return levels[a], levels[b]
 
 
 SCAN_MIN = 0.3

@@ -14,7 +14,7 @@ steps:
   - id: approach                   # (a) over the centre, fingers parallel to the MVVF
     skill: MOVETO
     args: {object: "${cube}"}
-    guards: [I, III, IV]           # 5.1.6: c.t.c. known, corrections known, supports nothing
+    guards: [I, IV, III]           # 5.1.6: c.t.c. known, supports nothing, corrections known
     on_failure:
       # rule III: find the square's corrections with the hand high over the cube, retry
       - match: {failure: guard, rule: III}

@@ -54,6 +54,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--hardware", choices=("sim", "none"), default="sim",
                    help="sim: the DART simulation (default); none: test doubles")
     r.add_argument("--policy", metavar="FILE", help="routing policy (default: built-in)")
+    r.add_argument("--record", metavar="DIR",
+                   help="save the camera frames the robot looked at: one PNG per feedback "
+                        "measurement (windows and found features drawn) and run.gif")
+    r.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress lines, only the summary")
 
     s = sub.add_parser("skills", help="list the skills plans can call")
     s.add_argument("--all", action="store_true", help="include the test-double skills")
@@ -106,6 +111,7 @@ def _overrides(items: Sequence[str]) -> dict[str, str]:
 
 SIM_MODULE = "planexec.hw.sim"
 DEFAULT_SCENE = Path(__file__).resolve().parent / "data" / "scenes" / "default.yaml"
+BUILTIN_PLANS = Path(__file__).resolve().parent / "data" / "plans"
 
 
 def _simulator_class() -> Any:
@@ -200,29 +206,115 @@ def _unknown_skills(path: str) -> list[str]:
     return sorted(set(names))
 
 
-def cmd_run(opts: argparse.Namespace) -> int:
-    from planexec.exec import JsonlSink, Trace, load_policy, run_plan
+def find_plan_file(ref: str) -> str:
+    """The plan file ``ref`` names: the path as given if it exists, else the bundled
+    plan of that name (``stack.yaml``, ``plans/stack.yaml`` or ``stack`` typed anywhere)."""
+    return _bundled(ref, BUILTIN_PLANS)
 
+
+def find_scene_file(ref: str | None) -> str | None:
+    """The scene file ``ref`` names (a bundled scene by name when no such file exists)."""
+    return None if ref is None else _bundled(ref, DEFAULT_SCENE.parent)
+
+
+def _bundled(ref: str, folder: Path) -> str:
+    if Path(ref).exists():
+        return ref
+    name = Path(ref).name
+    for cand in (name, f"{name}.yaml", f"{name}.yml"):
+        p = folder / cand
+        if p.is_file():
+            log.info("%s is not here; using the bundled %s", ref, p)
+            return str(p)
+    return ref
+
+
+def cmd_run(opts: argparse.Namespace) -> int:
+    import time
+
+    from planexec.exec import JsonlSink, Trace, load_policy, run_plan
+    from planexec.progress import ProgressSink, build_report, summary_lines
+
+    opts.plan = find_plan_file(opts.plan)
+    opts.scene = find_scene_file(opts.scene)
     _missing_for_run(opts)
     plan = _load(opts.plan, opts, _overrides(opts.params))
     policy = load_policy(opts.policy)
+    if opts.record and opts.hardware != "sim":
+        raise MissingComponentError("--record needs the simulator (--hardware sim)")
     rig = make_rig(opts.hardware, scene=opts.scene, faults=opts.faults, seed=opts.seed,
                    world_state=opts.world_state)
-    sinks = [JsonlSink(opts.trace)] if opts.trace else []
+    judge = _evaluator(plan, rig.simulator)
+    progress = ProgressSink(None if opts.quiet else
+                            lambda line: print(line, file=sys.stderr, flush=True))
+    sinks: list[Any] = [progress]
+    if opts.trace:
+        sinks.append(JsonlSink(opts.trace))
+    recorder = None
+    if opts.record:
+        from planexec.recording import Recorder
+
+        recorder = Recorder(opts.record, rig.simulator.truth.frame)
+        sinks.append(recorder)
     trace = Trace(sinks)
+    wall = time.perf_counter()
     try:
         report = run_plan(plan, hardware=rig.hardware, world=rig.world, seed=opts.seed,
                           trace=trace, policy=policy, believed=rig.believed)
+    except BaseException:
+        if recorder is not None:
+            recorder.discard()
+        raise
     finally:
+        wall = time.perf_counter() - wall
         trace.close()
+    verdict = judge.finish(str(report.status), report.chain) if judge is not None else None
+    full = build_report(report.to_json(), progress.facts, verdict, wall_s=wall,
+                        params=plan.param_values, scene=opts.scene if rig.simulator else None)
     if opts.world_state:
         rig.world.save(opts.world_state)
     if opts.report:
-        report.write(opts.report)
-    print(report.summary())
+        _write_atomic(opts.report, json.dumps(full, indent=1) + "\n")
+    print("\n".join(summary_lines(full)))
+    if recorder is not None:
+        print(f"  recorded {len(recorder.pngs)} measurement pictures and run.gif in "
+              f"{opts.record}")
     if opts.trace and not report.ok:
         print(f"  (planexec explain {opts.trace} tells why)")
     return report.exit_code
+
+
+def _evaluator(plan: Any, simulator: Any) -> Any:
+    """The evaluator of a simulated run (it alone reads the truth), or None."""
+    if simulator is None:
+        return None
+    from planexec.errors import PlanError
+    from planexec.evaluator import Evaluator
+
+    goal = None
+    if plan.goal is not None:
+        try:
+            goal = plan.goal.resolve(plan.param_values)
+        except (ValueError, PlanError) as exc:
+            raise PlanError(f"goal: {exc}", file=str(plan.source.file if plan.source
+                                                      else "")) from None
+    return Evaluator(simulator, goal)
+
+
+def _write_atomic(path: str, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename."""
+    import os
+    import tempfile
+
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.resolve().parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def _skill_rows(include_testing: bool) -> list[dict[str, Any]]:

@@ -1,0 +1,388 @@
+"""The evaluator: scores a run against the simulator's truth (thesis 6.1).
+
+OUTSIDE the wall: this is the only robot-adjacent code that reads ``sim.truth``.
+It snapshots the truth when the run starts, and when it ends (after letting the
+simulation run a little longer, so a cube released unstable has time to fall),
+checks the plan's ``goal:`` and decides the result kind:
+
+- (a) the goal holds and the plan says it succeeded;
+- (b) the plan quit for a justifiable reason: an injected fault it could not recover
+  from, or a guard rule the scene truly violates (IV, V), or one that kept it from an
+  unsafe act on what it knew (I, II);
+- (c) it quit although nothing justified it (or the goal held all the same);
+- (d) it left a wrong state (a cube moved, fallen, or put down out of tolerance) and
+  knew it (the run failed);
+- (e) it left a wrong state and claimed success: the one that must never happen.
+
+Classification is a pure function (:func:`classify`) of the run's status, its root
+cause and two snapshots (:class:`TruthSnapshot`), so it is tested on hand-made cases.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+from planexec.plan.goal import GoalSpec
+from planexec.units import INCH
+
+log = logging.getLogger(__name__)
+
+SETTLE_TIME = 0.5
+"""Seconds the simulation runs on after the plan before the goal is judged."""
+MOVED = 1.0e-3
+"""A cube that moved more than this (m) while settling was not at rest (not stable)."""
+TILTED = 0.02
+"""A cube tilted more than this (rad) has fallen or leans."""
+DISTURBED = 0.05 * INCH
+"""A cube not moved by the task but displaced more than this was disturbed."""
+
+
+class Outcome(StrEnum):
+    """The thesis' five result kinds (6.1)."""
+
+    A = "a"
+    """It achieved the goal set to it."""
+    B = "b"
+    """It quit trying for justifiable reasons."""
+    C = "c"
+    """It quit trying when there was no reason to do so."""
+    D = "d"
+    """It achieved a wrong goal but realized it."""
+    E = "e"
+    """It achieved a wrong goal but did not realize it."""
+
+
+@dataclass(frozen=True, slots=True)
+class CubeTruth:
+    """One cube as it truly is."""
+
+    name: str
+    size: float
+    centre: tuple[float, float, float]
+    yaw: float
+    tilt: float
+    support: str
+    """``table``, a cube's name, or ``none`` (held, tilted, in the air)."""
+
+    @property
+    def bottom(self) -> float:
+        return self.centre[2] - self.size / 2
+
+
+@dataclass(frozen=True, slots=True)
+class TruthSnapshot:
+    """What the simulator truly holds at one moment (everything the verdict needs)."""
+
+    cubes: Mapping[str, CubeTruth]
+    held: str | None
+    """The cube held by a firm grip, if any."""
+    hand: tuple[float, float, float]
+    """The hand's reference point (midway between the touch sensors)."""
+    camera_xy: tuple[float, float]
+    """Where the camera head stands (t.c.s. x, y): what MVVF and SVVF face."""
+    at_rest: bool = True
+    settle_motion: float = 0.0
+    """How far (m) the most-moved cube went while the simulation settled."""
+    time: float = 0.0
+
+
+def observe(sim: Any, settle: float = 0.0) -> TruthSnapshot:
+    """A snapshot of ``sim``'s truth, after ``settle`` more seconds of simulated time
+    with the arm holding still (to judge stability)."""
+    truth = sim.truth
+    before = truth.cube_poses() if settle > 0 else None
+    if settle > 0:
+        sim.step(settle)
+    poses = truth.cube_poses()
+    supports = truth.supports()
+    sizes = {o.spec.name: float(o.spec.size) for o in sim.scene.objects}
+    cubes = {n: CubeTruth(n, sizes[n], p.centre, p.yaw, p.tilt, supports.get(n, "none"))
+             for n, p in poses.items()}
+    motion = 0.0
+    if before is not None:
+        motion = max((math.dist(before[n].centre, p.centre) for n, p in poses.items()),
+                     default=0.0)
+    hp = truth.hand_pose()
+    cam = truth.camera_params().p
+    return TruthSnapshot(cubes=cubes, held=truth.held_cube(), hand=(hp.x, hp.y, hp.z),
+                         camera_xy=(float(cam[0]), float(cam[1])), at_rest=truth.at_rest(),
+                         settle_motion=motion, time=float(sim.clock.now))
+
+
+# ------------------------------------------------------------------ cube geometry
+
+
+def visible_normals(cube: CubeTruth, camera_xy: tuple[float, float]
+                    ) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Outward normals of the cube's MVVF and SVVF (5.2 a): the vertical faces whose
+    normals point closest to the camera, most visible first."""
+    dx, dy = camera_xy[0] - cube.centre[0], camera_xy[1] - cube.centre[1]
+    d = math.hypot(dx, dy) or 1.0
+    faces = []
+    for k in range(4):
+        a = cube.yaw + k * math.pi / 2
+        n = (math.cos(a), math.sin(a))
+        faces.append(((n[0] * dx + n[1] * dy) / d, n))
+    faces.sort(key=lambda f: -f[0])
+    return faces[0][1], faces[1][1]
+
+
+def near_corner(cube: CubeTruth, camera_xy: tuple[float, float]) -> tuple[float, float]:
+    """The vertical edge shared by the MVVF and SVVF (t.c.s. x, y): the corner the
+    stacking task measures (5.4 b, f)."""
+    n1, n2 = visible_normals(cube, camera_xy)
+    h = cube.size / 2
+    return (cube.centre[0] + h * (n1[0] + n2[0]), cube.centre[1] + h * (n1[1] + n2[1]))
+
+
+# ------------------------------------------------------------------ the goal
+
+
+@dataclass(frozen=True, slots=True)
+class GoalCheck:
+    """Whether the goal holds in the truth, and by how much it misses."""
+
+    holds: bool
+    error: tuple[float, float] | None
+    """True remaining error (m), table x and y: what the robot measured as dx, dy."""
+    why_not: tuple[str, ...] = ()
+
+
+def _within(err: tuple[float, float], tol: float) -> bool:
+    return abs(err[0]) < tol and abs(err[1]) < tol
+
+
+def _resting(goal: GoalSpec, end: TruthSnapshot, cube: CubeTruth, on: str) -> list[str]:
+    """Reasons ``cube`` is not released, resting on ``on`` and stable."""
+    why: list[str] = []
+    if end.held == cube.name:
+        why.append(f"{cube.name} is still held")
+    if cube.support != on:
+        why.append(f"{cube.name} rests on {cube.support}, not {on}")
+    if cube.tilt > TILTED:
+        why.append(f"{cube.name} is tilted {math.degrees(cube.tilt):.1f} deg")
+    if not end.at_rest or end.settle_motion > MOVED:
+        why.append(f"the cubes were not at rest (moved {end.settle_motion * 1e3:.1f} mm "
+                   "while settling)")
+    return why
+
+
+def check_goal(goal: GoalSpec, end: TruthSnapshot) -> GoalCheck:
+    """Check ``goal`` against the truth at the end of the run."""
+    if goal.kind == "calibrated":
+        return GoalCheck(False, None, ("calibration goals are judged by judge_calibration",))
+    assert goal.object is not None
+    cube = end.cubes.get(goal.object)
+    if cube is None:
+        return GoalCheck(False, None, (f"there is no object {goal.object!r} in the scene",))
+    tol = goal.tolerance
+    why: list[str] = []
+    if goal.kind == "grasped":
+        err = (end.hand[0] - cube.centre[0], end.hand[1] - cube.centre[1])
+        if end.held != cube.name:
+            why.append(f"{cube.name} is not held" + (f" ({end.held} is)" if end.held else ""))
+    elif goal.kind == "placed":
+        assert goal.at is not None
+        err = (cube.centre[0] - goal.at[0], cube.centre[1] - goal.at[1])
+        why += _resting(goal, end, cube, "table")
+    elif goal.kind == "stacked":
+        assert goal.on is not None
+        bottom = end.cubes.get(goal.on)
+        if bottom is None:
+            return GoalCheck(False, None, (f"there is no object {goal.on!r} in the scene",))
+        n1, n2 = visible_normals(bottom, end.camera_xy)
+        bx, by = near_corner(bottom, end.camera_xy)
+        o1, o2 = goal.offset
+        want = (bx - o1 * n1[0] - o2 * n2[0], by - o1 * n1[1] - o2 * n2[1])
+        tx, ty = near_corner(cube, end.camera_xy)
+        err = (tx - want[0], ty - want[1])
+        why += _resting(goal, end, cube, goal.on)
+    else:  # inserted: into the hole of the holed object (5.4, last part)
+        assert goal.into is not None
+        block = end.cubes.get(goal.into)
+        if block is None:
+            return GoalCheck(False, None, (f"there is no object {goal.into!r} in the scene",))
+        err = (cube.centre[0] - block.centre[0], cube.centre[1] - block.centre[1])
+        top = block.centre[2] + block.size / 2
+        if cube.bottom > top - 0.25 * cube.size:
+            why.append(f"{cube.name} is not down in the hole of {block.name}")
+        if end.held == cube.name:
+            why.append(f"{cube.name} is still held")
+        if not end.at_rest or end.settle_motion > MOVED:
+            why.append("the cubes were not at rest")
+    if not _within(err, tol):
+        why.append(f"the error ({err[0] / INCH:+.3f}, {err[1] / INCH:+.3f}) in is not within "
+                   f"{tol / INCH:.2f} in")
+    return GoalCheck(not why, err, tuple(why))
+
+
+# ------------------------------------------------------------------ the verdict
+
+
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    """The evaluator's judgement of one run."""
+
+    outcome: Outcome | None
+    """None when the plan states no goal."""
+    reason: str
+    goal: GoalSpec | None = None
+    check: GoalCheck | None = None
+    disturbed: tuple[str, ...] = ()
+    """What the run left wrong besides the goal: cubes moved, fallen, tilted."""
+    end: TruthSnapshot | None = None
+    faults: tuple[dict[str, Any], ...] = ()
+
+    def truth_json(self) -> dict[str, Any]:
+        """The report's ``truth`` section (inches and millimetres)."""
+        out: dict[str, Any] = {"goal": self.goal.describe() if self.goal else None,
+                               "goal_holds": self.check.holds if self.check else None}
+        err = self.check.error if self.check else None
+        out["final_error_in"] = [round(e / INCH, 4) for e in err] if err else None
+        out["final_error_mm"] = [round(e * 1e3, 3) for e in err] if err else None
+        out["why_not"] = list(self.check.why_not) if self.check else []
+        out["disturbed"] = list(self.disturbed)
+        if self.end is not None:
+            out["held"] = self.end.held
+            out["at_rest"] = self.end.at_rest and self.end.settle_motion <= MOVED
+            out["supports"] = {n: c.support for n, c in self.end.cubes.items()}
+            out["cubes_in"] = {n: [round(v / INCH, 3) for v in c.centre]
+                               for n, c in self.end.cubes.items()}
+            out["hand_in"] = [round(v / INCH, 3) for v in self.end.hand]
+        return out
+
+
+def disturbances(goal: GoalSpec | None, start: TruthSnapshot, end: TruthSnapshot,
+                 check: GoalCheck | None) -> list[str]:
+    """What is wrong in the end state besides an unreached goal: a cube not held that
+    fell, tilts or is off any support; a cube the task does not move that moved; the
+    moved cube put down (not held) somewhere that is not the goal."""
+    moving = goal.object if goal is not None else None
+    out: list[str] = []
+    for name, c in end.cubes.items():
+        if name == end.held:
+            continue
+        if c.tilt > TILTED or c.support == "none":
+            out.append(f"{name} fell or leans (tilt {math.degrees(c.tilt):.1f} deg, "
+                       f"support {c.support})")
+            continue
+        s = start.cubes.get(name)
+        if s is None:
+            continue
+        shift = math.hypot(c.centre[0] - s.centre[0], c.centre[1] - s.centre[1])
+        if name != moving and shift > DISTURBED:
+            out.append(f"{name} was moved {shift / INCH:.2f} in")
+        elif (name == moving and check is not None and not check.holds
+              and (shift > DISTURBED or c.support != s.support)):
+            out.append(f"{name} was put down {shift / INCH:.2f} in from its start, on "
+                       f"{c.support}, not at the goal")
+    return out
+
+
+_GUARD_OBJECT = re.compile(r"^objects\.([^.]+)\.")
+
+
+def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot) -> bool:
+    """Whether a root-cause guard violation is one the scene truly has (IV, V) or one
+    that kept the robot from an unsafe act on what it knew (I, II)."""
+    details = root.get("details") or {}
+    rule = details.get("rule")
+    facts = details.get("facts") or {}
+    if rule in ("I", "II"):
+        return True
+    names = {m.group(1) for k in facts if (m := _GUARD_OBJECT.match(str(k)))}
+    if rule == "IV":  # the object truly supports another
+        return any(c.support in names for c in end.cubes.values())
+    if rule == "V":  # a cube truly lies near the place
+        pos = facts.get("position")
+        limit = facts.get("clearance")
+        if not pos or limit is None:
+            return False
+        return any(math.hypot(end.cubes[n].centre[0] - pos[0], end.cubes[n].centre[1] - pos[1])
+                   < float(limit) for n in names if n in end.cubes)
+    return False
+
+
+NOT_JUSTIFIED = ("skill_error",)
+"""Root causes that never justify quitting: a skill's own bug (an exception)."""
+
+
+def classify(status: str, chain: Sequence[Mapping[str, Any]], goal: GoalSpec | None,
+             check: GoalCheck | None, disturbed: Sequence[str],
+             faults: Sequence[Mapping[str, Any]], end: TruthSnapshot) -> tuple[Outcome | None,
+                                                                               str]:
+    """The result kind (6.1) and why, from the run's status and root cause and the truth."""
+    if goal is None or check is None:
+        return None, "the plan states no goal"
+    succeeded = status == "succeeded"
+    if succeeded:  # side effects (a bumped cube the plan located again) do not undo (a)
+        if check.holds:
+            return Outcome.A, "the goal holds and the plan succeeded"
+        why = "; ".join([*check.why_not, *disturbed])
+        return Outcome.E, f"the plan claimed success but {why}"
+    root = chain[0] if chain else {}
+    code = str(root.get("code", root.get("type", "")))
+    if check.holds:
+        return Outcome.C, f"the goal holds, yet the plan {status} ({code})"
+    if disturbed or (check.error is not None and _resting_wrong(goal, end)):
+        why = "; ".join(disturbed) or "; ".join(check.why_not)
+        return Outcome.D, f"the plan {status} ({code}) and knew the state is wrong: {why}"
+    if code.startswith("guard") and _guard_confirmed(root, end):
+        rule = (root.get("details") or {}).get("rule")
+        return Outcome.B, f"a guard rule ({rule}) the scene violates stopped it"
+    if faults and not code.startswith(NOT_JUSTIFIED):
+        kinds = ", ".join(sorted({str(f.get("kind")) for f in faults}))
+        return Outcome.B, f"an injected fault ({kinds}) it could not recover from ({code})"
+    return Outcome.C, f"the plan {status} ({code}) with nothing to justify it"
+
+
+def _resting_wrong(goal: GoalSpec, end: TruthSnapshot) -> bool:
+    """The moved cube was released on its target but out of tolerance: a wrong goal."""
+    if goal.kind not in ("placed", "stacked", "inserted") or goal.object is None:
+        return False
+    cube = end.cubes.get(goal.object)
+    target = {"placed": "table", "stacked": goal.on, "inserted": goal.into}[goal.kind]
+    return cube is not None and end.held != cube.name and cube.support == target
+
+
+@dataclass
+class Evaluator:
+    """Scores one simulated run: make it before the run, ``finish`` it after.
+
+    ``goal`` is the plan's goal with its parameter values (``plan.goal.resolve(...)``);
+    None scores nothing but still reports the truth.
+    """
+
+    sim: Any
+    goal: GoalSpec | None
+    settle: float = SETTLE_TIME
+    start: TruthSnapshot = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.start = observe(self.sim)
+
+    def finish(self, status: str, chain: Sequence[Mapping[str, Any]] = ()) -> Verdict:
+        """The verdict on a run that ended with ``status`` and root-cause ``chain``
+        (``RunReport.status`` / ``.chain``). Steps the simulation ``settle`` seconds."""
+        end = observe(self.sim, self.settle)
+        faults = tuple(self.sim.faults_injected)
+        if self.goal is None or self.goal.kind == "calibrated":
+            check = None
+        else:
+            check = check_goal(self.goal, end)
+        disturbed = tuple(disturbances(self.goal, self.start, end, check))
+        outcome, reason = classify(status, chain, self.goal, check, disturbed, faults, end)
+        if outcome is not None:
+            log.info("outcome (%s): %s", outcome, reason)
+        return Verdict(outcome, reason, self.goal, check, disturbed, end, faults)
+
+
+__all__ = ["CubeTruth", "Evaluator", "GoalCheck", "Outcome", "TruthSnapshot", "Verdict",
+           "check_goal", "classify", "disturbances", "near_corner", "observe",
+           "visible_normals"]

@@ -1,0 +1,226 @@
+"""``planexec run --record DIR``: the camera frames the robot looked at.
+
+OUTSIDE the wall (like the evaluator): a trace sink that, when the trace shows a
+window read, grabs the simulator's current frame (``sim.truth.frame()``, the
+noiseless image the read sampled) and notes the window; skills' ``feature``
+records add what the corner-finder found. Every feedback measurement (a saved
+Result with ``max_abs``) becomes one PNG of the frame with the windows read on it
+and the features found drawn; the whole run becomes an animated GIF. Files are
+written to a temporary folder and renamed into place at the end, so a failed run
+leaves nothing half-written.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from planexec.progress import result_dict
+
+log = logging.getLogger(__name__)
+
+SCALE = 2
+"""Pixels per raster unit in the pictures."""
+GIF_FRAMES = 240
+"""Most frames kept for the GIF (evenly thinned beyond that)."""
+GIF_MS = 250
+"""Milliseconds per GIF frame."""
+
+WINDOW_BGR = (0, 200, 255)
+FOUND_BGR = (0, 0, 255)
+SIDE_BGR = (0, 255, 0)
+MISSED_BGR = (255, 0, 255)
+PREDICTED_BGR = (255, 255, 0)
+FEATURE_KINDS = ("feature", "find_hand", "measurement")
+"""Trace records of skills that say where the corner-finder looked and what it found
+(image coordinates): ``predicted`` and ``found`` points, or FIND_HAND's ``right``/``left``."""
+
+
+@dataclass
+class _View:
+    """One distinct frame and what was looked for in it."""
+
+    frame: npt.NDArray[np.uint8]
+    """The frame as 8-bit grey (volts scaled to the frame's brightest)."""
+    t: float
+    step: str
+    windows: list[tuple[float, float, int, int]] = field(default_factory=list)
+    features: list[dict[str, Any]] = field(default_factory=list)
+
+
+def _window(value: Any) -> tuple[float, float, int, int] | None:
+    """A window from a trace value: {x, y, width, height} or [x, y, w, h]."""
+    if isinstance(value, dict) and "x" in value and "y" in value:
+        return (float(value["x"]), float(value["y"]), int(value.get("width", 18)),
+                int(value.get("height", 18)))
+    if isinstance(value, list | tuple) and len(value) >= 2:
+        w = int(value[2]) if len(value) > 2 else 18
+        h = int(value[3]) if len(value) > 3 else w
+        return float(value[0]), float(value[1]), w, h
+    return None
+
+
+def _points(value: Any) -> list[tuple[float, float]]:
+    """Image points in a record value: [x, y], [[x, y], ...]; NaNs and junk dropped."""
+    if not isinstance(value, list | tuple) or not value:
+        return []
+    if all(isinstance(v, int | float) for v in value) and len(value) == 2:
+        pts = [(float(value[0]), float(value[1]))]
+    else:
+        pts = [p for v in value for p in _points(v)]
+    return [(x, y) for x, y in pts if np.isfinite(x) and np.isfinite(y)]
+
+
+def _grey(volts: Any) -> npt.NDArray[np.uint8]:
+    v = np.asarray(volts, dtype=float)
+    top = max(float(v.max()), 1e-6)
+    return np.clip(v / top * 255.0, 0, 255).astype(np.uint8)
+
+
+def draw(view: _View, caption: str = "") -> npt.NDArray[np.uint8]:
+    """A BGR picture of a frame with its windows (orange), predicted points (cyan
+    crosses), found features (red circles, green sides) and misses (magenta)."""
+    import cv2
+
+    grey = view.frame
+    img = cv2.cvtColor(cv2.resize(grey, None, fx=SCALE, fy=SCALE,
+                                  interpolation=cv2.INTER_NEAREST), cv2.COLOR_GRAY2BGR)
+
+    def px(x: float, y: float) -> tuple[int, int]:
+        return int(round((x + 0.5) * SCALE)), int(round((y + 0.5) * SCALE))
+
+    for x, y, w, h in view.windows:
+        x0, y0 = round(x) - w // 2, round(y) - h // 2
+        cv2.rectangle(img, px(x0 - 0.5, y0 - 0.5), px(x0 + w - 0.5, y0 + h - 0.5),
+                      WINDOW_BGR, 1)
+    for f in view.features:
+        for x, y in _points(f.get("predicted")):
+            c = px(x, y)
+            cv2.drawMarker(img, c, PREDICTED_BGR, cv2.MARKER_CROSS, 7, 1)
+        found = f.get("found")
+        if isinstance(found, dict) and "vertex" in found:
+            vx, vy = (float(v) for v in found["vertex"])
+            for side in found.get("sides") or []:
+                cv2.line(img, px(vx, vy), px(vx + 12.0 * side[0], vy + 12.0 * side[1]),
+                         SIDE_BGR, 1, cv2.LINE_AA)
+            cv2.circle(img, px(vx, vy), 4, FOUND_BGR, 1, cv2.LINE_AA)
+        elif f.get("kind") == "find_hand":
+            for x, y in _points(f.get("right")) + _points(f.get("left")):
+                cv2.circle(img, px(x, y), 4, FOUND_BGR, 1, cv2.LINE_AA)
+        elif found:
+            for x, y in _points(found):
+                cv2.circle(img, px(x, y), 4, FOUND_BGR, 1, cv2.LINE_AA)
+        else:
+            for x, y in _points(f.get("predicted")):
+                cv2.circle(img, px(x, y), 9, MISSED_BGR, 1, cv2.LINE_AA)
+    text = caption or f"{view.t:.1f} s  {view.step}"
+    cv2.putText(img, text[:80], (4, 12), cv2.FONT_HERSHEY_PLAIN, 0.8, (255, 255, 255), 1,
+                cv2.LINE_AA)
+    return img
+
+
+class Recorder:
+    """A trace sink recording the frames a simulated run looked at into ``out_dir``.
+
+    ``frame`` returns the simulator's current frame (``sim.truth.frame``); the same
+    array object is returned while nothing in view changes, which is how reads of
+    one frame are grouped.
+    """
+
+    def __init__(self, out_dir: str | Path, frame: Any) -> None:
+        self.out_dir = Path(out_dir)
+        self._frame = frame
+        self._tmp = Path(tempfile.mkdtemp(prefix=".planexec-record-",
+                                          dir=self._parent(self.out_dir)))
+        self.views: list[_View] = []
+        self.pngs: list[str] = []
+        self._last: Any = None
+        self._step = ""
+        self.closed = False
+
+    @staticmethod
+    def _parent(out: Path) -> str:
+        parent = out.resolve().parent
+        parent.mkdir(parents=True, exist_ok=True)
+        return str(parent)
+
+    def _current(self, t: float) -> _View:
+        frame = self._frame()
+        if not self.views or self._last is not frame:
+            self._last = frame
+            self.views.append(_View(_grey(frame), t, self._step))
+        return self.views[-1]
+
+    def write(self, record: dict[str, Any]) -> None:
+        kind = record.get("kind")
+        t = float(record.get("t", 0.0))
+        if kind == "step_start" and "skill" in record:
+            self._step = f"{record['step']}"
+        elif (kind == "hardware" and record.get("part") == "camera"
+              and record.get("command") == "read_window"):
+            args = record.get("args") or []
+            win = _window(args[0]) if args else None
+            view = self._current(t)
+            if win is not None:
+                view.windows.append(win)
+        elif kind in FEATURE_KINDS:
+            self._current(t).features.append(record)
+        elif kind == "saved":
+            value = result_dict(record.get("value"))
+            if value is not None and "max_abs" in value and self.views:
+                self._measurement(record, value)
+
+    def _measurement(self, record: dict[str, Any], value: dict[str, Any]) -> None:
+        import cv2
+
+        view = self.views[-1]
+        n = len(self.pngs) + 1
+        err = float(value["max_abs"]) / 0.0254
+        caption = f"#{n} {record.get('t', 0):.1f} s {record.get('step', '')} err {err:.3f} in"
+        name = f"measurement_{n:03d}.png"
+        cv2.imwrite(str(self._tmp / name), draw(view, caption))
+        self.pngs.append(name)
+
+    def close(self) -> None:
+        """Write the GIF and move everything into ``out_dir`` (replacing its old
+        recording files); nothing is left behind on failure."""
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            if self.views:
+                self._gif(self._tmp / "run.gif")
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+            for p in sorted(self._tmp.iterdir()):
+                os.replace(p, self.out_dir / p.name)
+        finally:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def discard(self) -> None:
+        """Drop everything recorded (a run that could not finish)."""
+        self.closed = True
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def _gif(self, path: Path) -> None:
+        from PIL import Image
+
+        views = self.views
+        if len(views) > GIF_FRAMES:
+            keep = np.linspace(0, len(views) - 1, GIF_FRAMES).round().astype(int)
+            views = [views[i] for i in sorted(set(keep.tolist()))]
+        frames = [Image.fromarray(draw(v)[:, :, ::-1].copy()) for v in views]
+        part = path.with_suffix(".part")
+        frames[0].save(part, format="GIF", save_all=True, append_images=frames[1:],
+                       duration=GIF_MS, loop=0)
+        os.replace(part, path)
+
+
+__all__ = ["Recorder", "draw"]

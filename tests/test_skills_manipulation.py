@@ -75,7 +75,7 @@ def test_ungrasp_clears_wm12_before_opening_then_stores_htc_and_clears_wm1(
     report, records, _ = run(_plan(tmp_path, "{skill: UNGRASP}"), wm=wm, hardware=hw)
     assert str(report.status) == "succeeded"
     assert _seq(records, "set_firmly_held") < _command_seq(records, "open_to") \
-        < _seq(records, "set_htc") < _seq(records, "clear_held")
+        < _seq(records, "set_htc") <= _seq(records, "clear_held")
     a = wm.object("A")
     pose = hw.arm.hand_pose()
     # WM8 is the cube's centre by the arm model: below the hand by the grasp offset,

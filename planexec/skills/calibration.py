@@ -1,0 +1,444 @@
+"""Calibration updating and auto-focus as skills (thesis chapter 4, appendix B).
+
+- CALIBRATE_PAN_TILT (4.4, 6.3.1): the hand visits 13 positions farthest from the
+  camera first, a hand-mark turned to the camera; each lower right corner is
+  predicted with the last error added ("instant adaptation"), found with form and
+  intensity match, and the pan/tilt that would have predicted it are recorded with
+  the pot readings; two line fits give new PPOT0/PPOTD and TPOT0/TPOTD. The run's
+  camera module (``services(ctx).camera``) gets the new model, so every later skill
+  predicts with it; WM2/WM3 get the corrections the run measured (5.1.5 b).
+- CALIBRATE_FOCUS (4.5): auto-focus on the hand-mark corner at positions of varied
+  range, a line fit of the focus pot against the focus equation's foc.
+- AUTOFOCUS (appendix B): AUTOFOC on the hand-mark corner or the image centre.
+
+The algorithms are :mod:`planexec.perception.calibration` and
+:mod:`planexec.perception.autofocus`; this module adds what a plan step needs:
+arguments, the world-model updates, positions kept clear of known objects (4.4
+assumes an empty table), and keeping WM2 valid when the model changes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from planexec.errors import (
+    CameraFault,
+    FeatureNotFound,
+    FocusFailed,
+    GuardViolation,
+    HardwareFault,
+    IllegalCommand,
+    WorldStateError,
+)
+from planexec.hw.geometry import SQUARES_PER_SIDE, square_centre
+from planexec.hw.window import FRAME_SHAPE, Window
+from planexec.perception import camera as cm
+from planexec.perception.autofocus import AUTO_CUT_FRACTION, ModuleFocusDrive, autofocus
+from planexec.perception.calibration import (
+    CALIBRATION_SEARCH,
+    FOCUS_INTERVAL,
+    HAND_HEIGHT,
+    POSITIONS,
+    HandMarkRig,
+    PanTiltUpdate,
+    calibration_positions,
+    focus_disagreement,
+    update_focus,
+    update_pan_tilt,
+)
+from planexec.perception.camera import CameraParams
+from planexec.perception.handmark import seek_corner
+from planexec.perception.predict import predict_hand_mark
+from planexec.skills.base import Skill, SkillContext
+from planexec.skills.services import services
+from planexec.units import INCH, Length
+from planexec.world import WorldModel, square_key
+
+log = logging.getLogger(__name__)
+
+CLEARANCE = 4.0 * INCH
+"""Calibration positions closer than this (horizontally) to a known object are
+skipped: the thesis calibrates over an empty table (4.4), so a cube beside the
+hand-mark could be taken for its corner."""
+MARK_HEIGHT = 2.0 * INCH
+"""Typical hand-mark height over a square, for re-basing stored corrections."""
+MIN_FOUND = 3
+"""Fewest corners a pan/tilt fit is made from (two line fits with a residual)."""
+LEARNED_KEY = "planexec.skills.calibration.model"
+"""``ctx.shared`` key of the camera model a calibration skill left in the run."""
+
+
+class _Args(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class _Result(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+# -------------------------------------------------- the model across runs (5.1.5)
+
+
+def camera_state_path(world_state: str | Path) -> Path:
+    """Where ``--world-state FILE`` keeps the calibrated camera model: FILE.camera.json
+    (the world-state file holds the world model only)."""
+    p = Path(world_state)
+    return p.with_name(p.name + ".camera.json")
+
+
+def save_camera(path: str | Path, params: CameraParams) -> None:
+    """Write a camera model as JSON (atomically: a temp file, then rename)."""
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_name(f".{target.name}.tmp")
+    tmp.write_text(params.model_dump_json(indent=1) + "\n", encoding="utf-8")
+    tmp.replace(target)
+
+
+def load_camera(path: str | Path) -> CameraParams | None:
+    """The camera model saved at ``path``, None if there is none; a bad file is a
+    :class:`WorldStateError` naming it."""
+    p = Path(path)
+    if not p.exists():
+        return None
+    try:
+        return CameraParams.model_validate_json(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValidationError) as exc:
+        raise WorldStateError(f"not a camera model: {exc}".splitlines()[0],
+                              file=str(p)) from None
+
+
+def learned_camera(shared: dict[str, Any]) -> CameraParams | None:
+    """The camera model calibration updating left in a run (its ``ctx.shared``), or None
+    if no calibration skill changed it."""
+    params = shared.get(LEARNED_KEY)
+    return params if isinstance(params, CameraParams) else None
+
+
+def believed_with_camera(believed: Any, params: CameraParams) -> Any:
+    """``believed`` (a dataclass with ``camera``) with the camera model replaced, for the
+    lens the run starts with."""
+    lens = believed.camera.focal_length
+    return dataclasses.replace(believed, camera=params.with_lens(lens))
+
+
+def _learned(ctx: SkillContext, params: CameraParams) -> None:
+    ctx.shared[LEARNED_KEY] = params
+
+
+# ------------------------------------------------------------------ helpers
+
+
+def clear_positions(positions: Sequence[tuple[float, float, float]], world: WorldModel | None,
+                    clearance: float) -> tuple[list[tuple[float, float, float]], int]:
+    """The positions at least ``clearance`` (horizontally) from every known object's
+    believed place, in their order, and how many were dropped."""
+    places = []
+    if world is not None:
+        for obj in world.state.objects.values():
+            pose = obj.best_pose() or obj.ctc or obj.htc
+            if pose is not None:
+                places.append((pose.x, pose.y))
+    kept = [p for p in positions
+            if all(math.hypot(p[0] - x, p[1] - y) >= clearance for x, y in places)]
+    return kept, len(positions) - len(kept)
+
+
+def rebase_correction(old: CameraParams, new: CameraParams, point: Sequence[float],
+                      correction: tuple[float, float]) -> tuple[float, float]:
+    """A stored image correction (found - predicted by ``old``, 5.1.5 b) restated for
+    ``new``: at the pots that centre ``point`` with the old model the true image is
+    the old prediction plus the correction, and the new model predicts it elsewhere
+    by the difference of the two models there."""
+    pan, tilt, rng = cm.centre_angles(old, point)
+    foc = cm.foc_for_range(old.focal_length, rng)
+    pan_pot, tilt_pot = cm.angles_to_pots(old, pan, tilt)
+    focus_pot = cm.foc_to_focus_pot(old, foc)
+    x0, y0 = cm.project(old, point, pan, tilt, foc)
+    npan, ntilt = cm.pots_to_angles(new, pan_pot, tilt_pot)
+    xn, yn = cm.project(new, point, npan, ntilt, cm.focus_pot_to_foc(new, focus_pot))
+    return correction[0] + x0 - xn, correction[1] + y0 - yn
+
+
+class SquareUpdate(_Result):
+    """One WM2/WM3 update a calibration run makes."""
+
+    square: tuple[int, int]
+    dx: float
+    """Raster units."""
+    dy: float
+    source: Literal["measured", "rebased"]
+    """Measured by this run, or a stored correction restated for the new model."""
+
+
+def square_updates(update: PanTiltUpdate, world: WorldModel | None) -> list[SquareUpdate]:
+    """The corrections the run measured (5.1.5 b), and every other known square's
+    stored correction restated for the new model (else the next FIND_HAND there
+    would be misled by the whole model change)."""
+    measured = update.corrections()
+    out = [SquareUpdate(square=sq, dx=dx, dy=dy, source="measured")
+           for sq, (dx, dy) in sorted(measured.items())]
+    if world is None or update.params is update.old:
+        return out
+    for i in range(SQUARES_PER_SIDE):
+        for j in range(SQUARES_PER_SIDE):
+            sq = world.state.squares[square_key(i, j)]
+            if not sq.known or (i, j) in measured:
+                continue
+            x, y = square_centre(i, j)
+            try:
+                dx, dy = rebase_correction(update.old, update.params, (x, y, MARK_HEIGHT),
+                                           (sq.dx, sq.dy))
+            except ValueError:  # a square the head cannot centre on
+                continue
+            out.append(SquareUpdate(square=(i, j), dx=dx, dy=dy, source="rebased"))
+    return out
+
+
+def _rig(ctx: SkillContext) -> HandMarkRig:
+    svc = services(ctx)
+    return HandMarkRig(ctx.arm, ctx.hand, ctx.camera, svc.camera, geometry=svc.hand)
+
+
+def _hand_empty(ctx: SkillContext, skill: str) -> None:
+    """The hand-mark must be visible and nothing carried over the table (4.4)."""
+    world = ctx.world
+    if world is not None and world.held is not None:
+        raise GuardViolation(f"{skill}: the hand holds {world.held!r}; calibration moves "
+                             "the empty hand over the table", rule="hand_empty",
+                             facts={"held": world.held})
+
+
+def _positions(ctx: SkillContext, count: int, height: float, clearance: float,
+               skill: str) -> tuple[list[tuple[float, float, float]], int]:
+    """The run's calibration positions (seeded by the run), once the hand is known empty."""
+    _hand_empty(ctx, skill)
+    seed = int(ctx.rng.integers(2**31))
+    cam = services(ctx).camera.params.p
+    positions, dropped = clear_positions(
+        calibration_positions(cam, count=count, height=height, seed=seed), ctx.world,
+        clearance)
+    if len(positions) < MIN_FOUND:
+        raise GuardViolation(f"{skill}: only {len(positions)} of {count} calibration "
+                             f"positions are {clearance / INCH:.1f} in clear of the objects "
+                             "on the table", rule="clear_table", dropped=dropped)
+    return positions, dropped
+
+
+# ------------------------------------------------------------ CALIBRATE_PAN_TILT
+
+
+class PanTiltArgs(_Args):
+    positions: int = Field(POSITIONS, ge=MIN_FOUND, le=40)
+    """Arm positions of the run (13 in the thesis, 6.3.1)."""
+    height: Length = HAND_HEIGHT
+    """Height of the hand's reference point over the table."""
+    solver: Literal["exact", "approximate"] = "exact"
+    """A.4's approximate pan/tilt solution, or Newton's method with SWING."""
+    search: int = Field(CALIBRATION_SEARCH, ge=0, le=8)
+    """Spiral search space of the corner-finder (the table is empty: search wide)."""
+    adapt: bool = True
+    """Instant adaptation (4.4 c): add the last error to the next prediction."""
+    clearance: Length = CLEARANCE
+    """Skip positions this close to a known object."""
+
+
+class PanTiltResult(_Result):
+    positions: int
+    """Positions visited."""
+    skipped: int
+    """Positions left out for being near a known object."""
+    found: int
+    """Corners found."""
+    before: float
+    """Mean prediction error of the model the run started with, raster units."""
+    fitted: float
+    """Mean prediction error of the model it leaves, at the same observations."""
+    accepted: bool
+    """False when the fit would not have improved the model (the old one is kept)."""
+    pan_pot: tuple[float, float]
+    """PPOT0, PPOTD of the model left in the camera module (rad, rad per pot unit)."""
+    tilt_pot: tuple[float, float]
+    corrections: list[SquareUpdate]
+    """The WM2/WM3 updates made after success."""
+
+
+class CALIBRATE_PAN_TILT(Skill):
+    """Pan/tilt calibration updating from the hand-mark (4.4): replaces the run's camera
+    model; WM2/WM3 := the measured corrections (stored ones restated for the new model).
+
+    Needs an empty hand (failure ``guard``, rule ``hand_empty``) and at least three
+    positions clear of known objects (rule ``clear_table``). Fails with
+    ``perception.not_found`` when fewer than three corners are found (the model is
+    then unchanged; the thesis' manual mode, 4.6, is the remedy). Idempotent: it
+    moves the arm to absolute positions only.
+    """
+
+    name = "CALIBRATE_PAN_TILT"
+    Args = PanTiltArgs
+    Result = PanTiltResult
+    failure_codes = (GuardViolation, FeatureNotFound, HardwareFault)
+
+    def command(self, args: PanTiltArgs, ctx: SkillContext) -> PanTiltResult:
+        positions, skipped = _positions(ctx, args.positions, args.height, args.clearance,
+                                        self.name)
+        rig = _rig(ctx)
+        update = update_pan_tilt(rig, positions, solver=args.solver, adapt=args.adapt,
+                                 search=args.search)
+        if update.found < MIN_FOUND:
+            raise FeatureNotFound(f"calibration updating found {update.found} of "
+                                  f"{len(positions)} hand-mark corners (needs {MIN_FOUND})",
+                                  reason="too_few_corners", found=update.found,
+                                  positions=len(positions))
+        accepted = update.params is not update.old and update.fitted < update.before
+        if not accepted and update.params is not update.old:
+            rig.module.set_params(update.old)   # a fit that is no better: keep the model
+            update = dataclasses.replace(update, params=update.old, fitted=update.before)
+        p = update.params
+        if accepted:
+            _learned(ctx, p)
+        result = PanTiltResult(
+            positions=len(positions), skipped=skipped, found=update.found,
+            before=update.before, fitted=update.fitted, accepted=accepted,
+            pan_pot=(p.pan_pot_offset, p.pan_pot_scale),
+            tilt_pot=(p.tilt_pot_offset, p.tilt_pot_scale),
+            corrections=square_updates(update, ctx.world))
+        ctx.record("calibration", what="pan_tilt", **update.report(), accepted=accepted,
+                   model=update.params.model_dump())
+        log.info("pan/tilt updating: %d of %d corners, %.2f -> %.2f raster units%s",
+                 update.found, len(positions), update.before, update.fitted,
+                 "" if accepted else " (model kept)")
+        return result
+
+    def after_success(self, args: PanTiltArgs, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        assert isinstance(result, PanTiltResult)
+        for c in result.corrections:
+            world.set_square_correction(c.square[0], c.square[1], c.dx, c.dy)
+
+
+# -------------------------------------------------------------- CALIBRATE_FOCUS
+
+
+class FocusArgs(_Args):
+    positions: int = Field(8, ge=2, le=40)
+    """Arm positions (8 ranges in the thesis, 6.3.2)."""
+    height: Length = HAND_HEIGHT
+    fit: Literal["line", "offset"] = "line"
+    """``line``: FOCLEN0 and FOCLEN; ``offset``: FOCLEN0 only, keeping the believed
+    slope (the thesis' way for short lenses, 4.5)."""
+    interval: Length = FOCUS_INTERVAL
+    """AUTOFOC's initial range interval."""
+    search: int = Field(CALIBRATION_SEARCH, ge=0, le=8)
+    clearance: Length = CLEARANCE
+
+
+class FocusResult(_Result):
+    points: int
+    """Positions where the corner was found and auto-focus succeeded."""
+    failures: int
+    focus_offset: float
+    """FOCLEN0 of the model left in the camera module, m."""
+    focus_scale: float
+    """FOCLEN, m per pot unit."""
+    shift: float
+    """Mean change of the range in focus (old vs new model) over 16-40 in, m."""
+
+
+class CALIBRATE_FOCUS(Skill):
+    """Focus calibration updating (4.5): auto-focus on the hand-mark corner at varied
+    ranges, fit the focus pot constants; replaces the run's camera model.
+
+    Fails with ``perception.focus`` when fewer than two positions gave a focus.
+    """
+
+    name = "CALIBRATE_FOCUS"
+    Args = FocusArgs
+    Result = FocusResult
+    failure_codes = (GuardViolation, FocusFailed, HardwareFault)
+
+    def command(self, args: FocusArgs, ctx: SkillContext) -> FocusResult:
+        positions, _ = _positions(ctx, args.positions, args.height, args.clearance, self.name)
+        rig = _rig(ctx)
+        slope = rig.module.params.focus_scale if args.fit == "offset" else None
+        update = update_focus(rig, positions, slope=slope, interval=args.interval,
+                              search=args.search)
+        if update.params is update.old:
+            raise FocusFailed(f"focus updating: {len(update.pots)} of {len(positions)} "
+                              "positions focused (needs 2)", reason="too_few_points",
+                              failures=update.failures)
+        p = update.params
+        _learned(ctx, p)
+        ctx.record("calibration", what="focus", **update.report(), model=p.model_dump())
+        return FocusResult(points=len(update.pots), failures=update.failures,
+                           focus_offset=p.focus_offset, focus_scale=p.focus_scale,
+                           shift=focus_disagreement(p, update.old))
+
+
+# -------------------------------------------------------------------- AUTOFOCUS
+
+
+class AutofocusArgs(_Args):
+    at: Literal["hand", "centre"] = "hand"
+    """Where to focus (not ``on``: YAML reads a bare ``on`` as true). ``hand``: a window
+    at the lower right corner of the hand-mark facing the camera (found with the
+    corner-finder first, 4.5 b); ``centre``: the image centre."""
+    interval: Length = FOCUS_INTERVAL
+    """RANGINVAL: the initial range interval."""
+    ncut: float = -AUTO_CUT_FRACTION
+    """NCUT: > 0 is CUT itself, <= 0 an automatic CUT (a fraction of the largest G)."""
+
+
+class AutofocusResult(_Result):
+    range: float
+    """FOCRANG: the range in focus, m from the lens centre."""
+    uncertainty: float
+    """FOCDELTA, m."""
+    measures: int
+    """MEASURE passes made."""
+
+
+class AUTOFOCUS(Skill):
+    """AUTOFOC of appendix B through the run's camera module: leaves the camera focused.
+
+    Fails with ``perception.focus`` (FOCFLG's reason in the details) or, for
+    ``at: hand``, ``perception.not_found`` when the hand-mark corner is not seen.
+    """
+
+    name = "AUTOFOCUS"
+    Args = AutofocusArgs
+    Result = AutofocusResult
+    failure_codes = (FocusFailed, FeatureNotFound, CameraFault, IllegalCommand)
+
+    def command(self, args: AutofocusArgs, ctx: SkillContext) -> AutofocusResult:
+        svc = services(ctx)
+        module = svc.camera
+        state = module.update()
+        if args.at == "centre":
+            lines, samples = FRAME_SHAPE
+            window = Window(samples // 2, lines // 2, 18, 18)
+            est = state.range
+        else:
+            pose = ctx.arm.hand_pose()
+            pred = predict_hand_mark(state, pose, ctx.hand.opening(), None, svc.hand).right
+            feature, _ = seek_corner(ctx.camera, pred, CALIBRATION_SEARCH)
+            if feature is None:
+                raise FeatureNotFound("auto-focus: the hand-mark corner is not in view",
+                                      reason="corner_not_found",
+                                      predicted=list(pred.vertex))
+            x, y = feature.vertex
+            window = Window(x - 2, y - 2, 18, 18)   # the mark's corner and its two edges
+            est = float(cm.to_camera(state.params, pred.point, state.pan, state.tilt)[2])
+        result = autofocus(ModuleFocusDrive(module, ctx.camera), window, est, args.interval,
+                           args.ncut).raise_if_failed()
+        ctx.record("autofocus", at=args.at, range=result.range,
+                   uncertainty=result.uncertainty, measures=result.measures)
+        return AutofocusResult(range=result.range, uncertainty=result.uncertainty,
+                               measures=result.measures)

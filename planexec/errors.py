@@ -217,3 +217,10 @@ class ArmBlocked(ArmStopped):
     again. Appended by the simulator engineer (h3)."""
 
     code = "hardware.arm_stopped.opposing_force"
+
+
+class TaskRejected(RobotFailure):
+    """The task cannot be done in this world as asked (an unknown object, a cube that
+    would not stand where it is to go): refused before the arm moves."""
+
+    code = "rejected"

@@ -1,0 +1,68 @@
+plan: PLACE
+doc: >
+  Place a cube precisely at a table point (thesis 5.3): check that the place is
+  empty (rule V), GRASP the cube, MOVE it TO above the place, find the hand-mark
+  there (the square's image corrections, 5.1.5 b, rule III), PUTDOWN, then the
+  feedback loop: find the hand-mark, measure the cube's bottom corner against the
+  place with the support hypothesis, and while the error is not under the
+  threshold LIFT, correct and PUTDOWN again. Then release (rule II) and lift the
+  hand clear.
+params:
+  cube:      {type: object, default: A}
+  x:         {type: length, default: "-4.5 in"}
+  y:         {type: length, default: "-1.0 in"}
+  threshold: {type: length, default: "0.1 in"}
+  clearance: {type: length, default: "0.5 in"}
+goal: {kind: placed, object: "${cube}", at: ["${x}", "${y}"], tolerance: "${threshold}"}
+steps:
+  - id: check                      # the place is on the table and empty (rule V, 5.1.6)
+    skill: CHECK_EMPTY
+    args: {x: "${x}", y: "${y}", size: "${world.objects[cube].size}"}
+    guards: [V]
+    on_failure:
+      - match: {failure: perception.not_found}
+        action: answer             # the corner-finder found nothing: the place is empty
+        value: {empty: true}
+  - id: grasp                      # (a) GRASP, with visual feedback (5.2)
+    plan: grasp
+    args: {cube: "${cube}", threshold: "${threshold}"}
+  - id: carry                      # (a) MOVETO above the place
+    skill: MOVETO
+    args:
+      x: "${x}"
+      y: "${y}"
+      z: "${0.75 * world.objects[cube].size + clearance}"
+  - id: corrections                # 5.1.5 b: the hand-mark over the place (rule III)
+    skill: FIND_HAND
+  - id: down                       # (b) PUTDOWN on the table
+    skill: PUTDOWN
+    args: {onto: table, max_travel: "${clearance + 0.5 * world.objects[cube].size}"}
+    guards: [III, V]
+  - id: feedback                   # (c)-(f)
+    loop:
+      until: "err.max_abs < threshold"
+      max: 5
+      steps:
+        - id: look                 # (c) the hand-mark: the prediction's image correction
+          skill: FIND_HAND
+        - id: measure              # (d)-(f) the bottom corner on the table plane
+          skill: PLACE_ERROR
+          args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${threshold}"}
+          save: err
+        - id: lift
+          skill: LIFT
+          when: "err.max_abs >= threshold"
+        - id: correct              # the incremental move: never blindly repeated
+          skill: CORRECT
+          args: {dx: "${-err.dx}", dy: "${-err.dy}"}
+          when: "err.max_abs >= threshold"
+        - id: redown
+          skill: PUTDOWN
+          args: {onto: table}
+          when: "err.max_abs >= threshold"
+  - id: release                    # rule II: only a stable cube is released
+    skill: UNGRASP
+    args: {opening: "2.4 in"}
+  - id: clear                      # lift the open hand clear of the cube
+    skill: LIFT
+    args: {height: "2 in"}

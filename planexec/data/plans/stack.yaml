@@ -1,0 +1,73 @@
+plan: STACK
+doc: >
+  Stack the top cube on the bottom cube with visual feedback (thesis 5.4): GRASP the
+  top cube, locate the bottom cube's top edges (its c.t.c. and the required corner),
+  MOVE the top cube TO just above it with the hand-mark parallel to its MVVF, find the
+  hand-mark there (rule III), PUTDOWN, then the feedback loop: locate the bottom cube
+  again (6.4: it may have been bumped), find the hand-mark, measure the top cube's
+  near bottom corner against the required corner, and while the error is not under
+  the threshold LIFT, correct and PUTDOWN again. The visual check marks the top cube
+  stable (rule II), so it is released.
+params:
+  top:       {type: object, default: A}
+  bottom:    {type: object, default: B}
+  threshold: {type: length, default: "0.1 in"}
+  offset_x:  {type: length, default: "0.125 in"}   # inward from the bottom cube's MVVF
+  offset_y:  {type: length, default: "0.125 in"}   # inward from the bottom cube's SVVF
+  clearance: {type: length, default: "0.5 in"}
+goal: {kind: stacked, object: "${top}", on: "${bottom}", offset: ["${offset_x}", "${offset_y}"],
+       tolerance: "${threshold}"}
+steps:
+  - id: check                      # unknown cubes or an offset it would not stand at
+    skill: CHECK_TASK
+    args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}"}
+  - id: grasp                      # (a)
+    plan: grasp
+    args: {cube: "${top}", threshold: "${threshold}"}
+  - id: bottom_edges               # (b) the TFBC's edges: the bottom cube's c.t.c.
+    skill: LOCATE_TOP_EDGES
+    args: {object: "${bottom}"}
+    guards: [I, IV]
+  - id: carry                      # (c) just above, hand-mark parallel to its MVVF
+    skill: MOVETO
+    args:
+      object: "${bottom}"
+      above: "${world.objects[bottom].size / 4 + 0.75 * world.objects[top].size + clearance}"
+  - id: corrections                # 5.1.5 b: the hand-mark over the bottom cube (rule III)
+    skill: FIND_HAND
+  - id: down                       # (d) PUTDOWN on the bottom cube
+    skill: PUTDOWN
+    args: {onto: "${bottom}", max_travel: "${clearance + 0.5 * world.objects[top].size}"}
+    guards: [I, III, IV]
+  - id: feedback                   # (e)-(f)
+    loop:
+      until: "err.max_abs < threshold"
+      max: 5
+      steps:
+        - id: recheck              # 6.4: locate the bottom cube again after placing on it
+          skill: LOCATE_CUBE
+          args: {object: "${bottom}"}
+        - id: look                 # (e) the hand-mark: the prediction's image correction
+          skill: FIND_HAND
+        - id: measure              # (e)-(f) the BFTC corner against the required corner
+          skill: PLACE_ERROR
+          args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
+                 threshold: "${threshold}"}
+          save: err
+        - id: lift
+          skill: LIFT
+          when: "err.max_abs >= threshold"
+        - id: correct              # the incremental move: never blindly repeated
+          skill: CORRECT
+          args: {dx: "${-err.dx}", dy: "${-err.dy}"}
+          when: "err.max_abs >= threshold"
+        - id: redown
+          skill: PUTDOWN
+          args: {onto: "${bottom}"}
+          when: "err.max_abs >= threshold"
+  - id: release                    # rule II: stable (the visual check) and c.t.c. known
+    skill: UNGRASP
+    args: {opening: "2.4 in"}
+  - id: clear
+    skill: LIFT
+    args: {height: "2 in"}

@@ -1,0 +1,599 @@
+"""Cube vision skills of the placing and stacking tasks (thesis 5.3, 5.4, 6.4, rule V).
+
+- LOCATE_TOP_EDGES (5.4 b): the two top edges of a cube standing free, located
+  as lines, intersected, and turned into the cube's c.t.c. with its known height.
+- LOCATE_CUBE (6.4): a cube found again on its support (after a bump or a slip)
+  by its nearest bottom vertex, which stays in view when another cube sits on it.
+- PLACE_ERROR (5.3 c-f, 5.4 e-f): the held cube's corner located near its
+  prediction from the hand transformation, WM4 and the cube size, corrected by
+  FIND_HAND's image error (WM2 of the square), turned into c.t.c. with the
+  support hypothesis and compared with the required position.
+- CHECK_EMPTY (rule V): the corner-finder finding nothing at the place is the
+  success; plans turn the ``perception.not_found`` failure into ``{empty: true}``
+  with an ``answer`` route.
+
+The held cube's corner is sought as one corner feature at the bottom vertex
+shared by the MVVF and SVVF edges (the corner-finder's CORNFIT fits the two edge
+lines and intersects them, which is step 5.3 f). Measured on the simulator: the
+finger in front of the MVVF hides the middle of its bottom edge, so windows on
+the edge's midpoint see the finger; a window on the vertex sees the visible ends
+of both edges (0.03-0.7 raster units from the true image corner over 12 poses).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from planexec.errors import FeatureNotFound, GuardViolation, SkillError, TaskRejected
+from planexec.hw.geometry import TABLE_HALF
+from planexec.perception.corner.types import Feature, FeatureQuery
+from planexec.perception.edges import (
+    CubePlacement,
+    held_cube,
+    locate_cube_corner,
+    predict_cube_edges,
+    visible_faces,
+)
+from planexec.perception.handmark import WINDOW, default_finder, window_at
+from planexec.perception.predict import (
+    HeadModel,
+    PredictedCorner,
+    camera_position,
+    image_of,
+    predict_corner,
+)
+from planexec.skills.base import Skill, SkillContext
+from planexec.skills.services import services
+from planexec.units import INCH, Length
+from planexec.world import TABLE, GuardSubject, ObjectState, Pose, WorldModel
+
+log = logging.getLogger(__name__)
+
+CORNER_TOLERANCE = 1 - math.cos(math.radians(20.0))
+"""TOLER for a cube's vertex: the form is predicted from the believed yaw."""
+CORNER_SEARCH = 1
+"""Spiral search space around the (corrected) predicted vertex."""
+CANDIDATES = 3
+"""Corners asked of the first window, so a neighbour's vertex can be set aside (5.4 e)."""
+SAME_VERTEX_PX = 2.0
+"""A found vertex this close to another cube's predicted vertex is that cube's."""
+EMPTY_REASONS = frozenset({"uniform_window", "one_histogram_peak", "no_boundary"})
+"""Corner-finder outcomes that mean nothing is in a window (CHECK_EMPTY); any other
+outcome (a feature, a rejected fit, a line where a corner was asked) is an edge there."""
+
+
+class _Args(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class CubeFound(BaseModel):
+    """Where a cube was found (c.t.c., metres): its centre, its corner, how far it moved."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    x: float
+    y: float
+    z: float
+    """Height of the cube's centre."""
+    corner_x: float
+    corner_y: float
+    moved: float
+    """Horizontal distance from the c.t.c. believed before (a bump shows here)."""
+
+
+# ------------------------------------------------------------------ helpers
+
+
+def fold_yaw(a: float) -> float:
+    """A cube's yaw folded into [-pi/4, pi/4): its four vertical faces look alike."""
+    return (a + math.pi / 4) % (math.pi / 2) - math.pi / 4
+
+
+def believed_cube(obj: ObjectState) -> CubePlacement:
+    """The cube as the world model places it (WM6 if current, else WM8)."""
+    pose = obj.best_pose() or obj.ctc or obj.htc
+    if pose is None:
+        raise SkillError(f"the world model has no position for {obj.name}")
+    return CubePlacement(pose.x, pose.y, pose.z - obj.size / 2, obj.size, pose.yaw)
+
+
+def support_height(world: WorldModel, support: str | None) -> float:
+    """Height of the plane the support hypothesis puts a cube's bottom on (5.1.4)."""
+    if support is None:
+        raise SkillError("the cube is not resting on anything (WM10): the support "
+                         "hypothesis needs a support; PUTDOWN first")
+    if support == TABLE:
+        return 0.0
+    below = world.object(support)
+    pose = below.best_pose() or below.ctc
+    if pose is None:
+        raise SkillError(f"the height of {support}'s top is unknown")
+    return pose.z + below.size / 2
+
+
+def vertex_prediction(view: HeadModel, cube: CubePlacement, level: str) -> PredictedCorner:
+    """The image of the vertex the MVVF and SVVF edges share at ``level``, with its form."""
+    edges = predict_cube_edges(view, cube, level)  # type: ignore[arg-type]
+    if edges.corner is None:
+        raise FeatureNotFound("only one vertical face of the cube is visible: no corner",
+                              reason="one_face_visible")
+    v = np.asarray(edges.corner)
+    ends = [p for k in edges.faces for p in cube.face_edge(k, level)  # type: ignore[arg-type]
+            if np.linalg.norm(p - v) > 1e-9]
+    return predict_corner(view, v, ends[0], ends[1])
+
+
+def seek_vertex(source: object, predicted: PredictedCorner, *,
+                exclude: tuple[tuple[float, float], ...] = ()) -> tuple[Feature | None, int]:
+    """The corner-finder on a predicted cube vertex. Candidates within
+    :data:`SAME_VERTEX_PX` of an ``exclude`` point (another cube's vertex, 5.4 e) are set
+    aside; the one nearest the prediction is taken. Returns it (or None) and the reads."""
+    find = default_finder()
+    window = window_at(*predicted.vertex, size=WINDOW,
+                       frame_shape=source.frame_shape)  # type: ignore[attr-defined]
+    queries = [FeatureQuery(kind="corner", search=s, tolerance=CORNER_TOLERANCE,
+                            form=predicted.form, match="both")
+               for s in ((-CANDIDATES, CORNER_SEARCH) if exclude else (CORNER_SEARCH,))]
+    reads = 0
+    for q in queries:
+        result = find(source, window, q)  # type: ignore[arg-type]
+        reads += result.windows_read
+        keep = [f for f in result.features if not f.is_line
+                and all(math.dist(f.vertex, e) > SAME_VERTEX_PX for e in exclude)]
+        if keep:
+            return min(keep, key=lambda f: math.dist(f.vertex, predicted.vertex)), reads
+    return None, reads
+
+
+def centre_from_corner(cube: CubePlacement, predicted_corner: np.ndarray,
+                       found_corner: np.ndarray) -> tuple[float, float]:
+    """The cube's centre from its located corner: the predicted corner-to-centre offset
+    (the yaw's error is neglected, 5.1.4) applied to the found corner."""
+    return (float(found_corner[0] - (predicted_corner[0] - cube.x)),
+            float(found_corner[1] - (predicted_corner[1] - cube.y)))
+
+
+def _record_feature(ctx: SkillContext, what: str, view: HeadModel, predicted: tuple[float, float],
+                    found: tuple[float, float] | None, reads: int) -> None:
+    ctx.record("measurement", what=what, predicted=[float(v) for v in predicted],
+               found=None if found is None else [float(v) for v in found], windows_read=reads,
+               head=[float(view.pan), float(view.tilt), float(view.foc)])
+
+
+# ------------------------------------------------------------ LOCATE_TOP_EDGES
+
+
+class LocateArgs(_Args):
+    object: str
+    """The cube to locate."""
+
+
+class LocateTopEdges(Skill):
+    """LOCATE_TOP_EDGES(object) -> x, y, z, corner_x, corner_y, moved (5.4 b).
+
+    Centres the camera on the cube's top face, predicts the top edges of its MVVF
+    and SVVF from the world model (WM6, WM5), locates them as lines with the
+    corner-finder, intersects them and, with the cube's known height, gets the
+    c.t.c. of the corner and hence of the cube. After success WM6 := that position
+    (WM7 fresh). Needs rule I (a current c.t.c. to predict from). Idempotent: it
+    only looks. Fails with ``perception.not_found`` when an edge is not found.
+    """
+
+    name = "LOCATE_TOP_EDGES"
+    Args = LocateArgs
+    Result = CubeFound
+    guards = ("I",)
+    idempotent = True
+    failure_codes = (FeatureNotFound,)
+
+    def command(self, args: BaseModel, ctx: SkillContext) -> CubeFound:
+        assert isinstance(args, LocateArgs)
+        world = _world(ctx)
+        obj = world.object(args.object)
+        cube = believed_cube(obj)
+        camera = services(ctx).camera
+        view = camera.center((cube.x, cube.y, cube.bottom + cube.size))
+        try:
+            found = locate_cube_corner(ctx.camera, view, cube, "top")
+        except FeatureNotFound as exc:
+            _record_feature(ctx, f"top edges of {args.object}", view, (math.nan, math.nan),
+                            None, int(exc.details.get("windows_read", 0)))
+            raise
+        _record_feature(ctx, f"top edges of {args.object}", view, found.predicted_corner,
+                        found.image_corner, found.windows_read)
+        predicted = np.asarray(predict_cube_edges(view, cube, "top").corner)
+        x, y = centre_from_corner(cube, predicted, found.corner)
+        return CubeFound(x=x, y=y, z=cube.bottom + cube.size / 2,
+                         corner_x=float(found.corner[0]), corner_y=float(found.corner[1]),
+                         moved=math.hypot(x - cube.x, y - cube.y))
+
+    def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        _store_found(args, result, world)
+
+
+def _store_found(args: BaseModel, result: BaseModel | None, world: WorldModel) -> None:
+    assert isinstance(args, LocateArgs) and isinstance(result, CubeFound)
+    obj = world.object(args.object)
+    yaw = obj.ctc.yaw if obj.ctc is not None else (obj.htc.yaw if obj.htc else 0.0)
+    world.set_ctc(args.object, Pose(x=result.x, y=result.y, z=result.z, yaw=yaw))
+
+
+# ----------------------------------------------------------------- LOCATE_CUBE
+
+
+class LocateCube(Skill):
+    """LOCATE_CUBE(object) -> x, y, z, corner_x, corner_y, moved (6.4: "locate the bottom
+    cube again each time after the top cube was placed on it").
+
+    Finds the cube's nearest bottom vertex (the corner its MVVF and SVVF bottom
+    edges make against its support) near the prediction from its last known
+    position (WM6, even if stale, else WM8), searching a little wider, and puts it
+    on the support plane (support hypothesis). After success WM6 := the position
+    found (WM7 fresh). A cube lying elsewhere than the search reaches fails with
+    ``perception.not_found``: the plan then knows it lost the cube. Idempotent.
+    """
+
+    name = "LOCATE_CUBE"
+    Args = LocateArgs
+    Result = CubeFound
+    idempotent = True
+    failure_codes = (FeatureNotFound,)
+
+    def command(self, args: BaseModel, ctx: SkillContext) -> CubeFound:
+        assert isinstance(args, LocateArgs)
+        world = _world(ctx)
+        obj = world.object(args.object)
+        if world.held == args.object and obj.firmly_held:
+            raise SkillError(f"{args.object} is in the hand; LOCATE_CUBE finds cubes at rest")
+        cube = believed_cube(obj)
+        bottom = support_height(world, obj.support) if obj.support else cube.bottom
+        cube = CubePlacement(cube.x, cube.y, bottom, cube.size, cube.yaw)
+        camera = services(ctx).camera
+        corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
+        view = camera.center(corner3)
+        predicted = vertex_prediction(view, cube, "bottom")
+        feature, reads = seek_vertex(ctx.camera, predicted)
+        _record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
+                        None if feature is None else feature.vertex, reads)
+        if feature is None:
+            raise FeatureNotFound(f"the bottom corner of {args.object} is not where it was "
+                                  "believed to be", reason="corner_not_found",
+                                  object=args.object, windows_read=reads,
+                                  predicted=list(predicted.vertex))
+        at = camera.state.back_project(*feature.vertex).intersect_z(bottom)
+        x, y = centre_from_corner(cube, np.asarray(predicted.point), at)
+        return CubeFound(x=x, y=y, z=bottom + cube.size / 2, corner_x=float(at[0]),
+                         corner_y=float(at[1]), moved=math.hypot(x - cube.x, y - cube.y))
+
+    def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        _store_found(args, result, world)
+
+
+# ----------------------------------------------------------------- PLACE_ERROR
+
+
+class PlaceErrorArgs(_Args):
+    object: str
+    """The cube in the hand, resting on its support (after PUTDOWN)."""
+    onto: str = TABLE
+    """``table`` (placing, 5.3) or the cube stacked upon (5.4)."""
+    x: Length | None = None
+    """Placing: the required x of the cube's centre (t.c.s.)."""
+    y: Length | None = None
+    offset: tuple[Length, Length] = (0.0, 0.0)
+    """Stacking (5.4): where the top cube's near bottom corner (shared by its MVVF and
+    SVVF) goes: the bottom cube's near top corner moved this far along the inward
+    normals of the bottom cube's MVVF and SVVF (the distances "perpendicular to the
+    MVVF and SVVF"). (0, 0) puts the two corners together; centring a 1.25 in cube on
+    a 1.50 in one is (0.125 in, 0.125 in)."""
+    threshold: Length = Field(default=0.1 * INCH, gt=0.0)
+    """Within this in every direction, a cube on another cube is stable (rule II)."""
+
+    @model_validator(mode="after")
+    def _target(self) -> PlaceErrorArgs:
+        if self.onto == TABLE and (self.x is None or self.y is None):
+            raise ValueError("placing on the table needs the target point x and y")
+        if self.onto != TABLE and (self.x is not None or self.y is not None):
+            raise ValueError("stacking takes its target from the bottom cube and the "
+                             "offset, not x/y")
+        return self
+
+
+class PlaceError(BaseModel):
+    """The placed cube's error (metres): measured minus required centre (placing) or
+    near bottom corner (stacking)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    dx: float
+    """Along the table x axis (correct by CORRECT(dx = -dx))."""
+    dy: float
+    along_1: float
+    """Along the inward normal of the MVVF (the bottom cube's when stacking, else the
+    held cube's)."""
+    along_2: float
+    """Along the inward normal of the SVVF."""
+    max_abs: float
+    """The largest of |dx|, |dy|, |along_1|, |along_2|: under the threshold means
+    within it in both the table's and the faces' directions."""
+    x: float
+    """The measured c.t.c. of the cube's centre."""
+    y: float
+    corner_x: float
+    corner_y: float
+
+
+@dataclass(frozen=True, slots=True)
+class _Target:
+    """The required point (centre or corner, t.c.s.) and the inward face normals (rows)."""
+
+    point: tuple[float, float]
+    inward: np.ndarray
+    corner: bool
+    """Whether ``point`` is for the held cube's near bottom corner (else its centre)."""
+
+
+def near_faces(cube: CubePlacement, view: HeadModel) -> np.ndarray:
+    """Inward normals (rows, x-y) of the cube's MVVF and SVVF as seen from ``view``."""
+    faces = visible_faces(cube, camera_position(view))
+    if len(faces) < 2:
+        raise FeatureNotFound("only one vertical face of the cube is visible: no corner",
+                              reason="one_face_visible")
+    return np.array([-cube.face_normal(k)[:2] for k in faces[:2]])
+
+
+class PlaceErrorSkill(Skill):
+    """PLACE_ERROR(object, onto=table, x, y | offset, threshold)
+    -> dx, dy, along_1, along_2, max_abs, x, y, corner_x, corner_y (5.3 d-f, 5.4 e-f).
+
+    Run after PUTDOWN and FIND_HAND (which stored the hand-mark's image error for
+    the square, WM2). Predicts the held cube's near bottom vertex (MVVF and SVVF
+    edges) from the arm model's hand pose, WM4 (the grasp's remaining error along
+    the hand-mark) and the cube size (WM5), corrects it by WM2 (5.3 e), centres the
+    camera on it (5.3 d), finds it with the corner-finder (5.3 f) -- when stacking,
+    setting aside the bottom cube's top vertex predicted from its c.t.c. (5.4 e) --
+    and puts it on the support plane (WM10's height: the support hypothesis).
+    Placing compares the cube's centre with the table point (x, y); stacking
+    compares the corner with the bottom cube's near top corner moved by ``offset``
+    (5.4 b). After success WM6 := the measured position (fresh), and a cube on
+    another cube within ``threshold`` is marked stable (WM11: the visual check that
+    lets rule II release it). Idempotent: it only looks.
+    """
+
+    name = "PLACE_ERROR"
+    Args = PlaceErrorArgs
+    Result = PlaceError
+    idempotent = True
+    failure_codes = (FeatureNotFound, GuardViolation)
+
+    def guard_subject(self, args: BaseModel, ctx: SkillContext) -> GuardSubject:
+        assert isinstance(args, PlaceErrorArgs)
+        target = None if args.onto == TABLE else args.onto
+        position = (args.x, args.y) if args.x is not None and args.y is not None else None
+        return GuardSubject(object=args.object, target=target, position=position)
+
+    def command(self, args: BaseModel, ctx: SkillContext) -> PlaceError:
+        assert isinstance(args, PlaceErrorArgs)
+        world = _world(ctx)
+        if world.held != args.object:
+            raise SkillError(f"PLACE_ERROR measures the held cube, and {args.object} is not "
+                             f"held (WM1 = {world.held})")
+        obj = world.object(args.object)
+        bottom = support_height(world, obj.support)
+        pose = ctx.arm.hand_pose()
+        along = obj.in_hand.along_y if obj.in_hand is not None else 0.0
+        cube = held_cube(pose, obj.size, bottom, along)
+        svc = services(ctx)
+        correction = svc.correction(world, pose.x, pose.y) or (0.0, 0.0)
+        camera = svc.camera
+        corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
+        view = camera.center(corner3)                                    # 5.3 d
+        raw = vertex_prediction(view, cube, "bottom")                    # 5.3 e
+        predicted = raw.shifted(*correction)
+        target = self._target(args, world, cube, view)
+        exclude: tuple[tuple[float, float], ...] = ()
+        if args.onto != TABLE:                                           # 5.4 e
+            below = believed_cube(world.object(args.onto))
+            exclude = (vertex_prediction(view, below, "top").vertex,)
+        feature, reads = seek_vertex(ctx.camera, predicted, exclude=exclude)
+        _record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
+                        None if feature is None else feature.vertex, reads)
+        if feature is None:
+            raise FeatureNotFound(f"the bottom corner of the held {args.object} was not "
+                                  "found", reason="corner_not_found", object=args.object,
+                                  windows_read=reads, predicted=list(predicted.vertex))
+        at = view.back_project(*feature.vertex).intersect_z(bottom)     # 5.3 f
+        x, y = centre_from_corner(cube, np.asarray(raw.point), at)
+        measured = (float(at[0]), float(at[1])) if target.corner else (x, y)
+        err = np.subtract(measured, target.point)
+        a1, a2 = (float(v) for v in target.inward @ err)
+        dx, dy = float(err[0]), float(err[1])
+        max_abs = max(abs(dx), abs(dy), abs(a1), abs(a2))
+        log.debug("%s placed %.3f, %.3f in off", args.object, dx / INCH, dy / INCH)
+        return PlaceError(dx=dx, dy=dy, along_1=a1, along_2=a2, max_abs=max_abs, x=x, y=y,
+                          corner_x=float(at[0]), corner_y=float(at[1]))
+
+    @staticmethod
+    def _target(args: PlaceErrorArgs, world: WorldModel, held: CubePlacement,
+                view: HeadModel) -> _Target:
+        if args.onto == TABLE:
+            assert args.x is not None and args.y is not None
+            return _Target((args.x, args.y), near_faces(held, view), corner=False)
+        below = world.object(args.onto)
+        if below.ctc is None or below.ctc_status != "fresh":
+            raise GuardViolation(f"the c.t.c. of {args.onto} are not known for its current "
+                                 "location", rule="I",
+                                 facts={f"objects.{args.onto}.ctc_status": below.ctc_status})
+        cube = believed_cube(below)
+        inward = near_faces(cube, view)
+        corner = np.asarray(predict_cube_edges(view, cube, "top").corner)[:2]
+        point = corner + inward.T @ np.asarray(args.offset, dtype=np.float64)
+        return _Target((float(point[0]), float(point[1])), inward, corner=True)
+
+    def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        assert isinstance(args, PlaceErrorArgs) and isinstance(result, PlaceError)
+        obj = world.object(args.object)
+        bottom = support_height(world, obj.support)
+        yaw = fold_yaw(ctx.arm.hand_pose().yaw)
+        world.set_ctc(args.object, Pose(x=result.x, y=result.y, z=bottom + obj.size / 2,
+                                        yaw=yaw))
+        if obj.support not in (None, TABLE) and result.max_abs < args.threshold:
+            world.set_stable(args.object, True)
+
+
+# ------------------------------------------------------------------ CHECK_TASK
+
+
+STAND_MARGIN = 0.05 * INCH
+"""A top cube's centre must lie this far inside the bottom cube's top face to stand."""
+
+
+class CheckTaskArgs(_Args):
+    object: str
+    """The cube to be moved."""
+    onto: str = TABLE
+    """``table`` (placing) or the cube to stack on."""
+    x: Length | None = None
+    y: Length | None = None
+    """Placing: the table point for the cube's centre."""
+    offset: tuple[Length, Length] = (0.0, 0.0)
+    """Stacking: as PLACE_ERROR's ``offset`` (corner offsets inward from the MVVF, SVVF)."""
+
+
+class CheckTask(Skill):
+    """CHECK_TASK(object, onto=table, x, y | offset): refuse an impossible task before the
+    arm moves. The cubes must be in the world model and different; a table point must
+    leave the cube on the table; a stacking offset must put the top cube's centre over
+    the bottom cube's top face (else it would fall: rule II could never release it).
+    Fails with ``rejected`` saying what is wrong. Only reads the world model."""
+
+    name = "CHECK_TASK"
+    Args = CheckTaskArgs
+    idempotent = True
+    failure_codes = (TaskRejected,)
+
+    def command(self, args: BaseModel, ctx: SkillContext) -> None:
+        assert isinstance(args, CheckTaskArgs)
+        world = _world(ctx)
+        for name in (args.object, args.onto):
+            if name != TABLE and not world.has_object(name):
+                known = ", ".join(sorted(world.state.objects)) or "none"
+                raise TaskRejected(f"there is no object {name!r} (known: {known})",
+                                   object=name)
+        obj = world.object(args.object)
+        if args.onto == TABLE:
+            if args.x is None or args.y is None:
+                raise TaskRejected("placing needs the table point x and y")
+            reach = TABLE_HALF - obj.size / math.sqrt(2)
+            if max(abs(args.x), abs(args.y)) > reach:
+                raise TaskRejected(f"({args.x / INCH:.2f}, {args.y / INCH:.2f}) in would put "
+                                   f"{args.object} off the table (|x|, |y| <= "
+                                   f"{reach / INCH:.2f} in)", x=args.x, y=args.y)
+            return
+        if args.onto == args.object:
+            raise TaskRejected(f"{args.object} cannot be stacked on itself")
+        below = world.object(args.onto)
+        for k, o in enumerate(args.offset, start=1):
+            centre = o + obj.size / 2
+            if not STAND_MARGIN <= centre <= below.size - STAND_MARGIN:
+                raise TaskRejected(
+                    f"offset {k} = {o / INCH:.3f} in puts {args.object}'s centre "
+                    f"{centre / INCH:.3f} in from {args.onto}'s face: it stands only between "
+                    f"{STAND_MARGIN / INCH:.2f} and {(below.size - STAND_MARGIN) / INCH:.2f} in",
+                    offset=list(args.offset))
+
+
+# ----------------------------------------------------------------- CHECK_EMPTY
+
+
+class CheckEmptyArgs(_Args):
+    x: Length
+    y: Length
+    size: Length = Field(default=1.5 * INCH, gt=0.0)
+    """The cube to be placed (its footprint's half diagonal is kept clear)."""
+    margin: Length = Field(default=0.5 * INCH, ge=0.0)
+    """Free space beyond it (rule V's clearance margin)."""
+
+
+class Emptiness(BaseModel):
+    """CHECK_EMPTY's answer: plans give ``{empty: true}`` by an answer route."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    empty: bool
+    windows: int = 0
+
+
+class CheckEmpty(Skill):
+    """CHECK_EMPTY(x, y, size=1.5 in, margin=0.5 in) -> empty (rule V, 5.1.6).
+
+    Centres the camera on the table point and runs the corner-finder over windows
+    tiling the image of the vicinity (radius size / sqrt 2 + margin, at table
+    height). The corner-finder finding nothing is the success: the command then
+    fails with ``perception.not_found`` (reason ``nothing_found``), which the
+    plan's ``answer`` route turns into ``{empty: true}``. Anything found -- an edge,
+    a corner, a rejected boundary -- fails with ``guard`` (rule V) naming where.
+    Idempotent: it only looks.
+    """
+
+    name = "CHECK_EMPTY"
+    Args = CheckEmptyArgs
+    Result = Emptiness
+    idempotent = True
+    failure_codes = (FeatureNotFound, GuardViolation)
+
+    def guard_subject(self, args: BaseModel, ctx: SkillContext) -> GuardSubject:
+        assert isinstance(args, CheckEmptyArgs)
+        return GuardSubject(position=(args.x, args.y))
+
+    def command(self, args: BaseModel, ctx: SkillContext) -> Emptiness:
+        assert isinstance(args, CheckEmptyArgs)
+        view = services(ctx).camera.center((args.x, args.y, 0.0))
+        find = default_finder()
+        windows = vicinity_windows(view, args.x, args.y, args.size / math.sqrt(2) + args.margin,
+                                   ctx.camera.frame_shape)
+        query = FeatureQuery(kind="line", search=-1)
+        for w in windows:
+            result = find(ctx.camera, w, query)
+            reason = result.failure.value if result.failure is not None else None
+            if result.found or reason not in EMPTY_REASONS:
+                where = [w.x, w.y]
+                at = view.back_project(w.x, w.y).intersect_z(0.0)
+                ctx.record("measurement", what="check_empty", found=where, reason=reason)
+                raise GuardViolation(
+                    f"the place ({args.x / INCH:.2f}, {args.y / INCH:.2f}) in is not empty: "
+                    f"something is seen near ({at[0] / INCH:.2f}, {at[1] / INCH:.2f}) in",
+                    rule="V", facts={"position": [args.x, args.y], "seen": where,
+                                     "seen_at": [float(at[0]), float(at[1])]})
+        ctx.record("measurement", what="check_empty", found=None, windows=len(windows))
+        raise FeatureNotFound(f"nothing found in {len(windows)} windows around the place",
+                              reason="nothing_found", windows_read=len(windows))
+
+
+def vicinity_windows(view: HeadModel, x: float, y: float, radius: float,
+                     frame_shape: tuple[int, int]) -> list:
+    """Regular windows tiling the image of the square of half side ``radius`` around
+    the table point (x, y), at table height."""
+    pts = [image_of(view, (x + sx * radius, y + sy * radius, 0.0))
+           for sx in (-1, 1) for sy in (-1, 1)]
+    xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+    nx = max(1, math.ceil((max(xs) - min(xs)) / WINDOW))
+    ny = max(1, math.ceil((max(ys) - min(ys)) / WINDOW))
+    cx0 = (min(xs) + max(xs)) / 2 - (nx - 1) * WINDOW / 2
+    cy0 = (min(ys) + max(ys)) / 2 - (ny - 1) * WINDOW / 2
+    return [window_at(cx0 + i * WINDOW, cy0 + j * WINDOW, frame_shape=frame_shape)
+            for j in range(ny) for i in range(nx)]
+
+
+def _world(ctx: SkillContext) -> WorldModel:
+    if ctx.world is None:
+        raise SkillError(f"the skill at {ctx.step!r} needs the world model")
+    return ctx.world
+
+
+__all__ = ["CheckEmpty", "CheckTask", "LocateCube", "LocateTopEdges", "PlaceErrorSkill"]

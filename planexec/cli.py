@@ -230,75 +230,48 @@ def _bundled(ref: str, folder: Path) -> str:
 
 
 def cmd_run(opts: argparse.Namespace) -> int:
-    import time
-
-    from planexec.exec import JsonlSink, Trace, load_policy, run_plan
-    from planexec.progress import ProgressSink, build_report, summary_lines
+    from planexec.exec import JsonlSink, load_policy
+    from planexec.progress import ProgressSink, summary_lines
+    from planexec.trial import goal_of, run_judged
 
     opts.plan = find_plan_file(opts.plan)
     opts.scene = find_scene_file(opts.scene)
     _missing_for_run(opts)
     plan = _load(opts.plan, opts, _overrides(opts.params))
+    goal_of(plan)  # a bad goal value is bad input, found before anything moves
     policy = load_policy(opts.policy)
     if opts.record and opts.hardware != "sim":
         raise MissingComponentError("--record needs the simulator (--hardware sim)")
     rig = make_rig(opts.hardware, scene=opts.scene, faults=opts.faults, seed=opts.seed,
                    world_state=opts.world_state)
-    judge = _evaluator(plan, rig.simulator)
     progress = ProgressSink(None if opts.quiet else
                             lambda line: print(line, file=sys.stderr, flush=True))
-    sinks: list[Any] = [progress]
-    if opts.trace:
-        sinks.append(JsonlSink(opts.trace))
+    sinks: list[Any] = [JsonlSink(opts.trace)] if opts.trace else []
     recorder = None
     if opts.record:
         from planexec.recording import Recorder
 
         recorder = Recorder(opts.record, rig.simulator.truth.frame)
         sinks.append(recorder)
-    trace = Trace(sinks)
-    wall = time.perf_counter()
     try:
-        report = run_plan(plan, hardware=rig.hardware, world=rig.world, seed=opts.seed,
-                          trace=trace, policy=policy, believed=rig.believed)
+        run = run_judged(plan, rig, seed=opts.seed, policy=policy, sinks=sinks,
+                         progress=progress,
+                         scene=str(opts.scene or DEFAULT_SCENE) if rig.simulator else None)
     except BaseException:
         if recorder is not None:
             recorder.discard()
         raise
-    finally:
-        wall = time.perf_counter() - wall
-        trace.close()
-    verdict = judge.finish(str(report.status), report.chain) if judge is not None else None
-    full = build_report(report.to_json(), progress.facts, verdict, wall_s=wall,
-                        params=plan.param_values, scene=opts.scene if rig.simulator else None)
     if opts.world_state:
         rig.world.save(opts.world_state)
     if opts.report:
-        _write_atomic(opts.report, json.dumps(full, indent=1) + "\n")
-    print("\n".join(summary_lines(full)))
+        _write_atomic(opts.report, json.dumps(run.data, indent=1) + "\n")
+    print("\n".join(summary_lines(run.data)))
     if recorder is not None:
         print(f"  recorded {len(recorder.pngs)} measurement pictures and run.gif in "
               f"{opts.record}")
-    if opts.trace and not report.ok:
+    if opts.trace and not run.report.ok:
         print(f"  (planexec explain {opts.trace} tells why)")
-    return report.exit_code
-
-
-def _evaluator(plan: Any, simulator: Any) -> Any:
-    """The evaluator of a simulated run (it alone reads the truth), or None."""
-    if simulator is None:
-        return None
-    from planexec.errors import PlanError
-    from planexec.evaluator import Evaluator
-
-    goal = None
-    if plan.goal is not None:
-        try:
-            goal = plan.goal.resolve(plan.param_values)
-        except (ValueError, PlanError) as exc:
-            raise PlanError(f"goal: {exc}", file=str(plan.source.file if plan.source
-                                                      else "")) from None
-    return Evaluator(simulator, goal)
+    return run.report.exit_code
 
 
 def _write_atomic(path: str, text: str) -> None:

@@ -90,6 +90,9 @@ class TruthSnapshot:
     settle_motion: float = 0.0
     """How far (m) the most-moved cube went while the simulation settled."""
     time: float = 0.0
+    seen_at: Any = None
+    """(x, y) -> the table point truly seen where the robot's camera model sees (x, y)
+    (see :func:`camera_frame_point`), or None to judge table points absolutely."""
 
 
 def observe(sim: Any, settle: float = 0.0) -> TruthSnapshot:
@@ -112,7 +115,35 @@ def observe(sim: Any, settle: float = 0.0) -> TruthSnapshot:
     cam = truth.camera_params().p
     return TruthSnapshot(cubes=cubes, held=truth.held_cube(), hand=(hp.x, hp.y, hp.z),
                          camera_xy=(float(cam[0]), float(cam[1])), at_rest=truth.at_rest(),
-                         settle_motion=motion, time=float(sim.clock.now))
+                         settle_motion=motion, time=float(sim.clock.now),
+                         seen_at=_camera_frame(sim))
+
+
+def _camera_frame(sim: Any) -> Any:
+    believed = getattr(getattr(sim, "believed", None), "camera", None)
+    if believed is None:
+        return None
+    return lambda x, y: camera_frame_point(sim, believed, x, y)
+
+
+def camera_frame_point(sim: Any, believed: Any, x: float, y: float) -> tuple[float, float]:
+    """The table point truly at the place the robot's camera model calls (x, y).
+
+    The robot knows table points only through its camera (the c.t.c., 4.1.2: a place
+    is given in c.t.c.): (x, y) imaged through the BELIEVED camera at the head angles
+    its pots give, then back-projected through the TRUE camera at the true head onto
+    the table. With a perfect camera model it is (x, y) itself.
+    """
+    from planexec.perception import camera as cm
+
+    true = sim.truth.camera_params()
+    pan, tilt, foc = sim.truth.camera_head()
+    pan_pot, tilt_pot = cm.angles_to_pots(true, pan, tilt)
+    bpan, btilt = cm.pots_to_angles(believed, pan_pot, tilt_pot)
+    bfoc = cm.focus_pot_to_foc(believed, cm.foc_to_focus_pot(true, foc))
+    xi, yi = cm.project(believed, (x, y, 0.0), bpan, btilt, bfoc)
+    p = cm.image_to_table(true, xi, yi, pan, tilt, foc, height=0.0)
+    return float(p[0]), float(p[1])
 
 
 # ------------------------------------------------------------------ cube geometry
@@ -152,6 +183,8 @@ class GoalCheck:
     error: tuple[float, float] | None
     """True remaining error (m), table x and y: what the robot measured as dx, dy."""
     why_not: tuple[str, ...] = ()
+    absolute: tuple[float, float] | None = None
+    """placed: the error against ``at`` itself, not the camera's frame (m)."""
 
 
 def _within(err: tuple[float, float], tol: float) -> bool:
@@ -183,13 +216,16 @@ def check_goal(goal: GoalSpec, end: TruthSnapshot) -> GoalCheck:
         return GoalCheck(False, None, (f"there is no object {goal.object!r} in the scene",))
     tol = goal.tolerance
     why: list[str] = []
+    absolute: tuple[float, float] | None = None
     if goal.kind == "grasped":
         err = (end.hand[0] - cube.centre[0], end.hand[1] - cube.centre[1])
         if end.held != cube.name:
             why.append(f"{cube.name} is not held" + (f" ({end.held} is)" if end.held else ""))
-    elif goal.kind == "placed":
+    elif goal.kind == "placed":  # the place as the robot's camera names it (5.3, 4.1.2)
         assert goal.at is not None
-        err = (cube.centre[0] - goal.at[0], cube.centre[1] - goal.at[1])
+        absolute = (cube.centre[0] - goal.at[0], cube.centre[1] - goal.at[1])
+        want = end.seen_at(*goal.at) if end.seen_at is not None else goal.at
+        err = (cube.centre[0] - want[0], cube.centre[1] - want[1])
         why += _resting(goal, end, cube, "table")
     elif goal.kind == "stacked":
         assert goal.on is not None
@@ -219,7 +255,7 @@ def check_goal(goal: GoalSpec, end: TruthSnapshot) -> GoalCheck:
     if not _within(err, tol):
         why.append(f"the error ({err[0] / INCH:+.3f}, {err[1] / INCH:+.3f}) in is not within "
                    f"{tol / INCH:.2f} in")
-    return GoalCheck(not why, err, tuple(why))
+    return GoalCheck(not why, err, tuple(why), absolute)
 
 
 # ------------------------------------------------------------------ the verdict
@@ -246,6 +282,9 @@ class Verdict:
         err = self.check.error if self.check else None
         out["final_error_in"] = [round(e / INCH, 4) for e in err] if err else None
         out["final_error_mm"] = [round(e * 1e3, 3) for e in err] if err else None
+        absolute = self.check.absolute if self.check else None
+        if absolute is not None:  # placed: against `at` itself, not the camera's frame
+            out["absolute_error_in"] = [round(e / INCH, 4) for e in absolute]
         out["why_not"] = list(self.check.why_not) if self.check else []
         out["disturbed"] = list(self.disturbed)
         if self.end is not None:

@@ -1,0 +1,224 @@
+"""Benchmark of the thesis' visual-feedback tasks on the DART simulator (issue 5).
+
+Runs each of GRASP, PLACE and STACK (the bundled plans) over seeded trials, each on
+the default scene with drawn perturbations: the coordination error field's largest
+value up to 0.6 in, repeatability noise 0.03-0.05 in, pot drift up to 20 raster
+units (pan and tilt offsets), and the cubes' positions and yaws. Every run is judged
+by the evaluator against the simulator's truth (thesis 6.1 result kinds).
+
+Prints one JSON object on its last line with, per plan: trials, success_rate (kind
+(a)), kinds (count of each result kind), final_error_in (true, successes: median,
+p95, max), loops (feedback-loop iterations over all loop runs: median, max),
+wall_s (per run: median, max), failures (the first few non-(a) runs: seed and why).
+Targets: GRASP, PLACE >= 99%, STACK >= 97%, no (e), the true final error < 0.1 in in
+every success, median loops <= 2, a STACK run < 10 s wall.
+
+Run: python bench/tasks.py [--trials N | --quick] [--plans grasp,place,stack]
+     [--workers 2] [--seed S] [--plan-dir DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import math
+import multiprocessing as mp
+import statistics
+import sys
+import time
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from planexec.units import INCH
+
+DATA = Path(__file__).resolve().parents[1] / "planexec" / "data"
+SCENE = DATA / "scenes" / "default.yaml"
+PLANS = DATA / "plans"
+
+RASTER_ANGLE = 1.0 / (600.0 * 2.0)
+"""About one raster unit of image motion as a pan or tilt angle (rad): 1 / (KX F) for
+the 2 in lens and 600 samples per inch."""
+SIZES = {"A": 1.25 * INCH, "B": 1.50 * INCH}
+
+
+@cache
+def _default_scene() -> dict[str, Any]:
+    return yaml.safe_load(SCENE.read_text(encoding="utf-8"))
+
+
+def _positions(rng: np.random.Generator) -> list[tuple[float, float, float]]:
+    """Centres and yaws of A and B in front of the camera, far enough apart that the
+    fingers fit between them (rule V's clearance and a little more)."""
+    while True:
+        pts = [(rng.uniform(-4.0, 4.0) * INCH, rng.uniform(-2.0, 3.0) * INCH,
+                math.radians(rng.uniform(-40.0, 40.0))) for _ in SIZES]
+        if math.dist(pts[0][:2], pts[1][:2]) > 3.2 * INCH:
+            return pts
+
+
+def draw_scene(seed: int) -> dict[str, Any]:
+    """The default scene with this trial's perturbations (a fresh dict, SI numbers)."""
+    rng = np.random.default_rng(seed)
+    data = copy.deepcopy(_default_scene())
+    data["seed"] = seed
+    for obj, (x, y, yaw) in zip(data["objects"], _positions(rng), strict=True):
+        obj["position"] = [x, y]
+        obj["yaw"] = yaw
+    data["arm"]["error_field"]["max"] = float(rng.uniform(0.0, 0.6)) * INCH
+    data["arm"]["error_field"]["seed"] = int(rng.integers(1 << 30))
+    data["arm"]["repeatability"] = float(rng.uniform(0.03, 0.05)) * INCH
+    units = float(rng.uniform(0.0, 20.0))
+    angle = float(rng.uniform(0.0, 2.0 * math.pi))
+    drift = data["camera"]["drift"]
+    drift["pan_pot_offset"] = units * RASTER_ANGLE * math.cos(angle)
+    drift["tilt_pot_offset"] = units * RASTER_ANGLE * math.sin(angle)
+    return data
+
+
+def _place_target(scene: dict[str, Any], cube: str, rng: np.random.Generator
+                  ) -> tuple[float, float]:
+    """A free table point for PLACE: clear of the other cube by rule V's margin."""
+    others = [o["position"] for o in scene["objects"] if o["name"] != cube]
+    while True:
+        x, y = rng.uniform(-4.0, 4.0) * INCH, rng.uniform(-2.0, 3.0) * INCH
+        if all(math.dist((x, y), o) > 3.2 * INCH for o in others):
+            return float(x), float(y)
+
+
+def _param(plan: Any, *names: str) -> str | None:
+    return next((n for n in names if n in plan.params), None)
+
+
+def trial_args(task: str, plan: Any, scene: dict[str, Any], seed: int) -> dict[str, Any]:
+    """Parameter overrides for one trial (typed values)."""
+    rng = np.random.default_rng([seed, 7])
+    out: dict[str, Any] = {}
+    if task == "grasp":
+        cube = str(rng.choice(sorted(SIZES)))
+        name = _param(plan, "cube", "object")
+        if name:
+            out[name] = cube
+    elif task == "place":
+        name = _param(plan, "cube", "object")
+        cube = "A"
+        if name:
+            out[name] = cube
+        x, y = _place_target(scene, cube, rng)
+        for names, v in ((("x", "at_x", "target_x"), x), (("y", "at_y", "target_y"), y)):
+            pname = _param(plan, *names)
+            if pname:
+                out[pname] = v
+    return out
+
+
+def run_trial(job: tuple[str, int, str]) -> dict[str, Any]:
+    """One judged run of ``task`` (the plan in folder ``plans``) on the scene drawn
+    from ``seed``."""
+    task, seed, plans = job
+    from planexec.cli import make_rig
+    from planexec.plan import load_plan
+    from planexec.trial import run_judged
+
+    path = Path(plans) / f"{task}.yaml"
+    scene = draw_scene(seed)
+    plan = load_plan(path)
+    args = trial_args(task, plan, scene, seed)
+    if args:
+        plan = load_plan(path, overrides=args)
+    t0 = time.perf_counter()
+    try:
+        rig = make_rig("sim", scene=scene, seed=seed)  # type: ignore[arg-type]
+        run = run_judged(plan, rig, seed=seed)
+    except Exception as exc:  # a crash is a result too: report it, do not lose the bench
+        return {"task": task, "seed": seed, "outcome": "crash", "status": "crash",
+                "why": f"{type(exc).__name__}: {exc}", "wall_s": time.perf_counter() - t0,
+                "loops": [], "error_in": None}
+    data = run.data
+    truth = data.get("truth") or {}
+    err = truth.get("final_error_in")
+    return {"task": task, "seed": seed, "outcome": data.get("outcome"),
+            "status": data["status"], "why": data.get("outcome_reason"),
+            "root": (data.get("chain") or [{}])[0].get("code"),
+            "wall_s": data["times"]["wall_s"], "sim_s": data["times"]["sim_s"],
+            "loops": [r["iterations"] for r in data.get("loop_runs", [])],
+            "error_in": max(abs(e) for e in err) if err else None}
+
+
+def _stats(values: list[float]) -> dict[str, float | None]:
+    if not values:
+        return {"median": None, "p95": None, "max": None}
+    return {"median": round(statistics.median(values), 4),
+            "p95": round(float(np.percentile(values, 95)), 4), "max": round(max(values), 4)}
+
+
+def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """One plan's figures from its trial rows."""
+    kinds = {k: 0 for k in ("a", "b", "c", "d", "e", "crash", "none")}
+    for r in rows:
+        kinds[r["outcome"] if r["outcome"] in kinds else "none"] += 1
+    ok = [r for r in rows if r["outcome"] == "a"]
+    errors = [r["error_in"] for r in ok if r["error_in"] is not None]
+    loops = [n for r in rows for n in r["loops"]]
+    walls = [r["wall_s"] for r in rows]
+    bad = [{"seed": r["seed"], "outcome": r["outcome"], "root": r.get("root"),
+            "why": (r["why"] or "")[:160]} for r in rows if r["outcome"] != "a"]
+    return {
+        "trials": len(rows),
+        "success_rate": round(len(ok) / len(rows), 4) if rows else None,
+        "kinds": {k: v for k, v in kinds.items() if v or k in "abcde"},
+        "final_error_in": _stats(errors),
+        "loops": {"median": statistics.median(loops) if loops else None,
+                  "max": max(loops) if loops else None},
+        "wall_s": {"median": round(statistics.median(walls), 3) if walls else None,
+                   "max": round(max(walls), 3) if walls else None},
+        "failures": bad[:8],
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trials", type=int, default=200, help="trials per plan (default 200)")
+    ap.add_argument("--quick", action="store_true", help="10 trials per plan")
+    ap.add_argument("--plans", default="grasp,place,stack",
+                    help="comma-separated bundled plans (default grasp,place,stack)")
+    ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    ap.add_argument("--seed", type=int, default=1000, help="first trial's seed")
+    ap.add_argument("--plan-dir", default=str(PLANS),
+                    help="folder of the plans (default: the bundled plans)")
+    opts = ap.parse_args()
+    n = 10 if opts.quick else opts.trials
+    tasks = [t.strip() for t in opts.plans.split(",") if t.strip()]
+    plans = Path(opts.plan_dir)
+    missing = [t for t in tasks if not (plans / f"{t}.yaml").is_file()]
+    for t in missing:
+        print(f"skipping {t}: no plan {plans / t}.yaml", file=sys.stderr)
+    tasks = [t for t in tasks if t not in missing]
+    jobs = [(t, opts.seed + i, str(plans)) for t in tasks for i in range(n)]
+    t0 = time.perf_counter()
+    ctx = mp.get_context("fork")
+    rows: list[dict[str, Any]] = []
+    with ctx.Pool(max(1, opts.workers)) as pool:
+        for i, row in enumerate(pool.imap_unordered(run_trial, jobs, chunksize=1), 1):
+            rows.append(row)
+            if row["outcome"] != "a":
+                print(f"[{i}/{len(jobs)}] {row['task']} seed {row['seed']}: "
+                      f"({row['outcome']}) {row['why']}", file=sys.stderr)
+            elif i % 20 == 0:
+                print(f"[{i}/{len(jobs)}] ...", file=sys.stderr)
+    out: dict[str, Any] = {}
+    for t in tasks:
+        out[t.upper()] = summarise(sorted((r for r in rows if r["task"] == t),
+                                          key=lambda r: r["seed"]))
+    out["skipped"] = missing
+    out["total_wall_s"] = round(time.perf_counter() - t0, 1)
+    out["workers"] = opts.workers
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

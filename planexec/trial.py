@@ -1,0 +1,74 @@
+"""One judged run: a loaded plan on a rig, scored by the evaluator.
+
+What ``planexec run`` and ``bench/tasks.py`` share: run the plan with a progress
+sink collecting loops and measurements, let the evaluator (outside the wall)
+judge the truth, and build the report JSON (:func:`planexec.progress.build_report`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from planexec.errors import PlanError
+from planexec.progress import ProgressSink, build_report
+
+
+@dataclass
+class JudgedRun:
+    """A run's executor report, the evaluator's verdict and the full report JSON."""
+
+    report: Any
+    """planexec.exec.RunReport"""
+    verdict: Any
+    """planexec.evaluator.Verdict, or None without a simulator."""
+    data: dict[str, Any]
+    """The ``--report`` JSON."""
+
+
+def goal_of(plan: Any) -> Any:
+    """The plan's goal with the run's parameter values (a GoalSpec), or None."""
+    if plan.goal is None:
+        return None
+    try:
+        return plan.goal.resolve(plan.param_values)
+    except ValueError as exc:
+        raise PlanError(f"goal: {exc}",
+                        file=str(plan.source.file) if plan.source else None) from None
+
+
+def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
+               sinks: Sequence[Any] = (), progress: ProgressSink | None = None,
+               scene: str | None = None, settle: float | None = None) -> JudgedRun:
+    """Run ``plan`` on ``rig`` (planexec.exec.hardware.Rig) and judge it.
+
+    ``sinks`` get the trace besides ``progress`` (made quiet if not given); the
+    evaluator snapshots the truth before the run and after it (``settle`` seconds
+    on, default :data:`planexec.evaluator.SETTLE_TIME`).
+    """
+    from planexec.exec import Trace, run_plan
+
+    judge = None
+    if rig.simulator is not None:
+        from planexec.evaluator import SETTLE_TIME, Evaluator
+
+        judge = Evaluator(rig.simulator, goal_of(plan),
+                          settle=SETTLE_TIME if settle is None else settle)
+    progress = progress or ProgressSink()
+    trace = Trace([progress, *sinks])
+    wall = time.perf_counter()
+    try:
+        report = run_plan(plan, hardware=rig.hardware, world=rig.world, seed=seed,
+                          trace=trace, policy=policy, believed=rig.believed)
+    finally:
+        wall = time.perf_counter() - wall
+        trace.close()
+    verdict = judge.finish(str(report.status), report.chain) if judge is not None else None
+    data = build_report(report.to_json(), progress.facts, verdict, wall_s=wall,
+                        params=plan.param_values, scene=scene)
+    return JudgedRun(report, verdict, data)
+
+
+__all__ = ["JudgedRun", "goal_of", "run_judged"]

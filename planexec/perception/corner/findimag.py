@@ -13,6 +13,7 @@ from planexec.errors import WindowReadError
 from planexec.hw.window import Clips, ImageSource, Intensities, Window
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
 from planexec.perception.corner.fits import (
+    EdgeImage,
     Fit,
     FitRejection,
     cornfit,
@@ -166,10 +167,10 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
                     detail=f"maxima {sl.maxima}")
     labels = sl.labels(intens)
     start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
-    values = intens.astype(np.float64)
     ox, oy = window.origin
-    levels = (region_levels(hist, sl.maxima, sl.bounds) if query.method == "improved"
-              else {})
+    improved = query.method == "improved"
+    levels = region_levels(hist, sl.maxima, sl.bounds) if improved else {}
+    values = EdgeImage(intens) if improved else None
     worst = -1
     accepted: list[Feature] = []
 
@@ -183,7 +184,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
             continue
         tr.boundaries.append(np.column_stack((b.xs + ox, b.ys + oy)))
         sides = side_levels(b.xs, b.ys, labels, levels, b.region, b.wall) if levels else None
-        if sides is not None:                                        # CORNFIT
+        if sides is not None and values is not None:                 # CORNFIT
             fit = cornfit_improved(b.xs, b.ys, w, h, values, sides)
         else:
             fit = cornfit(b.xs, b.ys, w, h)

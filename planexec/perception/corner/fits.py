@@ -178,7 +178,8 @@ corner's: a corner fits a line's samples a little better (two more parameters, a
 vertex anywhere), a true corner of the window's assumptions fits several times better."""
 
 
-def cornfit_improved(xs: Array, ys: Array, width: int, height: int, values: Array,
+def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
+                     values: npt.ArrayLike | EdgeImage,
                      levels: tuple[float, float]) -> Fit | FitRejection:
     """CORNFIT with the subpixel refinement, line first (3.2.2).
 
@@ -189,6 +190,7 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int, values: Arra
     angle is close to pi or a side is short) in measurable form. Without this, a
     noisy line was split into two nearly parallel sides meeting outside the window
     (fig. 19) or into a flat corner. Other corners are refined (:func:`refine`)."""
+    values = as_edge_image(values)
     cum = _running_sums(xs, ys)
     line = _tls_sums(len(xs), *cum[:, -1].tolist())
     err = mean_distance(xs, ys, line)
@@ -308,84 +310,129 @@ def side_levels(xs: Array, ys: Array, labels: npt.NDArray[np.int8],
 SCAN_MIN = 0.3
 """A side is scanned along rows when |dy| is at least this, along columns when |dx| is
 (both for edges within about 17-73 degrees of the axes): flatter scans blur too wide."""
-_PROBES = np.linspace(-1.0, 1.0, 7)[None, None, :]
+_PROBES = np.linspace(-1.0, 1.0, 7)[:, None, None]
 
 SideSpec = tuple[Line, float, tuple[float, float] | None, tuple[float, float] | None]
 """A side to sample: its line, the sign of its normal (-dy, dx) on the traced region's
 side, its direction from the vertex and the other side's (None for a line)."""
 
 
-def edge_samples(values: Array, specs: list[SideSpec], vertex: tuple[float, float] | None,
-                 levels: tuple[float, float], margin: float) -> list[tuple[Array, Array]]:
+class EdgeImage:
+    """A window's intensities with running sums along its rows and its columns, made
+    once per window: the span sums :func:`edge_samples` needs are two lookups each.
+
+    ``table`` holds the row sums (row i up to column j at i (w + 1) + j), then the
+    column sums from ``col_base``, then zeros, so that the lookups of spans masked
+    off (which may fall anywhere near the window, negative indices included) need no
+    clipping."""
+
+    __slots__ = ("shape", "table", "col_base")
+
+    def __init__(self, values: npt.ArrayLike) -> None:
+        v = np.asarray(values)
+        h, w = self.shape = v.shape
+        self.col_base = h * (w + 1)
+        pad = 8 * (h + w) + 64
+        self.table = np.zeros(2 * self.col_base + w + h + pad)
+        np.cumsum(v, axis=1, out=self.table[:self.col_base].reshape(h, w + 1)[:, 1:])
+        np.cumsum(v.T, axis=1,
+                  out=self.table[self.col_base:self.col_base + w * (h + 1)].reshape(
+                      w, h + 1)[:, 1:])
+
+
+def as_edge_image(values: npt.ArrayLike | EdgeImage) -> EdgeImage:
+    return values if isinstance(values, EdgeImage) else EdgeImage(values)
+
+
+def edge_samples(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
+                 vertex: tuple[float, float] | None, levels: tuple[float, float],
+                 margin: float) -> list[tuple[Array, Array]]:
     """Subpixel edge positions of each side, all sides and scans in one vectorised pass.
 
     Along each row (steep sides) or column the side crosses, the position is
     (j0 - 0.5) + the sum of the normalised intensities over a span from j0 covering
     the edge's blur plus ``margin`` (the line's uncertainty): exact for an
-    area-sampling sensor. Near a corner's vertex, spans closer than
-    VERTEX_CLEARANCE to the other side, or behind the vertex, are dropped.
+    area-sampling sensor. The span sums come from the window's running sums. Near a
+    corner's vertex, spans closer than VERTEX_CLEARANCE to the other side, or behind
+    the vertex, are dropped.
     """
-    h, w = values.shape
+    img = as_edge_image(values)
+    h, w = img.shape
     lr, lw = levels
-    no = (0.0, 0.0)
+    vx, vy = vertex if vertex is not None else (0.0, 0.0)
     rows = []
+    counts = [0] * len(specs)
     for k, (line, sign, own, other) in enumerate(specs):
         cx, cy, dx, dy = line
-        scans = [st for st, d in ((True, dy), (False, dx)) if abs(d) >= SCAN_MIN]
-        for steep in scans:
+        ox, oy = own or (0.0, 0.0)
+        qx, qy = other or (0.0, 0.0)
+        for steep in (True, False):
             # Along = the scanned index (row for steep sides), across = the span index.
             if steep:
-                a_c, b_c, da, db, n_along, n_across, sgn, ma, mb = cy, cx, dy, dx, h, w, sign, w, 1
+                da, a_c, b_c, db, n_along, n_across, sgn, base, stride = (
+                    dy, cy, cx, dx, h, w, sign, 0, w + 1)
             else:
-                a_c, b_c, da, db, n_along, n_across, sgn, ma, mb = cx, cy, dx, dy, w, h, -sign, 1, w
+                da, a_c, b_c, db, n_along, n_across, sgn, base, stride = (
+                    dx, cx, cy, dy, w, h, -sign, img.col_base, h + 1)
+            if abs(da) < SCAN_MIN:
+                continue
+            counts[k] += 1
             slope = db / da
             reach = 0.5 + 0.5 * abs(slope) + margin
             length = math.floor(2 * reach) + 2
             # The lower-index side is where the normal points along -across: sign(da).
             lo, hi = (lr, lw) if (sgn > 0) == (da > 0) else (lw, lr)
-            o, q = own or no, other or no
-            rows.append((k, float(steep), a_c, b_c - reach, slope, length, n_across - length,
-                         n_along, ma, mb, hi, 1.0 / (lo - hi), reach + 0.5, o[0], o[1], q[0],
-                         q[1]))
+            inv = 1.0 / (lo - hi)
+            last = n_across - length
+            # pos = j0 + (span - hi L - 0.5 (lo - hi)) / (lo - hi), j0 = ceil(c0 + a slope)
+            rows.append((b_c - reach - a_c * slope, slope, 0.5 * last, 0.5 * last + 1e-9,
+                         float(n_along), base, stride, length, hi * length + 0.5 / inv, inv,
+                         float(steep), reach + 0.5, ox, oy, qx, qy,
+                         -vy if steep else -vx, -vx if steep else -vy))
     if not rows:
         return [(np.empty(0), np.empty(0)) for _ in specs]
-    t = np.array(rows).T[:, :, None]
-    (side, steep, a_c, b_start, slope, length, last, n_along, ma, mb, hi, inv, probe_len,
-     own_x, own_y, oth_x, oth_y) = t
-    lmax = int(length.max())
+    (c0, slope, mid, half, n_along, base, stride, length, shift, inv, steep, probe_len,
+     own_x, own_y, oth_x, oth_y, ra, rb) = np.array(rows).T[:, :, None]
     along = _ALONG[:, :max(h, w)]
-    j0 = np.ceil(b_start + (along - a_c) * slope)
-    ok = (j0 >= 0.0) & (j0 <= last) & (along < n_along)
-    j0 = np.maximum(j0, 0.0)
-    jj = _JJ[:, :, :lmax]
-    # Flat sample indices; those of masked entries may fall anywhere, so clip them.
-    idx = np.minimum(along[:, :, None] * ma[:, :, None] + mb[:, :, None]
-                     * (j0[:, :, None] + jj), values.size - 1).astype(np.int64)
-    cov = (values.ravel()[idx] - hi[:, :, None]) * inv[:, :, None]
-    cov *= jj < length[:, :, None]
-    pos = j0 - 0.5 + cov.sum(axis=2)
-    xs = np.where(steep > 0, pos, along)
-    ys = np.where(steep > 0, along, pos)
+    j0 = np.ceil(c0 + along * slope)
+    ok = np.abs(j0 - mid) <= half
+    if h != w:
+        ok &= along < n_along
+    idx = (along * stride + base + j0).astype(np.int64)
+    table = img.table
+    span = table[idx + length.astype(np.int64)] - table[idx]
+    pos = (span - shift) * inv + j0
     if vertex is not None:
-        rx0, ry0 = xs - vertex[0], ys - vertex[1]
+        # Relative to the vertex: (along, across) coordinates in rows, then (x, y).
+        ra0 = along + ra
+        rb0 = pos + rb
+        rx0 = ra0 + steep * (rb0 - ra0)
+        ry0 = rb0 + ra0 - rx0
         ok &= rx0 * own_x + ry0 * own_y > 0.5
-        probe = _PROBES * probe_len[:, :, None]
-        rx = rx0[:, :, None] + probe * steep[:, :, None]
-        ry = ry0[:, :, None] + probe * (1.0 - steep)[:, :, None]
-        ox, oy = oth_x[:, :, None], oth_y[:, :, None]
-        tt = np.maximum(rx * ox + ry * oy, 0.0)
-        ok &= np.hypot(rx - tt * ox, ry - tt * oy).min(axis=2) > VERTEX_CLEARANCE
+        # The span, as probe points along the across axis, must clear the other side's
+        # ray: squared distance |r|^2 - max(r . o, 0)^2.
+        # (Probes on the leading axis: numpy reduces over it fastest.)
+        probe = _PROBES * probe_len
+        rx = rx0 + probe * steep
+        ry = ry0 + (probe - probe * steep)
+        t = np.maximum(rx * oth_x + ry * oth_y, 0.0)
+        ok &= np.minimum.reduce(rx * rx + ry * ry - t * t, axis=0) > VERTEX_CLEARANCE ** 2
+        xs, ys = rx0 + vx, ry0 + vy
+    else:
+        xs = along + steep * (pos - along)
+        ys = pos + along - xs
     if len(specs) == 1:
         return [(xs[ok], ys[ok])]
     out = []
-    for k in range(len(specs)):
-        m = ok & (side == k)
-        out.append((xs[m], ys[m]))
+    r0 = 0
+    for n in counts:
+        m = ok[r0:r0 + n]
+        out.append((xs[r0:r0 + n][m], ys[r0:r0 + n][m]))
+        r0 += n
     return out
 
 
 _ALONG = np.arange(64, dtype=np.float64)[None, :]
-_JJ = np.arange(16, dtype=np.float64)[None, None, :]
 
 
 def _aligned(new: tuple[float, float, float, float],
@@ -409,7 +456,7 @@ def _outward(line: Line, region_sign: float) -> Line:
     return cx - k * nx, cy - k * ny, dx, dy
 
 
-def refine(fit: Fit, values: Array, levels: tuple[float, float],
+def refine(fit: Fit, values: npt.ArrayLike | EdgeImage, levels: tuple[float, float],
            iterations: int = len(MARGINS)) -> Fit:
     """The improved fit: lines through subpixel edge positions (module docstring),
     started from the integer fit. ``levels`` are the intensities of the traced region
@@ -421,6 +468,7 @@ def refine(fit: Fit, values: Array, levels: tuple[float, float],
     """
     if abs(levels[0] - levels[1]) < 1.0:
         return fit
+    values = as_edge_image(values)
     h, w = values.shape
     if fit.is_line:
         d = fit.dir_a

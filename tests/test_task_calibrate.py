@@ -12,7 +12,6 @@ from typing import Any
 import pytest
 from sim_scenes import scene
 
-from planexec.errors import WorldStateError
 from planexec.exec import MemorySink, Trace
 from planexec.exec.hardware import world_from_believed
 from planexec.exec.runner import Executor
@@ -26,13 +25,9 @@ from planexec.plan import load_plan
 from planexec.skills.base import Hardware
 from planexec.skills.calibration import (
     CLEARANCE,
-    believed_with_camera,
-    camera_state_path,
     clear_positions,
     learned_camera,
-    load_camera,
     rebase_correction,
-    save_camera,
 )
 from planexec.skills.services import services
 from planexec.skills.testing import FakeArm, fake_hardware
@@ -281,22 +276,3 @@ def test_rebasing_onto_the_true_model_leaves_no_correction() -> None:
     assert math.hypot(*measured) > 15
     dx, dy = rebase_correction(sim.believed.camera, sim.truth.camera_params(), point, measured)
     assert math.hypot(dx, dy) < 1e-6
-
-
-def test_the_camera_model_round_trips_next_to_the_world_state(tmp_path: Path) -> None:
-    sim = Simulator.from_scene(drifted_scene(), seed=0)
-    path = camera_state_path(tmp_path / "ws.json")
-    assert path.name == "ws.json.camera.json" and load_camera(path) is None
-    model = sim.truth.camera_params()
-    save_camera(path, model)
-    assert load_camera(path) == model
-    believed = believed_with_camera(sim.believed, model)
-    assert believed.camera.focal_length == sim.believed.camera.focal_length
-    assert believed.objects == sim.believed.objects
-
-
-def test_a_bad_camera_file_names_itself(tmp_path: Path) -> None:
-    path = tmp_path / "ws.json.camera.json"
-    path.write_text("{\"p\": 3}", encoding="utf-8")
-    with pytest.raises(WorldStateError, match="ws.json.camera.json"):
-        load_camera(path)

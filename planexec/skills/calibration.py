@@ -23,10 +23,9 @@ import dataclasses
 import logging
 import math
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
 from planexec.errors import (
     CameraFault,
@@ -35,7 +34,6 @@ from planexec.errors import (
     GuardViolation,
     HardwareFault,
     IllegalCommand,
-    WorldStateError,
 )
 from planexec.hw.geometry import SQUARES_PER_SIDE, square_centre
 from planexec.hw.window import FRAME_SHAPE, Window
@@ -83,36 +81,7 @@ class _Result(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-# -------------------------------------------------- the model across runs (5.1.5)
-
-
-def camera_state_path(world_state: str | Path) -> Path:
-    """Where ``--world-state FILE`` keeps the calibrated camera model: FILE.camera.json
-    (the world-state file holds the world model only)."""
-    p = Path(world_state)
-    return p.with_name(p.name + ".camera.json")
-
-
-def save_camera(path: str | Path, params: CameraParams) -> None:
-    """Write a camera model as JSON (atomically: a temp file, then rename)."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(f".{target.name}.tmp")
-    tmp.write_text(params.model_dump_json(indent=1) + "\n", encoding="utf-8")
-    tmp.replace(target)
-
-
-def load_camera(path: str | Path) -> CameraParams | None:
-    """The camera model saved at ``path``, None if there is none; a bad file is a
-    :class:`WorldStateError` naming it."""
-    p = Path(path)
-    if not p.exists():
-        return None
-    try:
-        return CameraParams.model_validate_json(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValidationError) as exc:
-        raise WorldStateError(f"not a camera model: {exc}".splitlines()[0],
-                              file=str(p)) from None
+# ------------------------------------------- the model the run leaves (planexec.memory)
 
 
 def learned_camera(shared: dict[str, Any]) -> CameraParams | None:
@@ -120,13 +89,6 @@ def learned_camera(shared: dict[str, Any]) -> CameraParams | None:
     if no calibration skill changed it."""
     params = shared.get(LEARNED_KEY)
     return params if isinstance(params, CameraParams) else None
-
-
-def believed_with_camera(believed: Any, params: CameraParams) -> Any:
-    """``believed`` (a dataclass with ``camera``) with the camera model replaced, for the
-    lens the run starts with."""
-    lens = believed.camera.focal_length
-    return dataclasses.replace(believed, camera=params.with_lens(lens))
 
 
 def _learned(ctx: SkillContext, params: CameraParams) -> None:

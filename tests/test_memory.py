@@ -1,0 +1,153 @@
+"""Hand-eye coordination memory across runs (thesis 5.1.5): ``planexec run --world-state``.
+
+The same plan twice, on fresh simulators of the same scene (the same arm and camera;
+other repeatability noise and scene analysis): the second run starts from the
+square corrections and the h.t.c. the first one learned and needs fewer feedback loops.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+from memory_support import GRASP_RELEASE, memory_scene, run_once
+from sim_scenes import scene
+
+from planexec import memory
+from planexec.errors import WorldStateError
+from planexec.hw.sim import Simulator
+from planexec.units import INCH
+from planexec.world import ObjectState, Pose, WorldModel
+
+FIELD_SEED = 4
+"""A coordination error of about 0.33 in at cube A: the first grasp needs a correction."""
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
+    folder = tmp_path_factory.mktemp("memory")
+    plan = folder / "plan.yaml"
+    plan.write_text(GRASP_RELEASE, encoding="utf-8")
+    scene_file = folder / "scene.yaml"
+    scene_file.write_text(yaml.safe_dump(memory_scene(FIELD_SEED)), encoding="utf-8")
+    state = folder / "world.json"
+    first = run_once(plan, scene_file, 40, state, folder / "first.jsonl")
+    saved = json.loads(state.read_text(encoding="utf-8"))
+    second = run_once(plan, scene_file, 41, state, folder / "second.jsonl")
+    return {"first": first, "second": second, "saved": saved}
+
+
+def test_the_second_run_needs_fewer_feedback_cycles(runs: dict[str, object]) -> None:
+    first, second = runs["first"], runs["second"]
+    assert first.exit_code == 0 and second.exit_code == 0
+    assert first.corrections >= 1
+    assert second.corrections < first.corrections
+    assert second.loops <= first.loops
+    assert second.first_error_in < 0.1 < first.first_error_in
+
+
+def test_the_first_run_saves_the_htc_of_the_released_cube(runs: dict[str, object]) -> None:
+    a = runs["saved"]["objects"]["A"]
+    assert a["htc_known"] and not runs["saved"]["held"]
+    # the h.t.c. differ from the c.t.c. by the coordination error the feedback removed
+    assert math.hypot(a["htc"]["x"] - a["ctc"]["x"], a["htc"]["y"] - a["ctc"]["y"]) > 0.1 * INCH
+
+
+def test_the_second_run_moves_by_the_saved_htc(runs: dict[str, object]) -> None:
+    htc = runs["saved"]["objects"]["A"]["htc"]
+    x, y = runs["second"].approach
+    assert (x, y) == pytest.approx((htc["x"], htc["y"]), abs=1e-6)
+
+
+def test_the_saved_square_corrections_spare_the_rule_iii_recovery(
+        runs: dict[str, object]) -> None:
+    known = [k for k, sq in runs["saved"]["squares"].items() if sq["known"]]
+    assert known
+    assert runs["first"].recoveries >= 1      # FIND_CORRECTIONS over the cube's square
+    assert runs["second"].recoveries == 0
+    assert runs["second"].skill_calls < runs["first"].skill_calls
+
+
+# ------------------------------------------------------------------ memory.adopt
+
+
+def world_with_a(ctc: tuple[float, float], htc: tuple[float, float] | None = None,
+                 status: str = "fresh") -> WorldModel:
+    obj = ObjectState(name="A", size=1.25 * INCH, ctc=Pose(x=ctc[0], y=ctc[1]),
+                      ctc_status=status, htc=Pose(x=htc[0], y=htc[1]) if htc else None,
+                      htc_known=htc is not None)
+    return WorldModel.from_objects([obj])
+
+
+@pytest.mark.parametrize(("now", "taken"), [
+    ((0.02 * INCH, 0.0), True),          # the same place, seen by the same camera
+    ((2.0 * INCH, 0.0), False),          # moved since
+], ids=["in-place", "moved"])
+def test_an_htc_a_whole_coordination_error_away_is_kept_in_place(
+        now: tuple[float, float], taken: bool) -> None:
+    saved = world_with_a((0.0, 0.0), htc=(0.55 * INCH, 0.0))
+    world = world_with_a(now)
+    with world.transaction("run", "start"):
+        got = memory.adopt(world, saved)
+    assert (got == ["A"]) is taken
+    assert world.object("A").htc_known is taken
+
+
+def test_without_a_fresh_saved_ctc_the_htc_is_compared_within_the_coordination_error() -> None:
+    saved = world_with_a((5 * INCH, 0.0), htc=(0.5 * INCH, 0.0), status="unknown")
+    near, far = world_with_a((0.0, 0.0)), world_with_a((3 * INCH, 0.0))
+    with near.transaction("run", "start"), far.transaction("run", "start"):
+        assert memory.adopt(near, saved) == ["A"]
+        assert memory.adopt(far, saved) == []
+
+
+def test_square_corrections_are_adopted() -> None:
+    saved = world_with_a((0.0, 0.0))
+    with saved.transaction("t", "t"):
+        saved.set_square_correction(3, 4, 1.5, -2.0)
+    world = world_with_a((0.0, 0.0))
+    with world.transaction("run", "start"):
+        memory.adopt(world, saved)
+    sq = world.state.squares["3,4"]
+    assert sq.known and (sq.dx, sq.dy) == (1.5, -2.0)
+
+
+# ------------------------------------------------------------- the camera model
+
+
+def drifted_sim(seed: int = 0) -> Simulator:
+    data = scene()
+    data["camera"]["drift"] = {"pan_pot_offset": "12 mrad", "tilt_pot_offset": "-10 mrad"}
+    return Simulator.from_scene(data, seed=seed)
+
+
+def test_the_camera_model_round_trips_next_to_the_world_state(tmp_path: Path) -> None:
+    sim = drifted_sim()
+    state = tmp_path / "ws.json"
+    assert memory.load(state) is None
+    memory.save(state, WorldModel.empty(), sim.truth.camera_params())
+    assert memory.camera_path(state).name == "ws.json.camera.json"
+    mem = memory.load(state)
+    assert mem is not None and mem.camera == sim.truth.camera_params()
+
+
+def test_a_bad_camera_file_names_itself(tmp_path: Path) -> None:
+    path = tmp_path / "ws.json.camera.json"
+    path.write_text("{\"p\": 3}", encoding="utf-8")
+    with pytest.raises(WorldStateError, match="ws.json.camera.json"):
+        memory.load_camera(path)
+
+
+def test_the_scene_analysis_is_restated_with_a_better_camera_model() -> None:
+    sim = drifted_sim()
+    better = memory.with_camera(sim.believed, sim.truth.camera_params(),
+                                sim.camera.read_pots())
+    assert better.camera.focal_length == sim.believed.camera.focal_length
+    for old, new in zip(sim.believed.objects, better.objects, strict=True):
+        true = sim.truth.cube_poses()[old.name].centre
+        before = math.hypot(old.x - true[0], old.y - true[1])
+        after = math.hypot(new.x - true[0], new.y - true[1])
+        assert before > 0.3 * INCH and after < 0.05 * INCH

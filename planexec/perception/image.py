@@ -49,8 +49,10 @@ class ArrayImage:
     def read_window(self, window: Window, clips: Clips) -> Intensities:
         """4-bit intensities of the window within the clips; WindowReadError if illegal."""
         check_window(window, self.frame_shape)
-        v = self._volts[window.fline:window.lline + 1, window.lside:window.rside + 1]
+        f, s = window.fline, window.lside
+        v = self._volts[f:f + window.height, s:s + window.width]
         if self.noise > 0.0:
-            v = v + self._rng.normal(0.0, self.noise, v.shape)
+            # The same draws as normal(0, noise), without its per-call overhead.
+            v = v + self._rng.standard_normal(v.shape) * self.noise
         self.reads += 1
         return digitise(v, clips)

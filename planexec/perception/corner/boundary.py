@@ -107,18 +107,26 @@ def perimeter(labels: Labels, per: Perimeter, start_corner: int,
     (x, y, step direction) wherever FOLLOW should be entered (3.2.2, fig. 16): where the
     next point is in a higher region when tracing lower regions (dark inside, or by
     convention with all bounds), in a lower region otherwise. The caller follows the
-    boundary, then the walk continues from the next point."""
+    boundary, then the walk continues from the next point. (FOLLOW changes no label,
+    so the entry points are found for the whole walk at once.)"""
     n = len(per.points)
     s = per.corner_index(start_corner)
-    rows = labels.tolist()
-    pts = per.points
-    for k in range(n):
-        i = (s + k) % n
+    here, ahead = _perimeter_index(labels.shape[1], labels.shape[0])
+    flat = labels.ravel()
+    a, b = flat[here], flat[ahead]
+    hits = np.flatnonzero(b > a if trace_lower else b < a).tolist()
+    pts, steps = per.points, per.steps
+    for i in sorted(hits, key=lambda i: (i - s) % n):
         x, y = pts[i]
-        nx, ny = pts[(i + 1) % n]
-        a, b = rows[y][x], rows[ny][nx]
-        if (b > a) if trace_lower else (b < a):
-            yield x, y, per.steps[i]
+        yield x, y, steps[i]
+
+
+@lru_cache(maxsize=64)
+def _perimeter_index(width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+    """Flat indices of each perimeter point and of the next one."""
+    pts = np.array(Perimeter.of(width, height).points)
+    here = pts[:, 1] * width + pts[:, 0]
+    return here, np.roll(here, -1)
 
 
 def padded(labels: Labels) -> list[int]:
@@ -143,20 +151,28 @@ def follow(labels: Labels, x0: int, y0: int, first_dir: int, min_points: int,
     points in order or the reason the boundary was given up. ``flat`` is
     :func:`padded` of the labels, when the caller has it already.
     """
+    got = _follow_flat(labels, x0, y0, first_dir, min_points, flat)
+    if isinstance(got, Rejection):
+        return got
+    wp = labels.shape[1] + 2
+    return [(i % wp - 1, i // wp - 1) for i in got]
+
+
+def _follow_flat(labels: Labels, x0: int, y0: int, first_dir: int, min_points: int,
+                 flat: list[int] | None = None) -> list[int] | Rejection:
+    """:func:`follow` on the padded flat indices (cheaper to walk, hash and prune)."""
     h, w = labels.shape
     wp = w + 2
     if flat is None:
         flat = padded(labels)
-    offs = [DY[d] * wp + DX[d] for d in range(8)]
-    region = flat[(y0 + 1) * wp + x0 + 1]
+    offs, edge = _walk_tables(w, h)
     cur = (y0 + 1) * wp + x0 + 1
+    region = flat[cur]
     first = cur
-    pts = [(x0, y0)]
+    pts = [cur]
     d0 = first_dir
     lead = 1  # points at the start that lie on the perimeter
-    max_steps = 4 * w * h
-    xmax, ymax = w - 1, h - 1
-    for _ in range(max_steps):
+    for _ in range(4 * w * h):
         for k in range(8):
             d = (d0 + k) & 7
             nxt = cur + offs[d]
@@ -167,13 +183,10 @@ def follow(labels: Labels, x0: int, y0: int, first_dir: int, min_points: int,
         if nxt == first:
             return Rejection.LOOP
         cur = nxt
-        y, x = divmod(cur, wp)
-        x -= 1
-        y -= 1
-        on_edge = x == 0 or y == 0 or x == xmax or y == ymax
+        on_edge = edge[cur]
         if on_edge and lead == len(pts):
             lead += 1  # still running along the perimeter: not yet inside the window
-        pts.append((x, y))
+        pts.append(cur)
         if on_edge and lead < len(pts):
             break
         d0 = (d - 1) & 7 if d % 2 == 0 else (d - 2) & 7
@@ -183,6 +196,18 @@ def follow(labels: Labels, x0: int, y0: int, first_dir: int, min_points: int,
     if len(pts) < min_points:
         return Rejection.SHORT
     return pts
+
+
+@lru_cache(maxsize=64)
+def _walk_tables(width: int, height: int) -> tuple[tuple[int, ...], tuple[bool, ...]]:
+    """FOLLOW's step offsets in the padded flat labels, and whether each padded index
+    is a window perimeter point."""
+    wp = width + 2
+    offs = tuple(DY[d] * wp + DX[d] for d in range(8))
+    edge = np.zeros((height + 2, wp), dtype=bool)
+    edge[1:-1, 1:-1] = True
+    edge[2:-2, 2:-2] = False
+    return offs, tuple(edge.ravel().tolist())
 
 
 def prune(points: list[tuple[int, int]]) -> list[tuple[int, int]]:
@@ -217,11 +242,11 @@ def boundaries(labels: Labels, start_corner: int, trace_lower: bool
     flat = padded(labels)
     wp = w + 2
     for x, y, step in perimeter(labels, per, start_corner, trace_lower):
-        got = follow(labels, x, y, step, need, flat)
+        got = _follow_flat(labels, x, y, step, need, flat)
         if isinstance(got, Rejection):
             yield got
             continue
-        arr = np.array(got, dtype=np.float64)
+        row, col = np.divmod(np.array(got), wp)
         nx, ny = x + DX[step], y + DY[step]
-        yield Boundary(arr[:, 0], arr[:, 1], flat[(y + 1) * wp + x + 1],
-                       flat[(ny + 1) * wp + nx + 1])
+        yield Boundary((col - 1).astype(np.float64), (row - 1).astype(np.float64),
+                       flat[(y + 1) * wp + x + 1], flat[(ny + 1) * wp + nx + 1])

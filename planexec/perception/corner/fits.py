@@ -260,7 +260,7 @@ def region_levels(hist: npt.NDArray[np.int64], maxima: tuple[int, ...],
     LEVEL_REACH levels of its highest maximum, so that the blurred edge samples and
     the noise tails do not bias it."""
     edges = (-1.0, *bounds, 16.0)
-    h = [int(v) for v in hist]
+    h = np.asarray(hist).tolist()
     out: dict[int, float] = {}
     for k in range(len(edges) - 1):
         lo, hi = edges[k], edges[k + 1]

@@ -4,6 +4,7 @@ the regions the boundary follower separates."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -34,7 +35,7 @@ def setclip(hist: npt.NDArray[np.int64], snip_tails: bool = True) -> Clips:
     ``snip_tails`` the few samples on each tail (at most 1/64 of the window) are not
     counted in MAXI / MINI, which closes the clips further.
     """
-    h = [int(v) for v in hist]
+    h = np.asarray(hist).tolist()
     budget = int(sum(h) * TAIL_SNIP_FRACTION) if snip_tails else 0
     mini, acc = 0, h[0]
     while acc <= budget and mini < LEVELS - 1:
@@ -64,9 +65,15 @@ class Slicing:
 
     def labels(self, intensities: Intensities) -> Labels:
         """Region number of every sample: how many bounds its intensity exceeds."""
-        lut = np.array([sum(level > b for b in self.bounds) for level in range(LEVELS)],
-                       dtype=np.int8)
-        return lut[intensities]
+        return _label_table(self.bounds)[intensities]
+
+
+@lru_cache(maxsize=256)
+def _label_table(bounds: tuple[float, ...]) -> Labels:
+    """Region number of each intensity level: how many bounds it exceeds."""
+    lut = np.array([sum(level > b for b in bounds) for level in range(LEVELS)], dtype=np.int8)
+    lut.setflags(write=False)
+    return lut
 
 
 def peak_threshold(width: int, height: int) -> float:
@@ -93,7 +100,7 @@ def find_maxima_by_mass(hist: npt.NDArray[np.int64], threshold: float) -> tuple[
     maximum counts when the samples in its hill, not at its top level alone, exceed
     the threshold, and neighbouring maxima without a noticeable valley between them
     are one region. Noise spreads a small region over several levels; this keeps it."""
-    h = [0, *(int(v) for v in hist), 0]
+    h = [0, *np.asarray(hist).tolist(), 0]
     n = len(h)
     tops = [i for i in range(1, n - 1) if h[i] > 0 and h[i] >= h[i - 1] and h[i] > h[i + 1]]
     kept: list[int] = []

@@ -25,6 +25,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -34,6 +35,7 @@ from planexec.hw.geometry import TABLE_HALF
 from planexec.perception.corner.types import Feature, FeatureQuery
 from planexec.perception.edges import (
     CubePlacement,
+    Level,
     held_cube,
     locate_cube_corner,
     predict_cube_edges,
@@ -128,15 +130,20 @@ def vertex_prediction(view: HeadModel, cube: CubePlacement, level: str) -> Predi
 
 
 def seek_vertex(source: object, predicted: PredictedCorner, *,
-                exclude: tuple[tuple[float, float], ...] = ()) -> tuple[Feature | None, int]:
+                exclude: tuple[tuple[float, float], ...] = (),
+                level: Level = "bottom") -> tuple[Feature | None, int]:
     """The corner-finder on a predicted cube vertex. Candidates within
     :data:`SAME_VERTEX_PX` of an ``exclude`` point (another cube's vertex, 5.4 e) are set
-    aside; the one nearest the prediction is taken. Returns it (or None) and the reads."""
+    aside; the one nearest the prediction is taken. A top vertex is sought as the corner
+    of the top face, the lightest region (3.3 BKGR ``high``): with the fingers hiding the
+    middle of the MVVF, the three-region junction there otherwise gives only lines.
+    Returns the feature (or None) and the windows read."""
     find = default_finder()
     window = window_at(*predicted.vertex, size=WINDOW,
                        frame_shape=source.frame_shape)  # type: ignore[attr-defined]
+    inside: Literal["light"] | None = "light" if level == "top" else None
     queries = [FeatureQuery(kind="corner", search=s, tolerance=CORNER_TOLERANCE,
-                            form=predicted.form, match="both")
+                            form=predicted.form, match="both", inside=inside)
                for s in ((-CANDIDATES, CORNER_SEARCH) if exclude else (CORNER_SEARCH,))]
     reads = 0
     for q in queries:
@@ -391,23 +398,31 @@ class PlaceErrorSkill(Skill):
         svc = services(ctx)
         correction = svc.correction(world, pose.x, pose.y) or (0.0, 0.0)
         camera = svc.camera
-        corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
+        levels: tuple[Level, ...] = ("bottom", "top") if args.onto == TABLE else ("top",
+                                                                                 "bottom")
+        corner3 = np.asarray(predict_cube_edges(camera.state, cube, levels[0]).corner)
         view = camera.center(corner3)                                    # 5.3 d
-        raw = vertex_prediction(view, cube, "bottom")                    # 5.3 e
-        predicted = raw.shifted(*correction)
         target = self._target(args, world, cube, view)
         exclude: tuple[tuple[float, float], ...] = ()
         if args.onto != TABLE:                                           # 5.4 e
             below = believed_cube(world.object(args.onto))
             exclude = (vertex_prediction(view, below, "top").vertex,)
-        feature, reads = seek_vertex(ctx.camera, predicted, exclude=exclude)
-        _record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
-                        None if feature is None else feature.vertex, reads)
+        reads = 0
+        for level in levels:
+            raw = vertex_prediction(view, cube, level)                   # 5.3 e
+            predicted = raw.shifted(*correction)
+            feature, n = seek_vertex(ctx.camera, predicted, exclude=exclude, level=level)
+            reads += n
+            _record_feature(ctx, f"{level} corner of {args.object}", view, predicted.vertex,
+                            None if feature is None else feature.vertex, n)
+            if feature is not None:
+                break
         if feature is None:
-            raise FeatureNotFound(f"the bottom corner of the held {args.object} was not "
+            raise FeatureNotFound(f"neither near corner of the held {args.object} was "
                                   "found", reason="corner_not_found", object=args.object,
                                   windows_read=reads, predicted=list(predicted.vertex))
-        at = view.back_project(*feature.vertex).intersect_z(bottom)     # 5.3 f
+        # 5.3 f: the support hypothesis (the top vertex: the known cube size above it)
+        at = view.back_project(*feature.vertex).intersect_z(cube.height(level))
         x, y = centre_from_corner(cube, np.asarray(raw.point), at)
         measured = (float(at[0]), float(at[1])) if target.corner else (x, y)
         err = np.subtract(measured, target.point)

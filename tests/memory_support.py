@@ -93,10 +93,13 @@ def read_stats(trace: Path, exit_code: int) -> RunStats:
 def run_once(plan: Path, scene: Path, seed: int, world_state: Path, trace: Path,
              extra: tuple[str, ...] = ()) -> RunStats:
     """``planexec run PLAN --scene SCENE --seed SEED --world-state FILE --trace TRACE``."""
+    trace.unlink(missing_ok=True)
     out = io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out):
         code = main(["run", str(plan), "--scene", str(scene), "--seed", str(seed),
                      "--world-state", str(world_state), "--trace", str(trace), *extra])
+    if not trace.exists():
+        raise RuntimeError(f"planexec run exited {code} without a trace:\n{out.getvalue()}")
     return read_stats(trace, code)
 
 

@@ -3,6 +3,7 @@ perception; truth is read only here, to score the run."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -79,20 +80,29 @@ def test_a_grip_that_fails_halfway_leaves_wm1_set_and_wm12_unset() -> None:
         not e["args"]["value"] for _, e in run.ops("set_firmly_held"))
 
 
-def test_an_arm_stop_during_a_correcting_move_is_measured_again_not_repeated() -> None:
+MOTIONS = {"move_to", "move_incremental", "lift", "move_down_until_force", "open_to",
+           "close_until_touch", "grip"}
+
+
+@pytest.mark.parametrize(("seed", "step"), [(0, "GRASP/centring/centre"),
+                                            (2, "GRASP/feedback/correct")],
+                         ids=["centring", "feedback"])
+def test_an_arm_stop_during_a_correcting_move_is_measured_again_not_repeated(
+        seed: int, step: str) -> None:
     faults = {"faults": [{"kind": "arm_stop", "command": "move_incremental",
                           "occurrence": 1, "at_fraction": 0.5}]}
-    run = run_plan_on_sim("grasp", SCENES / "default.yaml", faults=faults)
+    run = run_plan_on_sim("grasp", SCENES / "default.yaml", seed=seed, faults=faults)
     assert run.sim.faults_injected, "the scene must need a correction for this test"
     assert str(run.report.status) == "succeeded", run.report.failure
-    hw = run.kinds("hardware")
-    stopped = next(i for i, r in enumerate(hw) if r.get("error") == "hardware.arm_stopped")
-    assert hw[stopped]["command"] == "move_incremental"
-    # what follows is not the same incremental move but a fresh touch and measurement
-    nxt = [r["command"] for r in hw[stopped + 1:] if r["part"] in ("arm", "hand")]
-    assert nxt[0] != "move_incremental"
-    assert "close_until_touch" in nxt[:3]
-    decisions = [d for d in run.kinds("decision") if d["step"].endswith("/correct")]
+    stopped = next(r for r in run.kinds("hardware") if r.get("error") == "hardware.arm_stopped")
+    assert stopped["command"] == "move_incremental" and stopped["step"] == step
+    later = [r for r in run.records if r["seq"] > stopped["seq"]]
+    motions = [r for r in later if r["kind"] == "hardware" and r["command"] in MOTIONS]
+    # not the same incremental move again: the hand opens and the error is measured anew
+    assert motions[0]["command"] == "open_to"
+    again = next((r["seq"] for r in motions if r["command"] == "move_incremental"), math.inf)
+    assert any(r["kind"] in ("grasp_error", "hand_offset") and r["seq"] < again for r in later)
+    decisions = [d for d in run.kinds("decision") if d["step"] == step]
     assert [d["action"] for d in decisions] == ["recover"]
     assert run.true_grasp_error("A") < 0.1 * INCH
 
@@ -131,18 +141,19 @@ steps:
 def test_a_second_grasp_uses_the_stored_htc_and_corrections(tmp_path: Path) -> None:
     plan = tmp_path / "regrasp.yaml"
     plan.write_text(REGRASP, encoding="utf-8")
-    run = run_plan_on_sim(plan, SCENES / "default.yaml", seed=5)
+    run = run_plan_on_sim(plan, SCENES / "worst_case.yaml", seed=1)
     assert str(run.report.status) == "succeeded", run.report.failure
     a = run.world.object("A")
     assert a.htc_known and run.world.held == "A"
     moves = [r for r in run.kinds("moveto") if r["step"] == "REGRASP/second/GRASP/approach"]
     # 5.1.5 a: over the cube by its h.t.c. (where the corrected hand was), not its c.t.c.
     assert moves and abs(moves[0]["x"] - a.htc.x) < 1e-9 and abs(moves[0]["x"] - a.ctc.x) > 0
-    errors = {k: [r["error"] for r in run.kinds("grasp_error") if f"/{k}/" in r["step"]]
-              for k in ("first", "second")}
-    first = max(abs(v) for v in errors["first"][0])
-    second = max(abs(v) for v in errors["second"][0])
-    assert second < first and second < 0.1 * INCH
-    assert len(errors["second"]) <= len(errors["first"])
+    # the hand arrives nearer the cube: the first sighting's offset is smaller
+    offsets = {k: [r["error"] for r in run.kinds("hand_offset") if f"/{k}/" in r["step"]]
+               for k in ("first", "second")}
+    first = max(abs(v) for v in offsets["first"][0])
+    second = max(abs(v) for v in offsets["second"][0])
+    assert second < first / 2 and second < 0.2 * INCH
+    assert len(offsets["second"]) <= len(offsets["first"])
     # 5.1.5 b: no recovery the second time, the corrections are known
     assert not [d for d in run.kinds("decision") if "/second/" in d["step"]]

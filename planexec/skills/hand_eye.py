@@ -1,4 +1,4 @@
-"""Hand-eye skills: CENTER_CAMERA, FIND_HAND (5.1.7) and GRASP_ERROR (5.2 c-e).
+"""Hand-eye skills: CENTER_CAMERA, FIND_HAND (5.1.7), HAND_OFFSET and GRASP_ERROR (5.2 c-e).
 
 They see the world only through the camera protocol and the believed camera
 model of the run's camera module (:mod:`planexec.skills.services`), and the arm
@@ -36,6 +36,9 @@ from planexec.world import GuardSubject, WorldModel
 
 log = logging.getLogger(__name__)
 
+FIRST_SEARCH = 4
+"""Spiral search space where no corrections are known yet: the prediction carries the
+whole coordination error and camera drift (up to 0.6 in and 20 raster units, 6.4)."""
 KNOWN_SEARCH = 1
 """Spiral search space when the square's corrections are known (5.1.5 b: a corrected
 prediction needs a smaller search than :data:`SEARCH`)."""
@@ -148,7 +151,8 @@ class FIND_HAND(Skill):
         module = svc.camera
         look_at_hand(module, pose, opening, args.finger, geometry=svc.hand)
         corr = svc.correction(ctx.world, pose.x, pose.y) if ctx.world is not None else None
-        searches = [(corr, SEARCH)] if corr is None else [(corr, KNOWN_SEARCH), (corr, SEARCH)]
+        searches = [(corr, FIRST_SEARCH)] if corr is None else [(corr, KNOWN_SEARCH),
+                                                                  (corr, SEARCH)]
         found: HandMarkFound | None = None
         reads = 0
         for n, (c, search) in enumerate(searches):
@@ -178,6 +182,56 @@ class FIND_HAND(Skill):
                       ctx: SkillContext) -> None:
         assert isinstance(result, FindHandResult)
         world.set_square_correction(result.i, result.j, result.dx, result.dy)
+
+
+# -------------------------------------------------------------------- HAND_OFFSET
+
+
+class HandOffsetArgs(_Model):
+    object: str
+    """The cube the hand is over (its c.t.c., WM6, is the reference)."""
+
+
+class HandOffsetResult(_Model):
+    dx: float
+    dy: float
+    """Horizontal error of the hand's reference point from over the cube's centre, m."""
+    max_abs: float
+
+
+class HAND_OFFSET(Skill):
+    """Where the hand, high over a cube, is relative to the cube's c.t.c. (5.1.5 b: the
+    hand-mark found over the object before grasping), so the fingers can be centred
+    before they come down and do not press on the cube from above (6.4, fig. 38 a).
+    The rays of the two corners FIND_HAND found are cut with the horizontal plane of
+    the arm model's corner height: the height hypothesis 5.1.4 warns about, good only
+    for this coarse step (the arm's height error is small against the fingers'
+    clearance); the grasp itself is measured against the touch plane (GRASP_ERROR).
+    Needs FIND_HAND at the current hand pose. Idempotent."""
+
+    name = "HAND_OFFSET"
+    Args = HandOffsetArgs
+    Result = HandOffsetResult
+    failure_codes = (PerceptionFailure,)
+
+    def command(self, args: HandOffsetArgs, ctx: SkillContext) -> HandOffsetResult:
+        svc = services(ctx)
+        if ctx.world is None:
+            raise SkillError("HAND_OFFSET needs a world model")
+        pose, opening = ctx.arm.hand_pose(), ctx.hand.opening()
+        sight = svc.last_hand
+        if sight is None or not sight.matches(pose, opening):
+            raise SkillError("HAND_OFFSET needs FIND_HAND at the current hand pose first")
+        obj = ctx.world.object(args.object)
+        if obj.ctc is None:
+            raise SkillError(f"HAND_OFFSET: the c.t.c. of {args.object} are not known")
+        pred = sight.found.prediction.corners
+        found = tuple(ray.intersect_z(c[2]) for ray, c in zip(sight.found.rays, pred[:2],
+                                                              strict=True))
+        err = hand_error(found, (pred[0], pred[1]), (pose.x, pose.y, pose.z), pose.yaw,
+                         (obj.ctc.x, obj.ctc.y, pose.z))
+        ctx.record("hand_offset", object=args.object, error=[err.dx, err.dy])
+        return HandOffsetResult(dx=err.dx, dy=err.dy, max_abs=max(abs(err.dx), abs(err.dy)))
 
 
 # -------------------------------------------------------------------- GRASP_ERROR

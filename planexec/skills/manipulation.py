@@ -229,6 +229,9 @@ class MovetoArgs(_Args):
     """Extra height above that (FIND_HAND over a cube looks from high enough, 5.1.5 b)."""
     yaw: Angle | None = None
     """Hand yaw; default: fingers parallel to the object's MVVF (5.2 a), else unchanged."""
+    here: bool = False
+    """With ``object``: stay over the hand's current point (centred by vision) and only
+    go to the grasp height over the object (+ ``above``): a vertical, absolute move."""
     face_camera: bool = False
     """Over a table point: turn finger 2's hand-mark straight to the camera (fig. 28 a)."""
 
@@ -253,10 +256,12 @@ class MOVETO(Skill):
             pose = obj.htc if obj.htc_known and obj.htc is not None else obj.ctc
             if pose is None:
                 raise SkillError(f"MOVETO: no position known for {args.object}")
-            x, y = pose.x, pose.y
+            x, y = (now.x, now.y) if args.here else (pose.x, pose.y)
             z = pose.z + grasp_offset(obj.size) if args.z is None else args.z
             if args.yaw is not None:
                 yaw = args.yaw
+            elif args.here:
+                yaw = now.yaw
             else:
                 cam = services(ctx).camera.params.p
                 yaw = grasp_yaw(x, y, pose.yaw, cam)
@@ -274,6 +279,9 @@ class MOVETO(Skill):
         return HandPose(x, y, z + args.above, yaw)
 
     def guard_subject(self, args: MovetoArgs, ctx: SkillContext) -> GuardSubject:
+        if args.here:
+            pose = ctx.arm.hand_pose()
+            return GuardSubject(object=args.object, position=(pose.x, pose.y))
         if args.object is not None and ctx.world is not None \
                 and ctx.world.has_object(args.object):
             obj = ctx.world.object(args.object)

@@ -1,19 +1,25 @@
 plan: GRASP
 doc: >
-  Grasp a cube precisely (thesis 5.2): open, move over its centre with the fingers
-  parallel to its most visible face, then the feedback loop: close with the touch
+  Grasp a cube precisely (thesis 5.2): open, move high over its centre with the
+  fingers parallel to its most visible face, find the hand-mark there and centre the
+  fingers over the cube, lower them, then the feedback loop: close with the touch
   sensors, find the hand-mark, measure the hand's error against the touch plane,
   and while it is not under the threshold open and correct; then grip.
 params:
   cube:      {type: object, default: A}
   threshold: {type: length, default: "0.1 in"}
+  clearance: {type: length, default: "1.5 in"}   # the fingertips pass over the cube
+  # aim inside the threshold by the measurement's own uncertainty (the c.t.c. and the
+  # arm's repeatability), so the TRUE error ends under the threshold, not just the measured
+  margin: {type: number, default: 0.7}
+  centring: {type: length, default: "0.2 in"}    # fingers over the cube well enough to lower
 steps:
   - id: open                       # (a) fingers fully opened
     skill: UNGRASP
     args: {opening: "2.4 in"}
-  - id: approach                   # (a) over the centre, fingers parallel to the MVVF
+  - id: approach                   # (a) high over the centre, fingers parallel to the MVVF
     skill: MOVETO
-    args: {object: "${cube}"}
+    args: {object: "${cube}", above: "${clearance}"}
     guards: [I, IV, III]           # 5.1.6: c.t.c. known, supports nothing, corrections known
     on_failure:
       # rule III: find the square's corrections with the hand high over the cube, retry
@@ -29,9 +35,32 @@ steps:
         action: retry
         max: 2
         backoff: "0.5 s"
+  - id: centring                  # 5.1.5 b: the hand-mark found over the cube (WM2/WM3);
+    loop:                          # centre the fingers before they come down (6.4, fig. 38 a)
+      until: "pre.max_abs < centring"
+      max: 3
+      steps:
+        - id: sight
+          skill: FIND_HAND
+        - id: offset
+          skill: HAND_OFFSET
+          args: {object: "${cube}"}
+          save: pre
+        - id: centre
+          skill: CORRECT
+          args: {dx: "${-pre.dx}", dy: "${-pre.dy}"}
+          when: "pre.max_abs >= centring"
+          on_failure:
+            - match: {failure: hardware.arm_stopped}
+              action: recover
+              plan: reopen_hand
+              then: resume
+  - id: lower                      # straight down to the grasp height, over the same point
+    skill: MOVETO
+    args: {object: "${cube}", here: true}
   - id: feedback                   # (b)-(e)
     loop:
-      until: "err.max_abs < threshold"
+      until: "err.max_abs < threshold * margin"
       max: 6
       steps:
         - id: touch                # (b) close with the touch sensors enabled
@@ -45,11 +74,11 @@ steps:
         - id: reopen               # (e) open before correcting
           skill: UNGRASP
           args: {opening: "2.4 in"}
-          when: "err.max_abs >= threshold"
+          when: "err.max_abs >= threshold * margin"
         - id: correct              # (e) the incremental move: never blindly repeated
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}", dz: "${-err.dz}"}
-          when: "err.max_abs >= threshold"
+          when: "err.max_abs >= threshold * margin"
           on_failure:
             # the hand stopped part of the way: resume the loop, which measures again
             - match: {failure: hardware.arm_stopped}

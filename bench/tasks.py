@@ -15,6 +15,7 @@ every success, median loops <= 2, a STACK run < 10 s wall.
 
 Run: python bench/tasks.py [--trials N | --quick] [--plans grasp,place,stack]
      [--workers 2] [--seed S] [--plan-dir DIR]
+     [--max-error 0.6] [--max-drift 20]
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from planexec.units import INCH
+from planexec.units import INCH, parse_quantity
 
 DATA = Path(__file__).resolve().parents[1] / "planexec" / "data"
 SCENE = DATA / "scenes" / "default.yaml"
@@ -61,18 +62,21 @@ def _positions(rng: np.random.Generator) -> list[tuple[float, float, float]]:
             return pts
 
 
-def draw_scene(seed: int) -> dict[str, Any]:
-    """The default scene with this trial's perturbations (a fresh dict, SI numbers)."""
+def draw_scene(seed: int, max_error: float = 0.6 * INCH, max_drift: float = 20.0
+               ) -> dict[str, Any]:
+    """The default scene with this trial's perturbations (a fresh dict, SI numbers):
+    coordination error field up to ``max_error`` (m), pot drift up to ``max_drift``
+    raster units."""
     rng = np.random.default_rng(seed)
     data = copy.deepcopy(_default_scene())
     data["seed"] = seed
     for obj, (x, y, yaw) in zip(data["objects"], _positions(rng), strict=True):
         obj["position"] = [x, y]
         obj["yaw"] = yaw
-    data["arm"]["error_field"]["max"] = float(rng.uniform(0.0, 0.6)) * INCH
+    data["arm"]["error_field"]["max"] = float(rng.uniform(0.0, 1.0)) * max_error
     data["arm"]["error_field"]["seed"] = int(rng.integers(1 << 30))
     data["arm"]["repeatability"] = float(rng.uniform(0.03, 0.05)) * INCH
-    units = float(rng.uniform(0.0, 20.0))
+    units = float(rng.uniform(0.0, 1.0)) * max_drift
     angle = float(rng.uniform(0.0, 2.0 * math.pi))
     drift = data["camera"]["drift"]
     drift["pan_pot_offset"] = units * RASTER_ANGLE * math.cos(angle)
@@ -80,14 +84,24 @@ def draw_scene(seed: int) -> dict[str, Any]:
     return data
 
 
-def _place_target(scene: dict[str, Any], cube: str, rng: np.random.Generator
-                  ) -> tuple[float, float]:
-    """A free table point for PLACE: clear of the other cube by rule V's margin."""
-    others = [o["position"] for o in scene["objects"] if o["name"] != cube]
-    while True:
-        x, y = rng.uniform(-4.0, 4.0) * INCH, rng.uniform(-2.0, 3.0) * INCH
-        if all(math.dist((x, y), o) > 3.2 * INCH for o in others):
+def _place_target(scene: dict[str, Any], rng: np.random.Generator) -> tuple[float, float]:
+    """A free table point for PLACE: clear of both cubes (the moved one is still there
+    when CHECK_EMPTY looks) by more than rule V's clearance, and not where a cube's top
+    seen from the camera falls on the table plane (up to ~3 in behind it), which a look
+    at the place could not tell from a cube lying there."""
+    cam = scene["camera"]["true"]["model"]["p"]
+    cx, cy = (float(parse_quantity(v, "length")) for v in cam[:2])
+    behind = []
+    for o in scene["objects"]:
+        ox, oy = o["position"]
+        d = math.hypot(ox - cx, oy - cy)
+        behind += [(ox + k * (ox - cx) / d * INCH, oy + k * (oy - cy) / d * INCH)
+                   for k in (0.0, 1.0, 2.0, 3.0)]
+    for _ in range(10000):
+        x, y = rng.uniform(-6.0, 6.0) * INCH, rng.uniform(-3.0, 3.0) * INCH
+        if all(math.dist((x, y), p) > 3.2 * INCH for p in behind):
             return float(x), float(y)
+    raise RuntimeError("no free place for PLACE on this scene")
 
 
 def _param(plan: Any, *names: str) -> str | None:
@@ -108,7 +122,7 @@ def trial_args(task: str, plan: Any, scene: dict[str, Any], seed: int) -> dict[s
         cube = "A"
         if name:
             out[name] = cube
-        x, y = _place_target(scene, cube, rng)
+        x, y = _place_target(scene, rng)
         for names, v in ((("x", "at_x", "target_x"), x), (("y", "at_y", "target_y"), y)):
             pname = _param(plan, *names)
             if pname:
@@ -116,22 +130,22 @@ def trial_args(task: str, plan: Any, scene: dict[str, Any], seed: int) -> dict[s
     return out
 
 
-def run_trial(job: tuple[str, int, str]) -> dict[str, Any]:
+def run_trial(job: tuple[str, int, str, float, float]) -> dict[str, Any]:
     """One judged run of ``task`` (the plan in folder ``plans``) on the scene drawn
-    from ``seed``."""
-    task, seed, plans = job
+    from ``seed`` (with the largest coordination error and drift)."""
+    task, seed, plans, max_error, max_drift = job
     from planexec.cli import make_rig
     from planexec.plan import load_plan
     from planexec.trial import run_judged
 
     path = Path(plans) / f"{task}.yaml"
-    scene = draw_scene(seed)
-    plan = load_plan(path)
-    args = trial_args(task, plan, scene, seed)
-    if args:
-        plan = load_plan(path, overrides=args)
+    scene = draw_scene(seed, max_error, max_drift)
     t0 = time.perf_counter()
     try:
+        plan = load_plan(path)
+        args = trial_args(task, plan, scene, seed)
+        if args:
+            plan = load_plan(path, overrides=args)
         rig = make_rig("sim", scene=scene, seed=seed)  # type: ignore[arg-type]
         run = run_judged(plan, rig, seed=seed)
     except Exception as exc:  # a crash is a result too: report it, do not lose the bench
@@ -144,6 +158,7 @@ def run_trial(job: tuple[str, int, str]) -> dict[str, Any]:
     return {"task": task, "seed": seed, "outcome": data.get("outcome"),
             "status": data["status"], "why": data.get("outcome_reason"),
             "root": (data.get("chain") or [{}])[0].get("code"),
+            "failed_step": data.get("failed_step"),
             "wall_s": data["times"]["wall_s"], "sim_s": data["times"]["sim_s"],
             "loops": [r["iterations"] for r in data.get("loop_runs", [])],
             "error_in": max(abs(e) for e in err) if err else None}
@@ -166,7 +181,13 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     loops = [n for r in rows for n in r["loops"]]
     walls = [r["wall_s"] for r in rows]
     bad = [{"seed": r["seed"], "outcome": r["outcome"], "root": r.get("root"),
-            "why": (r["why"] or "")[:160]} for r in rows if r["outcome"] != "a"]
+            "step": r.get("failed_step"), "why": (r["why"] or "")[:160]}
+           for r in rows if r["outcome"] != "a"]
+    roots: dict[str, int] = {}
+    for r in rows:
+        if r["outcome"] != "a":
+            key = f"{r.get('root')} at {r.get('failed_step')}"
+            roots[key] = roots.get(key, 0) + 1
     return {
         "trials": len(rows),
         "success_rate": round(len(ok) / len(rows), 4) if rows else None,
@@ -176,6 +197,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
                   "max": max(loops) if loops else None},
         "wall_s": {"median": round(statistics.median(walls), 3) if walls else None,
                    "max": round(max(walls), 3) if walls else None},
+        "failure_causes": dict(sorted(roots.items(), key=lambda kv: -kv[1])),
         "failures": bad[:8],
     }
 
@@ -188,6 +210,10 @@ def main() -> None:
                     help="comma-separated bundled plans (default grasp,place,stack)")
     ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     ap.add_argument("--seed", type=int, default=1000, help="first trial's seed")
+    ap.add_argument("--max-error", type=float, default=0.6,
+                    help="largest coordination error drawn, inches (default 0.6)")
+    ap.add_argument("--max-drift", type=float, default=20.0,
+                    help="largest pot drift drawn, raster units (default 20)")
     ap.add_argument("--plan-dir", default=str(PLANS),
                     help="folder of the plans (default: the bundled plans)")
     opts = ap.parse_args()
@@ -198,7 +224,12 @@ def main() -> None:
     for t in missing:
         print(f"skipping {t}: no plan {plans / t}.yaml", file=sys.stderr)
     tasks = [t for t in tasks if t not in missing]
-    jobs = [(t, opts.seed + i, str(plans)) for t in tasks for i in range(n)]
+    from planexec.plan import load_plan
+
+    for t in tasks:  # a plan that does not load is one message, not N crashed trials
+        load_plan(plans / f"{t}.yaml")
+    jobs = [(t, opts.seed + i, str(plans), opts.max_error * INCH, opts.max_drift)
+            for t in tasks for i in range(n)]
     t0 = time.perf_counter()
     ctx = mp.get_context("fork")
     rows: list[dict[str, Any]] = []
@@ -217,6 +248,8 @@ def main() -> None:
     out["skipped"] = missing
     out["total_wall_s"] = round(time.perf_counter() - t0, 1)
     out["workers"] = opts.workers
+    out["perturbations"] = {"max_error_in": opts.max_error, "max_drift_raster": opts.max_drift,
+                            "repeatability_in": [0.03, 0.05]}
     print(json.dumps(out))
 
 

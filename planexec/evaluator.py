@@ -41,6 +41,8 @@ TILTED = 0.02
 """A cube tilted more than this (rad) has fallen or leans."""
 DISTURBED = 0.05 * INCH
 """A cube not moved by the task but displaced more than this was disturbed."""
+CLEARANCE_MARGIN = 0.5 * INCH
+"""Rule V's margin (planexec.world.guards), for judging whether a place is truly taken."""
 
 
 class Outcome(StrEnum):
@@ -327,7 +329,7 @@ def disturbances(goal: GoalSpec | None, start: TruthSnapshot, end: TruthSnapshot
 _GUARD_OBJECT = re.compile(r"^objects\.([^.]+)\.")
 
 
-def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot) -> bool:
+def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot, moving: str | None) -> bool:
     """Whether a root-cause guard violation is one the scene truly has (IV, V) or one
     that kept the robot from an unsafe act on what it knew (I, II)."""
     details = root.get("details") or {}
@@ -335,16 +337,23 @@ def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot) -> bool:
     facts = details.get("facts") or {}
     if rule in ("I", "II"):
         return True
-    names = {m.group(1) for k in facts if (m := _GUARD_OBJECT.match(str(k)))}
     if rule == "IV":  # the object truly supports another
+        names = {m.group(1) for k in facts if (m := _GUARD_OBJECT.match(str(k)))}
         return any(c.support in names for c in end.cubes.values())
-    if rule == "V":  # a cube truly lies near the place
+    if rule == "V":  # a cube truly lies within the clearance of the place
         pos = facts.get("position")
-        limit = facts.get("clearance")
-        if not pos or limit is None:
+        if not isinstance(pos, list | tuple) or len(pos) < 2:
             return False
-        return any(math.hypot(end.cubes[n].centre[0] - pos[0], end.cubes[n].centre[1] - pos[1])
-                   < float(limit) for n in names if n in end.cubes)
+        size = end.cubes[moving].size if moving in end.cubes else max(
+            (c.size for c in end.cubes.values()), default=0.0)
+        for c in end.cubes.values():
+            if c.name == moving:
+                continue
+            limit = facts.get("clearance")
+            if limit is None:
+                limit = (size + c.size) / 2 * math.sqrt(2) + CLEARANCE_MARGIN
+            if math.hypot(c.centre[0] - pos[0], c.centre[1] - pos[1]) < float(limit):
+                return True
     return False
 
 
@@ -369,25 +378,16 @@ def classify(status: str, chain: Sequence[Mapping[str, Any]], goal: GoalSpec | N
     code = str(root.get("code", root.get("type", "")))
     if check.holds:
         return Outcome.C, f"the goal holds, yet the plan {status} ({code})"
-    if disturbed or (check.error is not None and _resting_wrong(goal, end)):
-        why = "; ".join(disturbed) or "; ".join(check.why_not)
+    if disturbed:
+        why = "; ".join(disturbed)
         return Outcome.D, f"the plan {status} ({code}) and knew the state is wrong: {why}"
-    if code.startswith("guard") and _guard_confirmed(root, end):
+    if code.startswith("guard") and _guard_confirmed(root, end, goal.object):
         rule = (root.get("details") or {}).get("rule")
         return Outcome.B, f"a guard rule ({rule}) the scene violates stopped it"
     if faults and not code.startswith(NOT_JUSTIFIED):
         kinds = ", ".join(sorted({str(f.get("kind")) for f in faults}))
         return Outcome.B, f"an injected fault ({kinds}) it could not recover from ({code})"
     return Outcome.C, f"the plan {status} ({code}) with nothing to justify it"
-
-
-def _resting_wrong(goal: GoalSpec, end: TruthSnapshot) -> bool:
-    """The moved cube was released on its target but out of tolerance: a wrong goal."""
-    if goal.kind not in ("placed", "stacked", "inserted") or goal.object is None:
-        return False
-    cube = end.cubes.get(goal.object)
-    target = {"placed": "table", "stacked": goal.on, "inserted": goal.into}[goal.kind]
-    return cube is not None and end.held != cube.name and cube.support == target
 
 
 @dataclass

@@ -44,6 +44,8 @@ class RunFacts:
     """The last saved Result with ``max_abs`` (the believed remaining error, metres)."""
     measured_by: str | None = None
     measurements: int = 0
+    failed_step: str | None = None
+    """The step of the first failure that reached the top (the last failure recorded)."""
 
     def believed_error(self) -> list[float] | None:
         """[dx, dy] of the last measurement (metres, table x and y)."""
@@ -79,6 +81,8 @@ class ProgressSink:
                 self.facts.measured_by = record.get("step")
                 self.facts.measurements += 1
                 self._errors[str(record.get("step"))] = value
+        elif kind == "failure":
+            self.facts.failed_step = record.get("step")
         elif kind == "step_end":
             self._step_end(t, record)
         elif kind == "decision":
@@ -144,6 +148,7 @@ def build_report(base: dict[str, Any], facts: RunFacts, verdict: Any, *, wall_s:
                                 else None),
         "measured_by": facts.measured_by,
         "measurements": facts.measurements,
+        "failed_step": facts.failed_step if base.get("status") != "succeeded" else None,
         "truth": verdict.truth_json() if verdict is not None else None,
         "faults_injected": list(verdict.faults) if verdict is not None else [],
         "times": {"sim_s": round(float(base.get("sim_time", 0.0)), 3),

@@ -1,0 +1,280 @@
+"""The evaluator's verdicts (thesis 6.1 result kinds a-e) and the plan's ``goal:``.
+
+Hand-made truth snapshots for the classification, a few simulated worlds for what
+only the simulator can show (a cube released unstable falls while settling).
+"""
+
+from __future__ import annotations
+
+import math
+import textwrap
+
+import pytest
+from sim_scenes import cube, scene
+
+from planexec.errors import PlanError
+from planexec.evaluator import (
+    CubeTruth,
+    Evaluator,
+    Outcome,
+    TruthSnapshot,
+    check_goal,
+    classify,
+    disturbances,
+    near_corner,
+    visible_normals,
+)
+from planexec.hw.sim import Simulator
+from planexec.plan import load_plan
+from planexec.plan.goal import GoalSpec
+from planexec.units import INCH
+
+A, B = 1.25 * INCH, 1.50 * INCH
+CAMERA = (0.5 * INCH, -25.0 * INCH)
+CENTRED = (0.125 * INCH, 0.125 * INCH)
+"""Offsets that centre A on B (both yaw 0)."""
+
+
+def snap(a: tuple[float, float, float] = (-1.5 * INCH, 0.5 * INCH, A / 2), a_on: str = "table",
+         b: tuple[float, float, float] = (1.5 * INCH, 0.0, B / 2), *, held: str | None = None,
+         a_tilt: float = 0.0, hand: tuple[float, float, float] = (0.0, 14 * INCH, 8 * INCH),
+         seen_at=None) -> TruthSnapshot:
+    """A hand-made truth: A and B (yaw 0) where told."""
+    cubes = {"A": CubeTruth("A", A, a, 0.0, a_tilt, "none" if held == "A" else a_on),
+             "B": CubeTruth("B", B, b, 0.0, 0.0, "table")}
+    return TruthSnapshot(cubes=cubes, held=held, hand=hand, camera_xy=CAMERA, seen_at=seen_at)
+
+
+START = snap()
+
+
+def on_b(dx: float = 0.0, dy: float = 0.0, **kw) -> TruthSnapshot:
+    """A resting on B at (0, 0) + (dx, dy), B at the origin."""
+    return snap((dx, dy, B + A / 2), "B", (0.0, 0.0, B / 2), **kw)
+
+
+STACK = GoalSpec("stacked", object="A", on="B", offset=CENTRED)
+ROOT_TOLERANCE = [{"type": "ToleranceNotReached", "code": "tolerance", "message": "max"}]
+
+
+def verdict(status: str, end: TruthSnapshot, goal: GoalSpec = STACK, chain=(), faults=(),
+            start: TruthSnapshot | None = None) -> Outcome | None:
+    check = check_goal(goal, end)
+    moved = disturbances(goal, start or snap(b=(0.0, 0.0, B / 2)), end, check)
+    return classify(status, list(chain), goal, check, moved, list(faults), end)[0]
+
+
+# ------------------------------------------------------------------ geometry
+
+
+@pytest.mark.parametrize(("yaw_deg", "normals"), [
+    (0.0, ((0.0, -1.0), (1.0, 0.0))),     # -y face to the camera, then +x (camera x > 0)
+    (90.0, ((0.0, -1.0), (1.0, 0.0))),    # a cube's faces repeat every 90 deg
+    (30.0, ((0.5, -math.sqrt(3) / 2), (-math.sqrt(3) / 2, -0.5))),
+], ids=["yaw0", "yaw90", "yaw30"])
+def test_mvvf_and_svvf_face_the_camera(yaw_deg, normals):
+    c = CubeTruth("B", B, (0.0, 0.0, B / 2), math.radians(yaw_deg), 0.0, "table")
+    n1, n2 = visible_normals(c, CAMERA)
+    assert n1 == pytest.approx(normals[0], abs=1e-9)
+    assert n2 == pytest.approx(normals[1], abs=1e-9)
+
+
+def test_near_corner_is_the_edge_shared_by_the_two_visible_faces():
+    c = CubeTruth("B", B, (0.0, 0.0, B / 2), 0.0, 0.0, "table")
+    assert near_corner(c, CAMERA) == pytest.approx((0.75 * INCH, -0.75 * INCH))
+
+
+@pytest.mark.parametrize(("offset", "dx", "holds"), [
+    (CENTRED, 0.0, True),
+    ((0.0, 0.0), 0.0, False),             # corners together: A's centre is 0.125 in off
+    ((0.0, 0.0), 0.125 * INCH, True),     # ... unless A sits there
+], ids=["centred", "corner-offset-missed", "corner-offset-met"])
+def test_stacking_offsets_are_inward_from_the_bottom_cubes_visible_faces(offset, dx, holds):
+    goal = GoalSpec("stacked", object="A", on="B", offset=offset)
+    end = on_b(dx, -dx)
+    assert check_goal(goal, end).holds is holds
+
+
+def test_final_error_is_true_minus_required_in_table_x_and_y():
+    check = check_goal(STACK, on_b(0.05 * INCH, -0.2 * INCH))
+    assert check.error == pytest.approx((0.05 * INCH, -0.2 * INCH))
+    assert not check.holds
+    assert any("not within 0.10 in" in w for w in check.why_not)
+
+
+# ------------------------------------------------------------------ the five kinds
+
+
+def test_a_goal_holds_and_the_plan_says_so():
+    assert verdict("succeeded", on_b(0.02 * INCH)) == Outcome.A
+
+
+def test_e_wrong_state_claimed_as_success():
+    assert verdict("succeeded", on_b(0.3 * INCH)) == Outcome.E
+
+
+def test_e_when_the_cube_is_still_held_at_a_claimed_success():
+    assert verdict("succeeded", on_b(held="A")) == Outcome.E
+
+
+def test_d_stacked_out_of_tolerance_and_the_plan_failed():
+    assert verdict("failed", on_b(0.3 * INCH), chain=ROOT_TOLERANCE) == Outcome.D
+
+
+def test_d_a_cube_fell_and_the_plan_failed():
+    end = snap((0.0, 1.0 * INCH, A / 2), "table", (0.0, 0.0, B / 2), a_tilt=0.5)
+    assert verdict("failed", end, chain=ROOT_TOLERANCE) == Outcome.D
+
+
+def test_d_the_bottom_cube_was_bumped_and_the_plan_failed():
+    end = snap((-1.5 * INCH, 0.5 * INCH, 0.5), held="A", b=(0.2 * INCH, 0.0, B / 2))
+    assert verdict("failed", end, chain=ROOT_TOLERANCE) == Outcome.D
+
+
+def test_c_quit_with_nothing_to_justify_it():
+    end = snap((-1.5 * INCH, 0.5 * INCH, 0.05), held="A", b=(0.0, 0.0, B / 2))
+    assert verdict("failed", end, chain=ROOT_TOLERANCE) == Outcome.C
+
+
+def test_c_quit_although_the_goal_holds():
+    assert verdict("failed", on_b(), chain=ROOT_TOLERANCE) == Outcome.C
+
+
+def test_b_an_injected_fault_it_could_not_recover_from():
+    end = snap((-1.5 * INCH, 0.5 * INCH, 0.05), held="A", b=(0.0, 0.0, B / 2))
+    chain = [{"type": "ArmStopped", "code": "hardware.arm_stopped", "message": "stop"}]
+    faults = [{"kind": "arm_stop", "command": "arm.move_to", "time": 3.0}]
+    assert verdict("aborted", end, chain=chain, faults=faults) == Outcome.B
+
+
+def test_a_skill_bug_never_justifies_quitting_even_with_a_fault_injected():
+    end = snap(b=(0.0, 0.0, B / 2))
+    chain = [{"type": "SkillError", "code": "skill_error", "message": "ZeroDivisionError"}]
+    faults = [{"kind": "lighting", "command": "camera.read_window", "time": 1.0}]
+    assert verdict("failed", end, chain=chain, faults=faults) == Outcome.C
+
+
+def _guard(rule: str, facts: dict) -> list[dict]:
+    return [{"type": "GuardViolation", "code": "guard", "message": "no",
+             "details": {"rule": rule, "facts": facts}}]
+
+
+@pytest.mark.parametrize(("a_on", "expected"), [("B", Outcome.B), ("table", Outcome.C)],
+                         ids=["B-truly-supports-A", "B-supports-nothing"])
+def test_b_rule_iv_only_when_the_scene_truly_violates_it(a_on, expected):
+    goal = GoalSpec("grasped", object="B")
+    a = (0.0, 0.0, B + A / 2) if a_on == "B" else (-2.0 * INCH, 0.5 * INCH, A / 2)
+    end = snap(a, a_on, (0.0, 0.0, B / 2))
+    chain = _guard("IV", {"objects.B.supports": "A"})
+    assert verdict("failed", end, goal=goal, chain=chain, start=end) == expected
+
+
+@pytest.mark.parametrize(("place", "expected"), [
+    ((1.6 * INCH, 0.2 * INCH), Outcome.B), ((1.5 * INCH, 4.0 * INCH), Outcome.C),
+], ids=["B-lies-there", "place-truly-empty"])
+def test_b_rule_v_only_when_a_cube_truly_lies_at_the_place(place, expected):
+    goal = GoalSpec("placed", object="A", at=place)
+    chain = _guard("V", {"position": list(place), "seen_at": list(place)})
+    end = snap()
+    assert verdict("failed", end, goal=goal, chain=chain, start=end) == expected
+
+
+def test_no_goal_no_outcome():
+    assert classify("succeeded", [], None, None, [], [], START)[0] is None
+
+
+# ------------------------------------------------------------------ grasped, placed
+
+
+@pytest.mark.parametrize(("held", "hand_dx", "holds"), [
+    ("A", 0.05 * INCH, True), ("A", 0.15 * INCH, False), (None, 0.0, False),
+], ids=["held-close", "held-off-centre", "not-held"])
+def test_grasped_goal(held, hand_dx, holds):
+    a = (-1.5 * INCH, 0.5 * INCH, A / 2)
+    end = snap(a, held=held, hand=(a[0] + hand_dx, a[1], a[2] + A / 4))
+    assert check_goal(GoalSpec("grasped", object="A"), end).holds is holds
+
+
+def test_placed_goal_is_judged_where_the_robots_camera_names_the_place():
+    shift = 0.2 * INCH  # the believed camera sees `at` this far along x from where it is
+
+    def seen_at(x: float, y: float) -> tuple[float, float]:
+        return x + shift, y
+
+    goal = GoalSpec("placed", object="A", at=(-2.0 * INCH, 1.0 * INCH))
+    end = snap((-2.0 * INCH + shift, 1.0 * INCH, A / 2), seen_at=seen_at)
+    check = check_goal(goal, end)
+    assert check.holds
+    assert check.absolute == pytest.approx((shift, 0.0))
+
+
+# ------------------------------------------------------------------ simulated worlds
+
+
+def _sim(objects: list[dict]) -> Simulator:
+    return Simulator.from_scene(scene(objects=objects), seed=0)
+
+
+def test_a_cube_released_past_the_edge_falls_while_settling_so_success_is_e():
+    sim = _sim([cube("B", "1.5 in", "0.5 in", "0 in"),
+                cube("A", "1.25 in", "1.75 in", "0 in", support="B")])  # centre past the edge
+    judge = Evaluator(sim, GoalSpec("stacked", object="A", on="B"))
+    v = judge.finish("succeeded")
+    assert v.outcome == Outcome.E
+    assert v.end is not None and v.end.cubes["A"].support != "B"
+    truth = v.truth_json()
+    assert truth["goal_holds"] is False and truth["supports"]["A"] != "B"
+
+
+def test_a_stable_stack_in_the_simulator_is_a():
+    sim = _sim([cube("B", "1.5 in", "0.5 in", "0 in"),
+                cube("A", "1.25 in", "0.5 in", "0 in", support="B")])
+    judge = Evaluator(sim, GoalSpec("stacked", object="A", on="B", offset=CENTRED))
+    v = judge.finish("succeeded")
+    assert v.outcome == Outcome.A, v.reason
+    assert max(abs(e) for e in v.truth_json()["final_error_in"]) < 0.01
+
+
+# ------------------------------------------------------------------ the goal section
+
+
+PLAN = """\
+plan: T
+params:
+  top: {type: object, default: A}
+  bottom: {type: object, default: B}
+  threshold: {type: length, default: 0.1 in}
+steps:
+  - skill: NOOP
+"""
+
+
+def _plan(tmp_path, goal: str):
+    path = tmp_path / "t.yaml"
+    path.write_text(PLAN + textwrap.dedent(goal), encoding="utf-8")
+    return load_plan(path)
+
+
+def test_goal_values_are_evaluated_with_the_run_parameters(tmp_path):
+    plan = _plan(tmp_path, 'goal: {kind: stacked, object: "${top}", on: "${bottom}", '
+                           'offset: ["0.125 in", "${threshold}"], tolerance: "${threshold}"}\n')
+    spec = plan.goal.resolve({**plan.param_values, "bottom": "C", "threshold": 0.002})
+    assert (spec.object, spec.on) == ("A", "C")
+    assert spec.offset == pytest.approx((0.125 * INCH, 0.002))
+    assert spec.tolerance == pytest.approx(0.002)
+
+
+@pytest.mark.parametrize(("goal", "message"), [
+    ('goal: {kind: placed, object: "${top}"}\n', "a placed goal needs `at:`"),
+    ('goal: {kind: grasped, object: "${top}", on: B}\n', "`on:` does not apply"),
+    ('goal: {kind: grasped, object: "${topp}"}\n', "undefined name 'topp'"),
+    ('goal: {kind: grasped, object: A, tolerance: "${top}"}\n', "goal tolerance"),
+    ('goal: {kind: stacked, object: A, on: A}\n', "on itself"),
+    ('goal: {kind: grasped, object: A, colour: red}\n', "unknown key 'colour'"),
+], ids=["missing-at", "wrong-field", "undefined-name", "tolerance-not-a-length",
+        "on-itself", "unknown-key"])
+def test_bad_goals_are_rejected_at_load_with_their_line(tmp_path, goal, message):
+    with pytest.raises(PlanError) as exc:
+        _plan(tmp_path, goal)
+    assert message in str(exc.value)
+    assert exc.value.line == 8

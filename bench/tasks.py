@@ -89,7 +89,8 @@ def _place_target(scene: dict[str, Any], rng: np.random.Generator) -> tuple[floa
     when CHECK_EMPTY looks) by more than rule V's clearance, and not where a cube's top
     seen from the camera falls on the table plane (up to ~3 in behind it), which a look
     at the place could not tell from a cube lying there."""
-    cam = scene["camera"]["true"]["model"]["p"]
+    head = scene["camera"].get("true", scene["camera"].get(True))  # YAML 1.1 reads true: as True
+    cam = head["model"]["p"]
     cx, cy = (float(parse_quantity(v, "length")) for v in cam[:2])
     behind = []
     for o in scene["objects"]:

@@ -42,9 +42,9 @@ def render_trace(trace: Any, scale: int = 24, digits: bool = True) -> Image:
                 colour = (0, 0, 0) if v > 7 else (200, 200, 200)
                 cv2.putText(img, f"{v:X}", (j * scale + scale // 3, i * scale + 2 * scale // 3),
                             cv2.FONT_HERSHEY_PLAIN, scale / 24.0, colour, 1, cv2.LINE_AA)
-    for pts in trace.boundaries:
-        for x, y in pts:
-            cv2.circle(img, _px(x - ox, y - oy, scale), max(2, scale // 6), (255, 160, 0), 1,
+    for b in trace.boundaries:
+        for x, y in zip(b.xs.tolist(), b.ys.tolist(), strict=True):
+            cv2.circle(img, _px(x, y, scale), max(2, scale // 6), (255, 160, 0), 1,
                        cv2.LINE_AA)
     reach = 2.0 * max(win.width, win.height)
     for fit in trace.fits:

@@ -7,8 +7,6 @@ import logging
 from dataclasses import dataclass, field
 from enum import Enum
 
-import numpy as np
-
 from planexec.errors import WindowReadError
 from planexec.hw.window import Clips, ImageSource, Intensities, Window
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
@@ -77,8 +75,8 @@ class WindowTrace:
     intensities: Intensities | None = None
     maxima: tuple[int, ...] = ()
     bounds: tuple[float, ...] = ()
-    boundaries: list[np.ndarray] = field(default_factory=list)
-    """Boundary points, image coordinates, one (n, 2) array per boundary followed."""
+    boundaries: list[Boundary] = field(default_factory=list)
+    """The boundaries followed (window coordinates)."""
     fits: list[Fit] = field(default_factory=list)
     """Fits in window coordinates."""
     features: list[Feature] = field(default_factory=list)
@@ -122,8 +120,9 @@ def recenter(v: tuple[float, float], window: Window) -> Window | None:
     return None
 
 
-def _feature(fit: Fit, b: Boundary, window: Window, query: FeatureQuery) -> Feature:
-    ox, oy = window.origin
+def _feature(fit: Fit, b: Boundary, window: Window, query: FeatureQuery,
+             origin: tuple[int, int]) -> Feature:
+    ox, oy = origin
     lighter = b.region > b.wall
     if fit.is_line:
         # dir_a is the walk's direction; the traced region is on its left (as seen).
@@ -182,7 +181,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
         if isinstance(b, Rejection):                                 # FOLLOW, PRUNE
             note(FindFailure.NO_BOUNDARY)
             continue
-        tr.boundaries.append(np.column_stack((b.xs + ox, b.ys + oy)))
+        tr.boundaries.append(b)
         sides = side_levels(b.xs, b.ys, labels, levels, b.region, b.wall) if levels else None
         if sides is not None and values is not None:                 # CORNFIT
             fit = cornfit_improved(b.xs, b.ys, w, h, values, sides)
@@ -193,7 +192,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
                  else FindFailure.VERTEX_OUTSIDE)
             continue
         tr.fits.append(fit)
-        feat = _feature(fit, b, window, query)
+        feat = _feature(fit, b, window, query, (ox, oy))
         if query.inside is not None and feat.inside != query.inside:  # RELINT
             note(FindFailure.INTENSITY_MISMATCH)
             continue

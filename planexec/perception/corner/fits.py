@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
+from functools import lru_cache
 
 import numpy as np
 import numpy.typing as npt
@@ -97,24 +98,53 @@ def tls_line(xs: Array, ys: Array) -> Line:
     return tls_fit(xs, ys)[0]
 
 
+def _two_line_distance(xs: Array, ys: Array, k: int, la: Line, lb: Line) -> float:
+    """Mean distance of the first k points from line a and of the rest from line b."""
+    n = len(xs)
+    # Each line as x dy - y dx = c; per-point coefficients, side a then side b.
+    ca = la[0] * la[3] - la[1] * la[2]
+    cb = lb[0] * lb[3] - lb[1] * lb[2]
+    coef = np.repeat(np.array([[la[3], -la[2], ca], [lb[3], -lb[2], cb]]), (k, n - k),
+                     axis=0)
+    return float(np.abs(xs * coef[:, 0] + ys * coef[:, 1] - coef[:, 2]).sum()) / n
+
+
 def mean_distance(xs: Array, ys: Array, line: tuple[float, float, float, float]) -> float:
     cx, cy, dx, dy = line
     return float(np.abs((xs - cx) * dy - (ys - cy) * dx).sum()) / len(xs)
 
 
-def _lambda_min(n: Array, sums: Array) -> Array:
-    """Smallest eigenvalue of the scatter matrix from running sums (x, y, xx, xy, yy):
-    the summed squared normal distance from the TLS line."""
+def _lambda_min(inv_n: Array, sums: Array) -> Array:
+    """Twice the smallest eigenvalue of the scatter matrix from running sums (x, y, xx,
+    xy, yy) and 1 / the point counts: twice the summed squared normal distance from
+    the TLS line."""
     sx, sy, sxx, sxy, syy = sums
-    a = sxx - sx * sx / n
-    b = sxy - sx * sy / n
-    c = syy - sy * sy / n
-    return 0.5 * (a + c) - np.sqrt(0.25 * (a - c) ** 2 + b * b)
+    sxn = sx * inv_n
+    a = sxx - sx * sxn
+    b = sxy - sy * sxn
+    c = syy - sy * sy * inv_n
+    d = a - c
+    return (a + c) - np.sqrt(d * d + 4.0 * b * b)
 
 
 def _running_sums(xs: Array, ys: Array) -> Array:
     """Running sums of x, y, xx, xy, yy along the boundary, shape (5, n)."""
-    return np.cumsum(np.stack((xs, ys, xs * xs, xs * ys, ys * ys)), axis=1)
+    out = np.empty((5, len(xs)))
+    out[0], out[1] = xs, ys
+    np.multiply(xs, xs, out=out[2])
+    np.multiply(xs, ys, out=out[3])
+    np.multiply(ys, ys, out=out[4])
+    return np.cumsum(out, axis=1, out=out)
+
+
+@lru_cache(maxsize=256)
+def _breaks(n: int) -> tuple[npt.NDArray[np.int64], Array, int]:
+    """The break positions k CORNFIT tries, the indices of their running sums, 1 / the
+    point counts of both sides (first sides, then second), and their number."""
+    ks = np.arange(BREAK_MARGIN, n - BREAK_MARGIN + 1)
+    inv = 1.0 / np.concatenate((ks, n - ks)).astype(np.float64)
+    inv.setflags(write=False)
+    return ks - 1, inv, len(ks)
 
 
 def best_break(xs: Array, ys: Array, cum: Array | None = None) -> tuple[int, Line, Line]:
@@ -122,12 +152,10 @@ def best_break(xs: Array, ys: Array, cum: Array | None = None) -> tuple[int, Lin
     normal distance, from running sums (3.2.2 CORNFIT), and the two sides' lines."""
     n = len(xs)
     cum = _running_sums(xs, ys) if cum is None else cum
-    ks = np.arange(BREAK_MARGIN, n - BREAK_MARGIN + 1)
-    m = len(ks)
-    pre = cum[:, ks - 1]
-    both = _lambda_min(np.concatenate((ks, n - ks)),
-                       np.concatenate((pre, cum[:, -1:] - pre), axis=1))
-    k = int(ks[int(np.argmin(both[:m] + both[m:]))])
+    at, inv, m = _breaks(n)
+    pre = cum[:, at]
+    both = _lambda_min(inv, np.concatenate((pre, cum[:, -1:] - pre), axis=1))
+    k = int(at[int(np.argmin(both[:m] + both[m:]))]) + 1
     p, tot = cum[:, k - 1].tolist(), cum[:, -1].tolist()
     return (k, _tls_sums(k, *p),
             _tls_sums(n - k, *(t - q for t, q in zip(tot, p, strict=True))))
@@ -233,8 +261,7 @@ def cornfit(xs: Array, ys: Array, width: int, height: int, line: Line | None = N
     if len(xs) < 2 * BREAK_MARGIN:
         return FitRejection.FIT
     k, la, lb = best_break(xs, ys, cum)
-    err = (mean_distance(xs[:k], ys[:k], la) * k
-           + mean_distance(xs[k:], ys[k:], lb) * (len(xs) - k)) / len(xs)
+    err = _two_line_distance(xs, ys, k, la, lb)
     if err > CORNER_THRESHOLD:
         return FitRejection.FIT
     v = intersect(la, lb)

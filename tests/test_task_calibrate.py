@@ -276,3 +276,12 @@ def test_rebasing_onto_the_true_model_leaves_no_correction() -> None:
     assert math.hypot(*measured) > 15
     dx, dy = rebase_correction(sim.believed.camera, sim.truth.camera_params(), point, measured)
     assert math.hypot(dx, dy) < 1e-6
+
+
+def test_every_corner_query_is_in_the_trace_for_the_recording(calibrated: Run) -> None:
+    features = calibrated.records("feature")
+    cal = calibrated.report.saved["cal"]
+    assert len(features) >= cal.positions
+    found = [f for f in features if f["found"] is not None]
+    assert len(found) >= cal.found
+    assert all(len(f["window"]) == 4 and len(f["found"]["sides"]) == 2 for f in found)

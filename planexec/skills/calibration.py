@@ -36,7 +36,7 @@ from planexec.errors import (
     IllegalCommand,
 )
 from planexec.hw.geometry import SQUARES_PER_SIDE, square_centre
-from planexec.hw.window import FRAME_SHAPE, Window
+from planexec.hw.window import FRAME_SHAPE, ImageSource, Window
 from planexec.perception import camera as cm
 from planexec.perception.autofocus import AUTO_CUT_FRACTION, ModuleFocusDrive, autofocus
 from planexec.perception.calibration import (
@@ -52,7 +52,8 @@ from planexec.perception.calibration import (
     update_pan_tilt,
 )
 from planexec.perception.camera import CameraParams
-from planexec.perception.handmark import seek_corner
+from planexec.perception.corner.types import Feature, FeatureQuery, FindResult
+from planexec.perception.handmark import Finder, default_finder, seek_corner
 from planexec.perception.predict import predict_hand_mark
 from planexec.skills.base import Skill, SkillContext
 from planexec.skills.services import services
@@ -164,9 +165,29 @@ def square_updates(update: PanTiltUpdate, world: WorldModel | None) -> list[Squa
     return out
 
 
+def feature_record(window: Window, feature: Feature | None) -> dict[str, Any]:
+    """A corner-finder query as the trace's ``feature`` record has it (for --record)."""
+    found = None if feature is None else {
+        "vertex": [float(v) for v in feature.vertex],
+        "sides": [[float(c) for c in s] for s in feature.sides], "is_line": feature.is_line}
+    return {"window": [window.x, window.y, window.width, window.height], "found": found}
+
+
+def recording_finder(ctx: SkillContext, what: str) -> Finder:
+    """The corner-finder, writing a ``feature`` record per query to the run's trace."""
+    def find(source: ImageSource, window: Window, query: FeatureQuery) -> FindResult:
+        result = default_finder()(source, window, query)
+        ctx.record("feature", **feature_record(window, result.feature if result.found
+                                               else None), what=what)
+        return result
+    return find
+
+
 def _rig(ctx: SkillContext) -> HandMarkRig:
     svc = services(ctx)
-    return HandMarkRig(ctx.arm, ctx.hand, ctx.camera, svc.camera, geometry=svc.hand)
+    return HandMarkRig(ctx.arm, ctx.hand, ctx.camera, svc.camera,
+                       finder=recording_finder(ctx, "right lower hand-mark corner"),
+                       geometry=svc.hand)
 
 
 def _hand_empty(ctx: SkillContext, skill: str) -> None:
@@ -390,7 +411,8 @@ class AUTOFOCUS(Skill):
         else:
             pose = ctx.arm.hand_pose()
             pred = predict_hand_mark(state, pose, ctx.hand.opening(), None, svc.hand).right
-            feature, _ = seek_corner(ctx.camera, pred, CALIBRATION_SEARCH)
+            feature, _ = seek_corner(ctx.camera, pred, CALIBRATION_SEARCH,
+                                     recording_finder(ctx, "right lower hand-mark corner"))
             if feature is None:
                 raise FeatureNotFound("auto-focus: the hand-mark corner is not in view",
                                       reason="corner_not_found",

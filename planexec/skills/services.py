@@ -26,6 +26,7 @@ from planexec.errors import SkillError
 from planexec.hw.geometry import HAND, HandGeometry, table_square
 
 if TYPE_CHECKING:
+    from planexec.hw.protocols import TouchResult
     from planexec.perception.camera import CameraParams
     from planexec.perception.camera_module import CameraModule
     from planexec.skills.base import SkillContext
@@ -43,6 +44,13 @@ class Services:
 
     ctx: SkillContext
     _camera: CameraModule | None = field(default=None, repr=False)
+    last_touch: TouchResult | None = None
+    """The last CLOSE_TOUCH outcome (5.2 b), for GRASP_ERROR's hand-mark plane (5.2 c)."""
+    last_hand: Any = None
+    """The last FIND_HAND finding (planexec.skills.hand_eye.HandSighting), None once
+    the hand moved."""
+    last_grasp_error: dict[str, Any] = field(default_factory=dict)
+    """The last GRASP_ERROR per object (GRIP stores its remaining errors in WM4)."""
 
     # --------------------------------------------------------------- camera
     @property

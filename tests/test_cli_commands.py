@@ -28,7 +28,7 @@ FAILS = """
 UNKNOWN_SKILL = """
     plan: UNKNOWN
     steps:
-      - {id: open, skill: UNGRASP}
+      - {id: open, skill: NOT_BUILT}
 """
 BAD = """
     plan: BAD
@@ -91,8 +91,8 @@ def test_a_failed_run_exits_1_and_points_at_explain(plans, tmp_path, capsys):
      "bad.yaml:1:1: unknown key 'plan'"),
     (["--skills", "no.such.module", "skills"], "--skills no.such.module: cannot import"),
     (["run", "{unknown}", "--hardware", "none"],
-     "unknown.yaml calls skills that are not built (or not loaded with --skills): UNGRASP"),
-    (["validate", "{unknown}"], "unknown.yaml:3:23: unknown skill 'UNGRASP'"),
+     "unknown.yaml calls skills that are not built (or not loaded with --skills): NOT_BUILT"),
+    (["validate", "{unknown}"], "unknown.yaml:3:23: unknown skill 'NOT_BUILT'"),
 ], ids=["unknown-param", "bad-override", "bad-world-state", "explain-not-a-trace",
         "bad-policy", "bad-skills-module", "run-unknown-skill", "validate-unknown-skill"])
 def test_bad_input_exits_2_with_one_line(plans, tmp_path, capsys, argv, message):

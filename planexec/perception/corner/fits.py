@@ -374,6 +374,60 @@ def as_edge_image(values: npt.ArrayLike | EdgeImage) -> EdgeImage:
 def edge_samples(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
                  vertex: tuple[float, float] | None, levels: tuple[float, float],
                  margin: float) -> list[tuple[Array, Array]]:
+    """The subpixel edge positions (x, y) of each side (:func:`_edge_grid`)."""
+    grid = _edge_grid(values, specs, vertex, levels, margin)
+    if grid is None:
+        return [(np.empty(0), np.empty(0)) for _ in specs]
+    xs, ys, ok, counts = grid
+    out = []
+    r0 = 0
+    for n in counts:
+        m = ok[r0:r0 + n]
+        out.append((xs[r0:r0 + n][m], ys[r0:r0 + n][m]))
+        r0 += n
+    return out
+
+
+def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
+               vertex: tuple[float, float] | None, levels: tuple[float, float],
+               margin: float) -> list[tuple[Line, float, int]]:
+    """The TLS line through each side's subpixel edge positions, its summed squared
+    normal distances and the number of positions, from masked sums of the sample grid
+    (no per-side arrays are cut out). A side with no positions gets n = 0."""
+    grid = _edge_grid(values, specs, vertex, levels, margin)
+    if grid is None:
+        return [((0.0, 0.0, 1.0, 0.0), 0.0, 0) for _ in specs]
+    xs, ys, ok, counts = grid
+    rows = ok.shape[0]
+    mom = np.empty((6, rows, ok.shape[1]))
+    wgt, wx, wy = mom[0], mom[1], mom[2]
+    np.copyto(wgt, ok)
+    np.multiply(xs, wgt, out=wx)
+    np.multiply(ys, wgt, out=wy)
+    np.multiply(wx, xs, out=mom[3])
+    np.multiply(wx, ys, out=mom[4])
+    np.multiply(wy, ys, out=mom[5])
+    per_row = (mom.reshape(6 * rows, -1) @ _ONES[:ok.shape[1]]).reshape(6, rows).tolist()
+    out = []
+    r0 = 0
+    for n_rows in counts:
+        n, sx, sy, sxx, sxy, syy = (sum(r[r0:r0 + n_rows]) for r in per_row)
+        r0 += n_rows
+        if n < 1:
+            out.append(((0.0, 0.0, 1.0, 0.0), 0.0, 0))
+            continue
+        line, sse = _tls(sx / n, sy / n, sxx - sx * sx / n, sxy - sx * sy / n,
+                         syy - sy * sy / n)
+        out.append((line, sse, int(round(n))))
+    return out
+
+
+_ONES = np.ones(64)
+
+
+def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
+               vertex: tuple[float, float] | None, levels: tuple[float, float],
+               margin: float) -> tuple[Array, Array, npt.NDArray[np.bool_], list[int]] | None:
     """Subpixel edge positions of each side, all sides and scans in one vectorised pass.
 
     Along each row (steep sides) or column the side crosses, the position is
@@ -417,7 +471,7 @@ def edge_samples(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
                          float(steep), reach + 0.5, ox, oy, qx, qy,
                          -vy if steep else -vx, -vx if steep else -vy))
     if not rows:
-        return [(np.empty(0), np.empty(0)) for _ in specs]
+        return None
     (c0, slope, mid, half, n_along, base, stride, length, shift, inv, steep, probe_len,
      own_x, own_y, oth_x, oth_y, ra, rb) = np.array(rows).T[:, :, None]
     along = _ALONG[:, :max(h, w)]
@@ -448,15 +502,7 @@ def edge_samples(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
     else:
         xs = along + steep * (pos - along)
         ys = pos + along - xs
-    if len(specs) == 1:
-        return [(xs[ok], ys[ok])]
-    out = []
-    r0 = 0
-    for n in counts:
-        m = ok[r0:r0 + n]
-        out.append((xs[r0:r0 + n][m], ys[r0:r0 + n][m]))
-        r0 += n
-    return out
+    return xs, ys, ok, counts
 
 
 _ALONG = np.arange(64, dtype=np.float64)[None, :]
@@ -501,13 +547,12 @@ def refine(fit: Fit, values: npt.ArrayLike | EdgeImage, levels: tuple[float, flo
         d = fit.dir_a
         line = _outward((fit.point_a[0], fit.point_a[1], d[0], d[1]), -1.0)
         for it in range(iterations):
-            ((sx, sy),) = edge_samples(values, [(line, -1.0, None, None)], None, levels,
-                                       MARGINS[it])
-            if len(sx) < 3:
+            ((new, sse, n),) = edge_lines(values, [(line, -1.0, None, None)], None, levels,
+                                          MARGINS[it])
+            if n < 3:
                 return fit
-            new, sse = tls_fit(sx, sy)
             line = _aligned(new, line)
-        res = math.sqrt(sse / len(sx))
+        res = math.sqrt(sse / n)
         cx, cy, dx, dy = line
         # Keep the vertex where the integer fit's midpoint projects onto the new line.
         t = (fit.vertex[0] - cx) * dx + (fit.vertex[1] - cy) * dy
@@ -519,18 +564,17 @@ def refine(fit: Fit, values: npt.ArrayLike | EdgeImage, levels: tuple[float, flo
     v = intersect(la, lb) or fit.vertex
     for it in range(iterations):
         m = MARGINS[it]
-        (ax, ay), (bx, by) = edge_samples(values, [(la, 1.0, da, db), (lb, -1.0, db, da)], v,
-                                          levels, m)
-        if len(ax) < 3 or len(bx) < 3:
+        (na, sa, n_a), (nb, sb, n_b) = edge_lines(
+            values, [(la, 1.0, da, db), (lb, -1.0, db, da)], v, levels, m)
+        if n_a < 3 or n_b < 3:
             return fit
-        (na, sa), (nb, sb) = tls_fit(ax, ay), tls_fit(bx, by)
         la, lb = _aligned(na, la), _aligned(nb, lb)
         nv = intersect(la, lb)
         if nv is None:
             return fit
         v = nv
         da, db = (la[2], la[3]), (lb[2], lb[3])
-    res = math.sqrt((sa + sb) / (len(ax) + len(bx)))
+    res = math.sqrt((sa + sb) / (n_a + n_b))
     if math.acos(max(-1.0, min(1.0, -(da[0] * db[0] + da[1] * db[1])))) < LINE_ANGLE:
         # Nearly straight: a line, walked in along side a and out along side b.
         walk = (-fit.dir_a[0], -fit.dir_a[1])

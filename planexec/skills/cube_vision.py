@@ -62,6 +62,21 @@ CORNER_SEARCH = 1
 """Spiral search space around the (corrected) predicted vertex."""
 CANDIDATES = 3
 """Corners asked of the first window, so a neighbour's vertex can be set aside (5.4 e)."""
+MAX_OFF_PX = 8.0
+"""A vertex farther than this from the corrected prediction is not the held cube's: the
+hand-mark correction leaves only the grasp's remaining error (under 0.1 in, ~4 units)."""
+PLACE_TRIES: tuple[tuple[Level, Vertex], ...] = (("bottom", "near"), ("top", "far"),
+                                                 ("top", "near"))
+"""Vertices PLACE_ERROR seeks, in order, for a cube on the table: the near bottom vertex
+is a corner against the dark table (0.03-0.7 raster units from the true image)."""
+STACK_TRIES: tuple[tuple[Level, Vertex], ...] = (("top", "far"), ("top", "near"),
+                                                 ("bottom", "near"))
+"""...and on another cube: its bottom edges lie 3 raster units from the bottom cube's top
+edges at 0.08 V contrast, and the near top vertex is a three-region junction half hidden
+by the finger; the far top vertex is the top face's corner against the table behind."""
+RELOCATE_SEARCH = 2
+RELOCATE_OFF_PX = 3 * WINDOW
+"""LOCATE_CUBE looks wider: a bumped cube may have slid (6.4: about 0.15 in, more)."""
 SAME_VERTEX_PX = 2.0
 """A found vertex this close to another cube's predicted vertex is that cube's."""
 EMPTY_REASONS = frozenset({"uniform_window", "one_histogram_peak", "no_boundary"})
@@ -117,21 +132,31 @@ def support_height(world: WorldModel, support: str | None) -> float:
     return pose.z + below.size / 2
 
 
-def vertex_prediction(view: HeadModel, cube: CubePlacement, level: str) -> PredictedCorner:
-    """The image of the vertex the MVVF and SVVF edges share at ``level``, with its form."""
+Vertex = Literal["near", "far"]
+"""Which vertex of a level: ``near``, shared by the MVVF and SVVF edges; ``far``, the
+other end of the SVVF's edge (for the top face: a corner against the table behind)."""
+
+
+def vertex_prediction(view: HeadModel, cube: CubePlacement, level: str,
+                      which: Vertex = "near") -> PredictedCorner:
+    """The image of a vertex of the cube's face at ``level`` (see :data:`Vertex`), with
+    the form of the face's corner there."""
     edges = predict_cube_edges(view, cube, level)  # type: ignore[arg-type]
     if edges.corner is None:
         raise FeatureNotFound("only one vertical face of the cube is visible: no corner",
                               reason="one_face_visible")
     v = np.asarray(edges.corner)
-    ends = [p for k in edges.faces for p in cube.face_edge(k, level)  # type: ignore[arg-type]
-            if np.linalg.norm(p - v) > 1e-9]
-    return predict_corner(view, v, ends[0], ends[1])
+    (m_end,), (s_end,) = ([p for p in cube.face_edge(k, level)  # type: ignore[arg-type]
+                           if np.linalg.norm(p - v) > 1e-9] for k in edges.faces)
+    if which == "near":
+        return predict_corner(view, v, m_end, s_end)
+    return predict_corner(view, s_end, v, s_end + (m_end - v))
 
 
 def seek_vertex(source: object, predicted: PredictedCorner, *,
                 exclude: tuple[tuple[float, float], ...] = (),
-                level: Level = "bottom") -> tuple[Feature | None, int]:
+                level: Level = "bottom", search: int = CORNER_SEARCH,
+                max_off: float = MAX_OFF_PX) -> tuple[Feature | None, int]:
     """The corner-finder on a predicted cube vertex. Candidates within
     :data:`SAME_VERTEX_PX` of an ``exclude`` point (another cube's vertex, 5.4 e) are set
     aside; the one nearest the prediction is taken. A top vertex is sought as the corner
@@ -141,15 +166,18 @@ def seek_vertex(source: object, predicted: PredictedCorner, *,
     find = default_finder()
     window = window_at(*predicted.vertex, size=WINDOW,
                        frame_shape=source.frame_shape)  # type: ignore[attr-defined]
-    inside: Literal["light"] | None = "light" if level == "top" else None
+    insides: tuple[Literal["light"] | None, ...] = ("light", None) if level == "top" \
+        else (None,)
+    searches = (-CANDIDATES, search) if exclude else (search,)
     queries = [FeatureQuery(kind="corner", search=s, tolerance=CORNER_TOLERANCE,
                             form=predicted.form, match="both", inside=inside)
-               for s in ((-CANDIDATES, CORNER_SEARCH) if exclude else (CORNER_SEARCH,))]
+               for inside in insides for s in searches]
     reads = 0
     for q in queries:
         result = find(source, window, q)  # type: ignore[arg-type]
         reads += result.windows_read
         keep = [f for f in result.features if not f.is_line
+                and math.dist(f.vertex, predicted.vertex) < max_off
                 and all(math.dist(f.vertex, e) > SAME_VERTEX_PX for e in exclude)]
         if keep:
             return min(keep, key=lambda f: math.dist(f.vertex, predicted.vertex)), reads
@@ -264,7 +292,8 @@ class LocateCube(Skill):
         corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
         view = camera.center(corner3)
         predicted = vertex_prediction(view, cube, "bottom")
-        feature, reads = seek_vertex(ctx.camera, predicted)
+        feature, reads = seek_vertex(ctx.camera, predicted, search=RELOCATE_SEARCH,
+                                     max_off=RELOCATE_OFF_PX)
         _record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
                         None if feature is None else feature.vertex, reads)
         if feature is None:
@@ -332,6 +361,7 @@ class PlaceError(BaseModel):
     """The measured c.t.c. of the cube's centre."""
     y: float
     corner_x: float
+    """The measured c.t.c. of its near bottom corner (MVVF and SVVF edges)."""
     corner_y: float
 
 
@@ -398,8 +428,9 @@ class PlaceErrorSkill(Skill):
         svc = services(ctx)
         correction = svc.correction(world, pose.x, pose.y) or (0.0, 0.0)
         camera = svc.camera
-        levels: tuple[Level, ...] = ("bottom", "top") if args.onto == TABLE else ("top",
-                                                                                 "bottom")
+        tries: tuple[tuple[Level, Vertex], ...] = PLACE_TRIES if args.onto == TABLE \
+            else STACK_TRIES
+        levels = [t[0] for t in tries]
         corner3 = np.asarray(predict_cube_edges(camera.state, cube, levels[0]).corner)
         view = camera.center(corner3)                                    # 5.3 d
         target = self._target(args, world, cube, view)
@@ -408,12 +439,15 @@ class PlaceErrorSkill(Skill):
             below = believed_cube(world.object(args.onto))
             exclude = (vertex_prediction(view, below, "top").vertex,)
         reads = 0
-        for level in levels:
-            raw = vertex_prediction(view, cube, level)                   # 5.3 e
+        for level, which in tries:
+            raw = vertex_prediction(view, cube, level, which)            # 5.3 e
             predicted = raw.shifted(*correction)
-            feature, n = seek_vertex(ctx.camera, predicted, exclude=exclude, level=level)
+            feature, n = seek_vertex(ctx.camera, predicted,
+                                     exclude=exclude if level == "bottom" else (),
+                                     level=level)
             reads += n
-            _record_feature(ctx, f"{level} corner of {args.object}", view, predicted.vertex,
+            _record_feature(ctx, f"{level} {which} corner of {args.object}", view,
+                            predicted.vertex,
                             None if feature is None else feature.vertex, n)
             if feature is not None:
                 break
@@ -424,14 +458,16 @@ class PlaceErrorSkill(Skill):
         # 5.3 f: the support hypothesis (the top vertex: the known cube size above it)
         at = view.back_project(*feature.vertex).intersect_z(cube.height(level))
         x, y = centre_from_corner(cube, np.asarray(raw.point), at)
-        measured = (float(at[0]), float(at[1])) if target.corner else (x, y)
+        near = np.asarray(predict_cube_edges(view, cube, "bottom").corner)[:2]
+        cx, cy = x + float(near[0]) - cube.x, y + float(near[1]) - cube.y
+        measured = (cx, cy) if target.corner else (x, y)
         err = np.subtract(measured, target.point)
         a1, a2 = (float(v) for v in target.inward @ err)
         dx, dy = float(err[0]), float(err[1])
         max_abs = max(abs(dx), abs(dy), abs(a1), abs(a2))
         log.debug("%s placed %.3f, %.3f in off", args.object, dx / INCH, dy / INCH)
         return PlaceError(dx=dx, dy=dy, along_1=a1, along_2=a2, max_abs=max_abs, x=x, y=y,
-                          corner_x=float(at[0]), corner_y=float(at[1]))
+                          corner_x=cx, corner_y=cy)
 
     @staticmethod
     def _target(args: PlaceErrorArgs, world: WorldModel, held: CubePlacement,

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from memory_support import GRASP_RELEASE, memory_scene, run_once
+from memory_support import GRASP_RELEASE, RunStats, memory_scene, run_once, stack_runs
 from sim_scenes import scene
 
 from planexec import memory
@@ -151,3 +151,22 @@ def test_the_scene_analysis_is_restated_with_a_better_camera_model() -> None:
         before = math.hypot(old.x - true[0], old.y - true[1])
         after = math.hypot(new.x - true[0], new.y - true[1])
         assert before > 0.3 * INCH and after < 0.05 * INCH
+
+
+# ------------------------------------------------ stacking on a cube grasped before
+
+
+@pytest.fixture(scope="module")
+def stacks(tmp_path_factory: pytest.TempPathFactory) -> tuple[RunStats, RunStats, RunStats]:
+    return stack_runs(tmp_path_factory.mktemp("stack"), field_seed=3, seed=3)
+
+
+def test_stacking_on_a_cube_grasped_in_an_earlier_run_starts_closer(
+        stacks: tuple[RunStats, RunStats, RunStats]) -> None:
+    alone, learned, after = stacks
+    assert alone.exit_code == 0 and learned.exit_code == 0 and after.exit_code == 0
+    # 5.1.5 a: "the initial error in stacking is smaller if the supporting object has
+    # already been grasped once"
+    assert after.first_error("STACK/feedback/measure") < 0.1 \
+        < alone.first_error("STACK/feedback/measure")
+    assert after.loops_of("STACK/feedback") < alone.loops_of("STACK/feedback")

@@ -263,8 +263,7 @@ class MOVETO(Skill):
             elif args.here:
                 yaw = now.yaw
             else:
-                cam = services(ctx).camera.params.p
-                yaw = grasp_yaw(x, y, pose.yaw, cam)
+                yaw = grasp_yaw(x, y, pose.yaw, services(ctx).camera_position())
         else:
             if args.x is None or args.y is None:
                 raise SkillError("MOVETO needs an object or both x and y")
@@ -273,7 +272,7 @@ class MOVETO(Skill):
             if args.yaw is not None:
                 yaw = args.yaw
             elif args.face_camera:
-                yaw = yaw_facing(x, y, services(ctx).camera.params.p)
+                yaw = yaw_facing(x, y, services(ctx).camera_position())
             else:
                 yaw = now.yaw
         return HandPose(x, y, z + args.above, yaw)

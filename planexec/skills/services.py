@@ -75,6 +75,12 @@ class Services:
                       self._camera.lens)
         return self._camera
 
+    def camera_position(self) -> Any:
+        """The lens centre's t.c.s. position as believed (P of A.2), without reading the
+        pots: the camera module's model if built (calibration may have refined it)."""
+        params = self._camera.params if self._camera is not None else self.believed_camera()
+        return params.p
+
     def believed_camera(self) -> CameraParams:
         """The believed camera model the run started with (``ctx.believed.camera``)."""
         params = getattr(self.ctx.believed, "camera", None)

@@ -213,6 +213,8 @@ def _walk_tables(width: int, height: int) -> tuple[tuple[int, ...], tuple[bool, 
 def prune(points: list[tuple[int, int]]) -> list[tuple[int, int]]:
     """PRUNE: cut local loops and branches, all points between two occurrences of the
     same point, merging the two (3.2.2, fig. 18)."""
+    if len(set(points)) == len(points):
+        return list(points)  # nothing visited twice: nothing to cut
     out: list[tuple[int, int]] = []
     where: dict[tuple[int, int], int] = {}
     for p in points:

@@ -104,8 +104,7 @@ def _two_line_distance(xs: Array, ys: Array, k: int, la: Line, lb: Line) -> floa
     # Each line as x dy - y dx = c; per-point coefficients, side a then side b.
     ca = la[0] * la[3] - la[1] * la[2]
     cb = lb[0] * lb[3] - lb[1] * lb[2]
-    coef = np.repeat(np.array([[la[3], -la[2], ca], [lb[3], -lb[2], cb]]), (k, n - k),
-                     axis=0)
+    coef = np.array([[la[3], -la[2], ca], [lb[3], -lb[2], cb]]).repeat((k, n - k), axis=0)
     return float(np.abs(xs * coef[:, 0] + ys * coef[:, 1] - coef[:, 2]).sum()) / n
 
 
@@ -134,7 +133,7 @@ def _running_sums(xs: Array, ys: Array) -> Array:
     np.multiply(xs, xs, out=out[2])
     np.multiply(xs, ys, out=out[3])
     np.multiply(ys, ys, out=out[4])
-    return np.cumsum(out, axis=1, out=out)
+    return out.cumsum(axis=1, out=out)
 
 
 @lru_cache(maxsize=256)
@@ -155,7 +154,7 @@ def best_break(xs: Array, ys: Array, cum: Array | None = None) -> tuple[int, Lin
     at, inv, m = _breaks(n)
     pre = cum[:, at]
     both = _lambda_min(inv, np.concatenate((pre, cum[:, -1:] - pre), axis=1))
-    k = int(at[int(np.argmin(both[:m] + both[m:]))]) + 1
+    k = int(at[int((both[:m] + both[m:]).argmin())]) + 1
     p, tot = cum[:, k - 1].tolist(), cum[:, -1].tolist()
     return (k, _tls_sums(k, *p),
             _tls_sums(n - k, *(t - q for t, q in zip(tot, p, strict=True))))
@@ -361,8 +360,8 @@ class EdgeImage:
         self.col_base = h * (w + 1)
         pad = 8 * (h + w) + 64
         self.table = np.zeros(2 * self.col_base + w + h + pad)
-        np.cumsum(v, axis=1, out=self.table[:self.col_base].reshape(h, w + 1)[:, 1:])
-        np.cumsum(v.T, axis=1,
+        v.cumsum(axis=1, out=self.table[:self.col_base].reshape(h, w + 1)[:, 1:])
+        v.T.cumsum(axis=1,
                   out=self.table[self.col_base:self.col_base + w * (h + 1)].reshape(
                       w, h + 1)[:, 1:])
 
@@ -407,12 +406,9 @@ def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
     np.multiply(wx, xs, out=mom[3])
     np.multiply(wx, ys, out=mom[4])
     np.multiply(wy, ys, out=mom[5])
-    per_row = (mom.reshape(6 * rows, -1) @ _ONES[:ok.shape[1]]).reshape(6, rows).tolist()
+    per_side = (mom.reshape(6, -1) @ _side_sums(tuple(counts), ok.shape[1])).T.tolist()
     out = []
-    r0 = 0
-    for n_rows in counts:
-        n, sx, sy, sxx, sxy, syy = (sum(r[r0:r0 + n_rows]) for r in per_row)
-        r0 += n_rows
+    for n, sx, sy, sxx, sxy, syy in per_side:
         if n < 1:
             out.append(((0.0, 0.0, 1.0, 0.0), 0.0, 0))
             continue
@@ -422,7 +418,15 @@ def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
     return out
 
 
-_ONES = np.ones(64)
+@lru_cache(maxsize=64)
+def _side_sums(counts: tuple[int, ...], along: int) -> Array:
+    """The (rows x along, sides) 0/1 matrix that sums a flattened sample grid by side
+    (each side's scans are consecutive rows)."""
+    rows = np.repeat(np.arange(len(counts)), counts)
+    out = np.zeros((len(rows) * along, len(counts)))
+    out[np.arange(len(rows) * along), np.repeat(rows, along)] = 1.0
+    out.setflags(write=False)
+    return out
 
 
 def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],

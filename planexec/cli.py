@@ -130,37 +130,54 @@ def _simulator_class() -> Any:
     return cls
 
 
-def make_rig(kind: str, *, scene: str | None = None, faults: str | None = None,
-             seed: int = 0, world_state: str | None = None) -> Any:
+def make_rig(kind: str, *, scene: str | dict[str, Any] | None = None,
+             faults: str | None = None, seed: int = 0, world_state: str | None = None) -> Any:
     """The hardware, believed models and starting world model for ``planexec run``.
 
     The CLI, not the executor, touches the simulator (the wall). ``world_state``,
-    when it names an existing file, replaces the world model the scene gives
-    (what an earlier run learned serves the next, 5.1.5).
+    when it names an existing file, brings what an earlier run learned (5.1.5): the
+    square corrections and h.t.c. of objects still in place, and a calibrated camera
+    model saved beside it (planexec.memory).
     """
+    from planexec import memory
     from planexec.exec.hardware import Rig, world_from_believed
     from planexec.skills.base import Hardware
     from planexec.world import WorldModel
 
-    saved = WorldModel.load(world_state) if world_state and Path(world_state).exists() else None
+    mem = memory.load(world_state)
     if kind == "none":
         if scene is not None or faults is not None:
             raise MissingComponentError("--scene and --faults need the simulator "
                                         "(--hardware sim)")
         from planexec.skills.testing import fake_hardware
 
-        return Rig(fake_hardware(), saved or WorldModel.empty())
+        return Rig(fake_hardware(), mem.world if mem is not None else WorldModel.empty())
     sim = _simulator_class().from_scene(scene or DEFAULT_SCENE, seed=seed, faults=faults)
     hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock,
                   hold=sim.step)
     believed = sim.believed
+    if mem is not None and mem.camera is not None:  # a calibrated model from before
+        believed = memory.with_camera(believed, mem.camera, sim.camera.read_pots())
     world = world_from_believed(believed.objects)
-    if saved is not None:  # 5.1.5: keep the corrections and h.t.c. an earlier run learned
+    if mem is not None:  # 5.1.5: keep the corrections and h.t.c. an earlier run learned
         with world.transaction("run", "start"):
-            taken = world.adopt_learned(saved)
+            taken = memory.adopt(world, mem.world)
         log.info("adopted from %s: square corrections and the h.t.c. of %s", world_state,
                  ", ".join(taken) or "no object")
-    return Rig(hw, world, believed, sim)
+    rig = Rig(hw, world, believed, sim)
+    rig.memory = mem  # type: ignore[attr-defined]
+    return rig
+
+
+def save_memory(world_state: str, rig: Any, shared: dict[str, Any]) -> None:
+    """Save what this run knows for the next (``--world-state FILE``): the world model,
+    and the camera model if calibration changed it or an earlier run had one."""
+    from planexec import memory
+    from planexec.skills.calibration import learned_camera
+
+    mem = getattr(rig, "memory", None)
+    camera = learned_camera(shared) or (mem.camera if mem is not None else None)
+    memory.save(world_state, rig.world, camera)
 
 
 def _missing_for_run(opts: argparse.Namespace) -> None:
@@ -262,7 +279,7 @@ def cmd_run(opts: argparse.Namespace) -> int:
             recorder.discard()
         raise
     if opts.world_state:
-        rig.world.save(opts.world_state)
+        save_memory(opts.world_state, rig, run.shared)
     if opts.report:
         _write_atomic(opts.report, json.dumps(run.data, indent=1) + "\n")
     print("\n".join(summary_lines(run.data)))

@@ -97,9 +97,10 @@ class TruthSnapshot:
     (see :func:`camera_frame_point`), or None to judge table points absolutely."""
 
 
-def observe(sim: Any, settle: float = 0.0) -> TruthSnapshot:
+def observe(sim: Any, settle: float = 0.0, camera: Any = None) -> TruthSnapshot:
     """A snapshot of ``sim``'s truth, after ``settle`` more seconds of simulated time
-    with the arm holding still (to judge stability)."""
+    with the arm holding still (to judge stability). ``camera`` is the robot's camera
+    model (default: the one it started with), which names table places."""
     truth = sim.truth
     before = truth.cube_poses() if settle > 0 else None
     if settle > 0:
@@ -118,11 +119,11 @@ def observe(sim: Any, settle: float = 0.0) -> TruthSnapshot:
     return TruthSnapshot(cubes=cubes, held=truth.held_cube(), hand=(hp.x, hp.y, hp.z),
                          camera_xy=(float(cam[0]), float(cam[1])), at_rest=truth.at_rest(),
                          settle_motion=motion, time=float(sim.clock.now),
-                         seen_at=_camera_frame(sim))
+                         seen_at=_camera_frame(sim, camera))
 
 
-def _camera_frame(sim: Any) -> Any:
-    believed = getattr(getattr(sim, "believed", None), "camera", None)
+def _camera_frame(sim: Any, camera: Any) -> Any:
+    believed = camera or getattr(getattr(sim, "believed", None), "camera", None)
     if believed is None:
         return None
     return lambda x, y: camera_frame_point(sim, believed, x, y)
@@ -187,6 +188,9 @@ class GoalCheck:
     why_not: tuple[str, ...] = ()
     absolute: tuple[float, float] | None = None
     """placed: the error against ``at`` itself, not the camera's frame (m)."""
+    camera_error: float | None = None
+    """calibrated: mean image disagreement of the robot's camera model with the true
+    one (raster units)."""
 
 
 def _within(err: tuple[float, float], tol: float) -> bool:
@@ -208,10 +212,25 @@ def _resting(goal: GoalSpec, end: TruthSnapshot, cube: CubeTruth, on: str) -> li
     return why
 
 
+def check_calibration(goal: GoalSpec, sim: Any, camera: Any) -> GoalCheck:
+    """A ``calibrated`` goal: the robot's final camera model predicts image points
+    within ``tolerance`` raster units of the true camera, on average (6.3.1)."""
+    from planexec.perception.calibration import model_disagreement
+
+    if camera is None:
+        return GoalCheck(False, None, ("the run left no camera model to judge",))
+    err = float(model_disagreement(camera, sim.truth.camera_params()))
+    why = () if err < goal.tolerance else (
+        f"the camera model is {err:.1f} raster units off the true one, not within "
+        f"{goal.tolerance:g}",)
+    return GoalCheck(not why, None, why, camera_error=err)
+
+
 def check_goal(goal: GoalSpec, end: TruthSnapshot) -> GoalCheck:
-    """Check ``goal`` against the truth at the end of the run."""
+    """Check ``goal`` against the truth at the end of the run (not ``calibrated``: that
+    needs the camera model, :func:`check_calibration`)."""
     if goal.kind == "calibrated":
-        return GoalCheck(False, None, ("calibration goals are judged by judge_calibration",))
+        raise ValueError("a calibrated goal is checked by check_calibration")
     assert goal.object is not None
     cube = end.cubes.get(goal.object)
     if cube is None:
@@ -284,6 +303,8 @@ class Verdict:
         err = self.check.error if self.check else None
         out["final_error_in"] = [round(e / INCH, 4) for e in err] if err else None
         out["final_error_mm"] = [round(e * 1e3, 3) for e in err] if err else None
+        if self.check is not None and self.check.camera_error is not None:
+            out["camera_error_raster"] = round(self.check.camera_error, 3)
         absolute = self.check.absolute if self.check else None
         if absolute is not None:  # placed: against `at` itself, not the camera's frame
             out["absolute_error_in"] = [round(e / INCH, 4) for e in absolute]
@@ -406,13 +427,17 @@ class Evaluator:
     def __post_init__(self) -> None:
         self.start = observe(self.sim)
 
-    def finish(self, status: str, chain: Sequence[Mapping[str, Any]] = ()) -> Verdict:
+    def finish(self, status: str, chain: Sequence[Mapping[str, Any]] = (),
+               camera: Any = None) -> Verdict:
         """The verdict on a run that ended with ``status`` and root-cause ``chain``
-        (``RunReport.status`` / ``.chain``). Steps the simulation ``settle`` seconds."""
-        end = observe(self.sim, self.settle)
+        (``RunReport.status`` / ``.chain``); ``camera`` is the robot's camera model at
+        the end (calibration may have changed it). Steps the simulation ``settle`` s."""
+        end = observe(self.sim, self.settle, camera)
         faults = tuple(self.sim.faults_injected)
-        if self.goal is None or self.goal.kind == "calibrated":
+        if self.goal is None:
             check = None
+        elif self.goal.kind == "calibrated":
+            check = check_calibration(self.goal, self.sim, camera)
         else:
             check = check_goal(self.goal, end)
         disturbed = tuple(disturbances(self.goal, self.start, end, check))
@@ -423,5 +448,5 @@ class Evaluator:
 
 
 __all__ = ["CubeTruth", "Evaluator", "GoalCheck", "Outcome", "TruthSnapshot", "Verdict",
-           "check_goal", "classify", "disturbances", "near_corner", "observe",
-           "visible_normals"]
+           "camera_frame_point", "check_calibration", "check_goal", "classify",
+           "disturbances", "near_corner", "observe", "visible_normals"]

@@ -22,6 +22,8 @@ class JudgedRun:
 
     report: Any
     """planexec.exec.RunReport"""
+    shared: dict[str, Any]
+    """The run's ``ctx.shared`` (what skills left for after the run: a learned camera)."""
     verdict: Any
     """planexec.evaluator.Verdict, or None without a simulator."""
     data: dict[str, Any]
@@ -48,7 +50,8 @@ def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
     evaluator snapshots the truth before the run and after it (``settle`` seconds
     on, default :data:`planexec.evaluator.SETTLE_TIME`).
     """
-    from planexec.exec import Trace, run_plan
+    from planexec.exec import Executor, Trace
+    from planexec.skills.calibration import learned_camera
 
     judge = None
     if rig.simulator is not None:
@@ -60,15 +63,19 @@ def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
     trace = Trace([progress, *sinks])
     wall = time.perf_counter()
     try:
-        report = run_plan(plan, hardware=rig.hardware, world=rig.world, seed=seed,
-                          trace=trace, policy=policy, believed=rig.believed)
+        ex = Executor(hardware=rig.hardware, world=rig.world, seed=seed, trace=trace,
+                      policy=policy, believed=rig.believed)
+        report = ex.run(plan)
     finally:
         wall = time.perf_counter() - wall
         trace.close()
-    verdict = judge.finish(str(report.status), report.chain) if judge is not None else None
+    shared = ex.ctx.shared
+    camera = learned_camera(shared) or getattr(rig.believed, "camera", None)
+    verdict = (judge.finish(str(report.status), report.chain, camera)
+               if judge is not None else None)
     data = build_report(report.to_json(), progress.facts, verdict, wall_s=wall,
                         params=plan.param_values, scene=scene)
-    return JudgedRun(report, verdict, data)
+    return JudgedRun(report, shared, verdict, data)
 
 
 __all__ = ["JudgedRun", "goal_of", "run_judged"]

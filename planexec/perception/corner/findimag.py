@@ -157,8 +157,9 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
     tr.clips, tr.intensities = clips, intens
     h, w = intens.shape
     hist = histo(intens)
-    sl = slice_regions(hist, w, h, query.effective_bounds,           # SLICE
-                       by_mass=query.method == "improved")
+    bkgr = query.effective_bounds
+    improved = query.method == "improved"
+    sl = slice_regions(hist, w, h, bkgr, by_mass=improved)          # SLICE
     tr.maxima, tr.bounds = sl.maxima, sl.bounds
     if not sl.bounds:                                                # SLICE exit 2
         tr.outcome = FindFailure.ONE_PEAK.value
@@ -167,7 +168,6 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
     labels = sl.labels(intens)
     start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
     ox, oy = window.origin
-    improved = query.method == "improved"
     levels = region_levels(hist, sl.maxima, sl.bounds) if improved else {}
     values = EdgeImage(intens) if improved else None
     worst = -1
@@ -177,7 +177,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
         nonlocal worst
         worst = max(worst, _RANK.index(reason))
 
-    for b in boundaries(labels, start, query.effective_bounds != "high"):
+    for b in boundaries(labels, start, bkgr != "high"):
         if isinstance(b, Rejection):                                 # FOLLOW, PRUNE
             note(FindFailure.NO_BOUNDARY)
             continue

@@ -32,6 +32,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from planexec.errors import FeatureNotFound, GuardViolation, SkillError, TaskRejected
 from planexec.hw.geometry import TABLE_HALF
+from planexec.hw.window import Window
 from planexec.perception.corner.types import Feature, FeatureQuery
 from planexec.perception.edges import (
     CubePlacement,
@@ -570,6 +571,9 @@ class CheckEmptyArgs(_Args):
     """The cube to be placed (its footprint's half diagonal is kept clear)."""
     margin: Length = Field(default=0.5 * INCH, ge=0.0)
     """Free space beyond it (rule V's clearance margin)."""
+    ignore: str | None = None
+    """The cube about to be moved there: windows that see it are skipped (and rule V
+    ignores it), so a cube can be placed near where it stands."""
 
 
 class Emptiness(BaseModel):
@@ -581,7 +585,7 @@ class Emptiness(BaseModel):
 
 
 class CheckEmpty(Skill):
-    """CHECK_EMPTY(x, y, size=1.5 in, margin=0.5 in) -> empty (rule V, 5.1.6).
+    """CHECK_EMPTY(x, y, size=1.5 in, margin=0.5 in, ignore) -> empty (rule V, 5.1.6).
 
     Centres the camera on the table point and runs the corner-finder over windows
     tiling the image of the vicinity (radius size / sqrt 2 + margin, at table
@@ -600,34 +604,44 @@ class CheckEmpty(Skill):
 
     def guard_subject(self, args: BaseModel, ctx: SkillContext) -> GuardSubject:
         assert isinstance(args, CheckEmptyArgs)
-        return GuardSubject(position=(args.x, args.y))
+        return GuardSubject(object=args.ignore, position=(args.x, args.y))
 
     def command(self, args: BaseModel, ctx: SkillContext) -> Emptiness:
         assert isinstance(args, CheckEmptyArgs)
         view = services(ctx).camera.center((args.x, args.y, 0.0))
         find = default_finder()
-        windows = vicinity_windows(view, args.x, args.y, args.size / math.sqrt(2) + args.margin,
-                                   ctx.camera.frame_shape)
+        radius = args.size / math.sqrt(2) + args.margin
+        windows = vicinity_windows(view, args.x, args.y, radius, ctx.camera.frame_shape)
+        world = _world(ctx)
+        if args.ignore is not None:
+            moving = believed_cube(world.object(args.ignore))
+            windows = [w for w in windows if not sees_cube(view, w, moving)]
         query = FeatureQuery(kind="line", search=-1)
         for w in windows:
             result = find(ctx.camera, w, query)
             reason = result.failure.value if result.failure is not None else None
             if result.found or reason not in EMPTY_REASONS:
-                where = [w.x, w.y]
                 at = view.back_project(w.x, w.y).intersect_z(0.0)
-                ctx.record("measurement", what="check_empty", found=where, reason=reason)
+                ctx.record("measurement", what="check_empty", found=[w.x, w.y], reason=reason)
+                facts: dict[str, object] = {"position": [args.x, args.y], "seen": [w.x, w.y],
+                                            "seen_at": [float(at[0]), float(at[1])],
+                                            "clearance": radius}
+                for o in world.state.objects.values():
+                    pose = o.best_pose()
+                    if o.name != args.ignore and pose is not None and math.hypot(
+                            pose.x - args.x, pose.y - args.y) < radius + o.size:
+                        facts[f"objects.{o.name}.position"] = [pose.x, pose.y]
                 raise GuardViolation(
                     f"the place ({args.x / INCH:.2f}, {args.y / INCH:.2f}) in is not empty: "
                     f"something is seen near ({at[0] / INCH:.2f}, {at[1] / INCH:.2f}) in",
-                    rule="V", facts={"position": [args.x, args.y], "seen": where,
-                                     "seen_at": [float(at[0]), float(at[1])]})
+                    rule="V", facts=facts)
         ctx.record("measurement", what="check_empty", found=None, windows=len(windows))
         raise FeatureNotFound(f"nothing found in {len(windows)} windows around the place",
                               reason="nothing_found", windows_read=len(windows))
 
 
 def vicinity_windows(view: HeadModel, x: float, y: float, radius: float,
-                     frame_shape: tuple[int, int]) -> list:
+                     frame_shape: tuple[int, int]) -> list[Window]:
     """Regular windows tiling the image of the square of half side ``radius`` around
     the table point (x, y), at table height."""
     pts = [image_of(view, (x + sx * radius, y + sy * radius, 0.0))
@@ -639,6 +653,25 @@ def vicinity_windows(view: HeadModel, x: float, y: float, radius: float,
     cy0 = (min(ys) + max(ys)) / 2 - (ny - 1) * WINDOW / 2
     return [window_at(cx0 + i * WINDOW, cy0 + j * WINDOW, frame_shape=frame_shape)
             for j in range(ny) for i in range(nx)]
+
+
+def sees_cube(view: HeadModel, window: Window, cube: CubePlacement,
+              margin: float = 0.15 * INCH) -> bool:
+    """Whether a ray through the window's centre or a corner passes through the cube
+    (its box grown by ``margin``): that window shows the cube."""
+    c, s = math.cos(cube.yaw), math.sin(cube.yaw)
+    half = cube.size / 2 + margin
+    heights = np.linspace(cube.bottom, cube.bottom + cube.size, 7)
+    for xi, yi in ((window.x, window.y), (window.lside, window.fline),
+                   (window.rside, window.fline), (window.lside, window.lline),
+                   (window.rside, window.lline)):
+        ray = view.back_project(xi, yi)  # type: ignore[attr-defined]
+        for z in heights:
+            p = ray.intersect_z(float(z))
+            dx, dy = p[0] - cube.x, p[1] - cube.y
+            if abs(c * dx + s * dy) <= half and abs(-s * dx + c * dy) <= half:
+                return True
+    return False
 
 
 def _world(ctx: SkillContext) -> WorldModel:

@@ -13,11 +13,15 @@ params:
   y:         {type: length, default: "-1.0 in"}
   threshold: {type: length, default: "0.1 in"}
   clearance: {type: length, default: "0.5 in"}
+  margin:    {type: length, default: "0.03 in"}   # the measurement's uncertainty (see below)
 goal: {kind: placed, object: "${cube}", at: ["${x}", "${y}"], tolerance: "${threshold}"}
 steps:
-  - id: check                      # the place is on the table and empty (rule V, 5.1.6)
+  - id: task                       # an unknown cube or a place off the table: refused
+    skill: CHECK_TASK
+    args: {object: "${cube}", x: "${x}", y: "${y}"}
+  - id: check                      # the place is empty (rule V, 5.1.6)
     skill: CHECK_EMPTY
-    args: {x: "${x}", y: "${y}", size: "${world.objects[cube].size}"}
+    args: {x: "${x}", y: "${y}", size: "${world.objects[cube].size}", ignore: "${cube}"}
     guards: [V]
     on_failure:
       - match: {failure: perception.not_found}
@@ -40,26 +44,29 @@ steps:
     guards: [III, V]
   - id: feedback                   # (c)-(f)
     loop:
-      until: "err.max_abs < threshold"
-      max: 5
+      # stop only when the measured error is `margin` inside the threshold: the corner
+      # measurement is good to about 0.02 in and every correcting move adds the arm's
+      # repeatability (0.03-0.05 in), so a measured 0.099 in may truly be over 0.1 in
+      until: "err.max_abs < threshold - margin"
+      max: 6
       steps:
         - id: look                 # (c) the hand-mark: the prediction's image correction
           skill: FIND_HAND
         - id: measure              # (d)-(f) the bottom corner on the table plane
           skill: PLACE_ERROR
-          args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${threshold}"}
+          args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${threshold - margin}"}
           save: err
         - id: lift
           skill: LIFT
-          when: "err.max_abs >= threshold"
+          when: "err.max_abs >= threshold - margin"
         - id: correct              # the incremental move: never blindly repeated
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}"}
-          when: "err.max_abs >= threshold"
+          when: "err.max_abs >= threshold - margin"
         - id: redown
           skill: PUTDOWN
           args: {onto: table}
-          when: "err.max_abs >= threshold"
+          when: "err.max_abs >= threshold - margin"
   - id: release                    # rule II: only a stable cube is released
     skill: UNGRASP
     args: {opening: "2.4 in"}

@@ -15,6 +15,7 @@ params:
   offset_x:  {type: length, default: "0.125 in"}   # inward from the bottom cube's MVVF
   offset_y:  {type: length, default: "0.125 in"}   # inward from the bottom cube's SVVF
   clearance: {type: length, default: "0.5 in"}
+  margin:    {type: length, default: "0.03 in"}   # the measurement's uncertainty (see below)
 goal: {kind: stacked, object: "${top}", on: "${bottom}", offset: ["${offset_x}", "${offset_y}"],
        tolerance: "${threshold}"}
 steps:
@@ -41,8 +42,11 @@ steps:
     guards: [I, III, IV]
   - id: feedback                   # (e)-(f)
     loop:
-      until: "err.max_abs < threshold"
-      max: 5
+      # stop only when the measured error is `margin` inside the threshold: the corner
+      # measurement is good to about 0.02 in and every correcting move adds the arm's
+      # repeatability (0.03-0.05 in), so a measured 0.099 in may truly be over 0.1 in
+      until: "err.max_abs < threshold - margin"
+      max: 6
       steps:
         - id: recheck              # 6.4: locate the bottom cube again after placing on it
           skill: LOCATE_CUBE
@@ -52,19 +56,19 @@ steps:
         - id: measure              # (e)-(f) the BFTC corner against the required corner
           skill: PLACE_ERROR
           args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
-                 threshold: "${threshold}"}
+                 threshold: "${threshold - margin}"}
           save: err
         - id: lift
           skill: LIFT
-          when: "err.max_abs >= threshold"
+          when: "err.max_abs >= threshold - margin"
         - id: correct              # the incremental move: never blindly repeated
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}"}
-          when: "err.max_abs >= threshold"
+          when: "err.max_abs >= threshold - margin"
         - id: redown
           skill: PUTDOWN
           args: {onto: "${bottom}"}
-          when: "err.max_abs >= threshold"
+          when: "err.max_abs >= threshold - margin"
   - id: release                    # rule II: stable (the visual check) and c.t.c. known
     skill: UNGRASP
     args: {opening: "2.4 in"}

@@ -29,8 +29,8 @@ from pydantic import ValidationError
 
 from planexec.errors import WorldStateError
 from planexec.hw.protocols import PotReading
-from planexec.perception import camera as cm
 from planexec.perception.camera import CameraParams
+from planexec.skills.calibration import restate_point
 from planexec.units import INCH
 from planexec.world import WorldModel, WorldState
 
@@ -125,16 +125,11 @@ def restate_estimates(estimates: Any, old: CameraParams, new: CameraParams,
     redone with the ``new`` camera model: each estimate's bottom centre imaged through
     ``old`` at the head's pot readings, then back onto the same support plane through
     ``new`` (the support hypothesis, 4.1.2)."""
-    pan, tilt = cm.pots_to_angles(old, pots.pan, pots.tilt)
-    foc = cm.focus_pot_to_foc(old, pots.focus)
-    npan, ntilt = cm.pots_to_angles(new, pots.pan, pots.tilt)
-    nfoc = cm.focus_pot_to_foc(new, pots.focus)
+    reading = (pots.pan, pots.tilt, pots.focus)
     out = []
     for e in estimates:
-        h = e.z - e.size / 2
-        xi, yi = cm.project(old, (e.x, e.y, h), pan, tilt, foc)
-        p = cm.image_to_table(new, xi, yi, npan, ntilt, nfoc, height=h)
-        out.append(dataclasses.replace(e, x=float(p[0]), y=float(p[1])))
+        x, y = restate_point(old, new, (e.x, e.y, e.z - e.size / 2), reading)
+        out.append(dataclasses.replace(e, x=x, y=y))
     return tuple(out)
 
 

@@ -285,3 +285,15 @@ def test_every_corner_query_is_in_the_trace_for_the_recording(calibrated: Run) -
     found = [f for f in features if f["found"] is not None]
     assert len(found) >= cal.found
     assert all(len(f["window"]) == 4 and len(f["found"]["sides"]) == 2 for f in found)
+
+
+def test_the_cubes_ctc_are_located_again_with_the_new_model(calibrated: Run) -> None:
+    truth = calibrated.sim.truth.cube_poses()
+    for estimate in calibrated.sim.believed.objects:
+        true = truth[estimate.name].centre
+        obj = calibrated.world.object(estimate.name)
+        assert obj.ctc is not None and obj.ctc_status == "fresh"
+        before = math.hypot(estimate.x - true[0], estimate.y - true[1])
+        after = math.hypot(obj.ctc.x - true[0], obj.ctc.y - true[1])
+        assert before > 0.3 * INCH and after < 0.05 * INCH
+        assert obj.htc == obj.ctc            # WM8's first guess follows (never grasped)

@@ -58,7 +58,7 @@ from planexec.perception.predict import predict_hand_mark
 from planexec.skills.base import Skill, SkillContext
 from planexec.skills.services import services
 from planexec.units import INCH, Length
-from planexec.world import WorldModel, square_key
+from planexec.world import Pose, WorldModel, square_key
 
 log = logging.getLogger(__name__)
 
@@ -114,20 +114,47 @@ def clear_positions(positions: Sequence[tuple[float, float, float]], world: Worl
     return kept, len(positions) - len(kept)
 
 
+Pots = tuple[float, float, float]
+"""Pan, tilt and focus pot readings."""
+
+
+def centring_pots(model: CameraParams, point: Sequence[float]) -> Pots:
+    """The pot readings at which ``model`` centres and focuses on ``point`` (CAM_CENTER)."""
+    pan, tilt, rng = cm.centre_angles(model, point)
+    pan_pot, tilt_pot = cm.angles_to_pots(model, pan, tilt)
+    focus_pot = cm.foc_to_focus_pot(model, cm.foc_for_range(model.focal_length, rng))
+    return pan_pot, tilt_pot, focus_pot
+
+
+def _image(model: CameraParams, point: Sequence[float], pots: Pots) -> tuple[float, float]:
+    pan, tilt = cm.pots_to_angles(model, pots[0], pots[1])
+    return cm.project(model, point, pan, tilt, cm.focus_pot_to_foc(model, pots[2]))
+
+
 def rebase_correction(old: CameraParams, new: CameraParams, point: Sequence[float],
                       correction: tuple[float, float]) -> tuple[float, float]:
     """A stored image correction (found - predicted by ``old``, 5.1.5 b) restated for
     ``new``: at the pots that centre ``point`` with the old model the true image is
     the old prediction plus the correction, and the new model predicts it elsewhere
     by the difference of the two models there."""
-    pan, tilt, rng = cm.centre_angles(old, point)
-    foc = cm.foc_for_range(old.focal_length, rng)
-    pan_pot, tilt_pot = cm.angles_to_pots(old, pan, tilt)
-    focus_pot = cm.foc_to_focus_pot(old, foc)
-    x0, y0 = cm.project(old, point, pan, tilt, foc)
-    npan, ntilt = cm.pots_to_angles(new, pan_pot, tilt_pot)
-    xn, yn = cm.project(new, point, npan, ntilt, cm.focus_pot_to_foc(new, focus_pot))
+    pots = centring_pots(old, point)
+    x0, y0 = _image(old, point, pots)
+    xn, yn = _image(new, point, pots)
     return correction[0] + x0 - xn, correction[1] + y0 - yn
+
+
+def restate_point(old: CameraParams, new: CameraParams, point: Sequence[float],
+                  pots: Pots | None = None) -> tuple[float, float]:
+    """Table x, y of a point the ``old`` model located on the plane z = point[2] (the
+    support hypothesis, 4.1.2), located again with the ``new`` model: its image
+    through the old model at ``pots`` (default: the pots that centre it), back onto the
+    same plane through the new one."""
+    pots = pots or centring_pots(old, point)
+    xi, yi = _image(old, point, pots)
+    pan, tilt = cm.pots_to_angles(new, pots[0], pots[1])
+    p = cm.image_to_table(new, xi, yi, pan, tilt, cm.focus_pot_to_foc(new, pots[2]),
+                          height=float(point[2]))
+    return float(p[0]), float(p[1])
 
 
 class SquareUpdate(_Result):
@@ -181,6 +208,36 @@ def recording_finder(ctx: SkillContext, what: str) -> Finder:
                                                else None), what=what)
         return result
     return find
+
+
+class ObjectUpdate(_Result):
+    """One object's c.t.c. (WM6) restated for a new camera model."""
+
+    object: str
+    x: float
+    y: float
+    """Table coordinates, m."""
+    stale: bool
+    """WM7 was stale (and stays so)."""
+
+
+def object_updates(old: CameraParams, new: CameraParams, world: WorldModel | None
+                   ) -> list[ObjectUpdate]:
+    """Every known c.t.c. located again with the new model: WM6 came from the old one
+    (the scene analysis, LOCATE_CUBE), and is wrong by the whole model change."""
+    out: list[ObjectUpdate] = []
+    if world is None or new is old:
+        return out
+    for obj in world.state.objects.values():
+        c = obj.ctc
+        if c is None or obj.ctc_status == "unknown":
+            continue
+        try:
+            x, y = restate_point(old, new, (c.x, c.y, c.z - obj.size / 2))
+        except ValueError:
+            continue
+        out.append(ObjectUpdate(object=obj.name, x=x, y=y, stale=obj.ctc_status == "stale"))
+    return out
 
 
 def _rig(ctx: SkillContext) -> HandMarkRig:
@@ -251,11 +308,14 @@ class PanTiltResult(_Result):
     tilt_pot: tuple[float, float]
     corrections: list[SquareUpdate]
     """The WM2/WM3 updates made after success."""
+    objects: list[ObjectUpdate]
+    """The c.t.c. (WM6) restated for the new model after success."""
 
 
 class CALIBRATE_PAN_TILT(Skill):
     """Pan/tilt calibration updating from the hand-mark (4.4): replaces the run's camera
-    model; WM2/WM3 := the measured corrections (stored ones restated for the new model).
+    model; WM2/WM3 := the measured corrections (stored ones restated for the new model);
+    WM6 of every object located again with the new model.
 
     Needs an empty hand (failure ``guard``, rule ``hand_empty``) and at least three
     positions clear of known objects (rule ``clear_table``). Fails with
@@ -292,7 +352,8 @@ class CALIBRATE_PAN_TILT(Skill):
             before=update.before, fitted=update.fitted, accepted=accepted,
             pan_pot=(p.pan_pot_offset, p.pan_pot_scale),
             tilt_pot=(p.tilt_pot_offset, p.tilt_pot_scale),
-            corrections=square_updates(update, ctx.world))
+            corrections=square_updates(update, ctx.world),
+            objects=object_updates(update.old, update.params, ctx.world))
         ctx.record("calibration", what="pan_tilt", **update.report(), accepted=accepted,
                    model=update.params.model_dump())
         log.info("pan/tilt updating: %d of %d corners, %.2f -> %.2f raster units%s",
@@ -305,6 +366,12 @@ class CALIBRATE_PAN_TILT(Skill):
         assert isinstance(result, PanTiltResult)
         for c in result.corrections:
             world.set_square_correction(c.square[0], c.square[1], c.dx, c.dy)
+        for o in result.objects:
+            was = world.object(o.object).ctc
+            assert was is not None
+            world.set_ctc(o.object, Pose(x=o.x, y=o.y, z=was.z, yaw=was.yaw))
+            if o.stale:
+                world.mark_ctc_stale(o.object)
 
 
 # -------------------------------------------------------------- CALIBRATE_FOCUS

@@ -101,6 +101,8 @@ class CubeFound(BaseModel):
     corner_y: float
     moved: float
     """Horizontal distance from the c.t.c. believed before (a bump shows here)."""
+    yaw: float | None = None
+    """The yaw found (a dropped cube), else None: the believed yaw is kept."""
 
 
 # ------------------------------------------------------------------ helpers
@@ -253,63 +255,138 @@ class LocateTopEdges(Skill):
 
 
 def _store_found(args: BaseModel, result: BaseModel | None, world: WorldModel) -> None:
-    assert isinstance(args, LocateArgs) and isinstance(result, CubeFound)
-    obj = world.object(args.object)
+    assert isinstance(result, CubeFound)
+    name: str = args.object  # type: ignore[attr-defined]
+    obj = world.object(name)
     yaw = obj.ctc.yaw if obj.ctc is not None else (obj.htc.yaw if obj.htc else 0.0)
-    world.set_ctc(args.object, Pose(x=result.x, y=result.y, z=result.z, yaw=yaw))
+    if result.yaw is not None:
+        yaw = fold_yaw(result.yaw)
+    world.set_ctc(name, Pose(x=result.x, y=result.y, z=result.z, yaw=yaw))
 
 
 # ----------------------------------------------------------------- LOCATE_CUBE
 
 
-class LocateCube(Skill):
-    """LOCATE_CUBE(object) -> x, y, z, corner_x, corner_y, moved (6.4: "locate the bottom
-    cube again each time after the top cube was placed on it").
+class LocateCubeArgs(_Args):
+    object: str
+    """The cube to locate."""
+    dropped: bool = False
+    """The cube slipped out of the hand during a move (``hardware.grip_slipped``): look
+    for it on the table along the way from where it was to under the hand."""
 
-    Finds the cube's nearest bottom vertex (the corner its MVVF and SVVF bottom
-    edges make against its support) near the prediction from its last known
-    position (WM6, even if stale, else WM8), searching a little wider, and puts it
-    on the support plane (support hypothesis). After success WM6 := the position
-    found (WM7 fresh). A cube lying elsewhere than the search reaches fails with
-    ``perception.not_found``: the plan then knows it lost the cube. Idempotent.
+
+DROP_STEP = 0.8 * INCH
+"""Spacing of the places LOCATE_CUBE(dropped) looks at along the carry."""
+
+
+class LocateCube(Skill):
+    """LOCATE_CUBE(object, dropped=false) -> x, y, z, corner_x, corner_y, moved (6.4:
+    "locate the bottom cube again each time after the top cube was placed on it").
+
+    Finds the cube's near bottom vertex (the corner its MVVF and SVVF bottom edges
+    make against its support) near the prediction from its last known position
+    (WM6, even if stale, else WM8), searching wider than PLACE_ERROR, and puts it on
+    the support plane (support hypothesis). With ``dropped`` (a slip during a carry)
+    it looks on the table at points along the way from the cube's last position to
+    the hand, takes the cube's yaw from the corner's sides, and after success
+    records that the hand no longer holds it (WM12, WM4 and WM1 cleared, WM10 :=
+    table, WM11 := stable: it rests on the table). After success WM6 := the position
+    found (WM7 fresh). A cube not found fails with ``perception.not_found``: the
+    plan then knows it lost the cube. Idempotent (it only looks).
     """
 
     name = "LOCATE_CUBE"
-    Args = LocateArgs
+    Args = LocateCubeArgs
     Result = CubeFound
     idempotent = True
     failure_codes = (FeatureNotFound,)
 
     def command(self, args: BaseModel, ctx: SkillContext) -> CubeFound:
-        assert isinstance(args, LocateArgs)
+        assert isinstance(args, LocateCubeArgs)
         world = _world(ctx)
         obj = world.object(args.object)
-        if world.held == args.object and obj.firmly_held:
+        if world.held == args.object and obj.firmly_held and not args.dropped:
             raise SkillError(f"{args.object} is in the hand; LOCATE_CUBE finds cubes at rest")
-        cube = believed_cube(obj)
-        bottom = support_height(world, obj.support) if obj.support else cube.bottom
-        cube = CubePlacement(cube.x, cube.y, bottom, cube.size, cube.yaw)
+        last = believed_cube(obj)
+        if args.dropped:
+            bottom = 0.0
+            hand = ctx.arm.hand_pose()
+            span = math.hypot(hand.x - last.x, hand.y - last.y)
+            n = max(1, math.ceil(span / DROP_STEP))
+            guesses = [CubePlacement(hand.x + (last.x - hand.x) * k / n,
+                                     hand.y + (last.y - hand.y) * k / n, 0.0, last.size,
+                                     last.yaw) for k in range(n + 1)]
+        else:
+            bottom = support_height(world, obj.support) if obj.support else last.bottom
+            guesses = [CubePlacement(last.x, last.y, bottom, last.size, last.yaw)]
         camera = services(ctx).camera
-        corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
-        view = camera.center(corner3)
-        predicted = vertex_prediction(view, cube, "bottom")
-        feature, reads = seek_vertex(ctx.camera, predicted, search=RELOCATE_SEARCH,
-                                     max_off=RELOCATE_OFF_PX)
-        _record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
-                        None if feature is None else feature.vertex, reads)
+        reads = 0
+        for cube in guesses:
+            corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
+            view = camera.center(corner3)
+            predicted = vertex_prediction(view, cube, "bottom")
+            feature, n_read = seek_vertex(ctx.camera, predicted, search=RELOCATE_SEARCH,
+                                          max_off=RELOCATE_OFF_PX)
+            reads += n_read
+            _record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
+                            None if feature is None else feature.vertex, n_read)
+            if feature is not None:
+                break
         if feature is None:
-            raise FeatureNotFound(f"the bottom corner of {args.object} is not where it was "
-                                  "believed to be", reason="corner_not_found",
+            raise FeatureNotFound(f"the bottom corner of {args.object} was not found where "
+                                  "it was believed to be", reason="corner_not_found",
                                   object=args.object, windows_read=reads,
-                                  predicted=list(predicted.vertex))
-        at = camera.state.back_project(*feature.vertex).intersect_z(bottom)
+                                  looked_at=[[c.x, c.y] for c in guesses])
+        at = view.back_project(*feature.vertex).intersect_z(bottom)
+        yaw = cube.yaw
+        if args.dropped:  # the fall may have turned it: the yaw of the corner's sides
+            yaw = side_yaw(view, feature, bottom, cube.yaw)
+            cube = CubePlacement(cube.x, cube.y, bottom, cube.size, yaw)
+            predicted = vertex_prediction(view, cube, "bottom")
         x, y = centre_from_corner(cube, np.asarray(predicted.point), at)
         return CubeFound(x=x, y=y, z=bottom + cube.size / 2, corner_x=float(at[0]),
-                         corner_y=float(at[1]), moved=math.hypot(x - cube.x, y - cube.y))
+                         corner_y=float(at[1]), moved=math.hypot(x - last.x, y - last.y),
+                         yaw=yaw)
 
     def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
+        assert isinstance(args, LocateCubeArgs) and isinstance(result, CubeFound)
+        name = args.object
+        if args.dropped:
+            if world.object(name).firmly_held:
+                world.set_firmly_held(name, False)
+            world.set_in_hand(name, None)
+            if world.held == name:
+                world.clear_held()
+            _clear_supporting(world, name)
+            world.set_support(name, TABLE)
+            world.set_stable(name, True)
+            if world.object(name).htc_known:  # an old h.t.c. would send the arm astray
+                world.set_htc(name, Pose(x=result.x, y=result.y, z=result.z,
+                                         yaw=fold_yaw(result.yaw or 0.0)))
         _store_found(args, result, world)
+
+
+def _clear_supporting(world: WorldModel, name: str) -> None:
+    """WM9 of whatever still points at ``name`` cleared (it fell off)."""
+    for other in list(world.state.objects.values()):
+        if other.supports == name:
+            world.set_supported(other.name, None)
+
+
+def side_yaw(view: HeadModel, feature: Feature, height: float, guess: float) -> float:
+    """A cube's yaw from a found corner of its bottom (or top) face: the sides' image
+    directions put on the plane z = ``height``; the face direction nearest ``guess``."""
+    v = np.asarray(feature.vertex)
+    ray = view.back_project  # type: ignore[attr-defined]
+    p0 = ray(*v).intersect_z(height)
+    angles = []
+    for side in feature.sides:
+        p1 = ray(*(v + 8.0 * np.asarray(side))).intersect_z(height)
+        angles.append(math.atan2(p1[1] - p0[1], p1[0] - p0[0]))
+    # both sides are face directions: fold each to the nearest multiple of 90 deg of guess
+    folded = [guess + math.remainder(a - guess, math.pi / 2) for a in angles]
+    return float(np.mean(folded))
 
 
 # ----------------------------------------------------------------- PLACE_ERROR

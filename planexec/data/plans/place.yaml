@@ -36,6 +36,13 @@ steps:
       x: "${x}"
       y: "${y}"
       z: "${0.75 * world.objects[cube].size + clearance}"
+    on_failure:
+      # the cube slipped out on the way: find it, grasp it again, carry again
+      - match: {failure: hardware.grip_slipped}
+        action: recover
+        plan: regrasp_dropped
+        args: {cube: "${cube}", threshold: "${threshold}"}
+        then: retry
   - id: corrections                # 5.1.5 b: the hand-mark over the place (rule III)
     skill: FIND_HAND
   - id: down                       # (b) PUTDOWN on the table

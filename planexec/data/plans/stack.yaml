@@ -34,6 +34,13 @@ steps:
     args:
       object: "${bottom}"
       above: "${world.objects[bottom].size / 4 + 0.75 * world.objects[top].size + clearance}"
+    on_failure:
+      # the cube slipped out on the way: find it, grasp it again, carry again
+      - match: {failure: hardware.grip_slipped}
+        action: recover
+        plan: regrasp_dropped
+        args: {cube: "${top}", threshold: "${threshold}"}
+        then: retry
   - id: corrections                # 5.1.5 b: the hand-mark over the bottom cube (rule III)
     skill: FIND_HAND
   - id: down                       # (d) PUTDOWN on the bottom cube

@@ -151,6 +151,7 @@ def run_trial(job: tuple[str, int, str, float, float]) -> dict[str, Any]:
         run = run_judged(plan, rig, seed=seed)
     except Exception as exc:  # a crash is a result too: report it, do not lose the bench
         return {"task": task, "seed": seed, "outcome": "crash", "status": "crash",
+                "root": f"crash {type(exc).__name__}", "failed_step": None,
                 "why": f"{type(exc).__name__}: {exc}", "wall_s": time.perf_counter() - t0,
                 "loops": [], "error_in": None}
     data = run.data

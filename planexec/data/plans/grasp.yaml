@@ -5,6 +5,7 @@ doc: >
   fingers over the cube, lower them, then the feedback loop: close with the touch
   sensors, find the hand-mark, measure the hand's error against the touch plane,
   and while it is not under the threshold open and correct; then grip.
+goal: {kind: grasped, object: "${cube}", tolerance: "${threshold}"}
 params:
   cube:      {type: object, default: A}
   threshold: {type: length, default: "0.1 in"}

@@ -347,23 +347,22 @@ class EdgeImage:
     """A window's intensities with running sums along its rows and its columns, made
     once per window: the span sums :func:`edge_samples` needs are two lookups each.
 
-    ``table`` holds the row sums (row i up to column j at i (w + 1) + j), then the
-    column sums from ``col_base``, then zeros, so that the lookups of spans masked
-    off (which may fall anywhere near the window, negative indices included) need no
-    clipping."""
+    ``table`` holds the running sum of the samples in row order (the sum of the first
+    k at k: a span of a row is the difference of two entries), then, from
+    ``col_base``, the same in column order, then zeros, so that the lookups of spans
+    masked off (which may fall anywhere near the window, negative indices included)
+    need no clipping. The sums of 4-bit integers are exact."""
 
     __slots__ = ("shape", "table", "col_base")
 
     def __init__(self, values: npt.ArrayLike) -> None:
         v = np.asarray(values)
         h, w = self.shape = v.shape
-        self.col_base = h * (w + 1)
-        pad = 8 * (h + w) + 64
-        self.table = np.zeros(2 * self.col_base + w + h + pad)
-        v.cumsum(axis=1, out=self.table[:self.col_base].reshape(h, w + 1)[:, 1:])
-        v.T.cumsum(axis=1,
-                  out=self.table[self.col_base:self.col_base + w * (h + 1)].reshape(
-                      w, h + 1)[:, 1:])
+        n = h * w
+        self.col_base = n + 1
+        self.table = np.zeros(2 * n + 2 + 8 * (h + w) + 64)
+        v.ravel().cumsum(out=self.table[1:n + 1])
+        v.T.ravel().cumsum(out=self.table[n + 2:2 * n + 2])
 
 
 def as_edge_image(values: npt.ArrayLike | EdgeImage) -> EdgeImage:
@@ -455,10 +454,10 @@ def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
             # Along = the scanned index (row for steep sides), across = the span index.
             if steep:
                 da, a_c, b_c, db, n_along, n_across, sgn, base, stride = (
-                    dy, cy, cx, dx, h, w, sign, 0, w + 1)
+                    dy, cy, cx, dx, h, w, sign, 0, w)
             else:
                 da, a_c, b_c, db, n_along, n_across, sgn, base, stride = (
-                    dx, cx, cy, dy, w, h, -sign, img.col_base, h + 1)
+                    dx, cx, cy, dy, w, h, -sign, img.col_base, h)
             if abs(da) < SCAN_MIN:
                 continue
             counts[k] += 1

@@ -19,9 +19,11 @@ from sim_scenes import scene
 from planexec import memory
 from planexec.errors import WorldStateError
 from planexec.hw.sim import Simulator
+from planexec.perception.calibration import model_disagreement
 from planexec.units import INCH
 from planexec.world import ObjectState, Pose, WorldModel
 
+CALIBRATE = Path(__file__).resolve().parents[1] / "planexec" / "data" / "plans" / "calibrate.yaml"
 FIELD_SEED = 4
 """A coordination error of about 0.33 in at cube A: the first grasp needs a correction."""
 
@@ -170,3 +172,46 @@ def test_stacking_on_a_cube_grasped_in_an_earlier_run_starts_closer(
     assert after.first_error("STACK/feedback/measure") < 0.1 \
         < alone.first_error("STACK/feedback/measure")
     assert after.loops_of("STACK/feedback") < alone.loops_of("STACK/feedback")
+
+
+# --------------------------------------------- a calibrated camera model persists
+
+
+@pytest.fixture(scope="module")
+def after_calibration(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
+    """calibrate.yaml on a drifted camera (no arm error field), then GRASP_RELEASE from
+    the state it saved, and GRASP_RELEASE from nothing, on fresh simulators."""
+    folder = tmp_path_factory.mktemp("calibrated")
+    data = scene()
+    data["camera"]["drift"] = {"pan_pot_offset": "12 mrad", "tilt_pot_offset": "-10 mrad"}
+    data["arm"]["error_field"] = {"max": 0.0, "z_max": 0.0}
+    scene_file = folder / "scene.yaml"
+    scene_file.write_text(yaml.safe_dump(data), encoding="utf-8")
+    plan = folder / "grasp_release.yaml"
+    plan.write_text(GRASP_RELEASE, encoding="utf-8")
+    state = folder / "world.json"
+    calibrate = run_once(CALIBRATE, scene_file, 5, state, folder / "calibrate.jsonl",
+                         ("-p", "focus=false"))
+    camera = memory.load_camera(memory.camera_path(state))
+    grasp = run_once(plan, scene_file, 6, state, folder / "grasp.jsonl")
+    alone = run_once(plan, scene_file, 6, folder / "nothing.json", folder / "alone.jsonl")
+    return {"calibrate": calibrate, "camera": camera, "grasp": grasp, "alone": alone,
+            "sim": Simulator.from_scene(data, seed=6)}
+
+
+def test_the_calibrated_camera_model_is_saved_with_the_world_state(
+        after_calibration: dict[str, object]) -> None:
+    assert after_calibration["calibrate"].exit_code == 0
+    camera = after_calibration["camera"]
+    sim = after_calibration["sim"]
+    assert camera is not None
+    assert model_disagreement(sim.believed.camera, sim.truth.camera_params()) > 15
+    assert model_disagreement(camera, sim.truth.camera_params()) < 1.5
+
+
+def test_the_next_run_sees_the_cubes_through_the_calibrated_model(
+        after_calibration: dict[str, object]) -> None:
+    grasp, alone = after_calibration["grasp"], after_calibration["alone"]
+    assert grasp.exit_code == 0 and alone.exit_code == 0
+    assert grasp.first_error_in < 0.1 < alone.first_error_in
+    assert grasp.corrections < alone.corrections

@@ -167,3 +167,30 @@ def test_record_needs_the_simulator(tmp_path, capsys):
     plan = _write(tmp_path, "noop.yaml", "plan: N\nsteps: [{skill: NOOP}]\n")
     assert main(["run", plan, "--hardware", "none", "--record", str(tmp_path / "r")]) == 2
     assert "--record needs the simulator" in capsys.readouterr().err
+
+
+MISPLACE = """\
+plan: MISPLACE
+params:
+  cube: {type: object, default: A}
+goal: {kind: placed, object: "${cube}", at: ["-3.0 in", "-1.0 in"]}
+steps:
+  - plan: grasp
+    args: {cube: "${cube}"}
+  - skill: MOVETO
+    args: {x: "-4.5 in", y: "-1.0 in", z: "${0.75 * world.objects[cube].size + 0.0127}"}
+  - skill: PUTDOWN
+    args: {onto: table}
+  - skill: UNGRASP
+"""
+
+
+def test_a_plan_that_claims_a_goal_it_did_not_reach_is_e(tmp_path, capsys):
+    plan = _write(tmp_path, "misplace.yaml", MISPLACE)  # puts A 1.5 in from its goal
+    report = tmp_path / "r.json"
+    assert main(["run", plan, "-q", "--report", str(report)]) == 0  # the plan succeeded...
+    r = json.loads(report.read_text())
+    assert r["outcome"] == "e"  # ...but the truth says otherwise
+    assert r["truth"]["goal_holds"] is False
+    assert abs(r["truth"]["absolute_error_in"][0] + 1.5) < 0.3
+    assert "outcome (e)" in capsys.readouterr().out

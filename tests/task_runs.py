@@ -6,20 +6,19 @@ the simulator's truth to score it, as a test may.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from planexec.exec import MemorySink
 from planexec.exec.hardware import Rig, world_from_believed
 from planexec.hw.sim import Simulator
 from planexec.plan import load_plan
 from planexec.skills.base import Hardware
 from planexec.trial import JudgedRun, run_judged
-from planexec.units import INCH
 
-PLANS = Path(__file__).resolve().parents[1] / "planexec" / "data" / "plans"
+DATA = Path(__file__).resolve().parents[1] / "planexec" / "data"
+PLANS = DATA / "plans"
+DEFAULT = DATA / "scenes" / "default.yaml"
 
 
 def rig_for(scene: Any, seed: int = 0, faults: Any = None) -> Rig:
@@ -30,39 +29,42 @@ def rig_for(scene: Any, seed: int = 0, faults: Any = None) -> Rig:
     return Rig(hw, world_from_believed(sim.believed.objects), sim.believed, sim)
 
 
-def judged(plan: str, scene: Any, seed: int = 0, faults: Any = None,
-           **params: str) -> tuple[JudgedRun, Rig]:
-    """Run the bundled ``plan`` (e.g. "stack") with ``-p`` style parameters, judged."""
+def judged(plan: str, scene: Any, seed: int = 0, faults: Any = None, *,
+           forget: tuple[str, ...] = (), **params: str) -> tuple[JudgedRun, Rig]:
+    """Run the bundled ``plan`` (e.g. "stack") with ``-p`` style parameters, judged.
+    ``forget``: objects the robot's scene analysis missed (not in its world model)."""
     rig = rig_for(scene, seed, faults)
-    loaded = load_plan(PLANS / f"{plan}.yaml", params)
-    return run_judged(loaded, rig, seed=seed), rig
+    if forget:
+        with rig.world.transaction("test", "start"):
+            for name in forget:
+                rig.world.remove_object(name)
+    loaded = load_plan(PLANS / f"{plan}.yaml", overrides=params)
+    sink = MemorySink()
+    run = run_judged(loaded, rig, seed=seed, sinks=[sink])
+    run.records = sink.records  # type: ignore[attr-defined]
+    return run, rig
 
 
-def camera_frame_point(sim: Any, x: float, y: float) -> tuple[float, float]:
-    """The true table point the robot's camera model calls (x, y): the believed camera
-    at the head its pots give images (x, y, 0) where the true camera images this point
-    (4.1.2: the c.t.c. are the reference). Truth: for scoring only."""
-    from planexec.perception import camera as cm
-
-    believed = sim.believed.camera
-    true = sim.truth.camera_params()
-    pan, tilt, foc = sim.truth.camera_head()
-    pots = sim.camera.read_pots(40)
-    bpan, btilt = cm.pots_to_angles(believed, pots.pan, pots.tilt)
-    bfoc = cm.focus_pot_to_foc(believed, pots.focus)
-    xi, yi = cm.project(believed, (x, y, 0.0), bpan, btilt, bfoc)
-    p = cm.image_to_table(true, xi, yi, pan, tilt, foc, height=0.0)
-    return float(p[0]), float(p[1])
+def skills_called(run: JudgedRun) -> list[tuple[str, str]]:
+    """(step path, skill) of every skill step the run started, in order."""
+    return [(r["step"], r["skill"]) for r in run.records  # type: ignore[attr-defined]
+            if r.get("kind") == "step_start" and "skill" in r]
 
 
-def centre_in(sim: Any, name: str) -> np.ndarray:
-    """A cube's true centre, inches."""
-    return np.asarray(sim.truth.cube_poses()[name].centre) / INCH
+MOVES = frozenset({"move_to", "move_incremental", "move_down_until_force", "lift",
+                   "open_to", "close_until_touch", "grip"})
 
 
-def inches(v: Any) -> str:
-    return ", ".join(f"{c / INCH:+.3f}" for c in v)
+def arm_and_hand_commands(run: JudgedRun) -> list[str]:
+    """The motion commands sent to the arm and the hand (the trace's hardware records)."""
+    return [f"{r['part']}.{r['command']}" for r in run.records  # type: ignore[attr-defined]
+            if r.get("kind") == "hardware" and r.get("command") in MOVES]
 
 
-def yaw_deg(sim: Any, name: str) -> float:
-    return math.degrees(sim.truth.cube_poses()[name].yaw)
+def two_cubes(a: tuple[str, str, str], b: tuple[str, str, str]) -> dict[str, Any]:
+    """The default scene with A and B at (x, y, yaw) given as quantities."""
+    from sim_scenes import cube, scene
+
+    return scene(objects=[
+        cube("A", "1.25 in", a[0], a[1], yaw=a[2], faces=[0.62, 0.50, 0.70, 0.82, 0.95, 0.30]),
+        cube("B", "1.50 in", b[0], b[1], yaw=b[2], faces=[0.58, 0.46, 0.66, 0.76, 0.90, 0.28])])

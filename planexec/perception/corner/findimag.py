@@ -109,11 +109,14 @@ def input_check(window: Window, frame_shape: tuple[int, int]) -> str | None:
     return None
 
 
-def recenter(v: tuple[float, float], window: Window) -> Window | None:
+def recenter(v: tuple[float, float], window: Window,
+             origin: tuple[int, int] | None = None) -> Window | None:
     """RECENTER (3.2.2): the window centred on the vertex (or a line's midpoint) when it
-    is farther than 1/8 of the window dimension from the centre, else None."""
-    cx = window.lside + (window.width - 1) / 2.0
-    cy = window.fline + (window.height - 1) / 2.0
+    is farther than 1/8 of the window dimension from the centre, else None.
+    ``origin`` is the window's, when the caller has it."""
+    ox, oy = origin or window.origin
+    cx = ox + (window.width - 1) / 2.0
+    cy = oy + (window.height - 1) / 2.0
     if (abs(v[0] - cx) > window.width * RECENTER_FRACTION
             or abs(v[1] - cy) > window.height * RECENTER_FRACTION):
         return Window(v[0], v[1], window.width, window.height)
@@ -197,7 +200,8 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
             note(FindFailure.INTENSITY_MISMATCH)
             continue
         kind_ok = feat.is_line == (query.kind == "line")
-        moved = recenter(feat.vertex, window) if may_recenter and (kind_ok or searching) else None
+        moved = (recenter(feat.vertex, window, (ox, oy))
+                 if may_recenter and (kind_ok or searching) else None)
         if moved is not None:                                        # RECENTER
             tr.outcome = "recenter"
             return moved

@@ -378,6 +378,45 @@ def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot, moving: str | 
     return False
 
 
+TABLE_HALF = 20.0 * INCH
+"""The table spans x, y in [-20 in, 20 in] (hw/geometry.py)."""
+
+
+def required_centre(goal: GoalSpec, end: TruthSnapshot) -> tuple[float, float] | None:
+    """stacked: where the top cube's centre must be for the goal (its near corner at the
+    required corner, faces parallel to the bottom cube's), or None."""
+    top, bottom = end.cubes.get(goal.object or ""), end.cubes.get(goal.on or "")
+    if goal.kind != "stacked" or top is None or bottom is None:
+        return None
+    n1, n2 = visible_normals(bottom, end.camera_xy)
+    bx, by = near_corner(bottom, end.camera_xy)
+    o1, o2 = goal.offset
+    h = top.size / 2
+    return (bx - (o1 + h) * n1[0] - (o2 + h) * n2[0], by - (o1 + h) * n1[1] - (o2 + h) * n2[1])
+
+
+def _rejection_confirmed(goal: GoalSpec | None, end: TruthSnapshot) -> bool:
+    """Whether a task refused before the arm moved is truly impossible in this world: an
+    object that is not there, a place off the table, a cube that would not stand."""
+    if goal is None:
+        return False
+    named = [n for n in (goal.object, goal.on, goal.into) if n is not None]
+    if any(n not in end.cubes for n in named):
+        return True
+    if goal.kind == "placed" and goal.at is not None and goal.object is not None:
+        half = TABLE_HALF - end.cubes[goal.object].size / 2
+        return abs(goal.at[0]) > half or abs(goal.at[1]) > half
+    centre = required_centre(goal, end)
+    if centre is not None:  # its centre of mass must lie over the bottom cube's top face
+        bottom = end.cubes[goal.on or ""]
+        n1, n2 = visible_normals(bottom, end.camera_xy)
+        d = (centre[0] - bottom.centre[0], centre[1] - bottom.centre[1])
+        reach = bottom.size / 2
+        return (abs(d[0] * n1[0] + d[1] * n1[1]) >= reach
+                or abs(d[0] * n2[0] + d[1] * n2[1]) >= reach)
+    return False
+
+
 NOT_JUSTIFIED = ("skill_error",)
 """Root causes that never justify quitting: a skill's own bug (an exception)."""
 
@@ -402,6 +441,8 @@ def classify(status: str, chain: Sequence[Mapping[str, Any]], goal: GoalSpec | N
     if disturbed:
         why = "; ".join(disturbed)
         return Outcome.D, f"the plan {status} ({code}) and knew the state is wrong: {why}"
+    if code == "rejected" and _rejection_confirmed(goal, end):
+        return Outcome.B, f"it refused an impossible task ({root.get('message')})"
     if code.startswith("guard") and _guard_confirmed(root, end, goal.object):
         rule = (root.get("details") or {}).get("rule")
         return Outcome.B, f"a guard rule ({rule}) the scene violates stopped it"
@@ -449,4 +490,5 @@ class Evaluator:
 
 __all__ = ["CubeTruth", "Evaluator", "GoalCheck", "Outcome", "TruthSnapshot", "Verdict",
            "camera_frame_point", "check_calibration", "check_goal", "classify",
+           "required_centre",
            "disturbances", "near_corner", "observe", "visible_normals"]

@@ -179,6 +179,24 @@ def test_b_rule_v_only_when_a_cube_truly_lies_at_the_place(place, expected):
     assert verdict("failed", end, goal=goal, chain=chain, start=end) == expected
 
 
+@pytest.mark.parametrize(("goal", "expected"), [
+    (GoalSpec("stacked", object="Z", on="B"), Outcome.B),
+    (GoalSpec("stacked", object="A", on="B", offset=(1.5 * INCH, 0.125 * INCH)), Outcome.B),
+    (GoalSpec("placed", object="A", at=(25 * INCH, 0.0)), Outcome.B),
+    (GoalSpec("stacked", object="A", on="B", offset=(0.5 * INCH, 0.125 * INCH)), Outcome.C),
+], ids=["unknown-object", "would-not-stand", "off-the-table", "possible-after-all"])
+def test_a_refused_task_is_b_only_when_it_is_truly_impossible(goal, expected):
+    end = snap(b=(0.0, 0.0, B / 2))
+    chain = [{"type": "TaskRejected", "code": "rejected", "message": "no"}]
+    assert verdict("failed", end, goal=goal, chain=chain, start=end) == expected
+
+
+def test_the_required_centre_of_a_centred_stack_is_the_bottom_cubes_centre():
+    from planexec.evaluator import required_centre
+
+    assert required_centre(STACK, on_b()) == pytest.approx((0.0, 0.0), abs=1e-12)
+
+
 def test_no_goal_no_outcome():
     assert classify("succeeded", [], None, None, [], [], START)[0] is None
 

@@ -1,0 +1,94 @@
+"""STACK (thesis 5.4) end to end on the DART simulator: the real plan, judged by the
+evaluator against truth (the robot's side never sees it)."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import pytest
+from task_runs import DEFAULT, arm_and_hand_commands, judged, skills_called, two_cubes
+
+from planexec.units import INCH
+
+TOL = 0.1 * INCH
+
+
+def within(err: tuple[float, float] | None, tol: float = TOL) -> bool:
+    return err is not None and abs(err[0]) < tol and abs(err[1]) < tol
+
+
+def test_stack_on_the_default_scene_in_well_under_ten_seconds() -> None:
+    wall = time.perf_counter()
+    run, rig = judged("stack", DEFAULT, seed=0)
+    wall = time.perf_counter() - wall
+    v = run.verdict
+    assert str(v.outcome) == "a", v.reason
+    assert within(v.check.error)
+    assert wall < 10.0
+    world = rig.world
+    a, b = world.object("A"), world.object("B")
+    # PUTDOWN: WM9 of B, WM10 of A; the visual check made A stable (rule II) to release it
+    assert (b.supports, a.support, a.stable, world.held) == ("A", "B", True, None)
+    assert a.ctc_status == "fresh" and b.ctc_status == "fresh"
+    called = [s for _, s in skills_called(run)]
+    grip = called.index("GRIP")
+    # 5.4 b before the carry (c); FIND_HAND over B (rule III) before PUTDOWN (d)
+    assert called[grip + 1:grip + 5] == ["LOCATE_TOP_EDGES", "MOVETO", "FIND_HAND", "PUTDOWN"]
+    assert run.data["loops"]["STACK/feedback"] <= 3
+
+
+@pytest.mark.parametrize(("a", "b"), [
+    (("-4 in", "3 in", "25 deg"), ("3 in", "-2 in", "-35 deg")),
+    (("2 in", "-3 in", "-15 deg"), ("-2.5 in", "4 in", "40 deg")),
+], ids=["A-back-left-B-front-right", "A-front-right-B-back-left"])
+def test_stack_other_positions_and_yaws(a: tuple[str, str, str],
+                                        b: tuple[str, str, str]) -> None:
+    run, _ = judged("stack", two_cubes(a, b), seed=2)
+    assert str(run.verdict.outcome) == "a", run.verdict.reason
+    assert within(run.verdict.check.error)
+
+
+def test_stack_at_the_users_offsets() -> None:
+    """5.4: the corner offsets perpendicular to the bottom cube's MVVF and SVVF."""
+    run, _ = judged("stack", DEFAULT, seed=1, offset_x="0.3 in", offset_y="0.05 in")
+    assert str(run.verdict.outcome) == "a", run.verdict.reason
+    assert run.verdict.goal.offset == pytest.approx((0.3 * INCH, 0.05 * INCH))
+    assert within(run.verdict.check.error)
+
+
+@pytest.mark.parametrize("distance", ["0.6 in", "2.0 in"])
+def test_a_bumped_bottom_cube_is_located_again_or_the_run_fails_knowingly(
+        distance: str) -> None:
+    """6.4: the bottom cube moves when the top one is set on it; LOCATE_CUBE finds it
+    again each time, so the stack is corrected to where B now is -- never (e)."""
+    faults = {"faults": [{"kind": "cube_bump", "distance": distance}]}
+    run, rig = judged("stack", DEFAULT, seed=0, faults=faults)
+    assert [f["kind"] for f in rig.simulator.faults_injected] == ["cube_bump"]
+    outcome = str(run.verdict.outcome)
+    assert outcome != "e", run.verdict.reason
+    b = rig.simulator.truth.cube_poses()["B"].centre
+    bumped = math.hypot(b[0] - 1.5 * INCH, b[1])           # default.yaml: B at (1.5, 0) in
+    if outcome == "a":
+        # the error is judged against where B truly is now: it was found there again
+        assert bumped > 0.1 * INCH and within(run.verdict.check.error)
+        assert "STACK/feedback/recheck" in [p for p, _ in skills_called(run)]
+    else:
+        assert outcome in ("b", "d") and run.data["status"] != "succeeded"
+    if distance == "0.6 in":  # the kick slides B about 0.2 in on the rubber pad
+        assert outcome == "a", run.verdict.reason
+
+
+@pytest.mark.parametrize(("params", "words"), [
+    ({"bottom": "Q"}, "no object 'Q'"),
+    ({"bottom": "A"}, "on itself"),
+    ({"offset_x": "1.2 in"}, "stands only between"),
+], ids=["unknown-bottom", "on-itself", "would-fall"])
+def test_impossible_stacks_are_refused_before_the_arm_moves(params: dict[str, str],
+                                                           words: str) -> None:
+    run, _ = judged("stack", DEFAULT, seed=0, **params)
+    root = run.report.chain[0]
+    assert root["code"] == "rejected" and words in root["message"]
+    assert [s for _, s in skills_called(run)] == ["CHECK_TASK"]
+    assert arm_and_hand_commands(run) == []
+    assert str(run.verdict.outcome) != "e"

@@ -18,6 +18,9 @@ steps:
   - id: open                       # (a) fingers fully opened
     skill: UNGRASP
     args: {opening: "2.4 in"}
+  - id: locate                     # the cube's c.t.c. seen with the camera centred on it
+    skill: LOCATE_CUBE
+    args: {object: "${cube}"}
   - id: approach                   # (a) high over the centre, fingers parallel to the MVVF
     skill: MOVETO
     args: {object: "${cube}", above: "${clearance}"}

@@ -297,3 +297,15 @@ def test_the_cubes_ctc_are_located_again_with_the_new_model(calibrated: Run) -> 
         after = math.hypot(obj.ctc.x - true[0], obj.ctc.y - true[1])
         assert before > 0.3 * INCH and after < 0.05 * INCH
         assert obj.htc == obj.ctc            # WM8's first guess follows (never grasped)
+
+
+def test_too_few_corners_found_fails_and_keeps_the_model(tmp_path: Path) -> None:
+    sim = Simulator.from_scene(drifted_scene(pan_pot_offset="60 mrad"), seed=0)
+    plan = "plan: CAL\nsteps:\n  - {skill: CALIBRATE_PAN_TILT, args: {positions: 4, search: 0}}\n"
+    run = Run(write_plan(tmp_path, plan), sim)
+    assert run.report.failure is not None
+    assert run.report.failure["code"] == "perception.not_found"
+    assert run.report.failure["details"]["reason"] == "too_few_corners"
+    assert learned_camera(run.executor.ctx.shared) is None
+    assert services(run.executor.ctx).camera.params == sim.believed.camera
+    assert not any(sq.known for sq in run.world.state.squares.values())

@@ -9,7 +9,7 @@
   predicts with it; WM2/WM3 get the corrections the run measured (5.1.5 b).
 - CALIBRATE_FOCUS (4.5): auto-focus on the hand-mark corner at positions of varied
   range, a line fit of the focus pot against the focus equation's foc.
-- AUTOFOCUS (appendix B): AUTOFOC on the hand-mark corner or the image centre.
+- AUTOFOCUS (appendix B): AUTOFOC on the hand-mark corner.
 
 The algorithms are :mod:`planexec.perception.calibration` and
 :mod:`planexec.perception.autofocus`; this module adds what a plan step needs:
@@ -36,7 +36,7 @@ from planexec.errors import (
     IllegalCommand,
 )
 from planexec.hw.geometry import SQUARES_PER_SIDE, square_centre
-from planexec.hw.window import FRAME_SHAPE, ImageSource, Window
+from planexec.hw.window import ImageSource, Window
 from planexec.perception import camera as cm
 from planexec.perception.autofocus import AUTO_CUT_FRACTION, ModuleFocusDrive, autofocus
 from planexec.perception.calibration import (
@@ -436,10 +436,6 @@ class CALIBRATE_FOCUS(Skill):
 
 
 class AutofocusArgs(_Args):
-    at: Literal["hand", "centre"] = "hand"
-    """Where to focus (not ``on``: YAML reads a bare ``on`` as true). ``hand``: a window
-    at the lower right corner of the hand-mark facing the camera (found with the
-    corner-finder first, 4.5 b); ``centre``: the image centre."""
     interval: Length = FOCUS_INTERVAL
     """RANGINVAL: the initial range interval."""
     ncut: float = -AUTO_CUT_FRACTION
@@ -456,10 +452,12 @@ class AutofocusResult(_Result):
 
 
 class AUTOFOCUS(Skill):
-    """AUTOFOC of appendix B through the run's camera module: leaves the camera focused.
+    """AUTOFOC of appendix B on the hand-mark corner facing the camera (found with the
+    corner-finder first, 4.5 b), through the run's camera module: leaves it focused.
 
-    Fails with ``perception.focus`` (FOCFLG's reason in the details) or, for
-    ``at: hand``, ``perception.not_found`` when the hand-mark corner is not seen.
+    Centre the camera on the hand first (CENTER_CAMERA). Fails with
+    ``perception.focus`` (FOCFLG's reason in the details) or ``perception.not_found``
+    when the hand-mark corner is not seen.
     """
 
     name = "AUTOFOCUS"
@@ -471,25 +469,19 @@ class AUTOFOCUS(Skill):
         svc = services(ctx)
         module = svc.camera
         state = module.update()
-        if args.at == "centre":
-            lines, samples = FRAME_SHAPE
-            window = Window(samples // 2, lines // 2, 18, 18)
-            est = state.range
-        else:
-            pose = ctx.arm.hand_pose()
-            pred = predict_hand_mark(state, pose, ctx.hand.opening(), None, svc.hand).right
-            feature, _ = seek_corner(ctx.camera, pred, CALIBRATION_SEARCH,
-                                     recording_finder(ctx, "right lower hand-mark corner"))
-            if feature is None:
-                raise FeatureNotFound("auto-focus: the hand-mark corner is not in view",
-                                      reason="corner_not_found",
-                                      predicted=list(pred.vertex))
-            x, y = feature.vertex
-            window = Window(x - 2, y - 2, 18, 18)   # the mark's corner and its two edges
-            est = float(cm.to_camera(state.params, pred.point, state.pan, state.tilt)[2])
+        pose = ctx.arm.hand_pose()
+        pred = predict_hand_mark(state, pose, ctx.hand.opening(), None, svc.hand).right
+        feature, _ = seek_corner(ctx.camera, pred, CALIBRATION_SEARCH,
+                                 recording_finder(ctx, "right lower hand-mark corner"))
+        if feature is None:
+            raise FeatureNotFound("auto-focus: the hand-mark corner is not in view",
+                                  reason="corner_not_found", predicted=list(pred.vertex))
+        x, y = feature.vertex
+        window = Window(x - 2, y - 2, 18, 18)   # the mark's corner and its two edges
+        est = float(cm.to_camera(state.params, pred.point, state.pan, state.tilt)[2])
         result = autofocus(ModuleFocusDrive(module, ctx.camera), window, est, args.interval,
                            args.ncut).raise_if_failed()
-        ctx.record("autofocus", at=args.at, range=result.range,
-                   uncertainty=result.uncertainty, measures=result.measures)
+        ctx.record("autofocus", range=result.range, uncertainty=result.uncertainty,
+                   measures=result.measures)
         return AutofocusResult(range=result.range, uncertainty=result.uncertainty,
                                measures=result.measures)

@@ -199,6 +199,16 @@ def _follow_flat(labels: Labels, x0: int, y0: int, first_dir: int, min_points: i
 
 
 @lru_cache(maxsize=64)
+def _padded_coordinates(width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+    """Window column and row (as floats) of each padded flat index."""
+    row, col = np.divmod(np.arange((height + 2) * (width + 2)), width + 2)
+    out = ((col - 1).astype(np.float64), (row - 1).astype(np.float64))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=64)
 def _walk_tables(width: int, height: int) -> tuple[tuple[int, ...], tuple[bool, ...]]:
     """FOLLOW's step offsets in the padded flat labels, and whether each padded index
     is a window perimeter point."""
@@ -243,12 +253,13 @@ def boundaries(labels: Labels, start_corner: int, trace_lower: bool
     need = min_boundary_points(w, h)
     flat = padded(labels)
     wp = w + 2
+    col_of, row_of = _padded_coordinates(w, h)
     for x, y, step in perimeter(labels, per, start_corner, trace_lower):
         got = _follow_flat(labels, x, y, step, need, flat)
         if isinstance(got, Rejection):
             yield got
             continue
-        row, col = np.divmod(np.array(got), wp)
+        idx = np.array(got)
         nx, ny = x + DX[step], y + DY[step]
-        yield Boundary((col - 1).astype(np.float64), (row - 1).astype(np.float64),
-                       flat[(y + 1) * wp + x + 1], flat[(ny + 1) * wp + nx + 1])
+        yield Boundary(col_of[idx], row_of[idx], flat[(y + 1) * wp + x + 1],
+                       flat[(ny + 1) * wp + nx + 1])

@@ -152,7 +152,7 @@ def best_break(xs: Array, ys: Array, cum: Array | None = None) -> tuple[int, Lin
     n = len(xs)
     cum = _running_sums(xs, ys) if cum is None else cum
     at, inv, m = _breaks(n)
-    pre = cum[:, at]
+    pre = cum[:, BREAK_MARGIN - 1:n - BREAK_MARGIN]  # = cum[:, at]
     both = _lambda_min(inv, np.concatenate((pre, cum[:, -1:] - pre), axis=1))
     k = int(at[int((both[:m] + both[m:]).argmin())]) + 1
     p, tot = cum[:, k - 1].tolist(), cum[:, -1].tolist()

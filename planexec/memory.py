@@ -30,7 +30,7 @@ from pydantic import ValidationError
 from planexec.errors import WorldStateError
 from planexec.hw.protocols import PotReading
 from planexec.perception.camera import CameraParams
-from planexec.skills.calibration import restate_point
+from planexec.skills.restate import restate_point
 from planexec.units import INCH
 from planexec.world import WorldModel, WorldState
 

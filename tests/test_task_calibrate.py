@@ -27,8 +27,8 @@ from planexec.skills.calibration import (
     CLEARANCE,
     clear_positions,
     learned_camera,
-    rebase_correction,
 )
+from planexec.skills.restate import rebase_correction
 from planexec.skills.services import services
 from planexec.skills.testing import FakeArm, fake_hardware
 from planexec.units import INCH

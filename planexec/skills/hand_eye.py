@@ -78,7 +78,8 @@ class CenterArgs(_Model):
 
 class CENTER_CAMERA(Skill):
     """CAM_CENTER (A.1) on the hand-mark, a table point or an object (its best known
-    position: fresh c.t.c., else h.t.c.). Idempotent."""
+    position: fresh c.t.c., else h.t.c.). Idempotent. In YAML quote the key
+    (``{"on": A}``): a bare ``on`` is YAML 1.1 for true."""
 
     name = "CENTER_CAMERA"
     Args = CenterArgs

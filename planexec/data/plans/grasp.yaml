@@ -21,6 +21,12 @@ steps:
   - id: locate                     # the cube's c.t.c. seen with the camera centred on it
     skill: LOCATE_CUBE
     args: {object: "${cube}"}
+    on_failure:                    # not found again: go on with the estimate we have
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: keep_estimate
+        args: {cube: "${cube}"}
+        then: resume
   - id: approach                   # (a) high over the centre, fingers parallel to the MVVF
     skill: MOVETO
     args: {object: "${cube}", above: "${clearance}"}

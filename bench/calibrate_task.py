@@ -16,6 +16,10 @@ for ``no_field`` (the coordination error is the camera's, 4.4's assumption) and
 ``field`` (also the default 0.4 in arm error field: the fit absorbs part of it, so the
 model gets no closer to the truth, and the plan says so when the fit stays above 4).
 
+``drift``: no arm error, the drift scaled 1-2.5 times (about 21-52 raster units; thesis
+6.3.1: "less than 30 raster units ... will seldom fail"), 2 seeds each: the model error
+before and after (mean, max) and the share of corners found.
+
 ``calibrate_then_grasp``: worst_case.yaml (20 units of drift, 0.6 in field): GRASP of A
 alone against calibrate.yaml (max_error 30) then GRASP in one run: the first measured
 grasp error (inches, median and max) and successes. Prints one JSON object last.
@@ -70,11 +74,12 @@ def scene(name: str, **arm: Any) -> dict[str, Any]:
     return data
 
 
-def plan_case(field: bool, seeds: int) -> dict[str, Any]:
+def plan_case(field: bool, seeds: int, scale: float = 1.0) -> dict[str, Any]:
     rows = []
     for seed in range(seeds):
         data = scene("default.yaml", **({} if field else {"max": 0.0, "z_max": 0.0}))
-        data["camera"]["drift"] = {"pan_pot_offset": "12 mrad", "tilt_pot_offset": "-10 mrad"}
+        data["camera"]["drift"] = {"pan_pot_offset": f"{12 * scale} mrad",
+                                   "tilt_pot_offset": f"{-10 * scale} mrad"}
         sim = Simulator.from_scene(data, seed=seed)
         true = sim.truth.camera_params()
         t0 = time.perf_counter()
@@ -85,10 +90,12 @@ def plan_case(field: bool, seeds: int) -> dict[str, Any]:
         rows.append({"model_before": model_disagreement(sim.believed.camera, true),
                      "model_after": model_disagreement(learned, true),
                      "fitted": cals[-1]["fitted"] if cals else float("nan"),
-                     "runs": len(cals), "ok": report.ok, "wall_s": wall})
+                     "runs": len(cals), "ok": report.ok, "wall_s": wall,
+                     "found": sum(c["found"] for c in cals) / max(1, sum(c["positions"]
+                                                                         for c in cals))})
         print(f"{'field' if field else 'no_field'} seed {seed}: {rows[-1]}", file=sys.stderr)
     out = {k: round(statistics.fmean(r[k] for r in rows), 3)
-           for k in ("model_before", "model_after", "fitted", "runs")}
+           for k in ("model_before", "model_after", "fitted", "runs", "found")}
     out["model_after_max"] = round(max(r["model_after"] for r in rows), 3)
     out["ok"] = sum(r["ok"] for r in rows)
     out["wall_s"] = round(statistics.median(r["wall_s"] for r in rows), 2)
@@ -127,8 +134,9 @@ def main(seeds: int = 5) -> dict[str, Any]:
 
     with tempfile.TemporaryDirectory(prefix="planexec-calibrate-") as tmp:
         grasp = grasp_case(seeds, Path(tmp))
+    drift = {f"x{scale}": plan_case(False, 2, scale) for scale in (1.0, 1.5, 2.0, 2.5)}
     return {"seeds": seeds, "no_field": plan_case(False, seeds),
-            "field": plan_case(True, seeds), "calibrate_then_grasp": grasp}
+            "field": plan_case(True, seeds), "drift": drift, "calibrate_then_grasp": grasp}
 
 
 if __name__ == "__main__":

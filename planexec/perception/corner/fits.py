@@ -336,7 +336,7 @@ def side_levels(xs: Array, ys: Array, labels: npt.NDArray[np.int8],
 SCAN_MIN = 0.3
 """A side is scanned along rows when |dy| is at least this, along columns when |dx| is
 (both for edges within about 17-73 degrees of the axes): flatter scans blur too wide."""
-_PROBES = np.linspace(-1.0, 1.0, 7)[:, None, None]
+_PROBES = np.linspace(-1.0, 1.0, 7)[:, None]
 
 SideSpec = tuple[Line, float, tuple[float, float] | None, tuple[float, float] | None]
 """A side to sample: its line, the sign of its normal (-dy, dx) on the traced region's
@@ -377,11 +377,13 @@ def edge_samples(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
     if grid is None:
         return [(np.empty(0), np.empty(0)) for _ in specs]
     xs, ys, ok, counts = grid
+    n_at = len(xs) // sum(counts)
     out = []
     r0 = 0
     for n in counts:
-        m = ok[r0:r0 + n]
-        out.append((xs[r0:r0 + n][m], ys[r0:r0 + n][m]))
+        cut = slice(r0 * n_at, (r0 + n) * n_at)
+        m = ok[cut]
+        out.append((xs[cut][m], ys[cut][m]))
         r0 += n
     return out
 
@@ -396,8 +398,7 @@ def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
     if grid is None:
         return [((0.0, 0.0, 1.0, 0.0), 0.0, 0) for _ in specs]
     xs, ys, ok, counts = grid
-    rows = ok.shape[0]
-    mom = np.empty((6, rows, ok.shape[1]))
+    mom = np.empty((6, len(xs)))
     wgt, wx, wy = mom[0], mom[1], mom[2]
     np.copyto(wgt, ok)
     np.multiply(xs, wgt, out=wx)
@@ -405,7 +406,7 @@ def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
     np.multiply(wx, xs, out=mom[3])
     np.multiply(wx, ys, out=mom[4])
     np.multiply(wy, ys, out=mom[5])
-    per_side = (mom.reshape(6, -1) @ _side_sums(tuple(counts), ok.shape[1])).T.tolist()
+    per_side = (mom @ _side_sums(tuple(counts), len(xs) // sum(counts))).T.tolist()
     out = []
     for n, sx, sy, sxx, sxy, syy in per_side:
         if n < 1:
@@ -431,7 +432,9 @@ def _side_sums(counts: tuple[int, ...], along: int) -> Array:
 def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
                vertex: tuple[float, float] | None, levels: tuple[float, float],
                margin: float) -> tuple[Array, Array, npt.NDArray[np.bool_], list[int]] | None:
-    """Subpixel edge positions of each side, all sides and scans in one vectorised pass.
+    """Subpixel edge positions of each side, all sides and scans in one vectorised pass:
+    flat arrays of positions x, y and whether each is kept, scan after scan (each
+    max(h, w) long), and the number of scans of each side.
 
     Along each row (steep sides) or column the side crosses, the position is
     (j0 - 0.5) + the sum of the normalised intensities over a span from j0 covering
@@ -475,9 +478,12 @@ def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
                          -vy if steep else -vx, -vx if steep else -vy))
     if not rows:
         return None
+    # Every scan's parameters repeated along it: flat arrays of one shape, which numpy
+    # combines twice as fast as broadcast ones of this size.
+    n_at = max(h, w)
     (c0, slope, mid, half, n_along, base, stride, length, shift, inv, steep, probe_len,
-     own_x, own_y, oth_x, oth_y, ra, rb) = np.array(rows).T[:, :, None]
-    along = _ALONG[:, :max(h, w)]
+     own_x, own_y, oth_x, oth_y, ra, rb) = np.array(rows).T.repeat(n_at, axis=1)
+    along = _along(len(rows), n_at)
     j0 = np.ceil(c0 + along * slope)
     ok = np.abs(j0 - mid) <= half
     if h != w:
@@ -508,7 +514,12 @@ def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
     return xs, ys, ok, counts
 
 
-_ALONG = np.arange(64, dtype=np.float64)[None, :]
+@lru_cache(maxsize=64)
+def _along(scans: int, n_at: int) -> Array:
+    """The along index of every entry of ``scans`` scans of ``n_at`` entries each."""
+    out = np.tile(np.arange(n_at, dtype=np.float64), scans)
+    out.setflags(write=False)
+    return out
 
 
 def _aligned(new: tuple[float, float, float, float],

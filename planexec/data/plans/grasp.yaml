@@ -40,6 +40,9 @@ steps:
           x: "${world.objects[cube].ctc.x}"
           y: "${world.objects[cube].ctc.y}"
         then: retry
+      # the hand pressed on something (6.4, fig. 38 a): moving again would press again
+      - match: {failure: hardware.arm_stopped.opposing_force}
+        action: escalate
       # a transient stop of a planned (absolute) move: move again
       - match: {failure: hardware.arm_stopped}
         action: retry
@@ -98,3 +101,7 @@ steps:
   - id: grip                       # (f) WM1 before the close, WM12 + WM4 after success
     skill: GRIP
     args: {object: "${cube}"}
+on_failure:
+  # lowering onto the cube instead of beside it: never pressed again blindly (6.4)
+  - match: {failure: hardware.arm_stopped.opposing_force, skill: MOVETO}
+    action: escalate

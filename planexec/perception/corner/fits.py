@@ -104,8 +104,8 @@ def _two_line_distance(xs: Array, ys: Array, k: int, la: Line, lb: Line) -> floa
     # Each line as x dy - y dx = c; per-point coefficients, side a then side b.
     ca = la[0] * la[3] - la[1] * la[2]
     cb = lb[0] * lb[3] - lb[1] * lb[2]
-    coef = np.array([[la[3], -la[2], ca], [lb[3], -lb[2], cb]]).repeat((k, n - k), axis=0)
-    return float(np.abs(xs * coef[:, 0] + ys * coef[:, 1] - coef[:, 2]).sum()) / n
+    a, b, c = np.array([[la[3], lb[3]], [-la[2], -lb[2]], [ca, cb]]).repeat((k, n - k), axis=1)
+    return float(np.abs(xs * a + ys * b - c).sum()) / n
 
 
 def mean_distance(xs: Array, ys: Array, line: tuple[float, float, float, float]) -> float:
@@ -474,15 +474,16 @@ def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
             # pos = j0 + (span - hi L - 0.5 (lo - hi)) / (lo - hi), j0 = ceil(c0 + a slope)
             rows.append((b_c - reach - a_c * slope, slope, 0.5 * last, 0.5 * last + 1e-9,
                          float(n_along), base, stride, length, hi * length + 0.5 / inv, inv,
-                         float(steep), reach + 0.5, ox, oy, qx, qy,
+                         float(steep), (reach + 0.5) * steep, (reach + 0.5) * (not steep),
+                         ox, oy, qx, qy,
                          -vy if steep else -vx, -vx if steep else -vy))
     if not rows:
         return None
     # Every scan's parameters repeated along it: flat arrays of one shape, which numpy
     # combines twice as fast as broadcast ones of this size.
     n_at = max(h, w)
-    (c0, slope, mid, half, n_along, base, stride, length, shift, inv, steep, probe_len,
-     own_x, own_y, oth_x, oth_y, ra, rb) = np.array(rows).T.repeat(n_at, axis=1)
+    (c0, slope, mid, half, n_along, base, stride, length, shift, inv, steep, probe_x,
+     probe_y, own_x, own_y, oth_x, oth_y, ra, rb) = np.array(rows).T.repeat(n_at, axis=1)
     along = _along(len(rows), n_at)
     j0 = np.ceil(c0 + along * slope)
     ok = np.abs(j0 - mid) <= half
@@ -502,9 +503,8 @@ def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
         # The span, as probe points along the across axis, must clear the other side's
         # ray: squared distance |r|^2 - max(r . o, 0)^2.
         # (Probes on the leading axis: numpy reduces over it fastest.)
-        probe = _PROBES * probe_len
-        rx = rx0 + probe * steep
-        ry = ry0 + (probe - probe * steep)
+        rx = rx0 + _PROBES * probe_x
+        ry = ry0 + _PROBES * probe_y
         t = np.maximum(rx * oth_x + ry * oth_y, 0.0)
         ok &= np.minimum.reduce(rx * rx + ry * ry - t * t, axis=0) > VERTEX_CLEARANCE ** 2
         xs, ys = rx0 + vx, ry0 + vy

@@ -51,6 +51,7 @@ from planexec.perception.predict import (
     predict_corner,
 )
 from planexec.skills.base import Skill, SkillContext
+from planexec.skills.grasp_geometry import grasp_offset
 from planexec.skills.services import services
 from planexec.units import INCH, Length
 from planexec.world import TABLE, GuardSubject, ObjectState, Pose, WorldModel
@@ -576,6 +577,71 @@ class PlaceErrorSkill(Skill):
             world.set_stable(args.object, True)
 
 
+# ---------------------------------------------------------------------- LOWERED
+
+
+class LoweredArgs(_Args):
+    object: str
+    """The held cube, just put down on the holed object."""
+    into: str
+    """The holed object (its c.t.c. and size: its top)."""
+    depth: Length = Field(gt=0.0)
+    """Depth of the hole (the holed object's prototype, given by the user)."""
+    fraction: float = Field(default=0.5, gt=0.0, lt=1.0)
+    """Lowered past this share of the depth means in the hole."""
+
+
+class LoweredResult(BaseModel):
+    """How far the cube went below the holed object's top, and whether that is in."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    lowered: float
+    inside: bool
+
+
+class Lowered(Skill):
+    """LOWERED(object, into, depth, fraction=0.5) -> lowered, inside (5.4, inserting:
+    "when the top cube is placed on the bottom object we have to check how much it was
+    lowered. If it was lowered past some threshold it means that it is already in the
+    hole and can be released").
+
+    From the arm model's hand height after PUTDOWN, the grasp height and the cube size
+    (WM5) the cube's bottom; against the holed object's top (its c.t.c. and size).
+    After success, when inside: WM6 := the hole's centre at that height (the hole
+    holds it there, so its c.t.c. are known) and WM11 := stable, so rule II lets it go.
+    Idempotent: it only reads the arm."""
+
+    name = "LOWERED"
+    Args = LoweredArgs
+    Result = LoweredResult
+    idempotent = True
+
+    def command(self, args: BaseModel, ctx: SkillContext) -> LoweredResult:
+        assert isinstance(args, LoweredArgs)
+        world = _world(ctx)
+        obj, block = world.object(args.object), world.object(args.into)
+        pose = block.best_pose() or block.ctc
+        if pose is None:
+            raise SkillError(f"the position of {args.into} is unknown")
+        top = pose.z + block.size / 2
+        bottom = ctx.arm.hand_pose().z - grasp_offset(obj.size) - obj.size / 2
+        lowered = top - bottom
+        ctx.record("measurement", what="lowered", object=args.object, lowered=lowered)
+        return LoweredResult(lowered=lowered, inside=lowered > args.fraction * args.depth)
+
+    def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        assert isinstance(args, LoweredArgs) and isinstance(result, LoweredResult)
+        if not result.inside:
+            return
+        obj, block = world.object(args.object), world.object(args.into)
+        pose = block.best_pose() or block.ctc
+        assert pose is not None
+        z = pose.z + block.size / 2 - result.lowered + obj.size / 2
+        world.set_ctc(args.object, Pose(x=pose.x, y=pose.y, z=z, yaw=pose.yaw))
+        world.set_stable(args.object, True)
+
+
 # ------------------------------------------------------------------ CHECK_TASK
 
 
@@ -593,10 +659,14 @@ class CheckTaskArgs(_Args):
     """Placing: the table point for the cube's centre."""
     offset: tuple[Length, Length] = (0.0, 0.0)
     """Stacking: as PLACE_ERROR's ``offset`` (corner offsets inward from the MVVF, SVVF)."""
+    centred: bool = False
+    """Inserting: the object goes centred into ``onto``'s hole, so it must be smaller
+    (``offset`` is then ignored)."""
 
 
 class CheckTask(Skill):
-    """CHECK_TASK(object, onto=table, x, y | offset): refuse an impossible task before the
+    """CHECK_TASK(object, onto=table, x, y | offset | centred): refuse an impossible task
+    before the
     arm moves. The cubes must be in the world model and different; a table point must
     leave the cube on the table; a stacking offset must put the top cube's centre over
     the bottom cube's top face (else it would fall: rule II could never release it).
@@ -628,7 +698,13 @@ class CheckTask(Skill):
         if args.onto == args.object:
             raise TaskRejected(f"{args.object} cannot be stacked on itself")
         below = world.object(args.onto)
-        for k, o in enumerate(args.offset, start=1):
+        offset = args.offset
+        if args.centred:
+            if obj.size >= below.size:
+                raise TaskRejected(f"{args.object} ({obj.size / INCH:.2f} in) cannot go into "
+                                   f"{args.onto} ({below.size / INCH:.2f} in)")
+            offset = ((below.size - obj.size) / 2,) * 2
+        for k, o in enumerate(offset, start=1):
             centre = o + obj.size / 2
             if not STAND_MARGIN <= centre <= below.size - STAND_MARGIN:
                 raise TaskRejected(
@@ -757,4 +833,5 @@ def _world(ctx: SkillContext) -> WorldModel:
     return ctx.world
 
 
-__all__ = ["CheckEmpty", "CheckTask", "LocateCube", "LocateTopEdges", "PlaceErrorSkill"]
+__all__ = ["CheckEmpty", "CheckTask", "LocateCube", "LocateTopEdges", "Lowered",
+           "PlaceErrorSkill"]

@@ -9,7 +9,7 @@ import numpy as np
 
 from planexec.hw.geometry import HandGeometry
 from planexec.hw.sim.render import RenderBox
-from planexec.hw.sim.world import PALM_THICKNESS, Handles
+from planexec.hw.sim.world import PALM_THICKNESS, Handles, block_parts
 from planexec.units import INCH
 
 FINGER_VOLTS = 0.85
@@ -27,13 +27,16 @@ def _pose(body: object) -> tuple[np.ndarray, np.ndarray]:
 
 
 def scene_boxes(h: Handles, faces: dict[str, tuple[float, ...]], sizes: dict[str, float],
-                hand: HandGeometry, wrist_length: float) -> list[RenderBox]:
-    """The render boxes of the current world state."""
+                hand: HandGeometry, wrist_length: float,
+                holes: dict[str, tuple[float, float]] | None = None) -> list[RenderBox]:
+    """The render boxes of the current world state (a holed block: its floor and walls)."""
     out: list[RenderBox] = []
     for name, body in h.cube_bodies.items():
         c, r = _pose(body)
-        s = sizes[name] / 2
-        out.append(RenderBox(name, c, r, np.array([s, s, s]), faces[name]))  # type: ignore[arg-type]
+        hole, depth = (holes or {}).get(name, (0.0, 0.0))
+        for i, (extent, offset) in enumerate(block_parts(sizes[name], hole, depth)):
+            out.append(RenderBox(name if i == 0 else f"{name}_{i}", c + r @ np.asarray(offset),
+                                 r, np.asarray(extent) / 2, faces[name]))  # type: ignore[arg-type]
     finger_z = (hand.finger_length - 2 * hand.sensor_height) / 2
     mark_z = hand.mark_bottom - hand.sensor_height + hand.mark_height / 2
     for i, body in enumerate(h.fingers, start=1):

@@ -15,7 +15,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from planexec.errors import SceneError
 from planexec.hw.geometry import TABLE_HALF
@@ -47,6 +54,10 @@ class ObjectSpec(_Model):
     """Default: a steel cube of this size."""
     friction: float = Field(default=0.8, gt=0.0, le=3.0)
     faces: tuple[float, float, float, float, float, float] = DEFAULT_FACES
+    hole: Length | None = Field(default=None, gt=0.0)
+    """A holed block (5.4, inserting): the side of a square pocket centred in its top."""
+    hole_depth: Length = Field(default=0.5 * INCH, gt=0.0)
+    """How deep the pocket goes."""
 
     @field_validator("faces")
     @classmethod
@@ -55,9 +66,21 @@ class ObjectSpec(_Model):
             raise ValueError("face shades are video volts between 0 and 1")
         return v
 
+    @model_validator(mode="after")
+    def _pocket(self) -> ObjectSpec:
+        if self.hole is not None:
+            if self.hole > self.size - 0.2 * INCH:
+                raise ValueError("the hole must leave walls of at least 0.1 in")
+            if self.hole_depth > self.size - 0.1 * INCH:
+                raise ValueError("the hole must leave a floor of at least 0.1 in")
+        return self
+
     @property
     def kg(self) -> float:
-        return self.mass if self.mass is not None else STEEL * self.size ** 3
+        if self.mass is not None:
+            return self.mass
+        pocket = self.hole ** 2 * self.hole_depth if self.hole is not None else 0.0
+        return STEEL * (self.size ** 3 - pocket)
 
 
 class FieldSpec(_Model):

@@ -54,7 +54,9 @@ class Simulator:
         physics = PhysicsSpec(timestep=spec.physics.timestep,
                               table_friction=spec.physics.table_friction, arm=geometry)
         cubes = [CubeSpec(o.spec.name, o.spec.size, o.spec.kg, o.centre, o.spec.yaw,
-                          o.spec.friction) for o in scene.objects]
+                          o.spec.friction, o.spec.hole or 0.0,
+                          o.spec.hole_depth if o.spec.hole else 0.0) for o in scene.objects]
+        self._holes = {c.name: (c.hole, c.hole_depth) for c in cubes if c.hole > 0.0}
         self._faces = {o.spec.name: o.spec.faces for o in scene.objects}
         self._sizes = {o.spec.name: o.spec.size for o in scene.objects}
         fault_file = load_faults(faults)
@@ -93,7 +95,7 @@ class Simulator:
     def render_boxes(self) -> list[RenderBox]:
         """The boxes the eye sees, in their true poses (for the camera's renderer)."""
         return scene_boxes(self._handles, self._faces, self._sizes, HAND,
-                           self._hw.geometry.wrist_to_reference)
+                           self._hw.geometry.wrist_to_reference, self._holes)
 
     def step(self, seconds: float) -> None:
         """Let ``seconds`` of simulated time pass with the arm and hand holding."""

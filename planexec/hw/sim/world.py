@@ -54,6 +54,9 @@ class CubeSpec:
     centre: tuple[float, float, float]
     yaw: float
     friction: float
+    hole: float = 0.0
+    """Side of a square pocket centred in the top (0: a plain cube; 5.4 inserting)."""
+    hole_depth: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -247,10 +250,30 @@ def _build_cube(spec: CubeSpec) -> Any:
     _joint, body = skel.createFreeJointAndBodyNodePair(None)
     body.setName(spec.name)
     s = spec.size
-    _box(body, (s, s, s), (0.0, 0.0, 0.0), spec.friction, f"cube_{spec.name}")
+    for i, (extent, offset) in enumerate(block_parts(s, spec.hole, spec.hole_depth)):
+        _box(body, extent, offset, spec.friction, f"cube_{spec.name}" + (f"_{i}" if i else ""))
     _mass(body, spec.mass, (s, s, s))
     skel.setPositions(np.array([0.0, 0.0, spec.yaw, *spec.centre]))
     return skel
+
+
+Part = tuple[tuple[float, float, float], tuple[float, float, float]]
+
+
+def block_parts(size: float, hole: float = 0.0, depth: float = 0.0) -> list[Part]:
+    """(extent, centre offset) of the boxes a cube is made of, in its frame: one box, or
+    for a holed block the floor under the pocket and the four walls around it."""
+    if hole <= 0.0:
+        return [((size, size, size), (0.0, 0.0, 0.0))]
+    h = size / 2
+    floor = size - depth
+    wall = (size - hole) / 2
+    zc = h - depth / 2
+    return [((size, size, floor), (0.0, 0.0, -h + floor / 2)),
+            ((size, wall, depth), (0.0, -h + wall / 2, zc)),
+            ((size, wall, depth), (0.0, h - wall / 2, zc)),
+            ((wall, hole, depth), (-h + wall / 2, 0.0, zc)),
+            ((wall, hole, depth), (h - wall / 2, 0.0, zc))]
 
 
 def build(spec: PhysicsSpec, cubes: list[CubeSpec], arm_q: np.ndarray,

@@ -20,6 +20,7 @@ cause and two snapshots (:class:`TruthSnapshot`), so it is tested on hand-made c
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import re
@@ -71,6 +72,9 @@ class CubeTruth:
     tilt: float
     support: str
     """``table``, a cube's name, or ``none`` (held, tilted, in the air)."""
+    hole: float | None = None
+    """A holed block: the side of the square pocket in its top (5.4, inserting)."""
+    hole_depth: float = 0.0
 
     @property
     def bottom(self) -> float:
@@ -107,19 +111,38 @@ def observe(sim: Any, settle: float = 0.0, camera: Any = None) -> TruthSnapshot:
         sim.step(settle)
     poses = truth.cube_poses()
     supports = truth.supports()
-    sizes = {o.spec.name: float(o.spec.size) for o in sim.scene.objects}
-    cubes = {n: CubeTruth(n, sizes[n], p.centre, p.yaw, p.tilt, supports.get(n, "none"))
+    specs = {o.spec.name: o.spec for o in sim.scene.objects}
+    cubes = {n: CubeTruth(n, float(specs[n].size), p.centre, p.yaw, p.tilt,
+                          supports.get(n, "none"), getattr(specs[n], "hole", None),
+                          float(getattr(specs[n], "hole_depth", 0.0) or 0.0))
              for n, p in poses.items()}
+    held = truth.held_cube()
+    cubes = {n: _in_pocket(c, cubes) if n != held else c for n, c in cubes.items()}
     motion = 0.0
     if before is not None:
         motion = max((math.dist(before[n].centre, p.centre) for n, p in poses.items()),
                      default=0.0)
     hp = truth.hand_pose()
     cam = truth.camera_params().p
-    return TruthSnapshot(cubes=cubes, held=truth.held_cube(), hand=(hp.x, hp.y, hp.z),
+    return TruthSnapshot(cubes=cubes, held=held, hand=(hp.x, hp.y, hp.z),
                          camera_xy=(float(cam[0]), float(cam[1])), at_rest=truth.at_rest(),
                          settle_motion=motion, time=float(sim.clock.now),
                          seen_at=_camera_frame(sim, camera))
+
+
+def _in_pocket(c: CubeTruth, cubes: Mapping[str, CubeTruth]) -> CubeTruth:
+    """A cube resting down in a holed block's pocket is supported by that block (the
+    simulator's supports() only knows tops)."""
+    if c.support != "none" or c.tilt > TILTED:
+        return c
+    for b in cubes.values():
+        if b.hole is None or b.name == c.name:
+            continue
+        floor = b.centre[2] + b.size / 2 - b.hole_depth
+        inside = max(abs(c.centre[0] - b.centre[0]), abs(c.centre[1] - b.centre[1]))
+        if abs(c.bottom - floor) < 2e-3 and inside < b.hole / 2:
+            return dataclasses.replace(c, support=b.name)
+    return c
 
 
 def _camera_frame(sim: Any, camera: Any) -> Any:
@@ -267,7 +290,10 @@ def check_goal(goal: GoalSpec, end: TruthSnapshot) -> GoalCheck:
             return GoalCheck(False, None, (f"there is no object {goal.into!r} in the scene",))
         err = (cube.centre[0] - block.centre[0], cube.centre[1] - block.centre[1])
         top = block.centre[2] + block.size / 2
-        if cube.bottom > top - 0.25 * cube.size:
+        depth = block.hole_depth if block.hole is not None else 0.25 * cube.size
+        if block.hole is None:
+            why.append(f"{block.name} has no hole")
+        if cube.bottom > top - depth / 2:  # past half the hole's depth (5.4, last part)
             why.append(f"{cube.name} is not down in the hole of {block.name}")
         if end.held == cube.name:
             why.append(f"{cube.name} is still held")

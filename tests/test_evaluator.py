@@ -296,3 +296,14 @@ def test_bad_goals_are_rejected_at_load_with_their_line(tmp_path, goal, message)
         _plan(tmp_path, goal)
     assert message in str(exc.value)
     assert exc.value.line == 8
+
+
+@pytest.mark.parametrize(("bottom", "holds"), [(1.5 * INCH, True), (2.25 * INCH, False)],
+                         ids=["down-in-the-hole", "on-the-rim"])
+def test_inserted_goal_needs_the_cube_past_half_the_holes_depth(bottom, holds):
+    block = CubeTruth("C", 2.25 * INCH, (0.0, 0.0, 1.125 * INCH), 0.0, 0.0, "table",
+                      hole=1.4 * INCH, hole_depth=0.75 * INCH)
+    a = CubeTruth("A", A, (0.02 * INCH, 0.0, bottom + A / 2), 0.0, 0.0, "C")
+    end = TruthSnapshot(cubes={"A": a, "C": block}, held=None, hand=(0.0, 0.0, 0.2),
+                        camera_xy=CAMERA)
+    assert check_goal(GoalSpec("inserted", object="A", into="C"), end).holds is holds

@@ -63,14 +63,16 @@ class Run:
 
 def run_plan_on_sim(plan: str | Path, scene: Any, *, seed: int = 0, faults: Any = None,
                     params: dict[str, Any] | None = None, hand: Any = None,
-                    world: WorldModel | None = None) -> Run:
-    """Run a plan file (a bundled plan's name or a path) on a fresh simulator."""
+                    camera: Any = None, world: WorldModel | None = None) -> Run:
+    """Run a plan file (a bundled plan's name or a path) on a fresh simulator;
+    ``hand(sim_hand)`` and ``camera(sim)`` may wrap the hardware (fault doubles)."""
     path = Path(plan)
     if not path.suffix:
         path = PLANS / f"{plan}.yaml"
     sim = Simulator.from_scene(scene, seed=seed, faults=faults)
-    hw = Hardware(arm=sim.arm, hand=hand(sim.hand) if hand else sim.hand, camera=sim.camera,
-                  clock=sim.clock, hold=sim.step)
+    hw = Hardware(arm=sim.arm, hand=hand(sim.hand) if hand else sim.hand,
+                  camera=camera(sim) if camera else sim.camera, clock=sim.clock,
+                  hold=sim.step)
     wm = world if world is not None else world_from_believed(sim.believed.objects)
     sink = MemorySink()
     start = {n: p.centre for n, p in sim.truth.cube_poses().items()}

@@ -157,3 +157,30 @@ def test_a_second_grasp_uses_the_stored_htc_and_corrections(tmp_path: Path) -> N
     assert len(offsets["second"]) <= len(offsets["first"])
     # 5.1.5 b: no recovery the second time, the corrections are known
     assert not [d for d in run.kinds("decision") if "/second/" in d["step"]]
+
+
+class _BlindWhileHigh:
+    """A camera whose window reads see nothing while the hand is still at its start
+    height (the cube's corner hidden, say): LOCATE_CUBE at the start of GRASP fails."""
+
+    def __init__(self, sim: object) -> None:
+        self._sim = sim
+        self._camera = sim.camera  # type: ignore[attr-defined]
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._camera, name)
+
+    def read_window(self, window: object, clips: object) -> object:
+        out = self._camera.read_window(window, clips)
+        if self._sim.truth.hand_pose().z > 6 * INCH:  # type: ignore[attr-defined]
+            out = out * 0 + out.min()
+        return out
+
+
+def test_a_cube_not_found_again_keeps_its_estimate_and_is_grasped() -> None:
+    run = run_plan_on_sim("grasp", SCENES / "default.yaml", camera=_BlindWhileHigh)
+    failed = [f for f in run.kinds("failure") if f["step"] == "GRASP/locate"]
+    assert failed and failed[0]["failure"]["code"] == "perception.not_found"
+    assert any("keep_estimate" in d["reason"] for d in run.kinds("decision"))
+    assert str(run.report.status) == "succeeded", run.report.failure
+    assert run.true_grasp_error("A") < 0.1 * INCH

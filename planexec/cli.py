@@ -77,17 +77,19 @@ def build_parser() -> argparse.ArgumentParser:
 # ------------------------------------------------------------------- commands
 
 
-def _load(path: str, opts: argparse.Namespace, overrides: dict[str, Any] | None = None) -> Any:
+def _load(path: str, opts: argparse.Namespace, overrides: dict[str, Any] | None = None,
+          *, require_params: bool = True) -> Any:
     from planexec.plan import load_plan
 
-    return load_plan(path, library_dirs=opts.plans, overrides=overrides or {})
+    return load_plan(path, library_dirs=opts.plans, overrides=overrides or {},
+                     require_params=require_params)
 
 
 def cmd_validate(opts: argparse.Namespace) -> int:
     bad = 0
     for path in opts.plans:
         try:
-            plan = _load(path, opts)
+            plan = _load(path, opts, require_params=False)  # sub-plans get args from callers
         except InputError as exc:
             print(str(exc), file=sys.stderr)
             bad += 1

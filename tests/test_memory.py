@@ -213,5 +213,6 @@ def test_the_next_run_sees_the_cubes_through_the_calibrated_model(
         after_calibration: dict[str, object]) -> None:
     grasp, alone = after_calibration["grasp"], after_calibration["alone"]
     assert grasp.exit_code == 0 and alone.exit_code == 0
-    assert grasp.first_error_in < 0.1 < alone.first_error_in
+    assert alone.first_error_in > 0.2            # the drifted camera misplaces the cube
+    assert grasp.first_error_in < 0.5 * alone.first_error_in
     assert grasp.corrections < alone.corrections

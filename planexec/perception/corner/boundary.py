@@ -114,7 +114,7 @@ def perimeter(labels: Labels, per: Perimeter, start_corner: int,
     here, ahead = _perimeter_index(labels.shape[1], labels.shape[0])
     flat = labels.ravel()
     a, b = flat[here], flat[ahead]
-    hits = np.flatnonzero(b > a if trace_lower else b < a).tolist()
+    hits = (b > a if trace_lower else b < a).nonzero()[0].tolist()
     pts, steps = per.points, per.steps
     for i in sorted(hits, key=lambda i: (i - s) % n):
         x, y = pts[i]
@@ -133,9 +133,17 @@ def padded(labels: Labels) -> list[int]:
     """The labels as a flat list with a border of -1, so that the outside of the window
     is always wall to FOLLOW."""
     h, w = labels.shape
-    pad = np.full((h + 2, w + 2), -1, dtype=np.int16)
+    pad = _wall(w, h).copy()
     pad[1:-1, 1:-1] = labels
     return pad.ravel().tolist()
+
+
+@lru_cache(maxsize=64)
+def _wall(width: int, height: int) -> np.ndarray:
+    """A padded label array of -1 (all wall), to be filled inside."""
+    out = np.full((height + 2, width + 2), -1, dtype=np.int16)
+    out.setflags(write=False)
+    return out
 
 
 def follow(labels: Labels, x0: int, y0: int, first_dir: int, min_points: int,

@@ -12,7 +12,15 @@ from planexec.perception.corner.boundary import (
     prune,
     startcorner,
 )
-from planexec.perception.corner.fits import Fit, FitRejection, cornfit
+from planexec.perception.corner.fits import (
+    EdgeImage,
+    Fit,
+    FitRejection,
+    cornfit,
+    edge_lines,
+    edge_samples,
+    tls_fit,
+)
 from planexec.perception.corner.histogram import (
     find_maxima,
     find_maxima_by_mass,
@@ -21,6 +29,7 @@ from planexec.perception.corner.histogram import (
     uniform,
 )
 from planexec.perception.corner.matching import colt, relint
+from planexec.perception.synthetic import half_plane, unit
 
 
 def hist_of(**counts: int) -> np.ndarray:
@@ -174,3 +183,38 @@ def test_relint_orders_the_sides_and_knows_the_inside():
 ], ids=["both", "swapped", "contra", "first", "second", "either"])
 def test_colt_match_codes(match, sides, expect):
     assert colt(sides, ((1.0, 0.0), (0.0, 1.0)), 0.01, match) == expect
+
+
+def clean_edge(angle: float):
+    """An 18 x 18 window, 4-bit, of a straight edge through (8.3, 8.6): levels 12 on
+    the side the normal (-dy, dx) points to, 4 on the other."""
+    d = unit(angle)
+    volts = half_plane((18, 18), (8.3, 8.6), d, 12.5 / 16, 4.5 / 16)
+    return np.floor(volts * 16).astype(np.uint8), d
+
+
+@pytest.mark.parametrize("angle", [0.05, 0.5, 0.785, 1.2, 1.55, 2.4])
+def test_subpixel_edge_positions_of_a_clean_edge_lie_on_it(angle):
+    values, d = clean_edge(angle)
+    start = (8.3 + 0.25 * -d[1], 8.6 + 0.25 * d[0], d[0], d[1])  # off, as CORNFIT's
+    ((xs, ys),) = edge_samples(EdgeImage(values), [(start, 1.0, None, None)], None,
+                               (12.0, 4.0), 0.2)
+    assert len(xs) >= 12
+    off = (xs - 8.3) * -d[1] + (ys - 8.6) * d[0]
+    # Each sample is off by less than one 4-bit step (1/8 of the contrast here).
+    assert np.max(np.abs(off)) < 0.14 and np.median(np.abs(off)) < 0.06
+
+
+def test_edge_lines_are_the_fits_through_the_edge_samples():
+    values, d = clean_edge(0.6)
+    other = unit(0.6 + 2.0)
+    specs = [((8.3, 8.6, d[0], d[1]), 1.0, d, other),
+             ((8.3, 8.6, other[0], other[1]), -1.0, other, d)]
+    img = EdgeImage(values)
+    samples = edge_samples(img, specs, (8.3, 8.6), (12.0, 4.0), 0.2)
+    lines = edge_lines(img, specs, (8.3, 8.6), (12.0, 4.0), 0.2)
+    for (xs, ys), (line, sse, n) in zip(samples, lines, strict=True):
+        (cx, cy, dx, dy), want_sse = tls_fit(xs, ys)
+        assert n == len(xs) and sse == pytest.approx(want_sse, abs=1e-9)
+        assert (line[0], line[1]) == pytest.approx((cx, cy), abs=1e-9)
+        assert abs(line[2] * dy - line[3] * dx) < 1e-9

@@ -18,7 +18,11 @@ from planexec.exec.runner import Executor
 from planexec.hw.geometry import table_square
 from planexec.hw.sim import Simulator
 from planexec.perception import camera as cm
-from planexec.perception.calibration import focus_disagreement, model_disagreement
+from planexec.perception.calibration import (
+    HAND_HEIGHT,
+    focus_disagreement,
+    model_disagreement,
+)
 from planexec.perception.camera import CameraParams
 from planexec.perception.predict import facing_finger, hand_mark_centre
 from planexec.plan import load_plan
@@ -27,6 +31,7 @@ from planexec.skills.calibration import (
     CLEARANCE,
     clear_positions,
     learned_camera,
+    safe_height,
 )
 from planexec.skills.restate import rebase_correction
 from planexec.skills.services import services
@@ -309,3 +314,13 @@ def test_too_few_corners_found_fails_and_keeps_the_model(tmp_path: Path) -> None
     assert learned_camera(run.executor.ctx.shared) is None
     assert services(run.executor.ctx).camera.params == sim.believed.camera
     assert not any(sq.known for sq in run.world.state.squares.values())
+
+
+def test_the_hand_passes_over_a_stack_with_room_to_spare() -> None:
+    b = ObjectState(name="B", size=1.5 * INCH, ctc={"x": 0.0, "y": 0.0, "z": 0.75 * INCH})
+    a = ObjectState(name="A", size=1.25 * INCH, ctc={"x": 0.0, "y": 0.0, "z": 2.125 * INCH},
+                    support="B")
+    assert safe_height(WorldModel.from_objects([b]), 0.45 * INCH) < HAND_HEIGHT
+    high = safe_height(WorldModel.from_objects([b.model_copy(update={"supports": "A"}), a]),
+                       0.45 * INCH)
+    assert high - 0.45 * INCH >= 2.75 * INCH + 0.5 * INCH

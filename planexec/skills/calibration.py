@@ -66,6 +66,8 @@ CLEARANCE = 4.0 * INCH
 """Calibration positions closer than this (horizontally) to a known object are
 skipped: the thesis calibrates over an empty table (4.4), so a cube beside the
 hand-mark could be taken for its corner."""
+FINGER_MARGIN = 0.75 * INCH
+"""How far the fingertips stay above the highest known object while calibrating."""
 MIN_FOUND = 3
 """Fewest corners a pan/tilt fit is made from (two line fits with a residual)."""
 LEARNED_KEY = "planexec.skills.calibration.model"
@@ -130,6 +132,15 @@ def recording_finder(ctx: SkillContext, what: str) -> Finder:
     return find
 
 
+def safe_height(world: WorldModel | None, fingertips: float,
+                margin: float = FINGER_MARGIN) -> float:
+    """The lowest hand height (reference point) whose fingertips, ``fingertips`` below it,
+    pass ``margin`` over the top of every known object (a stack is not an empty table)."""
+    tops = [o.ctc.z + o.size / 2 for o in (world.state.objects.values() if world else ())
+            if o.ctc is not None]
+    return max(tops, default=0.0) + fingertips + margin
+
+
 def _rig(ctx: SkillContext) -> HandMarkRig:
     svc = services(ctx)
     return HandMarkRig(ctx.arm, ctx.hand, ctx.camera, svc.camera,
@@ -151,10 +162,11 @@ def _positions(ctx: SkillContext, count: int, height: float, clearance: float,
     """The run's calibration positions (seeded by the run), once the hand is known empty."""
     _hand_empty(ctx, skill)
     seed = int(ctx.rng.integers(2**31))
-    cam = services(ctx).camera.params.p
+    svc = services(ctx)
+    height = max(height, safe_height(ctx.world, svc.hand.sensor_height))
     positions, dropped = clear_positions(
-        calibration_positions(cam, count=count, height=height, seed=seed), ctx.world,
-        clearance)
+        calibration_positions(svc.camera.params.p, count=count, height=height, seed=seed),
+        ctx.world, clearance)
     if len(positions) < MIN_FOUND:
         raise GuardViolation(f"{skill}: only {len(positions)} of {count} calibration "
                              f"positions are {clearance / INCH:.1f} in clear of the objects "
@@ -169,7 +181,8 @@ class PanTiltArgs(_Args):
     positions: int = Field(POSITIONS, ge=MIN_FOUND, le=40)
     """Arm positions of the run (13 in the thesis, 6.3.1)."""
     height: Length = HAND_HEIGHT
-    """Height of the hand's reference point over the table."""
+    """Height of the hand's reference point over the table (raised if the fingertips
+    would pass less than 0.75 in over a known object)."""
     solver: Literal["exact", "approximate"] = "exact"
     """A.4's approximate pan/tilt solution, or Newton's method with SWING."""
     search: int = Field(CALIBRATION_SEARCH, ge=0, le=8)

@@ -216,9 +216,10 @@ class PanTiltResult(_Result):
 
 
 class CALIBRATE_PAN_TILT(Skill):
-    """Pan/tilt calibration updating from the hand-mark (4.4): replaces the run's camera
-    model; WM2/WM3 := the measured corrections (stored ones restated for the new model);
-    WM6 of every object located again with the new model.
+    """Pan/tilt calibration updating from the hand-mark (4.4): refits the pot constants.
+
+    Replaces the run's camera model; WM2/WM3 := the measured corrections (stored ones
+    restated for the new model); WM6 of every object located again with the new model.
 
     Needs an empty hand (failure ``guard``, rule ``hand_empty``) and at least three
     positions clear of known objects (rule ``clear_table``). Fails with
@@ -306,8 +307,10 @@ class FocusResult(_Result):
 
 
 class CALIBRATE_FOCUS(Skill):
-    """Focus calibration updating (4.5): auto-focus on the hand-mark corner at varied
-    ranges, fit the focus pot constants; replaces the run's camera model.
+    """Focus calibration updating (4.5): refits the focus pot constants by auto-focus.
+
+    Auto-focuses on the hand-mark corner at varied ranges and fits the focus pot
+    constants; replaces the run's camera model.
 
     Fails with ``perception.focus`` when fewer than two positions gave a focus.
     """
@@ -355,10 +358,10 @@ class AutofocusResult(_Result):
 
 
 class AUTOFOCUS(Skill):
-    """AUTOFOC of appendix B on the hand-mark corner facing the camera (found with the
-    corner-finder first, 4.5 b), through the run's camera module: leaves it focused.
+    """AUTOFOC (appendix B) on the hand-mark corner facing the camera: leaves it focused.
 
-    Centre the camera on the hand first (CENTER_CAMERA). Fails with
+    The corner is found with the corner-finder first (4.5 b); focusing goes through the
+    run's camera module. Centre the camera on the hand first (CENTER_CAMERA). Fails with
     ``perception.focus`` (FOCFLG's reason in the details) or ``perception.not_found``
     when the hand-mark corner is not seen.
     """

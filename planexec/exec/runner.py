@@ -215,16 +215,24 @@ class Executor:
                 except RobotFailure as exc:
                     failure = exc
                     decision = self._decide(frame, step, level, index, failure)
-                if decision.action == "retry":
-                    self._backoff(decision.route)
-                    level.attempt += 1
-                    continue
-                if decision.action == "recover":
+                while decision.action == "recover":
                     owner = levels[decision.owner].frame if decision.owner >= 0 else frame
-                    self._recover(frame, owner, level, decision.route, failure)
+                    try:
+                        self._recover(frame, owner, level, decision.route, failure)
+                    except _Escalation as esc:
+                        if esc.decision.unit != index:
+                            raise
+                        # a failure inside the recovery that a route of this very unit
+                        # decided (e.g. its retry route): apply that decision here
+                        failure, decision = esc.failure, esc.decision
+                        continue
                     if decision.route.then == "resume":
                         self.trace.emit("step_end", step=path, outcome="resumed")
                         return
+                    break
+                if decision.action == "recover" or decision.action == "retry":
+                    if decision.action == "retry":
+                        self._backoff(decision.route)
                     level.attempt += 1
                     continue
                 if decision.action == "answer":

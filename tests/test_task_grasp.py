@@ -124,6 +124,7 @@ def test_rule_iii_recovery_finds_the_square_corrections_then_grasps() -> None:
     assert "FIND_CORRECTIONS" in looks[0]["step"] and not looks[0]["corrected"]
     # 5.1.5 b: later sightings over that square use the stored corrections
     assert looks[1:] and all(r["corrected"] for r in looks[1:])
+    assert all(r["windows_read"] <= looks[0]["windows_read"] for r in looks[1:])
     x, y = (run.world.object("A").ctc.x, run.world.object("A").ctc.y)
     assert run.world.square(x, y).known
     assert str(run.report.status) == "succeeded"
@@ -182,5 +183,22 @@ def test_a_cube_not_found_again_keeps_its_estimate_and_is_grasped() -> None:
     failed = [f for f in run.kinds("failure") if f["step"] == "GRASP/locate"]
     assert failed and failed[0]["failure"]["code"] == "perception.not_found"
     assert any("keep_estimate" in d["reason"] for d in run.kinds("decision"))
+    assert str(run.report.status) == "succeeded", run.report.failure
+    assert run.true_grasp_error("A") < 0.1 * INCH
+
+
+@pytest.mark.parametrize(("occurrence", "step"), [
+    (1, "GRASP/approach/FIND_CORRECTIONS/over"), (2, "GRASP/approach")],
+    ids=["recovery-move", "approach"])
+def test_a_transient_arm_stop_during_moveto_is_retried(occurrence: int, step: str) -> None:
+    faults = {"faults": [{"kind": "arm_stop", "command": "move_to",
+                          "occurrence": occurrence, "at_fraction": 0.5}]}
+    run = run_plan_on_sim("grasp", SCENES / "default.yaml", faults=faults)
+    assert run.sim.faults_injected
+    stopped = [r for r in run.kinds("hardware") if r.get("error") == "hardware.arm_stopped"]
+    assert [r["step"] for r in stopped] == [step]
+    retries = [d for d in run.kinds("decision") if d["step"] == step
+               and d["failure"] == "hardware.arm_stopped"]
+    assert [d["action"] for d in retries] == ["retry"]
     assert str(run.report.status) == "succeeded", run.report.failure
     assert run.true_grasp_error("A") < 0.1 * INCH

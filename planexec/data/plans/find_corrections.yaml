@@ -15,5 +15,12 @@ steps:
   - id: over
     skill: MOVETO
     args: {x: "${x}", y: "${y}", z: "${height}", face_camera: true}
+    on_failure:                    # handled here, not by the caller's routes
+      - match: {failure: hardware.arm_stopped.opposing_force}
+        action: escalate
+      - match: {failure: hardware.arm_stopped}
+        action: retry
+        max: 2
+        backoff: "0.5 s"
   - id: look
     skill: FIND_HAND

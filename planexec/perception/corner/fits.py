@@ -233,7 +233,9 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
         return corner
     as_line = refine(_line_fit(xs, ys, line, err), values, levels)
     if not as_line.refined:
-        return corner
+        # Too near the window's border to sample across: the integer line, which
+        # RECENTER brings to the middle of the next window, rather than no feature.
+        return as_line if isinstance(corner, FitRejection) else corner
     if isinstance(corner, FitRejection) or not corner.refined:
         return as_line if as_line.residual <= SUBPIXEL_LINE_THRESHOLD else corner
     if corner.is_line or as_line.residual <= LINE_RMS_RATIO * corner.residual:

@@ -53,6 +53,9 @@ class ArrayImage:
         v = self._volts[f:f + window.height, s:s + window.width]
         if self.noise > 0.0:
             # The same draws as normal(0, noise), without its per-call overhead.
-            v = v + self._rng.standard_normal(v.shape) * self.noise
+            noisy = self._rng.standard_normal(v.shape)
+            noisy *= self.noise
+            noisy += v
+            v = noisy
         self.reads += 1
         return digitise(v, clips)

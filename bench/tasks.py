@@ -200,6 +200,8 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "wall_s": {"median": round(statistics.median(walls), 3) if walls else None,
                    "max": round(max(walls), 3) if walls else None},
         "failure_causes": dict(sorted(roots.items(), key=lambda kv: -kv[1])),
+        "seeds": {k: [r["seed"] for r in rows if r["outcome"] == k]
+                  for k in ("b", "c", "d", "e", "crash") if kinds[k]},
         "failures": bad[:8],
     }
 

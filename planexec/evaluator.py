@@ -190,10 +190,23 @@ def visible_normals(cube: CubeTruth, camera_xy: tuple[float, float]
     return faces[0][1], faces[1][1]
 
 
-def near_corner(cube: CubeTruth, camera_xy: tuple[float, float]) -> tuple[float, float]:
+def _closest_face(cube: CubeTruth, n: tuple[float, float]) -> tuple[float, float]:
+    """The outward normal of the cube's vertical face closest in direction to ``n``."""
+    best = max(range(4), key=lambda k: math.cos(cube.yaw + k * math.pi / 2) * n[0]
+               + math.sin(cube.yaw + k * math.pi / 2) * n[1])
+    a = cube.yaw + best * math.pi / 2
+    return math.cos(a), math.sin(a)
+
+
+def near_corner(cube: CubeTruth, camera_xy: tuple[float, float],
+                like: CubeTruth | None = None) -> tuple[float, float]:
     """The vertical edge shared by the MVVF and SVVF (t.c.s. x, y): the corner the
-    stacking task measures (5.4 b, f)."""
-    n1, n2 = visible_normals(cube, camera_xy)
+    stacking task measures (5.4 b, f). With ``like`` (the bottom cube), the corner of
+    the faces parallel to ``like``'s MVVF and SVVF: the same corner the robot pairs with
+    the bottom cube's, even when a nearly edge-on SVVF would pick the other side."""
+    n1, n2 = visible_normals(like or cube, camera_xy)
+    if like is not None:
+        n1, n2 = _closest_face(cube, n1), _closest_face(cube, n2)
     h = cube.size / 2
     return (cube.centre[0] + h * (n1[0] + n2[0]), cube.centre[1] + h * (n1[1] + n2[1]))
 
@@ -280,7 +293,7 @@ def check_goal(goal: GoalSpec, end: TruthSnapshot) -> GoalCheck:
         bx, by = near_corner(bottom, end.camera_xy)
         o1, o2 = goal.offset
         want = (bx - o1 * n1[0] - o2 * n2[0], by - o1 * n1[1] - o2 * n2[1])
-        tx, ty = near_corner(cube, end.camera_xy)
+        tx, ty = near_corner(cube, end.camera_xy, like=bottom)
         err = (tx - want[0], ty - want[1])
         why += _resting(goal, end, cube, goal.on)
     else:  # inserted: into the hole of the holed object (5.4, last part)

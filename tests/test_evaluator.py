@@ -95,6 +95,18 @@ def test_stacking_offsets_are_inward_from_the_bottom_cubes_visible_faces(offset,
     assert check_goal(goal, end).holds is holds
 
 
+def test_the_top_cubes_corner_pairs_with_the_bottom_cubes_when_the_svvf_is_edge_on():
+    # the camera almost square to the -y faces: B's SVVF is its -x face, A's would be +x
+    cam = (-0.01 * INCH, -25.0 * INCH)
+    bottom = CubeTruth("B", B, (0.0, 0.0, B / 2), math.radians(0.05), 0.0, "table")
+    top = CubeTruth("A", A, (0.0, 0.0, B + A / 2), math.radians(-0.05), 0.0, "B")
+    assert near_corner(bottom, cam)[0] < 0 < near_corner(top, cam)[0]
+    assert near_corner(top, cam, like=bottom)[0] < 0
+    end = TruthSnapshot(cubes={"A": top, "B": bottom}, held=None, hand=(0.0, 0.0, 0.2),
+                        camera_xy=cam)
+    assert check_goal(STACK, end).holds
+
+
 def test_final_error_is_true_minus_required_in_table_x_and_y():
     check = check_goal(STACK, on_b(0.05 * INCH, -0.2 * INCH))
     assert check.error == pytest.approx((0.05 * INCH, -0.2 * INCH))

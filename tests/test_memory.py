@@ -47,7 +47,7 @@ def test_the_second_run_needs_fewer_feedback_cycles(runs: dict[str, object]) -> 
     assert first.exit_code == 0 and second.exit_code == 0
     assert first.corrections >= 1
     assert second.corrections < first.corrections
-    assert second.loops <= first.loops
+    assert second.loops < first.loops          # the brief's measure: loop iterations
     assert second.first_error_in < 0.1 < first.first_error_in
 
 

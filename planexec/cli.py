@@ -263,8 +263,15 @@ def cmd_run(opts: argparse.Namespace) -> int:
         raise MissingComponentError("--record needs the simulator (--hardware sim)")
     rig = make_rig(opts.hardware, scene=opts.scene, faults=opts.faults, seed=opts.seed,
                    world_state=opts.world_state)
-    progress = ProgressSink(None if opts.quiet else
-                            lambda line: print(line, file=sys.stderr, flush=True))
+    say = None if opts.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
+    progress = ProgressSink(say)
+    if say is not None:
+        goal = goal_of(plan)
+        where = (Path(opts.scene or DEFAULT_SCENE).name if rig.simulator is not None
+                 else "test doubles")
+        bundled = Path(opts.plan).resolve().parent == BUILTIN_PLANS
+        say(f"{plan.name} ({'bundled ' if bundled else ''}{Path(opts.plan).name}) on {where}, "
+            f"seed {opts.seed}" + (f": {goal.describe()}" if goal is not None else ""))
     sinks: list[Any] = [JsonlSink(opts.trace)] if opts.trace else []
     recorder = None
     if opts.record:

@@ -297,3 +297,11 @@ def test_a_cube_taken_off_a_stack_is_put_on_the_table_and_released(tmp_path: Pat
     x, y, _ = run.sim.truth.cube_poses()["A"].centre
     # WM8 (the arm model's cube centre) within the arm's accuracy of the truth
     assert math.hypot(a.htc.x - x, a.htc.y - y) < 0.6 * INCH
+
+
+def test_a_release_after_a_failed_grip_stores_no_htc(tmp_path: Path) -> None:
+    wm = _held(_world(), firmly=False)
+    report, _, _ = run(_plan(tmp_path, "{skill: UNGRASP}"), wm=wm)
+    assert str(report.status) == "succeeded"
+    a = wm.object("A")
+    assert wm.held is None and not a.htc_known and a.in_hand is None

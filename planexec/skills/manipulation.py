@@ -84,9 +84,9 @@ class UngraspArgs(_Args):
 class UNGRASP(Skill):
     """Open the hand (5.1.7 UNGRASP). Rule II first: an unstable cube is never released.
     Before: WM12 of the held cube := not firmly gripped. After success: WM8 := its h.t.c.
-    (the arm model's hand pose minus the grasp offset and WM4: the cube's centre), WM4
-    and WM1 cleared (5.1.5 a). A failed open leaves WM1 (the cube may still be held).
-    Idempotent (opening to a distance twice is harmless)."""
+    (the arm model's hand pose minus the grasp offset and WM4: the cube's centre) if the
+    cube was firmly gripped, WM4 and WM1 cleared (5.1.5 a). A failed open leaves WM1
+    (the cube may still be held). Idempotent (opening to a distance twice is harmless)."""
 
     name = "UNGRASP"
     Args = UngraspArgs
@@ -96,9 +96,15 @@ class UNGRASP(Skill):
     def guard_subject(self, args: UngraspArgs, ctx: SkillContext) -> GuardSubject:
         return GuardSubject(object=ctx.world.held if ctx.world is not None else None)
 
+    def __init__(self) -> None:
+        self._gripped: dict[str, str] = {}
+        """Step -> the cube that was firmly held when that step's release began."""
+
     def before(self, args: UngraspArgs, world: WorldModel, ctx: SkillContext) -> None:
         held = world.held
+        self._gripped.pop(ctx.step, None)
         if held is not None and world.object(held).firmly_held:
+            self._gripped[ctx.step] = held
             world.set_firmly_held(held, False)
 
     def command(self, args: UngraspArgs, ctx: SkillContext) -> None:
@@ -114,6 +120,11 @@ class UNGRASP(Skill):
         if held is None:
             return
         obj = world.object(held)
+        if self._gripped.pop(ctx.step, None) != held:
+            # a grip that failed (WM1 only): the cube was never held where the hand is
+            world.set_in_hand(held, None)
+            world.clear_held()
+            return
         pose = ctx.arm.hand_pose()
         along = obj.in_hand or InHand()
         # the cube's centre in h.c.s. is -WM4 along x, y and the grasp offset below

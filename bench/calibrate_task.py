@@ -16,6 +16,9 @@ for ``no_field`` (the coordination error is the camera's, 4.4's assumption) and
 ``field`` (also the default 0.4 in arm error field: the fit absorbs part of it, so the
 model gets no closer to the truth, and the plan says so when the fit stays above 4).
 
+``drifted_yaml``: the shipped scenes/drifted.yaml (the same drift, an arm accurate to
+0.1 in, the setting calibrate.yaml is meant for).
+
 ``drift``: no arm error, the drift scaled 1-2.5 times (about 21-52 raster units; thesis
 6.3.1: "less than 30 raster units ... will seldom fail"), 2 seeds each: the model error
 before and after (mean, max) and the share of corners found.
@@ -74,12 +77,15 @@ def scene(name: str, **arm: Any) -> dict[str, Any]:
     return data
 
 
-def plan_case(field: bool, seeds: int, scale: float = 1.0) -> dict[str, Any]:
+def plan_case(field: bool, seeds: int, scale: float = 1.0,
+              shipped: str | None = None) -> dict[str, Any]:
     rows = []
     for seed in range(seeds):
         data = scene("default.yaml", **({} if field else {"max": 0.0, "z_max": 0.0}))
         data["camera"]["drift"] = {"pan_pot_offset": f"{12 * scale} mrad",
                                    "tilt_pot_offset": f"{-10 * scale} mrad"}
+        if shipped is not None:
+            data = scene(shipped)
         sim = Simulator.from_scene(data, seed=seed)
         true = sim.truth.camera_params()
         t0 = time.perf_counter()
@@ -136,7 +142,9 @@ def main(seeds: int = 5) -> dict[str, Any]:
         grasp = grasp_case(seeds, Path(tmp))
     drift = {f"x{scale}": plan_case(False, 2, scale) for scale in (1.0, 1.5, 2.0, 2.5)}
     return {"seeds": seeds, "no_field": plan_case(False, seeds),
-            "field": plan_case(True, seeds), "drift": drift, "calibrate_then_grasp": grasp}
+            "field": plan_case(True, seeds),
+            "drifted_yaml": plan_case(True, seeds, shipped="drifted.yaml"),
+            "drift": drift, "calibrate_then_grasp": grasp}
 
 
 if __name__ == "__main__":

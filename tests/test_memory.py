@@ -23,7 +23,9 @@ from planexec.perception.calibration import model_disagreement
 from planexec.units import INCH
 from planexec.world import ObjectState, Pose, WorldModel
 
-CALIBRATE = Path(__file__).resolve().parents[1] / "planexec" / "data" / "plans" / "calibrate.yaml"
+DATA = Path(__file__).resolve().parents[1] / "planexec" / "data"
+CALIBRATE = DATA / "plans" / "calibrate.yaml"
+DRIFTED = DATA / "scenes" / "drifted.yaml"
 FIELD_SEED = 4
 """A coordination error of about 0.33 in at cube A: the first grasp needs a correction."""
 
@@ -179,24 +181,20 @@ def test_stacking_on_a_cube_grasped_in_an_earlier_run_starts_closer(
 
 @pytest.fixture(scope="module")
 def after_calibration(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
-    """calibrate.yaml on a drifted camera (no arm error field), then GRASP_RELEASE from
-    the state it saved, and GRASP_RELEASE from nothing, on fresh simulators."""
+    """calibrate.yaml on drifted.yaml (a camera some 20 raster units off, an arm accurate
+    to 0.1 in), then GRASP_RELEASE from the state it saved, and GRASP_RELEASE from
+    nothing, on fresh simulators of that scene."""
     folder = tmp_path_factory.mktemp("calibrated")
-    data = scene()
-    data["camera"]["drift"] = {"pan_pot_offset": "12 mrad", "tilt_pot_offset": "-10 mrad"}
-    data["arm"]["error_field"] = {"max": 0.0, "z_max": 0.0}
-    scene_file = folder / "scene.yaml"
-    scene_file.write_text(yaml.safe_dump(data), encoding="utf-8")
     plan = folder / "grasp_release.yaml"
     plan.write_text(GRASP_RELEASE, encoding="utf-8")
     state = folder / "world.json"
-    calibrate = run_once(CALIBRATE, scene_file, 5, state, folder / "calibrate.jsonl",
+    calibrate = run_once(CALIBRATE, DRIFTED, 5, state, folder / "calibrate.jsonl",
                          ("-p", "focus=false"))
     camera = memory.load_camera(memory.camera_path(state))
-    grasp = run_once(plan, scene_file, 6, state, folder / "grasp.jsonl")
-    alone = run_once(plan, scene_file, 6, folder / "nothing.json", folder / "alone.jsonl")
+    grasp = run_once(plan, DRIFTED, 6, state, folder / "grasp.jsonl")
+    alone = run_once(plan, DRIFTED, 6, folder / "nothing.json", folder / "alone.jsonl")
     return {"calibrate": calibrate, "camera": camera, "grasp": grasp, "alone": alone,
-            "sim": Simulator.from_scene(data, seed=6)}
+            "sim": Simulator.from_scene(DRIFTED, seed=6)}
 
 
 def test_the_calibrated_camera_model_is_saved_with_the_world_state(
@@ -206,7 +204,7 @@ def test_the_calibrated_camera_model_is_saved_with_the_world_state(
     sim = after_calibration["sim"]
     assert camera is not None
     assert model_disagreement(sim.believed.camera, sim.truth.camera_params()) > 15
-    assert model_disagreement(camera, sim.truth.camera_params()) < 1.5
+    assert model_disagreement(camera, sim.truth.camera_params()) < 4    # 6.3.1
 
 
 def test_the_next_run_sees_the_cubes_through_the_calibrated_model(

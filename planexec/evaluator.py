@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
+import numpy as np
+
 from planexec.plan.goal import GoalSpec
 from planexec.units import INCH
 
@@ -227,6 +229,8 @@ class GoalCheck:
     camera_error: float | None = None
     """calibrated: mean image disagreement of the robot's camera model with the true
     one (raster units)."""
+    unreachable: str | None = None
+    """Why the truth puts the goal out of the plan's reach (a justifiable quit), if so."""
 
 
 def _within(err: tuple[float, float], tol: float) -> bool:
@@ -255,11 +259,29 @@ def check_calibration(goal: GoalSpec, sim: Any, camera: Any) -> GoalCheck:
 
     if camera is None:
         return GoalCheck(False, None, ("the run left no camera model to judge",))
-    err = float(model_disagreement(camera, sim.truth.camera_params()))
+    true = sim.truth.camera_params()
+    err = float(model_disagreement(camera, true))
     why = () if err < goal.tolerance else (
         f"the camera model is {err:.1f} raster units off the true one, not within "
         f"{goal.tolerance:g}",)
-    return GoalCheck(not why, None, why, camera_error=err)
+    return GoalCheck(not why, None, why, camera_error=err,
+                     unreachable=_arm_hides_camera(sim, true, goal.tolerance))
+
+
+def _arm_hides_camera(sim: Any, true: Any, tolerance: float) -> str | None:
+    """4.4 calibrates the pots from where the hand-mark is seen, assuming the arm puts
+    it where it is told: an arm coordination error wider than ``tolerance`` raster units
+    at the table's range puts a model within tolerance out of reach."""
+    p = np.asarray(true.p, dtype=float)
+    span = tolerance / (float(true.kx) * float(true.focal_length)) * float(np.linalg.norm(p))
+    grid = np.linspace(-10.0, 10.0, 5) * INCH
+    worst = max(math.hypot(*sim.truth.coordination_field(float(x), float(y))[:2])
+                for x in grid for y in grid)
+    if worst <= span:
+        return None
+    return (f"the arm's coordination error (up to {worst / INCH:.2f} in over the table) is wider "
+            f"than {tolerance:g} raster units ({span / INCH:.2f} in) at the table: calibrating "
+            "from the hand-mark cannot get within it (4.4 assumes the pots are the only cause)")
 
 
 def check_goal(goal: GoalSpec, end: TruthSnapshot) -> GoalCheck:
@@ -400,10 +422,10 @@ def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot, moving: str | 
     if rule == "IV":  # the object truly supports another
         names = {m.group(1) for k in facts if (m := _GUARD_OBJECT.match(str(k)))}
         return any(c.support in names for c in end.cubes.values())
-    if rule == "V":  # a cube truly lies within the clearance of the place
-        pos = facts.get("position")
-        if not isinstance(pos, list | tuple) or len(pos) < 2:
-            return False
+    if rule == "V":  # a cube truly lies within the clearance of the place (or of the
+        # table point where the eye saw something, CHECK_EMPTY)
+        places = [p for p in (facts.get("position"), facts.get("seen_at"))
+                  if isinstance(p, list | tuple) and len(p) >= 2]
         size = end.cubes[moving].size if moving in end.cubes else max(
             (c.size for c in end.cubes.values()), default=0.0)
         for c in end.cubes.values():
@@ -412,7 +434,8 @@ def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot, moving: str | 
             limit = facts.get("clearance")
             if limit is None:
                 limit = (size + c.size) / 2 * math.sqrt(2) + CLEARANCE_MARGIN
-            if math.hypot(c.centre[0] - pos[0], c.centre[1] - pos[1]) < float(limit):
+            if any(math.hypot(c.centre[0] - p[0], c.centre[1] - p[1]) < float(limit)
+                   for p in places):
                 return True
     return False
 
@@ -477,6 +500,8 @@ def classify(status: str, chain: Sequence[Mapping[str, Any]], goal: GoalSpec | N
     code = str(root.get("code", root.get("type", "")))
     if check.holds:
         return Outcome.C, f"the goal holds, yet the plan {status} ({code})"
+    if check.unreachable and not disturbed:
+        return Outcome.B, f"the goal was out of reach: {check.unreachable}"
     if disturbed:
         why = "; ".join(disturbed)
         return Outcome.D, f"the plan {status} ({code}) and knew the state is wrong: {why}"

@@ -186,7 +186,7 @@ def test_b_rule_iv_only_when_the_scene_truly_violates_it(a_on, expected):
 ], ids=["B-lies-there", "place-truly-empty"])
 def test_b_rule_v_only_when_a_cube_truly_lies_at_the_place(place, expected):
     goal = GoalSpec("placed", object="A", at=place)
-    chain = _guard("V", {"position": list(place), "seen_at": list(place)})
+    chain = _guard("V", {"position": list(place), "seen_at": list(place), "clearance": 0.06})
     end = snap()
     assert verdict("failed", end, goal=goal, chain=chain, start=end) == expected
 
@@ -207,6 +207,13 @@ def test_the_required_centre_of_a_centred_stack_is_the_bottom_cubes_centre():
     from planexec.evaluator import required_centre
 
     assert required_centre(STACK, on_b()) == pytest.approx((0.0, 0.0), abs=1e-12)
+
+
+def test_b_rule_v_when_a_cube_lies_where_the_eye_saw_something():
+    goal = GoalSpec("placed", object="A", at=(1.5 * INCH, 4.0 * INCH))
+    chain = _guard("V", {"position": [1.5 * INCH, 4.0 * INCH],
+                         "seen_at": [1.55 * INCH, 0.1 * INCH], "clearance": 0.06})
+    assert verdict("failed", snap(), goal=goal, chain=chain, start=snap()) == Outcome.B
 
 
 def test_no_goal_no_outcome():
@@ -319,3 +326,28 @@ def test_inserted_goal_needs_the_cube_past_half_the_holes_depth(bottom, holds):
     end = TruthSnapshot(cubes={"A": a, "C": block}, held=None, hand=(0.0, 0.0, 0.2),
                         camera_xy=CAMERA)
     assert check_goal(GoalSpec("inserted", object="A", into="C"), end).holds is holds
+
+
+@pytest.mark.parametrize(("unreachable", "expected"), [
+    ("the arm's coordination error is wider than 4 raster units", Outcome.B), (None, Outcome.C),
+], ids=["out-of-reach", "reachable"])
+def test_a_calibration_that_quits_is_b_only_when_the_truth_puts_the_goal_out_of_reach(
+        unreachable, expected):
+    from planexec.evaluator import GoalCheck
+
+    goal = GoalSpec("calibrated", tolerance=4.0)
+    check = GoalCheck(False, None, ("5.1 raster units off",), camera_error=5.1,
+                      unreachable=unreachable)
+    assert classify("failed", ROOT_TOLERANCE, goal, check, [], [], START)[0] == expected
+
+
+@pytest.mark.parametrize(("field", "expected"), [("0.4 in", Outcome.B), ("0.0 in", Outcome.C)],
+                         ids=["arm-error-field", "exact-arm"])
+def test_calibration_judged_against_the_true_camera_on_the_simulator(field, expected):
+    data = scene()
+    data["arm"]["error_field"]["max"] = field
+    sim = Simulator.from_scene(data, seed=0)
+    judge = Evaluator(sim, GoalSpec("calibrated", tolerance=4.0))
+    v = judge.finish("failed", ROOT_TOLERANCE, camera=sim.believed.camera)
+    assert v.check is not None and v.check.camera_error > 0
+    assert v.outcome == expected, v.reason

@@ -374,12 +374,14 @@ class GripArgs(_Args):
 class GRIP(Skill):
     """5.2 f: WM1 := the cube before the close-hand command (kept if the grip fails: it
     may have moved the cube); after success WM12 := firmly gripped and WM4 := the
-    remaining errors along the hand-mark's edges (from the last GRASP_ERROR). Fails
+    remaining errors along the hand-mark's edges (from the last GRASP_ERROR). Rules I
+    and IV first (its c.t.c. known; it supports nothing). Fails
     ``hardware.grip_failed`` when the force is not reached or the fingers close far
     past the cube's size (nothing gripped). Idempotent (closing to force again holds)."""
 
     name = "GRIP"
     Args = GripArgs
+    guards = ("I", "IV")  # 5.1.6: c.t.c. known; a cube supporting another is not grasped
     failure_codes = (GripFailed, IllegalCommand)
 
     def before(self, args: GripArgs, world: WorldModel, ctx: SkillContext) -> None:

@@ -12,7 +12,9 @@ inside the true edge. Along each row (or column, for flat edges) crossing a fitt
 side, the sum of the normalised intensities over a span across the edge is the
 edge's position at that row, exactly for an area-sampling camera; lines through
 those positions, away from the vertex, locate the sides to a few hundredths of a
-pixel.
+pixel. Line first, as the thesis: a boundary whose integer points miss the line test
+only by digitisation jogs is settled by the subpixel positions, the line winning
+unless a corner fits them clearly better (:func:`cornfit_improved`).
 """
 
 from __future__ import annotations
@@ -91,11 +93,6 @@ def _tls(cx: float, cy: float, a: float, b: float, c: float) -> tuple[Line, floa
 def _tls_sums(n: int, sx: float, sy: float, sxx: float, sxy: float, syy: float) -> Line:
     """The TLS line from running sums of x, y, xx, xy, yy over n points."""
     return _tls(sx / n, sy / n, sxx - sx * sx / n, sxy - sx * sy / n, syy - sy * sy / n)[0]
-
-
-def tls_line(xs: Array, ys: Array) -> Line:
-    """Total-least-squares line: centroid (cx, cy) and unit direction (dx, dy)."""
-    return tls_fit(xs, ys)[0]
 
 
 def _two_line_distance(xs: Array, ys: Array, k: int, la: Line, lb: Line) -> float:
@@ -599,13 +596,3 @@ def refine(fit: Fit, values: npt.ArrayLike | EdgeImage, levels: tuple[float, flo
     if not inside_window(v, w, h):
         return fit
     return Fit(False, v, da, db, res, (la[0], la[1]), (lb[0], lb[1]), fit.split, True)
-
-
-def _project_span(xs: Array, ys: Array, line: tuple[float, float, float, float]
-                  ) -> tuple[float, float]:
-    """Midpoint, on the line, of the projections of the first and last boundary points."""
-    cx, cy, dx, dy = line
-    t0 = (xs[0] - cx) * dx + (ys[0] - cy) * dy
-    t1 = (xs[-1] - cx) * dx + (ys[-1] - cy) * dy
-    m = 0.5 * float(t0 + t1)
-    return cx + m * dx, cy + m * dy

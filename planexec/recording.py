@@ -121,6 +121,11 @@ def draw(view: _View, caption: str = "") -> npt.NDArray[np.uint8]:
         else:
             for x, y in _points(f.get("predicted")):
                 cv2.circle(img, px(x, y), 9, MISSED_BGR, 1, cv2.LINE_AA)
+            win = _window(f.get("window"))
+            if win is not None:  # a query that found nothing
+                x, y, w, h = win
+                cv2.rectangle(img, px(x - w / 2, y - h / 2), px(x + w / 2, y + h / 2),
+                              MISSED_BGR, 1)
     text = caption or f"{view.t:.1f} s  {view.step}"
     cv2.putText(img, text[:80], (4, 12), cv2.FONT_HERSHEY_PLAIN, 0.8, (255, 255, 255), 1,
                 cv2.LINE_AA)

@@ -35,6 +35,7 @@ from planexec.hw.geometry import TABLE_HALF
 from planexec.hw.window import Window
 from planexec.perception.corner.types import Feature, FeatureQuery
 from planexec.perception.edges import (
+    CubeCornerFound,
     CubePlacement,
     Level,
     held_cube,
@@ -75,7 +76,17 @@ STACK_TRIES: tuple[tuple[Level, Vertex], ...] = (("top", "far"), ("top", "near")
                                                  ("bottom", "near"))
 """...and on another cube: its bottom edges lie 3 raster units from the bottom cube's top
 edges at 0.08 V contrast, and the near top vertex is a three-region junction half hidden
-by the finger; the far top vertex is the top face's corner against the table behind."""
+by the finger (its corner comes 1.3-2.2 raster units from the true image: the plans'
+margin covers it); the far top vertex is the top face's corner against the table
+behind, when the back finger leaves it clear (measured: often it does not)."""
+JUNCTION_OFF_PX = MAX_OFF_PX
+"""How far the near top vertex may lie from the corrected prediction. Measured: holding
+it to 3 raster units turned 13 of 30 drifted stacks into failures (the prediction is not
+that good), so it is gated as any vertex."""
+HEIGHT_KEY = "planexec.skills.cube_vision.height_shift"
+"""``ctx.shared`` key of the run's c.t.c. shift per metre of height (x, y)."""
+MAX_HEIGHT_SHIFT = 0.3 * INCH
+"""A larger top-to-bottom shift over one cube is not one vertical edge: ignored."""
 RELOCATE_SEARCH = 2
 RELOCATE_OFF_PX = 3 * WINDOW
 """LOCATE_CUBE looks wider: a bumped cube may have slid (6.4: about 0.15 in, more)."""
@@ -245,7 +256,10 @@ class LocateTopEdges(Skill):
         _record_feature(ctx, f"top edges of {args.object}", view, found.predicted_corner,
                         found.image_corner, found.windows_read)
         predicted = np.asarray(predict_cube_edges(view, cube, "top").corner)
-        x, y = centre_from_corner(cube, predicted, found.corner)
+        corner = found.corner
+        if abs(cube.bottom) < 1e-6:
+            corner = self._height_shift(ctx, view, cube, found)
+        x, y = centre_from_corner(cube, predicted, corner)
         return CubeFound(x=x, y=y, z=cube.bottom + cube.size / 2,
                          corner_x=float(found.corner[0]), corner_y=float(found.corner[1]),
                          moved=math.hypot(x - cube.x, y - cube.y))
@@ -253,6 +267,48 @@ class LocateTopEdges(Skill):
     def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
         _store_found(args, result, world)
+
+    @staticmethod
+    def _height_shift(ctx: SkillContext, view: HeadModel, cube: CubePlacement,
+                      found: CubeCornerFound) -> np.ndarray:
+        """The same vertical edge's bottom end, sought in the same view: its c.t.c. on the
+        table and the top's on the top plane differ only by the camera model's error,
+        which grows with height (a pan/tilt pot offset tilts every ray: measured, 20 raster
+        units of drift put c.t.c. at 2.75 in height 0.15 in off those on the table). The
+        shift per height is kept for the run (:func:`to_table_frame`); returns the corner
+        in the table frame (the bottom one, or the top one if the bottom is not found)."""
+        shift = (found.image_corner[0] - found.predicted_corner[0],
+                 found.image_corner[1] - found.predicted_corner[1])
+        predicted = vertex_prediction(view, cube, "bottom").shifted(*shift)
+        feature, reads = seek_vertex(ctx.camera, predicted)
+        _record_feature(ctx, "bottom corner under the top one", view, predicted.vertex,
+                        None if feature is None else feature.vertex, reads)
+        top = np.asarray(found.corner, dtype=np.float64)
+        height = float(top[2])
+        if feature is None or height <= 0.0:
+            return top
+        bottom = view.back_project(*feature.vertex).intersect_z(0.0)  # type: ignore[attr-defined]
+        k = (top[:2] - bottom[:2]) / height
+        if float(np.hypot(*k)) * height > MAX_HEIGHT_SHIFT:
+            log.info("top and bottom corners %.3f in apart: not one edge; no height shift",
+                     float(np.hypot(*k)) * height / INCH)
+            return top
+        ctx.shared[HEIGHT_KEY] = (float(k[0]), float(k[1]))
+        ctx.record("measurement", what="height_shift", per_m=[float(k[0]), float(k[1])],
+                   over_cube_in=[float(k[0] * height / INCH), float(k[1] * height / INCH)])
+        return np.array([bottom[0], bottom[1], 0.0])
+
+
+def to_table_frame(ctx: SkillContext, point: np.ndarray, height: float) -> np.ndarray:
+    """A c.t.c. measured on the plane z = ``height`` expressed as the camera would give
+    it on the table (minus the run's height shift, see LOCATE_TOP_EDGES), so measurements
+    at different heights compare (5.4 f: top cube against bottom cube)."""
+    k = ctx.shared.get(HEIGHT_KEY)
+    out = np.asarray(point, dtype=np.float64).copy()
+    if k is not None:
+        out[0] -= k[0] * height
+        out[1] -= k[1] * height
+    return out
 
 
 def _store_found(args: BaseModel, result: BaseModel | None, world: WorldModel) -> None:
@@ -338,7 +394,8 @@ class LocateCube(Skill):
                                   "it was believed to be", reason="corner_not_found",
                                   object=args.object, windows_read=reads,
                                   looked_at=[[c.x, c.y] for c in guesses])
-        at = view.back_project(*feature.vertex).intersect_z(bottom)
+        at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(bottom),
+                            bottom)
         yaw = cube.yaw
         if args.dropped:  # the fall may have turned it: the yaw of the corner's sides
             yaw = side_yaw(view, feature, bottom, cube.yaw)
@@ -521,9 +578,11 @@ class PlaceErrorSkill(Skill):
         for level, which in tries:
             raw = vertex_prediction(view, cube, level, which)            # 5.3 e
             predicted = raw.shifted(*correction)
+            junction = args.onto != TABLE and (level, which) == ("top", "near")
             feature, n = seek_vertex(ctx.camera, predicted,
                                      exclude=exclude if level == "bottom" else (),
-                                     level=level)
+                                     level=level,
+                                     max_off=JUNCTION_OFF_PX if junction else MAX_OFF_PX)
             reads += n
             _record_feature(ctx, f"{level} {which} corner of {args.object}", view,
                             predicted.vertex,
@@ -535,7 +594,8 @@ class PlaceErrorSkill(Skill):
                                   "found", reason="corner_not_found", object=args.object,
                                   windows_read=reads, predicted=list(predicted.vertex))
         # 5.3 f: the support hypothesis (the top vertex: the known cube size above it)
-        at = view.back_project(*feature.vertex).intersect_z(cube.height(level))
+        at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(
+            cube.height(level)), cube.height(level))
         x, y = centre_from_corner(cube, np.asarray(raw.point), at)
         near = np.asarray(predict_cube_edges(view, cube, "bottom").corner)[:2]
         cx, cy = x + float(near[0]) - cube.x, y + float(near[1]) - cube.y

@@ -12,7 +12,7 @@ params:
   depth:     {type: length, default: "0.6 in"}    # the hole's depth (the prototype)
   threshold: {type: length, default: "0.1 in"}
   clearance: {type: length, default: "0.5 in"}
-  margin:    {type: length, default: "0.03 in"}
+  margin:    {type: length, default: "0.045 in"}
 goal: {kind: inserted, object: "${top}", into: "${into}", tolerance: "${threshold}"}
 steps:
   - id: check                      # unknown objects, or a cube that would not fit in it
@@ -62,6 +62,11 @@ steps:
             offset: "${[(world.objects[into].size - world.objects[top].size) / 2] * 2}"
             threshold: "${threshold - margin}"
           save: err
+          on_failure:
+            # the corner-finder missed the corner: look again (it only looks)
+            - match: {failure: perception.not_found}
+              action: retry
+              max: 2
           when: "not low.inside"
         - id: lift
           skill: LIFT

@@ -63,6 +63,11 @@ steps:
           skill: PLACE_ERROR
           args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${threshold - margin}"}
           save: err
+          on_failure:
+            # the corner-finder missed the corner: look again (it only looks)
+            - match: {failure: perception.not_found}
+              action: retry
+              max: 2
         - id: lift
           skill: LIFT
           when: "err.max_abs >= threshold - margin"

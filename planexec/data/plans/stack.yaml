@@ -15,7 +15,7 @@ params:
   offset_x:  {type: length, default: "0.125 in"}   # inward from the bottom cube's MVVF
   offset_y:  {type: length, default: "0.125 in"}   # inward from the bottom cube's SVVF
   clearance: {type: length, default: "0.5 in"}
-  margin:    {type: length, default: "0.03 in"}   # the measurement's uncertainty (see below)
+  margin:    {type: length, default: "0.045 in"}  # the measurement's uncertainty (see below)
 goal: {kind: stacked, object: "${top}", on: "${bottom}", offset: ["${offset_x}", "${offset_y}"],
        tolerance: "${threshold}"}
 steps:
@@ -49,9 +49,10 @@ steps:
     guards: [I, III, IV]
   - id: feedback                   # (e)-(f)
     loop:
-      # stop only when the measured error is `margin` inside the threshold: the corner
-      # measurement is good to about 0.02 in and every correcting move adds the arm's
-      # repeatability (0.03-0.05 in), so a measured 0.099 in may truly be over 0.1 in
+      # stop only when the measured error is `margin` inside the threshold: the corners are
+      # good to 1-2 raster units (0.03-0.05 in) and every correcting move adds the arm's
+      # repeatability (0.03-0.05 in); measured on 30 drifted scenes, margin 0.03 in let 4
+      # true errors of 0.10-0.17 in pass as successes, 0.045 in none
       until: "err.max_abs < threshold - margin"
       max: 6
       steps:
@@ -65,6 +66,11 @@ steps:
           args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
                  threshold: "${threshold - margin}"}
           save: err
+          on_failure:
+            # the corner-finder missed the corner: look again (it only looks)
+            - match: {failure: perception.not_found}
+              action: retry
+              max: 2
         - id: lift
           skill: LIFT
           when: "err.max_abs >= threshold - margin"

@@ -99,7 +99,8 @@ def plan_case(field: bool, seeds: int, scale: float = 1.0,
                      "runs": len(cals), "ok": report.ok, "wall_s": wall,
                      "found": sum(c["found"] for c in cals) / max(1, sum(c["positions"]
                                                                          for c in cals))})
-        print(f"{'field' if field else 'no_field'} seed {seed}: {rows[-1]}", file=sys.stderr)
+        case = shipped or ("field" if field else "no_field")
+        print(f"{case} x{scale} seed {seed}: {rows[-1]}", file=sys.stderr)
     out = {k: round(statistics.fmean(r[k] for r in rows), 3)
            for k in ("model_before", "model_after", "fitted", "runs", "found")}
     out["model_after_max"] = round(max(r["model_after"] for r in rows), 3)

@@ -129,8 +129,12 @@ def check_window(window: Window, frame_shape: tuple[int, int] = FRAME_SHAPE) -> 
 def digitise(volts: Volts, clips: Clips) -> Intensities:
     """4-bit A/D conversion of video volts within the clips (2.1.2)."""
     lo, hi = clips.low_volts, clips.high_volts
-    levels = np.floor((np.asarray(volts, dtype=np.float64) - lo) * (LEVELS / (hi - lo)))
-    return np.clip(levels, 0, LEVELS - 1).astype(np.uint8)
+    levels = np.asarray(volts, dtype=np.float64) - lo  # a fresh array: safe to work in place
+    levels *= LEVELS / (hi - lo)
+    np.floor(levels, out=levels)
+    np.maximum(levels, 0.0, out=levels)  # in place: np.clip's wrapper costs more than the work
+    np.minimum(levels, LEVELS - 1.0, out=levels)
+    return levels.astype(np.uint8)
 
 
 @runtime_checkable

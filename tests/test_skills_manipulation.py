@@ -305,3 +305,24 @@ def test_a_release_after_a_failed_grip_stores_no_htc(tmp_path: Path) -> None:
     assert str(report.status) == "succeeded"
     a = wm.object("A")
     assert wm.held is None and not a.htc_known and a.in_hand is None
+
+
+class _FrictionHand(FakeHand):
+    """One cushion stays under the threshold unless the squeeze is hard enough."""
+
+    def grip(self, force_threshold: float) -> GripResult:
+        self.commands.append(f"grip {force_threshold:g}")
+        return GripResult(force_threshold > 8.0, CUBE)
+
+
+def test_a_grip_held_back_by_friction_squeezes_once_harder(tmp_path: Path) -> None:
+    wm = _world(supports=None)
+    with wm.transaction("test", "setup"):
+        wm.set_supported("B", None)
+        wm.set_support("A", "table")
+    hw = fake_hardware()
+    hw.hand = _FrictionHand()
+    report, _, _ = run(_plan(tmp_path, "{skill: GRIP, args: {object: A}}"), wm=wm, hardware=hw)
+    assert str(report.status) == "succeeded"
+    assert hw.hand.commands == ["grip 5", "grip 10"]
+    assert wm.object("A").firmly_held

@@ -48,6 +48,10 @@ FULL_OPENING = 2.4 * INCH
 """The hand's largest opening between the touch-sensor tips (5.2 a)."""
 GRIP_FORCE = 5.0
 """N of opposing force that makes a firm grip."""
+REGRIP_FACTOR = 2.0
+"""A grip whose force was not reached on both cushions with the fingers on the cube
+is tried once more with this much more force (the support's friction, up to about
+3 N for a 1.5 in cube, can hold one cushion under the threshold)."""
 PUTDOWN_FORCE = 4.0
 """N of opposing force that ends a PUTDOWN (the cube rests on its support)."""
 TOUCH_SPEED = 1.0 * INCH
@@ -376,8 +380,9 @@ class GRIP(Skill):
     may have moved the cube); after success WM12 := firmly gripped and WM4 := the
     remaining errors along the hand-mark's edges (from the last GRASP_ERROR). Rules I
     and IV first (its c.t.c. known; it supports nothing). Fails
-    ``hardware.grip_failed`` when the force is not reached or the fingers close far
-    past the cube's size (nothing gripped). Idempotent (closing to force again holds)."""
+    ``hardware.grip_failed`` when the force is not reached (also after one harder
+    squeeze with the fingers on the cube) or the fingers close far past the cube's size
+    (nothing gripped). Idempotent (closing to force again holds)."""
 
     name = "GRIP"
     Args = GripArgs
@@ -390,6 +395,12 @@ class GRIP(Skill):
     def command(self, args: GripArgs, ctx: SkillContext) -> None:
         res = ctx.hand.grip(args.force)
         size = ctx.world.object(args.object).size if ctx.world is not None else 0.0
+        if not res.force_reached and res.opening >= size - 0.25 * INCH:
+            # the fingers are on the cube but one cushion stays under the force: the
+            # cube's friction on its support takes part of the push; squeeze harder once
+            ctx.record("regrip", object=args.object, force=args.force * REGRIP_FACTOR,
+                       opening=res.opening)
+            res = ctx.hand.grip(args.force * REGRIP_FACTOR)
         if not res.force_reached or res.opening < size - 0.25 * INCH:
             raise GripFailed(f"GRIP on {args.object}: force reached {res.force_reached}, "
                              f"opening {res.opening / INCH:.2f} in",

@@ -5,9 +5,18 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 import pytest
-from task_runs import DEFAULT, arm_and_hand_commands, judged, skills_called, two_cubes
+from task_runs import (
+    DATA,
+    DEFAULT,
+    arm_and_hand_commands,
+    judged,
+    rig_for,
+    skills_called,
+    two_cubes,
+)
 
 from planexec.units import INCH
 
@@ -92,3 +101,32 @@ def test_impossible_stacks_are_refused_before_the_arm_moves(params: dict[str, st
     assert [s for _, s in skills_called(run)] == ["CHECK_TASK"]
     assert arm_and_hand_commands(run) == []
     assert str(run.verdict.outcome) != "e"
+
+
+LOOK_TWICE = """
+plan: LOOK_TWICE
+steps:
+  - {id: top, skill: LOCATE_TOP_EDGES, args: {object: B}, save: top}
+  - {id: bottom, skill: LOCATE_CUBE, args: {object: B}, save: bottom}
+"""
+
+
+def test_measurements_at_two_heights_agree_despite_a_drifted_camera(tmp_path: Path) -> None:
+    """With 20 raster units of pot drift (worst_case.yaml) the bottom cube located by its
+    top edges (5.4 b, on its top plane) and by its bottom corner (LOCATE_CUBE, on the
+    table) is found at the same place: the stack's required corner and the re-check
+    after PUTDOWN compare, so a bump shows as a move and nothing else does."""
+    from planexec.plan import load_plan
+    from planexec.trial import run_judged
+
+    rig = rig_for(DATA / "scenes" / "worst_case.yaml", seed=0)
+    plan_file = tmp_path / "look_twice.yaml"
+    plan_file.write_text(LOOK_TWICE, encoding="utf-8")
+    run = run_judged(load_plan(plan_file), rig, seed=0)
+    assert run.data["status"] == "succeeded"
+    top, bottom = run.report.saved["top"], run.report.saved["bottom"]
+    assert math.hypot(top.x - bottom.x, top.y - bottom.y) < 0.03 * INCH
+    assert bottom.moved < 0.03 * INCH
+    # and both are the robot's camera frame, not truth: the drift puts them far off it
+    true_b = rig.simulator.truth.cube_poses()["B"].centre
+    assert math.hypot(top.x - true_b[0], top.y - true_b[1]) > 0.1 * INCH

@@ -272,11 +272,13 @@ class LocateTopEdges(Skill):
     def _height_shift(ctx: SkillContext, view: HeadModel, cube: CubePlacement,
                       found: CubeCornerFound) -> np.ndarray:
         """The same vertical edge's bottom end, sought in the same view: its c.t.c. on the
-        table and the top's on the top plane differ only by the camera model's error,
-        which grows with height (a pan/tilt pot offset tilts every ray: measured, 20 raster
-        units of drift put c.t.c. at 2.75 in height 0.15 in off those on the table). The
-        shift per height is kept for the run (:func:`to_table_frame`); returns the corner
-        in the table frame (the bottom one, or the top one if the bottom is not found)."""
+        table and the top's on the top plane should coincide; what separates them is the
+        camera model's error, which changes with height (a pot offset turns every ray),
+        and the two finders' biases. Measured on drifted scenes (bench/tasks.py, up to 20
+        raster units): 0.03-0.05 in over a 1.5 in cube; without this shift 3 of 30 drifted
+        stacks claimed success 0.10-0.17 in off, with it none. The shift per height is
+        kept for the run (:func:`to_table_frame`); returns the corner in the table frame
+        (the bottom one, or the top one if the bottom is not found)."""
         shift = (found.image_corner[0] - found.predicted_corner[0],
                  found.image_corner[1] - found.predicted_corner[1])
         predicted = vertex_prediction(view, cube, "bottom").shifted(*shift)

@@ -51,8 +51,8 @@ steps:
     loop:
       # stop only when the measured error is `margin` inside the threshold: the corners are
       # good to 1-2 raster units (0.03-0.05 in) and every correcting move adds the arm's
-      # repeatability (0.03-0.05 in); measured on 30 drifted scenes, margin 0.03 in let 4
-      # true errors of 0.10-0.17 in pass as successes, 0.045 in none
+      # repeatability (0.03-0.05 in); measured on 30 drifted scenes (bench/tasks.py),
+      # margin 0.03 in let one true error of 0.107 in pass as a success, 0.045 in none
       until: "err.max_abs < threshold - margin"
       max: 6
       steps:

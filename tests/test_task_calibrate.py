@@ -324,3 +324,17 @@ def test_the_hand_passes_over_a_stack_with_room_to_spare() -> None:
     high = safe_height(WorldModel.from_objects([b.model_copy(update={"supports": "A"}), a]),
                        0.45 * INCH)
     assert high - 0.45 * INCH >= 2.75 * INCH + 0.5 * INCH
+
+
+def test_a_large_focus_drift_brings_pan_tilt_round_once_more() -> None:
+    sim = Simulator.from_scene(drifted_scene(pan_pot_offset="12 mrad", tilt_pot_offset="-10 mrad",
+                                             focus_offset="0.04 in"), seed=0)
+    true = sim.truth.camera_params()
+    run = Run(CALIBRATE, sim)
+    assert run.report.ok, run.report.summary()
+    assert [r["what"] for r in run.records("calibration")] == ["pan_tilt", "focus", "pan_tilt"]
+    learned = learned_camera(run.executor.ctx.shared)
+    assert learned is not None
+    assert focus_disagreement(sim.believed.camera, true) > 4 * INCH
+    assert focus_disagreement(learned, true) < 0.5 * INCH
+    assert model_disagreement(learned, true) < 2.0     # 4.4 with the focus drift: ~4.4

@@ -77,12 +77,9 @@ STACK_TRIES: tuple[tuple[Level, Vertex], ...] = (("top", "far"), ("top", "near")
 """...and on another cube: its bottom edges lie 3 raster units from the bottom cube's top
 edges at 0.08 V contrast, and the near top vertex is a three-region junction half hidden
 by the finger (its corner comes 1.3-2.2 raster units from the true image: the plans'
-margin covers it); the far top vertex is the top face's corner against the table
-behind, when the back finger leaves it clear (measured: often it does not)."""
-JUNCTION_OFF_PX = MAX_OFF_PX
-"""How far the near top vertex may lie from the corrected prediction. Measured: holding
-it to 3 raster units turned 13 of 30 drifted stacks into failures (the prediction is not
-that good), so it is gated as any vertex."""
+margin covers it; holding it to 3 units of the prediction failed 13 of 30 drifted
+stacks); the far top vertex is the top face's corner against the table behind, when the
+back finger leaves it clear (measured: often it does not)."""
 HEIGHT_KEY = "planexec.skills.cube_vision.height_shift"
 """``ctx.shared`` key of the run's c.t.c. shift per metre of height (x, y)."""
 MAX_HEIGHT_SHIFT = 0.3 * INCH
@@ -228,9 +225,13 @@ class LocateTopEdges(Skill):
     Centres the camera on the cube's top face, predicts the top edges of its MVVF
     and SVVF from the world model (WM6, WM5), locates them as lines with the
     corner-finder, intersects them and, with the cube's known height, gets the
-    c.t.c. of the corner and hence of the cube. After success WM6 := that position
-    (WM7 fresh). Needs rule I (a current c.t.c. to predict from). Idempotent: it
-    only looks. Fails with ``perception.not_found`` when an edge is not found.
+    c.t.c. of the corner and hence of the cube. For a cube on the table it also
+    finds the bottom end of the same vertical edge in the same view: the difference
+    is the run's c.t.c. shift per height, which puts every later measurement at
+    another height in the table's frame (see ``_height_shift``). After success
+    WM6 := that position (WM7 fresh). Needs rule I (a current c.t.c. to predict
+    from). Idempotent: it only looks. Fails with ``perception.not_found`` when an
+    edge is not found.
     """
 
     name = "LOCATE_TOP_EDGES"
@@ -256,12 +257,13 @@ class LocateTopEdges(Skill):
         _record_feature(ctx, f"top edges of {args.object}", view, found.predicted_corner,
                         found.image_corner, found.windows_read)
         predicted = np.asarray(predict_cube_edges(view, cube, "top").corner)
-        corner = found.corner
         if abs(cube.bottom) < 1e-6:
             corner = self._height_shift(ctx, view, cube, found)
+        else:
+            corner = to_table_frame(ctx, found.corner, cube.bottom + cube.size)
         x, y = centre_from_corner(cube, predicted, corner)
         return CubeFound(x=x, y=y, z=cube.bottom + cube.size / 2,
-                         corner_x=float(found.corner[0]), corner_y=float(found.corner[1]),
+                         corner_x=float(corner[0]), corner_y=float(corner[1]),
                          moved=math.hypot(x - cube.x, y - cube.y))
 
     def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
@@ -527,12 +529,15 @@ class PlaceErrorSkill(Skill):
     -> dx, dy, along_1, along_2, max_abs, x, y, corner_x, corner_y (5.3 d-f, 5.4 e-f).
 
     Run after PUTDOWN and FIND_HAND (which stored the hand-mark's image error for
-    the square, WM2). Predicts the held cube's near bottom vertex (MVVF and SVVF
-    edges) from the arm model's hand pose, WM4 (the grasp's remaining error along
-    the hand-mark) and the cube size (WM5), corrects it by WM2 (5.3 e), centres the
-    camera on it (5.3 d), finds it with the corner-finder (5.3 f) -- when stacking,
-    setting aside the bottom cube's top vertex predicted from its c.t.c. (5.4 e) --
-    and puts it on the support plane (WM10's height: the support hypothesis).
+    the square, WM2). Predicts the held cube's vertices from the arm model's hand
+    pose, WM4 (the grasp's remaining error along the hand-mark) and the cube size
+    (WM5), corrects them by WM2 (5.3 e), centres the camera (5.3 d) and finds one
+    with the corner-finder (5.3 f): on the table the near bottom vertex first
+    (:data:`PLACE_TRIES`), on a cube the far and near top vertices first
+    (:data:`STACK_TRIES`; the near bottom one last, setting aside the bottom cube's
+    top vertex, 5.4 e). The vertex goes on its plane by the support hypothesis
+    (WM10's height, plus the cube's size for a top vertex), in the run's table
+    frame (:func:`to_table_frame`).
     Placing compares the cube's centre with the table point (x, y); stacking
     compares the corner with the bottom cube's near top corner moved by ``offset``
     (5.4 b). After success WM6 := the measured position (fresh), and a cube on
@@ -580,11 +585,9 @@ class PlaceErrorSkill(Skill):
         for level, which in tries:
             raw = vertex_prediction(view, cube, level, which)            # 5.3 e
             predicted = raw.shifted(*correction)
-            junction = args.onto != TABLE and (level, which) == ("top", "near")
             feature, n = seek_vertex(ctx.camera, predicted,
                                      exclude=exclude if level == "bottom" else (),
-                                     level=level,
-                                     max_off=JUNCTION_OFF_PX if junction else MAX_OFF_PX)
+                                     level=level)
             reads += n
             _record_feature(ctx, f"{level} {which} corner of {args.object}", view,
                             predicted.vertex,

@@ -206,6 +206,24 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+TARGET_RATE = {"GRASP": 0.99, "PLACE": 0.99, "STACK": 0.97}
+
+
+def targets(name: str, fig: dict[str, Any]) -> dict[str, bool | None]:
+    """Which of the issue's targets a plan's figures meet."""
+    err = fig["final_error_in"]["max"]
+    loops = fig["loops"]["median"]
+    out: dict[str, bool | None] = {
+        "success_rate": (fig["success_rate"] or 0.0) >= TARGET_RATE.get(name, 0.99),
+        "no_e": fig["kinds"].get("e", 0) == 0,
+        "error_under_0.1_in": err is not None and err < 0.1,
+        "median_loops_le_2": loops is not None and loops <= 2,
+    }
+    if name == "STACK":
+        out["a_run_under_10_s"] = (fig["wall_s"]["median"] or 1e9) < 10.0
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=200, help="trials per plan (default 200)")
@@ -249,6 +267,7 @@ def main() -> None:
     for t in tasks:
         out[t.upper()] = summarise(sorted((r for r in rows if r["task"] == t),
                                           key=lambda r: r["seed"]))
+    out["targets"] = {name: targets(name, fig) for name, fig in out.items()}
     out["skipped"] = missing
     out["total_wall_s"] = round(time.perf_counter() - t0, 1)
     out["workers"] = opts.workers

@@ -9,7 +9,9 @@ by the evaluator against the simulator's truth (thesis 6.1 result kinds).
 Prints one JSON object on its last line with, per plan: trials, success_rate (kind
 (a)), kinds (count of each result kind), final_error_in (true, successes: median,
 p95, max), loops (feedback-loop iterations over all loop runs: median, max),
-wall_s (per run: median, max), failures (the first few non-(a) runs: seed and why).
+wall_s (per run: median, max), failures (the first few non-(a) runs: seed and why);
+PLACE also absolute_error_in (against the place itself, not where the robot's camera
+model names it: the camera model's own error included).
 Targets: GRASP, PLACE >= 99%, STACK >= 97%, no (e), the true final error < 0.1 in in
 every success, median loops <= 2, a STACK run < 10 s wall.
 
@@ -163,7 +165,9 @@ def run_trial(job: tuple[str, int, str, float, float]) -> dict[str, Any]:
             "failed_step": data.get("failed_step"),
             "wall_s": data["times"]["wall_s"], "sim_s": data["times"]["sim_s"],
             "loops": [r["iterations"] for r in data.get("loop_runs", [])],
-            "error_in": max(abs(e) for e in err) if err else None}
+            "error_in": max(abs(e) for e in err) if err else None,
+            "absolute_in": (max(abs(e) for e in truth["absolute_error_in"])
+                            if truth.get("absolute_error_in") else None)}
 
 
 def _stats(values: list[float]) -> dict[str, float | None]:
@@ -180,6 +184,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         kinds[r["outcome"] if r["outcome"] in kinds else "none"] += 1
     ok = [r for r in rows if r["outcome"] == "a"]
     errors = [r["error_in"] for r in ok if r["error_in"] is not None]
+    absolute = [r["absolute_in"] for r in ok if r.get("absolute_in") is not None]
     loops = [n for r in rows for n in r["loops"]]
     walls = [r["wall_s"] for r in rows]
     bad = [{"seed": r["seed"], "outcome": r["outcome"], "root": r.get("root"),
@@ -195,6 +200,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "success_rate": round(len(ok) / len(rows), 4) if rows else None,
         "kinds": {k: v for k, v in kinds.items() if v or k in "abcde"},
         "final_error_in": _stats(errors),
+        **({"absolute_error_in": _stats(absolute)} if absolute else {}),
         "loops": {"median": statistics.median(loops) if loops else None,
                   "max": max(loops) if loops else None},
         "wall_s": {"median": round(statistics.median(walls), 3) if walls else None,

@@ -44,6 +44,9 @@ def test_stack_on_the_default_scene_in_well_under_ten_seconds() -> None:
     grip = called.index("GRIP")
     # 5.4 b before the carry (c); FIND_HAND over B (rule III) before PUTDOWN (d)
     assert called[grip + 1:grip + 5] == ["LOCATE_TOP_EDGES", "MOVETO", "FIND_HAND", "PUTDOWN"]
+    # after the release, with the hand away, the stack is checked once more
+    assert called[-4:] == ["LIFT", "MOVETO", "LOCATE_TOP_EDGES", "STACK_ERROR"]
+    assert run.report.saved["final"].max_abs < TOL
     assert run.data["loops"]["STACK/feedback"] <= 3
 
 

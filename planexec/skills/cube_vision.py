@@ -30,7 +30,13 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from planexec.errors import FeatureNotFound, GuardViolation, SkillError, TaskRejected
+from planexec.errors import (
+    FeatureNotFound,
+    GuardViolation,
+    SkillError,
+    TaskRejected,
+    ToleranceNotReached,
+)
 from planexec.hw.geometry import TABLE_HALF
 from planexec.hw.window import Window
 from planexec.perception.corner.types import Feature, FeatureQuery
@@ -80,6 +86,12 @@ by the finger (its corner comes 1.3-2.2 raster units from the true image: the pl
 margin covers it; holding it to 3 units of the prediction failed 13 of 30 drifted
 stacks); the far top vertex is the top face's corner against the table behind, when the
 back finger leaves it clear (measured: often it does not)."""
+MEASURES = 2
+"""On a stack PLACE_ERROR takes two vertices when it can and combines them
+(:func:`combine`): one junction corner is good to 1-2 raster units only."""
+AGREE = 0.06 * INCH
+"""Two vertex measurements closer than this are averaged; otherwise the first (the
+more reliable vertex, in the order tried) is kept."""
 HEIGHT_KEY = "planexec.skills.cube_vision.height_shift"
 """``ctx.shared`` key of the run's c.t.c. shift per metre of height (x, y)."""
 MAX_HEIGHT_SHIFT = 0.3 * INCH
@@ -202,6 +214,15 @@ def centre_from_corner(cube: CubePlacement, predicted_corner: np.ndarray,
     (the yaw's error is neglected, 5.1.4) applied to the found corner."""
     return (float(found_corner[0] - (predicted_corner[0] - cube.x)),
             float(found_corner[1] - (predicted_corner[1] - cube.y)))
+
+
+def combine(centres: list[tuple[float, float]]) -> tuple[float, float]:
+    """One centre from the vertices measured: their mean if they agree within
+    :data:`AGREE`, else the first (the vertices are tried most reliable first)."""
+    if len(centres) > 1 and math.dist(centres[0], centres[1]) < AGREE:
+        return (float(np.mean([c[0] for c in centres])),
+                float(np.mean([c[1] for c in centres])))
+    return centres[0]
 
 
 def _record_feature(ctx: SkillContext, what: str, view: HeadModel, predicted: tuple[float, float],
@@ -582,6 +603,7 @@ class PlaceErrorSkill(Skill):
             below = believed_cube(world.object(args.onto))
             exclude = (vertex_prediction(view, below, "top").vertex,)
         reads = 0
+        centres: list[tuple[float, float]] = []
         for level, which in tries:
             raw = vertex_prediction(view, cube, level, which)            # 5.3 e
             predicted = raw.shifted(*correction)
@@ -592,26 +614,25 @@ class PlaceErrorSkill(Skill):
             _record_feature(ctx, f"{level} {which} corner of {args.object}", view,
                             predicted.vertex,
                             None if feature is None else feature.vertex, n)
-            if feature is not None:
+            if feature is None:
+                continue
+            # 5.3 f: the support hypothesis (a top vertex: the known cube size above it)
+            at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(
+                cube.height(level)), cube.height(level))
+            centres.append(centre_from_corner(cube, np.asarray(raw.point), at))
+            if args.onto == TABLE or len(centres) == MEASURES:
                 break
-        if feature is None:
-            raise FeatureNotFound(f"neither near corner of the held {args.object} was "
-                                  "found", reason="corner_not_found", object=args.object,
+        if not centres:
+            raise FeatureNotFound(f"no corner of the held {args.object} was found",
+                                  reason="corner_not_found", object=args.object,
                                   windows_read=reads, predicted=list(predicted.vertex))
-        # 5.3 f: the support hypothesis (the top vertex: the known cube size above it)
-        at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(
-            cube.height(level)), cube.height(level))
-        x, y = centre_from_corner(cube, np.asarray(raw.point), at)
+        x, y = combine(centres)
         near = np.asarray(predict_cube_edges(view, cube, "bottom").corner)[:2]
-        cx, cy = x + float(near[0]) - cube.x, y + float(near[1]) - cube.y
-        measured = (cx, cy) if target.corner else (x, y)
-        err = np.subtract(measured, target.point)
-        a1, a2 = (float(v) for v in target.inward @ err)
-        dx, dy = float(err[0]), float(err[1])
-        max_abs = max(abs(dx), abs(dy), abs(a1), abs(a2))
-        log.debug("%s placed %.3f, %.3f in off", args.object, dx / INCH, dy / INCH)
-        return PlaceError(dx=dx, dy=dy, along_1=a1, along_2=a2, max_abs=max_abs, x=x, y=y,
-                          corner_x=cx, corner_y=cy)
+        corner = near + np.array([x - cube.x, y - cube.y])
+        result = error_of(corner, (x, y), target)
+        log.debug("%s placed %.3f, %.3f in off", args.object, result.dx / INCH,
+                  result.dy / INCH)
+        return result
 
     @staticmethod
     def _target(args: PlaceErrorArgs, world: WorldModel, held: CubePlacement,
@@ -619,15 +640,21 @@ class PlaceErrorSkill(Skill):
         if args.onto == TABLE:
             assert args.x is not None and args.y is not None
             return _Target((args.x, args.y), near_faces(held, view), corner=False)
-        below = world.object(args.onto)
+        return PlaceErrorSkill.target_of(args.onto, args.offset, world, view)
+
+    @staticmethod
+    def target_of(onto: str, offset: tuple[float, float], world: WorldModel,
+                  view: HeadModel) -> _Target:
+        """The required near bottom corner on ``onto`` (5.4 b) from its c.t.c."""
+        below = world.object(onto)
         if below.ctc is None or below.ctc_status != "fresh":
-            raise GuardViolation(f"the c.t.c. of {args.onto} are not known for its current "
+            raise GuardViolation(f"the c.t.c. of {onto} are not known for its current "
                                  "location", rule="I",
-                                 facts={f"objects.{args.onto}.ctc_status": below.ctc_status})
+                                 facts={f"objects.{onto}.ctc_status": below.ctc_status})
         cube = believed_cube(below)
         inward = near_faces(cube, view)
         corner = np.asarray(predict_cube_edges(view, cube, "top").corner)[:2]
-        point = corner + inward.T @ np.asarray(args.offset, dtype=np.float64)
+        point = corner + inward.T @ np.asarray(offset, dtype=np.float64)
         return _Target((float(point[0]), float(point[1])), inward, corner=True)
 
     def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
@@ -640,6 +667,70 @@ class PlaceErrorSkill(Skill):
                                         yaw=yaw))
         if obj.support not in (None, TABLE) and result.max_abs < args.threshold:
             world.set_stable(args.object, True)
+
+
+# ------------------------------------------------------------------- STACK_ERROR
+
+
+class StackErrorArgs(_Args):
+    object: str
+    """The top cube, released on ``onto``."""
+    onto: str
+    offset: tuple[Length, Length] = (0.0, 0.0)
+    """As PLACE_ERROR's."""
+    threshold: Length = Field(default=0.1 * INCH, gt=0.0)
+
+
+class StackError(Skill):
+    """STACK_ERROR(object, onto, offset, threshold) -> dx, dy, along_1, along_2, max_abs,
+    x, y, corner_x, corner_y: the stack checked once more after the release, from the
+    world model only (WM6 of both cubes, e.g. the top cube's c.t.c. found again by
+    LOCATE_TOP_EDGES once the hand is out of the way: then no finger hides its top
+    edges). Fails ``tolerance`` when the error is not under ``threshold``, so a stack
+    the feedback loop misjudged ends as a known failure, never as a claimed success.
+    Measured: on drifted scenes the held cube's corner, half hidden by the fingers,
+    was now and then 0.06-0.08 in off; its free top edges are good to about 1 raster
+    unit. Idempotent: it only reads the world model and the camera's position."""
+
+    name = "STACK_ERROR"
+    Args = StackErrorArgs
+    Result = PlaceError
+    idempotent = True
+    failure_codes = (ToleranceNotReached, GuardViolation)
+
+    def command(self, args: BaseModel, ctx: SkillContext) -> PlaceError:
+        assert isinstance(args, StackErrorArgs)
+        world = _world(ctx)
+        view = services(ctx).camera.state
+        top = world.object(args.object)
+        if top.ctc is None or top.ctc_status != "fresh":
+            raise GuardViolation(f"the c.t.c. of {args.object} are not known for its "
+                                 "current location", rule="I",
+                                 facts={f"objects.{args.object}.ctc_status": top.ctc_status})
+        cube = believed_cube(top)
+        target = PlaceErrorSkill.target_of(args.onto, args.offset, world, view)
+        corner = np.asarray(predict_cube_edges(view, cube, "bottom").corner)[:2]
+        result = error_of(corner, (cube.x, cube.y), target)
+        ctx.record("measurement", what=f"stack error of {args.object}",
+                   error=[result.dx, result.dy], max_abs=result.max_abs)
+        if result.max_abs >= args.threshold:
+            raise ToleranceNotReached(
+                f"{args.object} rests {result.max_abs / INCH:.3f} in from where it should "
+                f"on {args.onto} (threshold {args.threshold / INCH:.3f} in)",
+                dx=result.dx, dy=result.dy, max_abs=result.max_abs)
+        return result
+
+
+def error_of(corner: np.ndarray, centre: tuple[float, float], target: _Target) -> PlaceError:
+    """PLACE_ERROR's result for a cube measured at ``corner`` (near bottom) and
+    ``centre`` against ``target``."""
+    measured = (float(corner[0]), float(corner[1])) if target.corner else centre
+    err = np.subtract(measured, target.point)
+    a1, a2 = (float(v) for v in target.inward @ err)
+    dx, dy = float(err[0]), float(err[1])
+    return PlaceError(dx=dx, dy=dy, along_1=a1, along_2=a2,
+                      max_abs=max(abs(dx), abs(dy), abs(a1), abs(a2)), x=centre[0],
+                      y=centre[1], corner_x=float(corner[0]), corner_y=float(corner[1]))
 
 
 # ---------------------------------------------------------------------- LOWERED
@@ -899,4 +990,4 @@ def _world(ctx: SkillContext) -> WorldModel:
 
 
 __all__ = ["CheckEmpty", "CheckTask", "LocateCube", "LocateTopEdges", "Lowered",
-           "PlaceErrorSkill"]
+           "PlaceErrorSkill", "StackError"]

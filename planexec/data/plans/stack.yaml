@@ -7,7 +7,9 @@ doc: >
   again (6.4: it may have been bumped), find the hand-mark, measure the top cube's
   near bottom corner against the required corner, and while the error is not under
   the threshold LIFT, correct and PUTDOWN again. The visual check marks the top cube
-  stable (rule II), so it is released.
+  stable (rule II), so it is released; then, with the hand out of the way, the top
+  cube's top edges are located once more and the stack is checked (STACK_ERROR): a
+  stack the loop misjudged ends as a known failure.
 params:
   top:       {type: object, default: A}
   bottom:    {type: object, default: B}
@@ -16,6 +18,9 @@ params:
   offset_y:  {type: length, default: "0.125 in"}   # inward from the bottom cube's SVVF
   clearance: {type: length, default: "0.5 in"}
   margin:    {type: length, default: "0.045 in"}  # the measurement's uncertainty (see below)
+  park_x:    {type: length, default: "0 in"}      # where the hand waits: the arm's rest
+  park_y:    {type: length, default: "14 in"}
+  park_z:    {type: length, default: "8 in"}
 goal: {kind: stacked, object: "${top}", on: "${bottom}", offset: ["${offset_x}", "${offset_y}"],
        tolerance: "${threshold}"}
 steps:
@@ -88,3 +93,14 @@ steps:
   - id: clear
     skill: LIFT
     args: {height: "2 in"}
+  - id: away                       # the hand out of the camera's way
+    skill: MOVETO
+    args: {x: "${park_x}", y: "${park_y}", z: "${park_z}"}
+  - id: verify                     # the top cube's top edges, no finger hiding them now
+    skill: LOCATE_TOP_EDGES
+    args: {object: "${top}"}
+  - id: final                      # the stack as it stands: a misjudged one fails knowingly
+    skill: STACK_ERROR             # (the free top edges are good to ~0.01 in: half the margin)
+    args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
+           threshold: "${threshold - margin / 2}"}
+    save: final

@@ -688,9 +688,11 @@ class StackError(Skill):
     LOCATE_TOP_EDGES once the hand is out of the way: then no finger hides its top
     edges). Fails ``tolerance`` when the error is not under ``threshold``, so a stack
     the feedback loop misjudged ends as a known failure, never as a claimed success.
-    Measured: on drifted scenes the held cube's corner, half hidden by the fingers,
-    was now and then 0.06-0.08 in off; its free top edges are good to about 1 raster
-    unit. Idempotent: it only reads the world model and the camera's position."""
+    Measured on drifted scenes (bench/tasks.py seeds 1024, 1049): the held cube's
+    corner, half hidden by the fingers, was 0.07 in off where its free top edges were
+    0.01 in off -- but on another scene the free edges too were 0.06 in off, so this
+    check narrows misjudged stacks, it does not end them. Idempotent: it only reads
+    the world model and the camera's position."""
 
     name = "STACK_ERROR"
     Args = StackErrorArgs

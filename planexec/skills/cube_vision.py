@@ -94,8 +94,10 @@ AGREE = 0.06 * INCH
 more reliable vertex, in the order tried) is kept."""
 HEIGHT_KEY = "planexec.skills.cube_vision.height_shift"
 """``ctx.shared`` key of the run's c.t.c. shift per metre of height (x, y)."""
-MAX_HEIGHT_SHIFT = 0.3 * INCH
-"""A larger top-to-bottom shift over one cube is not one vertical edge: ignored."""
+MAX_HEIGHT_SHIFT = 0.05 * INCH
+"""A larger top-to-bottom shift over one cube is taken for a finder's mistake and ignored
+(measured: the helpful shifts were 0.03-0.05 in; one of 0.068 in turned a good stack into
+a claimed success 0.138 in off)."""
 RELOCATE_SEARCH = 2
 RELOCATE_OFF_PX = 3 * WINDOW
 """LOCATE_CUBE looks wider: a bumped cube may have slid (6.4: about 0.15 in, more)."""

@@ -69,7 +69,7 @@ steps:
         - id: measure              # (e)-(f) the BFTC corner against the required corner
           skill: PLACE_ERROR
           args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
-                 threshold: "${threshold - margin}"}
+                 threshold: "${threshold - margin / 2}"}
           save: err
           on_failure:
             # the corner-finder missed the corner: look again (it only looks)
@@ -100,7 +100,7 @@ steps:
     skill: LOCATE_TOP_EDGES
     args: {object: "${top}"}
   - id: final                      # the stack as it stands: a misjudged one fails knowingly
-    skill: STACK_ERROR             # (the free top edges are good to ~0.01 in: half the margin)
+    skill: STACK_ERROR             # threshold - margin / 2: at the full aim 38 of 100 failed
     args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
            threshold: "${threshold - margin / 2}"}
     save: final

@@ -25,6 +25,11 @@ steps:
     skill: LOCATE_TOP_EDGES
     args: {object: "${into}"}
     guards: [I, IV]
+    on_failure:
+      # an edge not found (a lost window, noise): look again, it only looks
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 2
   - id: carry                      # just above it, hand-mark parallel to its MVVF
     skill: MOVETO
     args:
@@ -38,6 +43,10 @@ steps:
         then: retry
   - id: corrections                # the hand-mark over it (rule III)
     skill: FIND_HAND
+    on_failure:
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 1
   - id: down
     skill: PUTDOWN
     args: {onto: "${into}", max_travel: "${clearance + depth + 0.5 * world.objects[top].size}"}

@@ -34,6 +34,11 @@ steps:
     skill: LOCATE_TOP_EDGES
     args: {object: "${bottom}"}
     guards: [I, IV]
+    on_failure:
+      # an edge not found (a lost window, noise): look again, it only looks
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 2
   - id: carry                      # (c) just above, hand-mark parallel to its MVVF
     skill: MOVETO
     args:
@@ -48,6 +53,10 @@ steps:
         then: retry
   - id: corrections                # 5.1.5 b: the hand-mark over the bottom cube (rule III)
     skill: FIND_HAND
+    on_failure:
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 1
   - id: down                       # (d) PUTDOWN on the bottom cube
     skill: PUTDOWN
     args: {onto: "${bottom}", max_travel: "${clearance + 0.5 * world.objects[top].size}"}

@@ -356,6 +356,7 @@ class Verdict:
     """What the run left wrong besides the goal: cubes moved, fallen, tilted."""
     end: TruthSnapshot | None = None
     faults: tuple[dict[str, Any], ...] = ()
+    start: TruthSnapshot | None = None
 
     def truth_json(self) -> dict[str, Any]:
         """The report's ``truth`` section (inches and millimetres)."""
@@ -378,6 +379,9 @@ class Verdict:
             out["cubes_in"] = {n: [round(v / INCH, 3) for v in c.centre]
                                for n, c in self.end.cubes.items()}
             out["hand_in"] = [round(v / INCH, 3) for v in self.end.hand]
+        if self.start is not None:
+            out["cubes_start_in"] = {n: [round(v / INCH, 3) for v in c.centre]
+                                     for n, c in self.start.cubes.items()}
         return out
 
 
@@ -549,7 +553,7 @@ class Evaluator:
         outcome, reason = classify(status, chain, self.goal, check, disturbed, faults, end)
         if outcome is not None:
             log.info("outcome (%s): %s", outcome, reason)
-        return Verdict(outcome, reason, self.goal, check, disturbed, end, faults)
+        return Verdict(outcome, reason, self.goal, check, disturbed, end, faults, self.start)
 
 
 __all__ = ["CubeTruth", "Evaluator", "GoalCheck", "Outcome", "TruthSnapshot", "Verdict",

@@ -194,3 +194,22 @@ def test_a_plan_that_claims_a_goal_it_did_not_reach_is_e(tmp_path, capsys):
     assert r["truth"]["goal_holds"] is False
     assert abs(r["truth"]["absolute_error_in"][0] + 1.5) < 0.3
     assert "outcome (e)" in capsys.readouterr().out
+
+
+def test_the_summary_of_a_failed_run_names_the_root_cause_and_the_faults():
+    from planexec.progress import summary_lines
+
+    report = {"plan": "STACK", "status": "aborted", "steps": 7, "seed": 3, "outcome": "b",
+              "outcome_reason": "an injected fault (arm_stop) it could not recover from",
+              "loops": {}, "believed_error_in": None, "truth": {"goal": "A stacked on B",
+                                                                "goal_holds": False},
+              "faults_injected": [{"kind": "arm_stop", "command": "arm.move_to", "time": 4.0}],
+              "times": {"sim_s": 12.5, "wall_s": 0.4},
+              "chain": [{"type": "ArmStopped", "code": "hardware.arm_stopped",
+                         "message": "the arm stopped"}]}
+    text = "\n".join(summary_lines(report))
+    assert text.startswith("STACK: aborted after 7 skill calls; outcome (b)")
+    assert "does not hold" in text
+    assert "faults injected: arm_stop on arm.move_to at 4.0 s" in text
+    assert "root cause: [hardware.arm_stopped] the arm stopped" in text
+    assert "final error" not in text  # nothing was measured

@@ -106,12 +106,13 @@ def test_bad_input_exits_2_with_one_line(plans, tmp_path, capsys, argv, message)
 
 
 def test_run_of_a_missing_plan_names_what_is_missing(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "planexec.cli", "run", "plans/stack.yaml"],
+    # stack.yaml is bundled (found from any folder); a plan that exists nowhere is not
+    proc = subprocess.run([sys.executable, "-m", "planexec.cli", "run", "plans/stacc.yaml"],
                           capture_output=True, text=True, cwd=tmp_path, timeout=60)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in proc.stderr
-    assert "plans/stack.yaml" in lines[0]
+    assert "plans/stacc.yaml" in lines[0]
 
 
 def test_skills_lists_name_arguments_guards_idempotence_and_codes(capsys):

@@ -113,3 +113,14 @@ steps:
     args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
            threshold: "${threshold - margin / 2}"}
     save: final
+    on_failure:
+      # misjudged: the free top edges are the better measurement; grasp the top cube
+      # again, correct by them and check again (bounded)
+      - match: {failure: tolerance}
+        action: recover
+        plan: restack
+        max: 2
+        args: {top: "${top}", bottom: "${bottom}", threshold: "${threshold}",
+               offset_x: "${offset_x}", offset_y: "${offset_y}", park_x: "${park_x}",
+               park_y: "${park_y}", park_z: "${park_z}"}
+        then: retry

@@ -1,0 +1,82 @@
+plan: RESTACK
+doc: >
+  Recovery of STACK's final check (STACK_ERROR failed: with the hand out of the way
+  the top cube's free top edges put it outside the threshold). The free edges are the
+  better measurement (no finger hides them), so: measure that error once more, GRASP
+  the top cube where it stands on the bottom cube (5.2), LIFT it, CORRECT by the
+  measured error, PUTDOWN again, make the visual check that marks it stable (rule II,
+  PLACE_ERROR; corrected only if it is out of the threshold itself), release it and
+  move the hand away, and locate the top cube's top edges again for the caller's
+  check, which is then retried.
+params:
+  top:       {type: object}
+  bottom:    {type: object}
+  threshold: {type: length, default: "0.1 in"}
+  offset_x:  {type: length, default: "0.125 in"}
+  offset_y:  {type: length, default: "0.125 in"}
+  park_x:    {type: length, default: "0 in"}
+  park_y:    {type: length, default: "14 in"}
+  park_z:    {type: length, default: "8 in"}
+steps:
+  - id: error                      # the free top edges against the bottom cube (WM6)
+    skill: STACK_ERROR
+    args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
+           threshold: "${world.objects[top].size}"}
+    save: free
+  - id: grasp                      # 5.2, the top cube on the bottom one
+    plan: grasp
+    args: {cube: "${top}", threshold: "${threshold}"}
+  - id: lift
+    skill: LIFT
+  - id: correct                    # by the unobstructed measurement
+    skill: CORRECT
+    args: {dx: "${-free.dx}", dy: "${-free.dy}"}
+  - id: down
+    skill: PUTDOWN
+    args: {onto: "${bottom}"}
+  - id: check                      # rule II's visual check; the caller judges the result
+    loop:
+      until: "err.max_abs < threshold"
+      max: 3
+      steps:
+        - id: recheck
+          skill: LOCATE_CUBE
+          args: {object: "${bottom}"}
+        - id: look
+          skill: FIND_HAND
+        - id: measure
+          skill: PLACE_ERROR
+          args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
+                 threshold: "${threshold}"}
+          save: err
+          on_failure:
+            - match: {failure: perception.not_found}
+              action: retry
+              max: 2
+        - id: relift
+          skill: LIFT
+          when: "err.max_abs >= threshold"
+        - id: recorrect
+          skill: CORRECT
+          args: {dx: "${-err.dx}", dy: "${-err.dy}"}
+          when: "err.max_abs >= threshold"
+        - id: redown
+          skill: PUTDOWN
+          args: {onto: "${bottom}"}
+          when: "err.max_abs >= threshold"
+  - id: release
+    skill: UNGRASP
+    args: {opening: "2.4 in"}
+  - id: clear
+    skill: LIFT
+    args: {height: "2 in"}
+  - id: away
+    skill: MOVETO
+    args: {x: "${park_x}", y: "${park_y}", z: "${park_z}"}
+  - id: verify
+    skill: LOCATE_TOP_EDGES
+    args: {object: "${top}"}
+    on_failure:
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 2

@@ -63,11 +63,13 @@ steps:
     guards: [I, III, IV]
   - id: feedback                   # (e)-(f)
     loop:
-      # stop only when the measured error is `margin` inside the threshold: the corners are
-      # good to 1-2 raster units (0.03-0.05 in) and every correcting move adds the arm's
-      # repeatability (0.03-0.05 in); measured on 30 drifted scenes (bench/tasks.py),
-      # margin 0.03 in let one true error of 0.107 in pass as a success, 0.045 in none
-      until: "err.max_abs < threshold - margin"
+      # stop when the measured error is half the margin inside the threshold (the corners
+      # are good to 1-2 raster units, every correcting move adds the arm's repeatability);
+      # the held cube's corner is half hidden, so the check after the release (`final`,
+      # free top edges) is the judge and a misjudged stack is re-stacked there. Measured
+      # (bench/tasks.py stack, seeds 1000-1099): aiming at threshold - margin, 3 loops ran
+      # out on stacks that were truly within; at threshold - margin / 2, none
+      until: "err.max_abs < threshold - margin / 2"
       max: 6
       steps:
         - id: recheck              # 6.4: locate the bottom cube again after placing on it
@@ -87,15 +89,15 @@ steps:
               max: 2
         - id: lift
           skill: LIFT
-          when: "err.max_abs >= threshold - margin"
+          when: "err.max_abs >= threshold - margin / 2"
         - id: correct              # the incremental move: never blindly repeated
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}"}
-          when: "err.max_abs >= threshold - margin"
+          when: "err.max_abs >= threshold - margin / 2"
         - id: redown
           skill: PUTDOWN
           args: {onto: "${bottom}"}
-          when: "err.max_abs >= threshold - margin"
+          when: "err.max_abs >= threshold - margin / 2"
   - id: release                    # rule II: stable (the visual check) and c.t.c. known
     skill: UNGRASP
     args: {opening: "2.4 in"}

@@ -39,6 +39,13 @@ steps:
       - match: {failure: perception.not_found}
         action: retry
         max: 2
+      # still not found: the arm over it hides it; look again with the hand parked
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: relocate
+        args: {cube: "${bottom}", park_x: "${park_x}", park_y: "${park_y}",
+               park_z: "${park_z}"}
+        then: resume
   - id: carry                      # (c) just above, hand-mark parallel to its MVVF
     skill: MOVETO
     args:
@@ -68,7 +75,7 @@ steps:
       # the held cube's corner is half hidden, so the check after the release (`final`,
       # free top edges) is the judge and a misjudged stack is re-stacked there. Measured
       # (bench/tasks.py stack, seeds 1000-1099): aiming at threshold - margin, 3 loops ran
-      # out on stacks that were truly within; at threshold - margin / 2, none
+      # out on stacks that were truly within; at threshold - margin / 2, one
       until: "err.max_abs < threshold - margin / 2"
       max: 6
       steps:

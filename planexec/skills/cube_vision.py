@@ -86,6 +86,12 @@ by the finger (its corner comes 1.3-2.2 raster units from the true image: the pl
 margin covers it; holding it to 3 units of the prediction failed 13 of 30 drifted
 stacks); the far top vertex is the top face's corner against the table behind, when the
 back finger leaves it clear (measured: often it does not)."""
+WIDE_TRIES: tuple[tuple[Level, Vertex], ...] = (("top", "far"), ("top", "near"))
+"""On a stack, when no vertex is found near its prediction, the top face's vertices are
+sought again over a wider search (as LOCATE_CUBE's): the held cube may sit farther off
+than the grasp's remaining error after a carry (stack seeds 1062, 1084: 0.2-0.45 in).
+A vertex taken wrongly there is caught by the check after the release (STACK_ERROR)."""
+
 MEASURES = 2
 """On a stack PLACE_ERROR takes two vertices when it can and combines them
 (:func:`combine`): one junction corner is good to 1-2 raster units only."""
@@ -622,12 +628,17 @@ class PlaceErrorSkill(Skill):
             exclude = (vertex_prediction(view, below, "top").vertex,)
         reads = 0
         centres: list[tuple[float, float]] = []
-        for level, which in tries:
+        passes = [(t, CORNER_SEARCH, MAX_OFF_PX) for t in tries]
+        if args.onto != TABLE:  # then wider, on the top face only (see WIDE_TRIES)
+            passes += [(t, RELOCATE_SEARCH, RELOCATE_OFF_PX) for t in WIDE_TRIES]
+        for (level, which), search, max_off in passes:
+            if centres and search != CORNER_SEARCH:
+                break
             raw = vertex_prediction(view, cube, level, which)            # 5.3 e
             predicted = raw.shifted(*correction)
             feature, n = seek_vertex(ctx.camera, predicted,
                                      exclude=exclude if level == "bottom" else (),
-                                     level=level)
+                                     level=level, search=search, max_off=max_off)
             reads += n
             _record_feature(ctx, f"{level} {which} corner of {args.object}", view,
                             predicted.vertex,

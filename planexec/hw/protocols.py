@@ -89,10 +89,14 @@ class PotReading:
 class Arm(Protocol):
     """The 6-joint arm (2.1.4). Moves are planned trajectories unless stated."""
 
-    def move_to(self, pose: HandPose, *, stop_on_touch: bool = False) -> MoveResult:
+    def move_to(self, pose: HandPose, *, stop_on_touch: bool = False,
+                clear_height: float | None = None) -> MoveResult:
         """Move the hand to ``pose`` (as the arm model understands it) by a
-        planned trajectory. Raises ``ArmStopped`` on a hardware error and
-        ``IllegalCommand`` for an unreachable pose."""
+        planned trajectory: lift-off, transfer, set-down (2.1.4 a). The transfer
+        keeps the hand's reference point at least ``clear_height`` above the table
+        (the planner's default rise otherwise), so whatever hangs below the hand
+        passes over the objects the robot knows of. Raises ``ArmStopped`` on a
+        hardware error and ``IllegalCommand`` for an unreachable pose."""
         ...
 
     def move_incremental(self, dx: float, dy: float, dz: float = 0.0,

@@ -34,6 +34,7 @@ from planexec.errors import (
     SkillError,
     TouchTripped,
 )
+from planexec.hw.geometry import HandGeometry
 from planexec.hw.protocols import HandPose
 from planexec.perception.predict import yaw_facing
 from planexec.skills.base import Skill, SkillContext
@@ -68,6 +69,29 @@ def _cube_moves_with_hand(world: WorldModel) -> str | None:
     if held is not None and world.has_object(held) and world.object(held).firmly_held:
         return held
     return None
+
+
+TRANSFER_MARGIN = 0.5 * INCH
+"""How far whatever hangs below the hand passes over the tallest known object."""
+
+
+def transfer_height(world: WorldModel, hand: HandGeometry) -> float | None:
+    """The lowest height of the hand's reference point for a transfer that passes over
+    every object the world model knows of (their c.t.c. tops), the held cube's bottom
+    (or the fingertips) ``TRANSFER_MARGIN`` above the tallest; None when none is known.
+    The arm's planner checks only the table (2.1.4 a): the world model is what knows
+    where the cubes stand."""
+    held = _cube_moves_with_hand(world)
+    tops = [o.ctc.z + o.size / 2 for o in world.state.objects.values()
+            if o.name != held and o.ctc is not None and o.size]
+    if not tops:
+        return None
+    if held is not None:
+        size = world.object(held).size
+        below = grasp_offset(size) + size / 2
+    else:
+        below = hand.sensor_height
+    return max(tops) + TRANSFER_MARGIN + below
 
 
 def _clear_supporter(world: WorldModel, name: str) -> None:
@@ -316,8 +340,9 @@ class MOVETO(Skill):
 
     def command(self, args: MovetoArgs, ctx: SkillContext) -> None:
         pose = self.target(args, ctx)
-        ctx.record("moveto", x=pose.x, y=pose.y, z=pose.z, yaw=pose.yaw)
-        ctx.arm.move_to(pose)
+        clear = transfer_height(ctx.world, services(ctx).hand) if ctx.world is not None else None
+        ctx.record("moveto", x=pose.x, y=pose.y, z=pose.z, yaw=pose.yaw, clear_height=clear)
+        ctx.arm.move_to(pose, clear_height=clear)
 
     def after_success(self, args: MovetoArgs, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:

@@ -63,7 +63,8 @@ class FakeArm:
         self.clock.advance(seconds)
         return MoveResult(pose, seconds, **flags)
 
-    def move_to(self, pose: HandPose, *, stop_on_touch: bool = False) -> MoveResult:
+    def move_to(self, pose: HandPose, *, stop_on_touch: bool = False,
+                clear_height: float | None = None) -> MoveResult:
         self.commands.append("move_to")
         return self._moved(pose, 2.0)
 

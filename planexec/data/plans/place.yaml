@@ -43,6 +43,12 @@ steps:
         plan: regrasp_dropped
         args: {cube: "${cube}", threshold: "${threshold}"}
         then: retry
+      # a cube that slipped late lands under the set-down: the hand presses on it
+      - match: {failure: hardware.arm_stopped.opposing_force, attempt: {max: 1}}
+        action: recover
+        plan: regrasp_dropped
+        args: {cube: "${cube}", threshold: "${threshold}"}
+        then: retry
   - id: corrections                # 5.1.5 b: the hand-mark over the place (rule III)
     skill: FIND_HAND
   - id: down                       # (b) PUTDOWN on the table

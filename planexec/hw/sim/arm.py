@@ -62,16 +62,21 @@ class SimArm:
         """The arm model's hand pose from the joint readings (h.t.c.)."""
         return _pose(self._hw.model_pose())
 
-    def move_to(self, pose: HandPose, *, stop_on_touch: bool = False) -> MoveResult:
-        """A planned trajectory to ``pose`` (vertical at both ends, under 4 s)."""
+    def move_to(self, pose: HandPose, *, stop_on_touch: bool = False,
+                clear_height: float | None = None) -> MoveResult:
+        """A planned trajectory to ``pose`` (vertical at both ends, under 4 s), its
+        transfer at least ``clear_height`` high (in the arm model's frame)."""
         hw = self._hw
         faults = hw.begin("arm.move_to", self._applicable)
         offset = hw.draw_offset(pose.x, pose.y)
         goal = np.array([pose.x + offset[0], pose.y + offset[1], pose.z + offset[2], pose.yaw])
         start = np.array(forward(hw.geometry, hw.rig.hold_q))
+        clearance = tr.CLEARANCE
+        if clear_height is not None:  # the same offset as the goal's: model -> true frame
+            clearance = max(clearance, clear_height + offset[2] - max(start[2], goal[2]))
         duration = tr.transfer_duration(start, goal)
         u = tr.steps(duration, hw.rig.dt)
-        traj = self._plan(tr.transfer_path(start, goal, u), pose)
+        traj = self._plan(tr.transfer_path(start, goal, u, clearance), pose)
         return self._execute("arm.move_to", traj, u, offset, faults, stop_on_touch)
 
     def move_incremental(self, dx: float, dy: float, dz: float = 0.0,

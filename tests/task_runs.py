@@ -68,3 +68,16 @@ def two_cubes(a: tuple[str, str, str], b: tuple[str, str, str]) -> dict[str, Any
     return scene(objects=[
         cube("A", "1.25 in", a[0], a[1], yaw=a[2], faces=[0.62, 0.50, 0.70, 0.82, 0.95, 0.30]),
         cube("B", "1.50 in", b[0], b[1], yaw=b[2], faces=[0.58, 0.46, 0.66, 0.76, 0.90, 0.28])])
+
+
+def bench_scene(seed: int) -> dict[str, Any]:
+    """The scene bench/tasks.py draws for ``seed`` (drift up to 20 raster units, arm
+    error up to 0.6 in): a test can replay a bench trial."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "bench" / "tasks.py"
+    spec = importlib.util.spec_from_file_location("bench_tasks", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.draw_scene(seed)

@@ -12,6 +12,7 @@ from task_runs import (
     DATA,
     DEFAULT,
     arm_and_hand_commands,
+    bench_scene,
     judged,
     rig_for,
     skills_called,
@@ -133,3 +134,28 @@ def test_measurements_at_two_heights_agree_despite_a_drifted_camera(tmp_path: Pa
     # and both are the robot's camera frame, not truth: the drift puts them far off it
     true_b = rig.simulator.truth.cube_poses()["B"].centre
     assert math.hypot(top.x - true_b[0], top.y - true_b[1]) > 0.1 * INCH
+
+
+def test_a_stack_the_final_check_finds_off_is_grasped_and_stacked_again() -> None:
+    """Bench seed 1027 (drifted camera): the loop's measure, the held cube's corner half
+    hidden by the fingers, said within; the free top edges after the release said not
+    (0.08 in, over threshold - margin / 2): RESTACK re-grasps A on B, corrects by the
+    free edges' error, and the check after that passes -- truly within."""
+    run, rig = judged("stack", bench_scene(1027), seed=1027)
+    assert str(run.verdict.outcome) == "a", run.verdict.reason
+    assert within(run.verdict.check.error)
+    paths = [p for p, _ in skills_called(run)]
+    assert "STACK/final/RESTACK/grasp/GRASP/grip" in paths
+    assert paths[-1] == "STACK/final"
+    assert rig.world.held is None and rig.world.object("A").support == "B"
+
+
+def test_a_bottom_cube_hidden_by_the_arm_is_looked_at_with_the_hand_parked() -> None:
+    """Bench seed 1034: A stands in front of B, so after the grasp the arm reaching over
+    A from behind hides B's top edges; the held cube is parked out of the camera's way
+    and B located there, instead of failing."""
+    run, _ = judged("stack", bench_scene(1034), seed=1034)
+    assert str(run.verdict.outcome) == "a", run.verdict.reason
+    paths = [p for p, _ in skills_called(run)]
+    assert "STACK/bottom_edges/RELOCATE/look" in paths
+    assert paths.index("STACK/bottom_edges/RELOCATE/look") < paths.index("STACK/carry")

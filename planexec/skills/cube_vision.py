@@ -764,6 +764,86 @@ def error_of(corner: np.ndarray, centre: tuple[float, float], target: _Target) -
                       y=centre[1], corner_x=float(corner[0]), corner_y=float(corner[1]))
 
 
+# ------------------------------------------------------------------------ STANDS
+
+
+class StandsArgs(_Args):
+    object: str
+    """The held cube, put down on ``onto`` (PUTDOWN: WM10)."""
+    onto: str
+    margin: Length = Field(default=0.3 * INCH, gt=0.0)
+    """Its centre must lie this far inside ``onto``'s top face."""
+
+
+class StandsResult(BaseModel):
+    """Where the hand puts the held cube's centre in ``onto``'s face frame (metres)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    along_1: float
+    along_2: float
+    inside: float
+    """The smaller distance of the centre from the top face's edges."""
+    x: float
+    """The c.t.c. of the held cube's centre so found."""
+    y: float
+    z: float
+
+
+class Stands(Skill):
+    """STANDS(object, onto, margin=0.3 in) -> along_1, along_2, inside: rule II's
+    stability without a corner measurement. When the feedback loop on a stack cannot
+    measure the held cube's corner (not found, or measurements that jump about), the
+    hand still tells where the cube is: the arm model's hand pose, WM4 and the square's
+    image correction (WM2, the hand-mark found over the bottom cube, 5.1.5 b) put its
+    centre on the bottom cube's top face to the grasp's and the arm's remaining error
+    (~0.1 in). A centre ``margin`` inside the face stands (it cannot fall), so WM11 :=
+    stable and the cube may be released; whether it is where the goal wants it is for
+    the check after the release (STACK_ERROR, with RESTACK). Fails ``tolerance`` when
+    the centre is not that far inside. Idempotent: it only reads the arm."""
+
+    name = "STANDS"
+    Args = StandsArgs
+    Result = StandsResult
+    idempotent = True
+    failure_codes = (ToleranceNotReached,)
+
+    def command(self, args: BaseModel, ctx: SkillContext) -> StandsResult:
+        assert isinstance(args, StandsArgs)
+        world = _world(ctx)
+        obj, below = world.object(args.object), world.object(args.onto)
+        if world.held != args.object or obj.support != args.onto:
+            raise SkillError(f"STANDS needs {args.object} held and put down on {args.onto}")
+        pose = ctx.arm.hand_pose()
+        along = obj.in_hand.along_y if obj.in_hand is not None else 0.0
+        height = support_height(world, args.onto) + obj.size / 2
+        cube = held_cube(pose, obj.size, height - obj.size / 2, along)
+        svc = services(ctx)
+        dx, dy = svc.correction(world, pose.x, pose.y) or (0.0, 0.0)
+        view = svc.camera.state
+        xi, yi = image_of(view, (cube.x, cube.y, height))               # 5.3 e
+        at = to_table_frame(ctx, view.back_project(xi + dx, yi + dy).intersect_z(height),
+                            height)
+        base = believed_cube(below)
+        d = np.array([at[0] - base.x, at[1] - base.y])
+        a1, a2 = (float(v) for v in near_faces(base, view) @ d)
+        inside = below.size / 2 - max(abs(a1), abs(a2))
+        ctx.record("measurement", what=f"{args.object} stands on {args.onto}",
+                   along=[a1, a2], inside=inside)
+        if inside < args.margin:
+            raise ToleranceNotReached(
+                f"{args.object}'s centre is {inside / INCH:.2f} in inside {args.onto}'s top "
+                f"face, under {args.margin / INCH:.2f} in: it may not stand", inside=inside)
+        return StandsResult(along_1=a1, along_2=a2, inside=inside, x=float(at[0]),
+                            y=float(at[1]), z=height)
+
+    def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        assert isinstance(args, StandsArgs) and isinstance(result, StandsResult)
+        yaw = fold_yaw(ctx.arm.hand_pose().yaw)
+        world.set_ctc(args.object, Pose(x=result.x, y=result.y, z=result.z, yaw=yaw))
+        world.set_stable(args.object, True)
+
+
 # ---------------------------------------------------------------------- LOWERED
 
 
@@ -1021,4 +1101,4 @@ def _world(ctx: SkillContext) -> WorldModel:
 
 
 __all__ = ["CheckEmpty", "CheckTask", "LocateCube", "LocateTopEdges", "Lowered",
-           "PlaceErrorSkill", "StackError"]
+           "PlaceErrorSkill", "StackError", "Stands"]

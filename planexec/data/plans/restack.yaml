@@ -64,6 +64,17 @@ steps:
           skill: PUTDOWN
           args: {onto: "${bottom}"}
           when: "err.max_abs >= threshold"
+    on_failure:                    # no corner, or the loop ran out: does it stand?
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: stand_check
+        args: {top: "${top}", bottom: "${bottom}"}
+        then: resume
+      - match: {failure: tolerance}
+        action: recover
+        plan: stand_check
+        args: {top: "${top}", bottom: "${bottom}"}
+        then: resume
   - id: release
     skill: UNGRASP
     args: {opening: "2.4 in"}

@@ -105,6 +105,19 @@ steps:
           skill: PUTDOWN
           args: {onto: "${bottom}"}
           when: "err.max_abs >= threshold - margin / 2"
+    on_failure:
+      # the corner not found, or the loop ran out: the hand says whether it stands (rule
+      # II); the check with the hand away judges the stack
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: stand_check
+        args: {top: "${top}", bottom: "${bottom}"}
+        then: resume
+      - match: {failure: tolerance}
+        action: recover
+        plan: stand_check
+        args: {top: "${top}", bottom: "${bottom}"}
+        then: resume
   - id: release                    # rule II: stable (the visual check) and c.t.c. known
     skill: UNGRASP
     args: {opening: "2.4 in"}

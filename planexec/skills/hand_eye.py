@@ -32,7 +32,7 @@ from planexec.skills.grasp_geometry import (
 )
 from planexec.skills.services import services
 from planexec.units import INCH, Length
-from planexec.world import GuardSubject, WorldModel
+from planexec.world import GuardSubject, ObjectState, WorldModel
 
 log = logging.getLogger(__name__)
 
@@ -216,16 +216,8 @@ class HAND_OFFSET(Skill):
     failure_codes = (PerceptionFailure,)
 
     def command(self, args: HandOffsetArgs, ctx: SkillContext) -> HandOffsetResult:
-        svc = services(ctx)
-        if ctx.world is None:
-            raise SkillError("HAND_OFFSET needs a world model")
-        pose, opening = ctx.arm.hand_pose(), ctx.hand.opening()
-        sight = svc.last_hand
-        if sight is None or not sight.matches(pose, opening):
-            raise SkillError("HAND_OFFSET needs FIND_HAND at the current hand pose first")
-        obj = ctx.world.object(args.object)
-        if obj.ctc is None:
-            raise SkillError(f"HAND_OFFSET: the c.t.c. of {args.object} are not known")
+        world, pose, _, sight = _sighted(self.name, ctx)
+        obj = _known_ctc(self.name, world, args.object)
         pred = sight.found.prediction.corners
         found = tuple(ray.intersect_z(c[2]) for ray, c in zip(sight.found.rays, pred[:2],
                                                               strict=True))
@@ -233,6 +225,27 @@ class HAND_OFFSET(Skill):
                          (obj.ctc.x, obj.ctc.y, pose.z))
         ctx.record("hand_offset", object=args.object, error=[err.dx, err.dy])
         return HandOffsetResult(dx=err.dx, dy=err.dy, max_abs=max(abs(err.dx), abs(err.dy)))
+
+
+def _sighted(skill: str,
+             ctx: SkillContext) -> tuple[WorldModel, HandPose, float, HandSighting]:
+    """The world model, hand pose, opening and FIND_HAND sighting a measurement of the hand
+    against a cube starts from; refused when the hand moved since FIND_HAND."""
+    if ctx.world is None:
+        raise SkillError(f"{skill} needs a world model")
+    pose, opening = ctx.arm.hand_pose(), ctx.hand.opening()
+    sight = services(ctx).last_hand
+    if sight is None or not sight.matches(pose, opening):
+        raise SkillError(f"{skill} needs FIND_HAND at the current hand pose first")
+    return ctx.world, pose, opening, sight
+
+
+def _known_ctc(skill: str, world: WorldModel, name: str) -> ObjectState:
+    """The cube the hand is measured against, whose c.t.c. (WM6) must be known."""
+    obj = world.object(name)
+    if obj.ctc is None:
+        raise SkillError(f"{skill}: the c.t.c. of {name} are not known")
+    return obj
 
 
 # -------------------------------------------------------------------- GRASP_ERROR
@@ -271,17 +284,11 @@ class GRASP_ERROR(Skill):
 
     def command(self, args: GraspErrorArgs, ctx: SkillContext) -> GraspErrorResult:
         svc = services(ctx)
-        if ctx.world is None:
-            raise SkillError("GRASP_ERROR needs a world model")
-        pose, opening = ctx.arm.hand_pose(), ctx.hand.opening()
-        sight, touch = svc.last_hand, svc.last_touch
-        if sight is None or not sight.matches(pose, opening):
-            raise SkillError("GRASP_ERROR needs FIND_HAND at the current hand pose first")
+        world, pose, opening, sight = _sighted(self.name, ctx)
+        touch = svc.last_touch
         if touch is None or abs(touch.opening - opening) > 1e-4:
             raise SkillError("GRASP_ERROR needs CLOSE_TOUCH at the current opening first")
-        obj = ctx.world.object(args.object)
-        if obj.ctc is None:
-            raise SkillError(f"GRASP_ERROR: the c.t.c. of {args.object} are not known")
+        obj = _known_ctc(self.name, world, args.object)
         centre = (obj.ctc.x, obj.ctc.y, obj.ctc.z)
         found = sight.found
         n, d = mark_plane(centre, obj.size, pose.yaw, opening, found.prediction.finger,

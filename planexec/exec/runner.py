@@ -164,14 +164,14 @@ class Executor:
 
     def _run_steps(self, frame: Frame, steps: list[Any], path: str, top: bool = True) -> None:
         for step in steps:
-            if step._when is not None and not self._holds(frame, step):
+            if step.when_expression is not None and not self._holds(frame, step):
                 self.trace.emit("step_skipped", step=f"{path}/{step.step_id}", when=step.when)
                 continue
             self._run_step(frame, step, f"{path}/{step.step_id}", top)
 
     def _holds(self, frame: Frame, step: Any) -> bool:
         try:
-            return bool(step._when.evaluate(self._names(frame, 1)))
+            return bool(step.when_expression.evaluate(self._names(frame, 1)))
         except PlanError as exc:
             raise SkillError(f"step {step.step_id!r}: {exc}") from exc
 

@@ -35,6 +35,15 @@ def _world(**a: Any) -> WorldModel:
     return wm
 
 
+def _on_table() -> WorldModel:
+    """A alone on the table, not held: the start of a grip."""
+    wm = _world(supports=None)
+    with wm.transaction("test", "setup"):
+        wm.set_supported("B", None)
+        wm.set_support("A", "table")
+    return wm
+
+
 def _held(wm: WorldModel, firmly: bool = True) -> WorldModel:
     with wm.transaction("test", "setup"):
         wm.set_held("A")
@@ -207,10 +216,7 @@ class _WeakHand(FakeHand):
 
 
 def test_a_failed_grip_keeps_wm1_and_leaves_wm12_unset(tmp_path: Path) -> None:
-    wm = _world(supports=None)
-    with wm.transaction("test", "setup"):
-        wm.set_supported("B", None)
-        wm.set_support("A", "table")
+    wm = _on_table()
     hw = fake_hardware()
     hw.hand = _WeakHand()
     report, records, _ = run(_plan(tmp_path, "{skill: GRIP, args: {object: A}}"), wm=wm,
@@ -316,10 +322,7 @@ class _FrictionHand(FakeHand):
 
 
 def test_a_grip_held_back_by_friction_squeezes_once_harder(tmp_path: Path) -> None:
-    wm = _world(supports=None)
-    with wm.transaction("test", "setup"):
-        wm.set_supported("B", None)
-        wm.set_support("A", "table")
+    wm = _on_table()
     hw = fake_hardware()
     hw.hand = _FrictionHand()
     report, _, _ = run(_plan(tmp_path, "{skill: GRIP, args: {object: A}}"), wm=wm, hardware=hw)

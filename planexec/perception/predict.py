@@ -17,14 +17,12 @@ import numpy as np
 import numpy.typing as npt
 
 from planexec.hw.geometry import HAND, HandGeometry
-from planexec.hw.protocols import HandPose, PotReading
+from planexec.hw.protocols import HandPose
 from planexec.perception.camera import (
     CameraParams,
     Ray,
     back_project,
-    focus_pot_to_foc,
     lens_centre,
-    pots_to_angles,
     project,
 )
 
@@ -70,15 +68,6 @@ class View:
     pan: float
     tilt: float
     foc: float
-
-    @classmethod
-    def from_pots(cls, params: CameraParams, pots: PotReading) -> View:
-        """CAM_UPDATE's transformation from averaged pot readings (A.1, A.2)."""
-        pan, tilt = pots_to_angles(params, pots.pan, pots.tilt)
-        return cls(params, pan, tilt, focus_pot_to_foc(params, pots.focus))
-
-    def with_params(self, params: CameraParams) -> View:
-        return replace(self, params=params)
 
 
 @dataclass(frozen=True, slots=True)

@@ -152,17 +152,12 @@ class ModuleFocusDrive:
 
 
 def _screen(source: ImageSource, window: Window, clips: Clips, reads: int) -> FloatArray:
+    """TVSCREEN's gradient G of the window averaged over ``reads`` reads; scored later,
+    once MEASURE knows its CUT (:func:`thresholded_score`)."""
     total = np.zeros((window.height, window.width))
     for _ in range(reads):
         total += source.read_window(window, clips)
     return sobel_magnitude(total / reads)
-
-
-def tvscreen(source: ImageSource, window: Window, clips: Clips, cut: float,
-             reads: int = READS) -> tuple[float, float]:
-    """TVSCREEN: (score, largest G) of the window averaged over ``reads`` reads."""
-    gradient = _screen(source, window, clips, reads)
-    return thresholded_score(gradient, cut), float(gradient.max())
 
 
 @dataclass(frozen=True, slots=True)

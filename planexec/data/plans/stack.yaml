@@ -9,7 +9,10 @@ doc: >
   the threshold LIFT, correct and PUTDOWN again. The visual check marks the top cube
   stable (rule II), so it is released; then, with the hand out of the way, the top
   cube's top edges are located once more and the stack is checked (STACK_ERROR): a
-  stack the loop misjudged ends as a known failure.
+  stack the loop misjudged is grasped again, corrected by that free-edge error and
+  checked again (RESTACK, at most twice), else it ends as a known failure. Where the
+  loop cannot measure the held cube's corner, STAND_CHECK asks the hand whether the
+  cube stands (rule II) so the free-edge check can judge it.
 params:
   top:       {type: object, default: A}
   bottom:    {type: object, default: B}
@@ -130,10 +133,15 @@ steps:
   - id: verify                     # the top cube's top edges, no finger hiding them now
     skill: LOCATE_TOP_EDGES
     args: {object: "${top}"}
-  - id: final                      # the stack as it stands: a misjudged one fails knowingly
-    skill: STACK_ERROR             # threshold - margin / 2: at the full aim 38 of 100 failed
+  # the stack as it stands, from the free top edges (good to 0.013-0.017 in, max 0.05 in
+  # against truth over 200 drifted scenes): a misjudged one is re-stacked, else it fails
+  # knowingly. Measured (bench/tasks.py stack, seeds 1000-1199): at threshold - margin / 2
+  # one stack 0.112 in off passed (e); at threshold - margin 6 failed after two restacks;
+  # at threshold - 0.75 margin with three, 196 (a), no (e)
+  - id: final
+    skill: STACK_ERROR
     args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
-           threshold: "${threshold - margin / 2}"}
+           threshold: "${threshold - 0.75 * margin}"}
     save: final
     on_failure:
       # misjudged: the free top edges are the better measurement; grasp the top cube
@@ -141,7 +149,7 @@ steps:
       - match: {failure: tolerance}
         action: recover
         plan: restack
-        max: 2
+        max: 3
         args: {top: "${top}", bottom: "${bottom}", threshold: "${threshold}",
                offset_x: "${offset_x}", offset_y: "${offset_y}", park_x: "${park_x}",
                park_y: "${park_y}", park_z: "${park_z}"}

@@ -159,3 +159,17 @@ def test_a_bottom_cube_hidden_by_the_arm_is_looked_at_with_the_hand_parked() -> 
     paths = [p for p, _ in skills_called(run)]
     assert "STACK/bottom_edges/RELOCATE/look" in paths
     assert paths.index("STACK/bottom_edges/RELOCATE/look") < paths.index("STACK/carry")
+
+
+def test_a_held_corner_never_found_is_released_when_the_hand_says_it_stands() -> None:
+    """Bench seed 1098: B turned 40 deg, the held cube's corners are never found, so the
+    loop cannot measure; STAND_CHECK puts its centre from the hand well inside B's top
+    face (rule II), it is released, and the free top edges judge the stack."""
+    run, rig = judged("stack", bench_scene(1098), seed=1098)
+    assert str(run.verdict.outcome) == "a", run.verdict.reason
+    assert within(run.verdict.check.error)
+    called = skills_called(run)
+    stands = [i for i, (p, s) in enumerate(called) if s == "STANDS"]
+    release = [i for i, (p, s) in enumerate(called) if p == "STACK/release"]
+    assert stands and release and stands[0] < release[0]
+    assert called[-1] == ("STACK/final", "STACK_ERROR")

@@ -67,9 +67,16 @@ steps:
       - match: {failure: perception.not_found}
         action: retry
         max: 1
-  - id: down                       # (d) PUTDOWN on the bottom cube
+      # still not found (stack seeds 1037, 1132, 1135): look from 1 in higher
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: look_higher
+        args: {height: "1 in"}
+        then: resume
+  - id: down                       # (d) PUTDOWN on the bottom cube (1 in more: see above)
     skill: PUTDOWN
-    args: {onto: "${bottom}", max_travel: "${clearance + 0.5 * world.objects[top].size}"}
+    args: {onto: "${bottom}",
+           max_travel: "${clearance + 0.5 * world.objects[top].size + 0.0254}"}
     guards: [I, III, IV]
   - id: feedback                   # (e)-(f)
     loop:

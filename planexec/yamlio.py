@@ -82,6 +82,18 @@ def _walk(node: yaml.Node, path: PathKey, marks: Marks, loader: _MarkedLoader,
     return loader.construct_object(node, deep=True)
 
 
+def read_text(path: str | Path, error_cls: type[InputError] = InputError,
+               what: str = "file") -> str:
+    """The text of a file a user named; a missing or unreadable one is ``error_cls``
+    naming it (never a bare OSError traceback)."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error_cls(f"{what} not found", file=str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error_cls(f"cannot read {what}: {exc}", file=str(path)) from None
+
+
 def load_yaml(source: str | Path, *, text: str | None = None,
               error_cls: type[InputError] = InputError) -> tuple[Any, Marks]:
     """Parse one YAML document; return (data, marks). Errors raise ``error_cls``.
@@ -90,12 +102,7 @@ def load_yaml(source: str | Path, *, text: str | None = None,
     """
     name = str(source)
     if text is None:
-        try:
-            text = Path(source).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise error_cls("file not found", file=name) from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise error_cls(f"cannot read file: {exc}", file=name) from None
+        text = read_text(source, error_cls)
     marks = Marks(name)
     loader = _MarkedLoader(text)
     try:

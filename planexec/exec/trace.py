@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import IO, Any, Protocol
 
 from planexec.errors import InputError
+from planexec.yamlio import read_text
 
 
 class TraceSink(Protocol):
@@ -107,10 +108,7 @@ class Trace:
 
 def read_trace(path: str | Path) -> Iterator[dict[str, Any]]:
     """Records of a JSONL trace file; a bad line is an InputError at that line."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"cannot read trace: {exc.strerror or exc}", file=str(path)) from None
+    text = read_text(path, InputError, "trace")
     for n, line in enumerate(text.splitlines(), 1):
         if not line.strip():
             continue

@@ -36,6 +36,7 @@ from planexec.world.state import (
     WorldState,
     square_key,
 )
+from planexec.yamlio import read_text
 
 log = logging.getLogger(__name__)
 
@@ -105,12 +106,7 @@ class WorldModel:
     def load(cls, path: str | Path) -> WorldModel:
         """Read a world model saved by :meth:`save`; errors name the file."""
         name = str(path)
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise WorldStateError("world-state file not found", file=name) from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise WorldStateError(f"cannot read world-state file: {exc}", file=name) from None
+        text = read_text(path, WorldStateError, "world-state file")
         try:
             state = WorldState.model_validate_json(text)
         except ValidationError as exc:

@@ -73,6 +73,10 @@ class MissingComponentError(InputError):
     """A part of planexec the command needs is not available (yet)."""
 
 
+class CampaignError(InputError):
+    """A campaign file, folder or results store is invalid or in use."""
+
+
 # --------------------------------------------------------------------- robot level
 
 

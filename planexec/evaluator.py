@@ -483,15 +483,204 @@ def _rejection_confirmed(goal: GoalSpec | None, end: TruthSnapshot) -> bool:
     return False
 
 
-NOT_JUSTIFIED = ("skill_error",)
-"""Root causes that never justify quitting: a skill's own bug (an exception)."""
+# ------------------------------------------------------------------ faults and quits
+
+WAIT_BOUND = 10.0
+"""Simulated seconds a persistent plan is expected to wait out after a failure
+(retries with a growing backoff): a transient fault over within this time of the quit
+does not justify quitting (docs/faults.md)."""
+RETRY_BOUND = 10
+"""Window reads a persistent plan is expected to retry: a window_fail with at most
+this many failing reads left at the quit does not justify quitting."""
+LIGHTING_SEEN = (0.5, 1.1)
+"""Light levels (times the usual) the eye is measured to see in (docs/faults.md): a
+lighting change that stays within them disables nothing."""
+DRIFT_SEEN = 0.014
+"""Pot drift (rad, pan and tilt combined) the plans are measured to absorb."""
+FOCUS_DRIFT_SEEN = 0.5e-3
+"""Focus-offset drift (m) the plans are measured to absorb."""
+
+CRASH = "skill_error"
+"""A skill's own crash (an exception, thesis 7.2.2 a, b): never a justified quit."""
+
+_NEEDS_BY_CODE = (
+    ("hardware.arm_stopped.opposing_force", ()),  # a real collision, not the stop fault
+    ("hardware.arm_stopped", ("arm",)),
+    ("hardware.touch", ("touch",)),
+    ("hardware.window", ("window",)),
+    ("hardware.camera.pot_noise", ("pots",)),
+    ("perception", ("vision",)),
+    ("tolerance", ("vision",)),  # a feedback loop measures through the eye
+)
+"""Root-cause code (family, most specific first) -> what the failed work needed."""
+_NEEDS_BY_STEP = {"GRASP": ("touch",), "CLOSE_TOUCH": ("touch",)}
+"""Plans and skills whose every step needs a capability: GRASP centres the hand on the
+cube by touch (5.2 b), so any failure during it may come from the touch sensors."""
+_DISABLES_NOTHING = {
+    "grip_slip": "the cube it dropped stays where it fell, to be found and grasped again",
+    "cube_bump": "the pushed cube can be located again and the top one set down anew",
+}
+
+
+def root_link(chain: Sequence[Mapping[str, Any]]) -> Mapping[str, Any]:
+    """The root cause: the deepest link that is a robot failure (has a ``code``). A raw
+    exception below it (what a skill's crash chains) is its cause, not a failure kind."""
+    return next((link for link in chain if "code" in link), chain[0] if chain else {})
+
+
+def crash_link(chain: Sequence[Mapping[str, Any]]) -> Mapping[str, Any] | None:
+    """The link showing a skill crashed: a ``skill_error`` anywhere in the chain, or a raw
+    exception (no code) at its root; None if nothing crashed."""
+    crash = next((link for link in chain if str(link.get("code", "")).startswith(CRASH)),
+                 None)
+    if crash is None and chain and "code" not in chain[0]:
+        crash = chain[0]
+    return crash
+
+
+def failure_site(chain: Sequence[Mapping[str, Any]], failed_step: str | None) -> str:
+    """Where the run failed: the failed step's path, else the plan it escalated from."""
+    if failed_step:
+        return failed_step
+    froms = [str((link.get("details") or {}).get("escalated_from", "")) for link in chain]
+    return next((f for f in froms if f), "")
+
+
+def needs(code: str, where: str) -> set[str]:
+    """What the failed work needed (capabilities of planexec.hw.sim.faults), from the
+    root cause's code and the step path it failed at."""
+    out: set[str] = set()
+    for prefix, caps in _NEEDS_BY_CODE:
+        if code == prefix or code.startswith(prefix + "."):
+            out.update(caps)
+            break
+    for part in where.split("/"):
+        out.update(_NEEDS_BY_STEP.get(part, ()))
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class FaultJudgement:
+    """Whether one injected fault justifies the quit, and why (or why not)."""
+
+    fault: Mapping[str, Any]
+    justifies: bool
+    why: str
+
+
+def _fault_facts(entry: Mapping[str, Any]) -> tuple[str, float, float | None, tuple[str, ...]]:
+    """(persistence, start, end, disables) of a fault's entry; what an entry leaves out
+    (a hand-made one, an old report) comes from its kind's declaration."""
+    from planexec.hw.sim.faults import KINDS, LASTING, TRANSIENT
+
+    kind = KINDS.get(str(entry.get("kind")))
+    start = float(entry.get("start", entry.get("time", 0.0)) or 0.0)
+    persistence = entry.get("persistence")
+    end = entry.get("end")
+    if persistence is None:
+        duration = entry.get("duration")
+        if entry.get("kind") in ("arm_stop", "window_fail") or duration is not None:
+            persistence = TRANSIENT
+        else:
+            persistence = LASTING
+        if end is None and entry.get("kind") == "arm_stop":
+            end = start
+        elif end is None and duration is not None:
+            end = start + float(duration)
+    disables = entry.get("disables")
+    if disables is None:
+        disables = kind.disables if kind is not None else ()
+    return str(persistence), start, None if end is None else float(end), tuple(disables)
+
+
+def describe_fault(entry: Mapping[str, Any]) -> str:
+    """``pot_noise on camera.read_pots (call 2, 3.10-5.10 s, transient)``."""
+    persistence, start, end, _ = _fault_facts(entry)
+    if end is not None and abs(end - start) < 1e-9:
+        span = f"at {start:.2f} s"
+    elif end is not None:
+        span = f"{start:.2f}-{end:.2f} s"
+    else:
+        span = f"from {start:.2f} s"
+    call = f"call {entry['call']}, " if entry.get("call") is not None else ""
+    return f"{entry.get('kind')} on {entry.get('command')} ({call}{span}, {persistence})"
+
+
+def _too_mild(entry: Mapping[str, Any]) -> str | None:
+    """Why a lighting change or pot drift is too small to disable the eye, if it is."""
+    kind = entry.get("kind")
+    if kind == "lighting":
+        level = float(entry.get("level", entry.get("factor", 1.0)))
+        lo, hi = LIGHTING_SEEN
+        if lo <= level <= hi:
+            return (f"the light at x{level:g} stays within what the eye is measured to see "
+                    f"in (x{lo:g} to x{hi:g})")
+    elif kind == "pot_drift":
+        angle = math.hypot(float(entry.get("pan", 0.0)), float(entry.get("tilt", 0.0)))
+        focus = abs(float(entry.get("focus", 0.0)))
+        if angle <= DRIFT_SEEN and focus <= FOCUS_DRIFT_SEEN:
+            return (f"a drift of {angle * 1e3:.1f} mrad and {focus * 1e3:.2f} mm is within "
+                    f"what the plans absorb ({DRIFT_SEEN * 1e3:g} mrad, "
+                    f"{FOCUS_DRIFT_SEEN * 1e3:g} mm)")
+    return None
+
+
+def judge_fault(entry: Mapping[str, Any], code: str, where: str, quit_at: float
+                ) -> FaultJudgement:
+    """Whether the injected fault ``entry`` (a ``sim.faults_injected`` item) justifies a
+    quit with root cause ``code`` at step ``where`` at simulated time ``quit_at``: only
+    when it was in force beyond a bounded wait (lasting, or a transient outlasting
+    :data:`WAIT_BOUND` / :data:`RETRY_BOUND`) and disables what the failed work needed.
+    The rules are tabled in docs/faults.md."""
+    from planexec.hw.sim.faults import TRANSIENT
+
+    name = describe_fault(entry)
+    persistence, start, end, disables = _fault_facts(entry)
+
+    def no(why: str) -> FaultJudgement:
+        return FaultJudgement(entry, False, f"{name}: {why}")
+
+    if start > quit_at + 1e-6:
+        return no("it took effect after the quit")
+    lasting = "lasting"
+    if persistence == TRANSIENT:
+        if end is not None and end <= quit_at + 1e-6:
+            return no(f"a transient, over at {end:.2f} s, before the quit at {quit_at:.2f} s: "
+                      "a retry after it would have outlasted it")
+        if end is not None and end - quit_at <= WAIT_BOUND:
+            return no(f"a transient, over {end - quit_at:.2f} s after the quit: within a "
+                      f"bounded wait ({WAIT_BOUND:g} s)")
+        if end is None and entry.get("kind") == "window_fail":
+            left = int(entry.get("reads", 1)) - int(entry.get("reads_failed", 0))
+            if left <= RETRY_BOUND:
+                return no(f"a transient, over after {left} more window read"
+                          f"{'s' if left != 1 else ''}: within a bounded retry "
+                          f"({RETRY_BOUND} reads)")
+        lasting = "a transient outlasting any bounded wait"
+    if not disables:
+        why = _DISABLES_NOTHING.get(str(entry.get("kind")), "it disables nothing")
+        return no(f"it disables nothing the task needs ({why})")
+    mild = _too_mild(entry)
+    if mild is not None:
+        return no(mild)
+    need = needs(code, where)
+    hit = sorted(set(disables) & need)
+    at = f" at {where}" if where else ""
+    if not hit:
+        return no(f"it disables {', '.join(disables)}, not what failed ({code}{at} needs "
+                  f"{', '.join(sorted(need)) or 'none of it'})")
+    return FaultJudgement(entry, True, f"{name}: {lasting}, it disables {', '.join(hit)}, "
+                                       f"which {code}{at} needed: the goal was out of reach")
 
 
 def classify(status: str, chain: Sequence[Mapping[str, Any]], goal: GoalSpec | None,
              check: GoalCheck | None, disturbed: Sequence[str],
-             faults: Sequence[Mapping[str, Any]], end: TruthSnapshot) -> tuple[Outcome | None,
-                                                                               str]:
-    """The result kind (6.1) and why, from the run's status and root cause and the truth."""
+             faults: Sequence[Mapping[str, Any]], end: TruthSnapshot, *,
+             failed_step: str | None = None, quit_at: float | None = None
+             ) -> tuple[Outcome | None, str]:
+    """The result kind (6.1) and why, from the run's status, its failure chain (root
+    cause first), where it failed, when it quit (simulated s; default ``end.time``), the
+    faults injected and the truth. Rules: docs/faults.md."""
     if goal is None or check is None:
         return None, "the plan states no goal"
     succeeded = status == "succeeded"
@@ -500,24 +689,37 @@ def classify(status: str, chain: Sequence[Mapping[str, Any]], goal: GoalSpec | N
             return Outcome.A, "the goal holds and the plan succeeded"
         why = "; ".join([*check.why_not, *disturbed])
         return Outcome.E, f"the plan claimed success but {why}"
-    root = chain[0] if chain else {}
+    root = root_link(chain)
     code = str(root.get("code", root.get("type", "")))
+    where = failure_site(chain, failed_step)
+    at = f" at {where}" if where else ""
     if check.holds:
-        return Outcome.C, f"the goal holds, yet the plan {status} ({code})"
+        return Outcome.C, f"the goal holds, yet the plan {status} ({code}{at})"
+    crash = crash_link(chain)
+    if crash is not None and not disturbed:
+        noted = f" (faults injected: {', '.join(describe_fault(f) for f in faults)})" \
+            if faults else ""
+        return Outcome.C, (f"a skill crashed{at} ({crash.get('message')}): a crash is never "
+                           f"a justified quit{noted}")
     if check.unreachable and not disturbed:
         return Outcome.B, f"the goal was out of reach: {check.unreachable}"
     if disturbed:
         why = "; ".join(disturbed)
-        return Outcome.D, f"the plan {status} ({code}) and knew the state is wrong: {why}"
+        return Outcome.D, f"the plan {status} ({code}{at}) and knew the state is wrong: {why}"
     if code == "rejected" and _rejection_confirmed(goal, end):
         return Outcome.B, f"it refused an impossible task ({root.get('message')})"
     if code.startswith("guard") and _guard_confirmed(root, end, goal.object):
         rule = (root.get("details") or {}).get("rule")
         return Outcome.B, f"a guard rule ({rule}) the scene violates stopped it"
-    if faults and not code.startswith(NOT_JUSTIFIED):
-        kinds = ", ".join(sorted({str(f.get("kind")) for f in faults}))
-        return Outcome.B, f"an injected fault ({kinds}) it could not recover from ({code})"
-    return Outcome.C, f"the plan {status} ({code}) with nothing to justify it"
+    quit_time = end.time if quit_at is None else quit_at
+    judged = [judge_fault(f, code, where, quit_time) for f in faults]
+    good = next((j for j in judged if j.justifies), None)
+    if good is not None:
+        return Outcome.B, f"the plan {status} ({code}{at}) under an injected fault: {good.why}"
+    if judged:
+        return Outcome.C, (f"the plan {status} ({code}{at}) and no injected fault justifies "
+                           "it: " + "; ".join(j.why for j in judged))
+    return Outcome.C, f"the plan {status} ({code}{at}) with nothing to justify it"
 
 
 @dataclass
@@ -537,10 +739,12 @@ class Evaluator:
         self.start = observe(self.sim)
 
     def finish(self, status: str, chain: Sequence[Mapping[str, Any]] = (),
-               camera: Any = None) -> Verdict:
+               camera: Any = None, failed_step: str | None = None) -> Verdict:
         """The verdict on a run that ended with ``status`` and root-cause ``chain``
-        (``RunReport.status`` / ``.chain``); ``camera`` is the robot's camera model at
-        the end (calibration may have changed it). Steps the simulation ``settle`` s."""
+        (``RunReport.status`` / ``.chain``) at step ``failed_step``; ``camera`` is the
+        robot's camera model at the end (calibration may have changed it). Steps the
+        simulation ``settle`` s."""
+        quit_at = float(self.sim.clock.now)
         end = observe(self.sim, self.settle, camera)
         faults = tuple(self.sim.faults_injected)
         if self.goal is None:
@@ -550,13 +754,14 @@ class Evaluator:
         else:
             check = check_goal(self.goal, end)
         disturbed = tuple(disturbances(self.goal, self.start, end, check))
-        outcome, reason = classify(status, chain, self.goal, check, disturbed, faults, end)
+        outcome, reason = classify(status, chain, self.goal, check, disturbed, faults, end,
+                                   failed_step=failed_step, quit_at=quit_at)
         if outcome is not None:
             log.info("outcome (%s): %s", outcome, reason)
         return Verdict(outcome, reason, self.goal, check, disturbed, end, faults, self.start)
 
 
-__all__ = ["CubeTruth", "Evaluator", "GoalCheck", "Outcome", "TruthSnapshot", "Verdict",
-           "camera_frame_point", "check_calibration", "check_goal", "classify",
-           "required_centre",
-           "disturbances", "near_corner", "observe", "visible_normals"]
+__all__ = ["CubeTruth", "Evaluator", "FaultJudgement", "GoalCheck", "Outcome", "TruthSnapshot",
+           "Verdict", "camera_frame_point", "check_calibration", "check_goal", "classify",
+           "crash_link", "describe_fault", "disturbances", "judge_fault", "near_corner",
+           "needs", "observe", "required_centre", "root_link", "visible_normals"]

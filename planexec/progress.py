@@ -186,10 +186,10 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
     for what in truth.get("disturbed") or []:
         lines.append(f"  truth: {what}")
     faults = report.get("faults_injected") or []
-    if faults:
-        lines.append("  faults injected: " + ", ".join(
-            f"{f.get('kind')} on {f.get('command')} at {float(f.get('time', 0)):.1f} s"
-            for f in faults))
+    if faults:  # kind, command, call, start-end, transient or lasting
+        from planexec.evaluator import describe_fault
+
+        lines.append("  faults injected: " + ", ".join(describe_fault(f) for f in faults))
     times = report.get("times") or {}
     lines.append(f"  time: {times.get('sim_s', report.get('sim_time', 0.0)):.1f} s simulated, "
                  f"{times.get('wall_s', 0.0):.1f} s wall (seed {report.get('seed')})")

@@ -3,6 +3,10 @@
 What ``planexec run`` and ``bench/tasks.py`` share: run the plan with a progress
 sink collecting loops and measurements, let the evaluator (outside the wall)
 judge the truth, and build the report JSON (:func:`planexec.progress.build_report`).
+
+The harness owns both the simulator and the trace, so it is what writes a ``fault``
+record when an injected fault takes effect and when a transient one ends (the robot
+never reads them; the evaluator, ``explain`` and reports do).
 """
 
 from __future__ import annotations
@@ -41,6 +45,22 @@ def goal_of(plan: Any) -> Any:
                         file=str(plan.source.file) if plan.source else None) from None
 
 
+FAULT_FIELDS = ("command", "call", "start", "end", "persistence", "disables")
+"""What every ``fault`` trace record carries besides ``event`` and ``fault`` (its kind);
+the kind's own facts (finger, factor, reads...) follow in ``details``."""
+
+
+def fault_record(event: str, entry: dict[str, Any]) -> dict[str, Any]:
+    """The ``fault`` trace record's fields for a ``sim.faults_injected`` entry: event
+    ``start`` (it took effect) or ``end`` (a transient is over), the fault's kind,
+    command, call, start and end (simulated s; end None while unknown or lasting),
+    persistence, what it disables, and its details."""
+    skip = {"kind", "time", *FAULT_FIELDS}
+    return {"event": event, "fault": entry.get("kind"),
+            **{k: entry.get(k) for k in FAULT_FIELDS},
+            "details": {k: v for k, v in entry.items() if k not in skip}}
+
+
 def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
                sinks: Sequence[Any] = (), progress: ProgressSink | None = None,
                scene: str | None = None, settle: float | None = None) -> JudgedRun:
@@ -61,6 +81,10 @@ def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
                           settle=SETTLE_TIME if settle is None else settle)
     progress = progress or ProgressSink()
     trace = Trace([progress, *sinks])
+    stop_listening = None
+    if rig.simulator is not None:
+        stop_listening = rig.simulator.on_fault(
+            lambda event, entry: trace.emit("fault", **fault_record(event, entry)))
     wall = time.perf_counter()
     try:
         ex = Executor(hardware=rig.hardware, world=rig.world, seed=seed, trace=trace,
@@ -68,14 +92,18 @@ def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
         report = ex.run(plan)
     finally:
         wall = time.perf_counter() - wall
+        if stop_listening is not None:
+            rig.simulator.expire_faults()  # a transient over during the last command
+            stop_listening()
         trace.close()
     shared = ex.ctx.shared
     camera = learned_camera(shared) or getattr(rig.believed, "camera", None)
-    verdict = (judge.finish(str(report.status), report.chain, camera)
+    verdict = (judge.finish(str(report.status), report.chain, camera,
+                            failed_step=progress.facts.failed_step)
                if judge is not None else None)
     data = build_report(report.to_json(), progress.facts, verdict, wall_s=wall,
                         params=plan.param_values, scene=scene)
     return JudgedRun(report, shared, verdict, data)
 
 
-__all__ = ["JudgedRun", "goal_of", "run_judged"]
+__all__ = ["FAULT_FIELDS", "JudgedRun", "fault_record", "goal_of", "run_judged"]

@@ -203,13 +203,15 @@ def test_the_summary_of_a_failed_run_names_the_root_cause_and_the_faults():
               "outcome_reason": "an injected fault (arm_stop) it could not recover from",
               "loops": {}, "believed_error_in": None, "truth": {"goal": "A stacked on B",
                                                                 "goal_holds": False},
-              "faults_injected": [{"kind": "arm_stop", "command": "arm.move_to", "time": 4.0}],
+              "faults_injected": [{"kind": "arm_stop", "command": "arm.move_to", "call": 3,
+                                   "time": 4.0, "start": 4.0, "end": 4.0,
+                                   "persistence": "transient"}],
               "times": {"sim_s": 12.5, "wall_s": 0.4},
               "chain": [{"type": "ArmStopped", "code": "hardware.arm_stopped",
                          "message": "the arm stopped"}]}
     text = "\n".join(summary_lines(report))
     assert text.startswith("STACK: aborted after 7 skill calls; outcome (b)")
     assert "does not hold" in text
-    assert "faults injected: arm_stop on arm.move_to at 4.0 s" in text
+    assert "faults injected: arm_stop on arm.move_to (call 3, at 4.00 s, transient)" in text
     assert "root cause: [hardware.arm_stopped] the arm stopped" in text
     assert "final error" not in text  # nothing was measured

@@ -167,7 +167,7 @@ BAD_FAULTS = {
     "unknown-kind": ("faults:\n  - kind: meteor\n", 2, "meteor"),
     "two-triggers": ("faults:\n  - kind: arm_stop\n    occurrence: 2\n    probability: 0.5\n",
                      2, "at most one"),
-    "unknown-command": ("faults:\n  - kind: arm_stop\n    command: dance\n", 2, "dance"),
+    "unknown-command": ("faults:\n  - kind: arm_stop\n    command: dance\n", 3, "dance"),
     "unknown-key": ("faults:\n  - kind: lighting\n    factor: 0.5\n    colour: red\n", 4,
                     "colour"),
 }

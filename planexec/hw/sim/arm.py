@@ -138,20 +138,26 @@ class SimArm:
                           floor=-max_travel)
         bump = next((f for f in faults if f.kind == "cube_bump"), None)
         bumper = _Bumper(hw, bump) if bump is not None else None
+        acts = _MoveFaults(hw, "arm.move_down_until_force", faults, n)
+        opening0 = rig.half_opening() * 2
 
         def monitor(i: int) -> bool:
+            acts.slip_now(i)
             if bumper is not None:
                 bumper.check()
-            return rig.slide_force(tare) > threshold
+            if rig.slide_force(tare) > threshold:
+                return True
+            return acts.stop_now(i)
 
         t0 = rig.clock.now
         steps = rig.run(n, traj, monitor)
-        forced = steps < n or rig.slide_force(tare) > threshold
-        if forced:
+        forced = not acts.stopped and (steps < n or rig.slide_force(tare) > threshold)
+        if forced or acts.stopped:
             rig.hold_q = rig.joints().copy()
         rig.settle(SETTLE)
         if bumper is not None:
             bumper.measure()
+        acts.settle_up(self.hand_pose(), opening0)
         return MoveResult(self.hand_pose(), rig.clock.now - t0, stopped_by_force=forced)
 
     def halt(self) -> None:
@@ -186,20 +192,14 @@ class SimArm:
         hw, rig = self._hw, self._hw.rig
         old = hw.offset.copy()
         n = len(traj.q)
-        stop = next((f for f in faults if f.kind == "arm_stop"), None)
-        slip = next((f for f in faults if f.kind == "grip_slip"), None)
-        stop_at = int(stop.at_fraction * n) if stop is not None else n
-        slip_at = int(slip.at_fraction * n) if slip is not None else -1
+        acts = _MoveFaults(hw, command, faults, n)
         opening0 = rig.half_opening() * 2
         touched: list[bool] = []
         pressed: list[float] = []
         tare = rig.slide()
 
         def monitor(i: int) -> bool:
-            if i == slip_at:
-                cube = rig.release_weld()
-                rig.set_finger(0.0, 1.0 * INCH, 0.05)
-                hw.injector.record(slip, command, cube=cube, fraction=slip.at_fraction)
+            acts.slip_now(i)
             force = rig.slide_force(tare)
             if force > COLLISION_FORCE:
                 pressed.append(force)
@@ -207,7 +207,7 @@ class SimArm:
             if stop_on_touch and any(hw.touch()):
                 touched.append(True)
                 return True
-            return i + 1 >= stop_at
+            return acts.stop_now(i)
 
         t0 = rig.clock.now
         steps = rig.run(n, traj, monitor)
@@ -226,22 +226,73 @@ class SimArm:
         result = MoveResult(self.hand_pose(), rig.clock.now - t0,
                             stopped_by_touch=bool(touched))
         if pressed:
+            acts.settle_up(None, None)
             raise ArmBlocked(f"the arm stopped during {command}: an opposing force of "
                              f"{pressed[0]:.0f} N (the hand pressed on something)",
                              command=command, reason="opposing force", force=pressed[0],
                              pose=[result.pose.x, result.pose.y, result.pose.z])
-        if stop is not None and steps >= stop_at and not touched and not pressed:
-            hw.injector.record(stop, command, fraction=stop.at_fraction)
-            raise ArmStopped(f"the arm stopped with an error during {command} "
-                             f"({100 * stop.at_fraction:.0f} % of the trajectory)",
-                             command=command, fraction=stop.at_fraction,
-                             pose=[result.pose.x, result.pose.y, result.pose.z])
-        if slip is not None and rig.half_opening() * 2 < opening0 - SLIP_DETECT:
-            raise GripSlipped(f"the held object slipped during {command}: the fingers closed "
-                              f"from {opening0 / INCH:.2f} in to "
-                              f"{rig.half_opening() * 2 / INCH:.2f} in",
-                              command=command, opening=rig.half_opening() * 2)
+        acts.settle_up(result.pose, opening0)
         return result
+
+
+class _MoveFaults:
+    """The arm_stop and grip_slip faults acting on one arm move of ``n`` planned steps:
+    the slip at its fraction of the steps, the stop at its own. A fault the move ends
+    before (a force, a touch, the stop itself) is given back to wait for a later call;
+    one that happened is recorded, and raises once the arm has settled."""
+
+    def __init__(self, hw: Hardware, command: str, faults: list[Any], n: int) -> None:
+        self.hw = hw
+        self.command = command
+        self.stop = next((f for f in faults if f.kind == "arm_stop"), None)
+        self.slip = next((f for f in faults if f.kind == "grip_slip"), None)
+        self.stop_at = int(self.stop.at_fraction * n) if self.stop is not None else n + 1
+        self.slip_at = int(self.slip.at_fraction * n) if self.slip is not None else n + 1
+        self.stopped = False
+        self.slipped = False
+
+    def slip_now(self, i: int) -> None:
+        """At step ``i``: the held cube slips out (the weld goes, the fingers close)."""
+        if self.slip is None or self.slipped or i < self.slip_at:
+            return
+        rig = self.hw.rig
+        self.slipped = True
+        cube = rig.release_weld()
+        rig.set_finger(0.0, 1.0 * INCH, 0.05)
+        self.hw.injector.record(self.slip, self.command, cube=cube,
+                                fraction=self.slip.at_fraction)
+
+    def stop_now(self, i: int) -> bool:
+        """Whether the arm stops with an error at step ``i``."""
+        if self.stop is not None and i + 1 >= self.stop_at:
+            self.stopped = True
+        return self.stopped
+
+    def settle_up(self, pose: HandPose | None, opening0: float | None) -> None:
+        """After the move: give back what did not happen; raise ArmStopped or
+        GripSlipped for what did (``pose`` None: the move already failed otherwise)."""
+        injector = self.hw.injector
+        if self.stop is not None and not self.stopped:
+            injector.unfire(self.stop)
+        if self.slip is not None and not self.slipped:
+            injector.unfire(self.slip)
+        if pose is None or opening0 is None:
+            return
+        cmd = self.command
+        if self.stopped:
+            assert self.stop is not None
+            injector.record(self.stop, cmd, fraction=self.stop.at_fraction)
+            raise ArmStopped(f"the arm stopped with an error during {cmd} "
+                             f"({100 * self.stop.at_fraction:.0f} % of the trajectory)",
+                             command=cmd, fraction=self.stop.at_fraction,
+                             pose=[pose.x, pose.y, pose.z])
+        if self.slipped:
+            opening = self.hw.rig.half_opening() * 2
+            how = (f"the fingers closed from {opening0 / INCH:.2f} in to {opening / INCH:.2f} in"
+                   if opening < opening0 - SLIP_DETECT else
+                   "the grip lost its force (the cube slid down between the fingers)")
+            raise GripSlipped(f"the held object slipped during {cmd}: {how}",
+                              command=cmd, opening=opening)
 
 
 class _Bumper:
@@ -283,7 +334,10 @@ class _Bumper:
                                         distance=self.fault.distance)
 
     def measure(self) -> None:
-        """Add how far the bumped cube actually moved to the fault's record."""
+        """Add how far the bumped cube actually moved to the fault's record; a bump
+        that found no cube to push (set down on the table) waits for a later call."""
+        if not self.done:
+            self.hw.injector.unfire(self.fault)
         if self.entry is not None:
             now = self.hw.rig.h.cubes[self.name].getPositions()[3:6]
             self.entry["moved"] = round(float(np.linalg.norm(now[:2] - self.start[:2])), 6)

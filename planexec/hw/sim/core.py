@@ -41,7 +41,13 @@ class Hardware:
         """The coordination error in force: true hand position minus the arm model's."""
         self.touch_override: list[bool | None] = [None, None]
         self._override_until: list[float | None] = [None, None]
-        self._pot_noise_until: float | None = None
+        self._pot_noise: list[tuple[float, float]] = []
+        """Bursts of pot noise in force: (until, scale)."""
+        self._lights: list[tuple[float | None, float]] = []
+        """Lighting changes in force: (until or None for ever, factor)."""
+        self._base_lighting: float | None = None
+        self._window_fails: list[list[Any]] = []
+        """window_fail entries whose reads are not used up: [entry, reads left]."""
 
     # ------------------------------------------------------------ arm errors
     def draw_offset(self, x: float, y: float) -> np.ndarray:
@@ -59,15 +65,8 @@ class Hardware:
     def begin(self, command: str, applicable: Any = None) -> list[Any]:
         """Start a hardware command: expire old effects, apply faults that fire and
         are global, return those the command itself must act out."""
+        self.expire()
         now = self.rig.clock.now
-        for k in (0, 1):
-            until = self._override_until[k]
-            if until is not None and now >= until:
-                self.touch_override[k] = None
-                self._override_until[k] = None
-        if self._pot_noise_until is not None and now >= self._pot_noise_until:
-            self.camera.pot_noise_scale = 1.0
-            self._pot_noise_until = None
         rest = []
         for f in self.injector.fire(command, applicable):
             if f.kind not in GLOBAL_KINDS:
@@ -76,6 +75,38 @@ class Hardware:
             self._apply_global(f, command, now)
         return rest
 
+    def expire(self) -> None:
+        """End the transient effects whose time is over (and announce their end)."""
+        now = self.rig.clock.now
+        for k in (0, 1):
+            until = self._override_until[k]
+            if until is not None and now >= until:
+                self.touch_override[k] = None
+                self._override_until[k] = None
+        self._pot_noise = [(u, s) for u, s in self._pot_noise if now < u]
+        self.camera.pot_noise_scale = max((s for _u, s in self._pot_noise), default=1.0)
+        lights = [(u, f) for u, f in self._lights if u is None or now < u]
+        if len(lights) != len(self._lights):
+            self._lights = lights
+            self._light()
+        self.injector.expire()
+
+    def window_read_failed(self) -> None:
+        """An injected window-read failure happened: it uses up a read of the oldest
+        window_fail in force, which ends with its last read."""
+        if not self._window_fails:
+            return
+        item = self._window_fails[0]
+        item[1] -= 1
+        item[0]["reads_failed"] = item[0].get("reads_failed", 0) + 1
+        if item[1] <= 0:
+            self._window_fails.pop(0)
+            self.injector.close(item[0])
+
+    def _light(self) -> None:
+        base = 1.0 if self._base_lighting is None else self._base_lighting
+        self.camera.lighting = base * float(np.prod([f for _u, f in self._lights]))
+
     def _apply_global(self, f: Any, command: str, now: float) -> None:
         if f.kind in ("touch_dead", "touch_stuck"):
             k = f.finger - 1
@@ -83,17 +114,22 @@ class Hardware:
             self._override_until[k] = None if f.duration is None else now + f.duration
             self.injector.record(f, command, finger=f.finger, duration=f.duration)
         elif f.kind == "lighting":
-            self.camera.lighting = f.factor
-            self.injector.record(f, command, factor=f.factor)
+            if self._base_lighting is None:
+                self._base_lighting = self.camera.lighting
+            self._lights.append((None if f.duration is None else now + f.duration, f.factor))
+            self._light()
+            self.injector.record(f, command, factor=f.factor, duration=f.duration,
+                                 level=round(float(self.camera.lighting), 6))
         elif f.kind == "pot_drift":
             self.camera.drift_pots(f.pan, f.tilt, f.focus)
             self.injector.record(f, command, pan=f.pan, tilt=f.tilt, focus=f.focus)
         elif f.kind == "window_fail":
             self.camera.fail_next_window_reads(f.reads)
-            self.injector.record(f, command, reads=f.reads)
+            entry = self.injector.record(f, command, reads=f.reads, reads_failed=0)
+            self._window_fails.append([entry, f.reads])
         elif f.kind == "pot_noise":
-            self.camera.pot_noise_scale = f.scale
-            self._pot_noise_until = now + f.duration
+            self._pot_noise.append((now + f.duration, f.scale))
+            self.camera.pot_noise_scale = max(s for _u, s in self._pot_noise)
             self.injector.record(f, command, scale=f.scale, duration=f.duration)
 
     # ---------------------------------------------------------------- touch

@@ -1,7 +1,14 @@
 """Fault injection at the hardware level (thesis 5.1.6: transients, 6.4: the bottom
 cube moved by the top one). A fault file lists faults, each with a trigger
 (command name, n-th occurrence, seeded probability or simulated time) and its
-effect; every fault that fires is recorded for the run's report.
+effect; every fault that takes effect is recorded for the run's report, with its
+start and end in simulated time.
+
+Each kind declares the commands it can fire on (a fault file naming another is
+refused at load), whether it is TRANSIENT (it ends by itself: 5.1.6's "transients
+in the hardware") or LASTING (5.1.6's "semi-permanent" failures: something must be
+fixed from outside), and what it disables while in force -- what the evaluator
+needs to judge whether a quit was justified (docs/faults.md).
 
 Format: ``planexec/data/scenes/README.md`` (section "Fault files").
 """
@@ -9,11 +16,12 @@ Format: ``planexec/data/scenes/README.md`` (section "Fault files").
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from planexec.errors import FaultFileError
 from planexec.units import INCH, Angle, Duration, Length
@@ -28,6 +36,25 @@ COMMANDS = (
 )
 """Hardware commands a trigger can name (``move_to`` alone means ``arm.move_to``...)."""
 ARM_MOVES = ("arm.move_to", "arm.move_incremental", "arm.move_down_until_force", "arm.lift")
+
+TRANSIENT, LASTING = "transient", "lasting"
+"""A fault's persistence: it ends by itself, or it stays until fixed from outside."""
+
+CAPABILITIES = {
+    "arm": "the arm's planned moves",
+    "touch": "the touch sensors",
+    "window": "window reads",
+    "pots": "the pot readings' A.1 noise check",
+    "vision": "what the eye sees (features found, feedback measured)",
+}
+"""What a fault can disable while it is in force (``disables`` of each kind)."""
+
+
+def full_command(name: str) -> str:
+    """``move_to`` -> ``arm.move_to`` (a name with a dot is returned as it is)."""
+    if "." in name:
+        return name
+    return next((c for c in COMMANDS if c.split(".", 1)[1] == name), name)
 
 
 class _Fault(BaseModel):
@@ -45,6 +72,26 @@ class _Fault(BaseModel):
     """How often the fault may fire."""
 
     default_on: ClassVar[tuple[str, ...]] = ()
+    fires_on: ClassVar[tuple[str, ...]] = COMMANDS
+    """The commands this kind can act on; a fault file naming another is refused."""
+    fires_on_why: ClassVar[str] = ""
+    """Why it fires only on those (for the refusal's message)."""
+    disables: ClassVar[tuple[str, ...]] = ()
+    """What it disables while in force (keys of :data:`CAPABILITIES`)."""
+
+    @field_validator("command")
+    @classmethod
+    def _known_commands(cls, value: str | list[str] | None) -> str | list[str] | None:
+        names = [value] if isinstance(value, str) else list(value or ())
+        kind = cls.model_fields["kind"].annotation.__args__[0]  # type: ignore[union-attr]
+        for name in names:
+            c = full_command(name)
+            if c not in COMMANDS:
+                raise ValueError(f"unknown command {c!r}; use one of {', '.join(COMMANDS)}")
+            if c not in cls.fires_on:
+                raise ValueError(f"{kind} cannot fire on {c}: {cls.fires_on_why}; it fires on "
+                                 f"{', '.join(cls.fires_on)}")
+        return value
 
     @model_validator(mode="after")
     def _one_trigger(self) -> _Fault:
@@ -53,29 +100,48 @@ class _Fault(BaseModel):
         if len(given) > 1:
             raise ValueError(f"give at most one of occurrence, probability, at_time "
                              f"(got {', '.join(given)})")
-        for c in self.commands():
-            if c not in COMMANDS:
-                raise ValueError(f"unknown command {c!r}; use one of {', '.join(COMMANDS)}")
         return self
 
     def commands(self) -> tuple[str, ...]:
         if self.command is None:
             return self.default_on
         names = [self.command] if isinstance(self.command, str) else list(self.command)
-        out = []
-        for n in names:
-            if "." not in n:
-                n = next((c for c in COMMANDS if c.split(".", 1)[1] == n), n)
-            out.append(n)
-        return tuple(out)
+        return tuple(full_command(n) for n in names)
+
+    @property
+    def persistence(self) -> str:
+        """:data:`TRANSIENT` or :data:`LASTING` (a kind with a ``duration`` is transient
+        when one is given)."""
+        duration = getattr(self, "duration", None)
+        return TRANSIENT if duration is not None else LASTING
+
+    def end_after(self, start: float) -> float | None:
+        """When a fault that takes effect at ``start`` ends (simulated s), if that is
+        known then; None for a lasting fault or one that ends by use (window reads)."""
+        duration = getattr(self, "duration", None)
+        return None if duration is None else start + float(duration)
 
 
 class ArmStop(_Fault):
-    """The arm stops with an error mid-trajectory (a transient, 5.1.6)."""
+    """The arm stops with an error mid-trajectory (a transient, 5.1.6): it is over as
+    soon as it happened, the next command works."""
 
     kind: Literal["arm_stop"]
     at_fraction: float = Field(default=0.5, gt=0.0, lt=1.0)
+    """Where the arm stops: this fraction of the move's planned steps (a force-stopped
+    descent: of its largest travel; one stopped by force or touch first is not stopped,
+    the fault waits for a later call)."""
     default_on: ClassVar[tuple[str, ...]] = ARM_MOVES
+    fires_on: ClassVar[tuple[str, ...]] = ARM_MOVES
+    fires_on_why: ClassVar[str] = "it stops an arm move"
+    disables: ClassVar[tuple[str, ...]] = ("arm",)
+
+    @property
+    def persistence(self) -> str:
+        return TRANSIENT
+
+    def end_after(self, start: float) -> float | None:
+        return start
 
 
 class TouchDead(_Fault):
@@ -86,6 +152,7 @@ class TouchDead(_Fault):
     duration: Duration | None = Field(default=None, gt=0.0)
     """Seconds the sensor stays dead (for ever if absent)."""
     default_on: ClassVar[tuple[str, ...]] = COMMANDS
+    disables: ClassVar[tuple[str, ...]] = ("touch",)
 
 
 class TouchStuck(_Fault):
@@ -94,15 +161,20 @@ class TouchStuck(_Fault):
     kind: Literal["touch_stuck"]
     finger: Literal[1, 2] = 1
     duration: Duration | None = Field(default=None, gt=0.0)
+    """Seconds the sensor stays stuck (for ever if absent)."""
     default_on: ClassVar[tuple[str, ...]] = COMMANDS
+    disables: ClassVar[tuple[str, ...]] = ("touch",)
 
 
 class GripSlip(_Fault):
-    """The held cube slips out of the grip during an arm move."""
+    """The held cube slips out of the grip during an arm move. Lasting: the cube stays
+    where it fell; it disables nothing (the hand can grasp it again)."""
 
     kind: Literal["grip_slip"]
     at_fraction: float = Field(default=0.5, gt=0.0, lt=1.0)
     default_on: ClassVar[tuple[str, ...]] = ("arm.move_to", "arm.lift")
+    fires_on: ClassVar[tuple[str, ...]] = ARM_MOVES
+    fires_on_why: ClassVar[str] = "a held cube slips while the arm moves it"
 
 
 class WindowFail(_Fault):
@@ -110,7 +182,13 @@ class WindowFail(_Fault):
 
     kind: Literal["window_fail"]
     reads: int = Field(default=1, ge=1)
+    """How many window reads fail, starting with the next (on read_window: this one)."""
     default_on: ClassVar[tuple[str, ...]] = ("camera.read_window",)
+    disables: ClassVar[tuple[str, ...]] = ("window", "vision")  # the eye sees by window reads
+
+    @property
+    def persistence(self) -> str:
+        return TRANSIENT  # it ends when its reads have failed
 
 
 class PotNoiseBurst(_Fault):
@@ -120,6 +198,7 @@ class PotNoiseBurst(_Fault):
     scale: float = Field(default=20.0, gt=1.0)
     duration: Duration = Field(default=2.0, gt=0.0)
     default_on: ClassVar[tuple[str, ...]] = ("camera.read_pots",)
+    disables: ClassVar[tuple[str, ...]] = ("pots",)
 
 
 class CubeBump(_Fault):
@@ -129,6 +208,9 @@ class CubeBump(_Fault):
     distance: Length = Field(default=0.15 * INCH, gt=0.0, le=2.0 * INCH)
     """How far the bottom cube slides (approximately: friction decides)."""
     default_on: ClassVar[tuple[str, ...]] = ("arm.move_down_until_force",)
+    fires_on: ClassVar[tuple[str, ...]] = ("arm.move_down_until_force",)
+    fires_on_why: ClassVar[str] = ("the bottom cube is pushed when a held cube is set down "
+                                   "on it by force (6.4)")
 
 
 class Lighting(_Fault):
@@ -136,7 +218,10 @@ class Lighting(_Fault):
 
     kind: Literal["lighting"]
     factor: float = Field(gt=0.0, le=3.0)
+    duration: Duration | None = Field(default=None, gt=0.0)
+    """Seconds until the lighting is back as it was (for ever if absent)."""
     default_on: ClassVar[tuple[str, ...]] = COMMANDS
+    disables: ClassVar[tuple[str, ...]] = ("vision",)
 
 
 class PotDrift(_Fault):
@@ -147,10 +232,17 @@ class PotDrift(_Fault):
     tilt: Angle = 0.0
     focus: Length = 0.0
     default_on: ClassVar[tuple[str, ...]] = COMMANDS
+    disables: ClassVar[tuple[str, ...]] = ("vision",)
 
 
 FaultSpec = Annotated[ArmStop | TouchDead | TouchStuck | GripSlip | WindowFail | PotNoiseBurst
                       | CubeBump | Lighting | PotDrift, Field(discriminator="kind")]
+
+KINDS: dict[str, type[_Fault]] = {
+    k.model_fields["kind"].annotation.__args__[0]: k  # type: ignore[union-attr]
+    for k in (ArmStop, TouchDead, TouchStuck, GripSlip, WindowFail, PotNoiseBurst, CubeBump,
+              Lighting, PotDrift)}
+"""Fault kind name -> its model (what it fires on, disables, how long it lasts)."""
 
 
 class FaultFile(BaseModel):
@@ -177,8 +269,14 @@ def load_faults(source: str | Path | dict[str, Any] | None) -> FaultFile:
         raise validation_error(exc, marks, FaultFileError) from None
 
 
+FaultListener = Callable[[str, dict[str, Any]], None]
+"""Called with ("start" | "end", the fault's entry) when a fault takes effect or a
+transient one ends (the harness turns these into trace records)."""
+
+
 class FaultInjector:
-    """Decides, command by command, which faults fire; records every one that does."""
+    """Decides, command by command, which faults fire; records every one that takes
+    effect (``injected``) with its start and, for a transient, its end."""
 
     def __init__(self, spec: FaultFile, seed: int, now: Any) -> None:
         self._faults = list(spec.faults)
@@ -186,7 +284,10 @@ class FaultInjector:
         self._now = now
         self._calls: dict[str, int] = {}
         self._fired = [0] * len(self._faults)
+        self._open: list[dict[str, Any]] = []
+        """Transient entries whose end has not been announced yet."""
         self.injected: list[dict[str, Any]] = []
+        self.listeners: list[FaultListener] = []
 
     def fire(self, command: str, applicable: Any = None) -> list[Any]:
         """Faults that fire on this call of ``command``.
@@ -215,11 +316,44 @@ class FaultInjector:
                 out.append(f)
         return out
 
+    def unfire(self, fault: Any) -> None:
+        """Give back a fault that fired but could not take effect on this call (a stop
+        planned past where a force ended the move): it waits for a later call."""
+        i = next(i for i, f in enumerate(self._faults) if f is fault)
+        self._fired[i] -= 1
+        log.debug("fault %s could not take effect; it waits for a later call", fault.kind)
+
     def record(self, fault: Any, command: str, **details: Any) -> dict[str, Any]:
-        """Note a fault that took effect (for ``Simulator.faults_injected``); the entry
-        is returned so its effect can be added once measured."""
-        entry = {"kind": fault.kind, "command": command, "time": round(self._now(), 6),
-                 "call": self._calls.get(command, 0), **details}
+        """Note a fault that took effect (for ``Simulator.faults_injected``): kind,
+        command, call number, start and end (simulated s; end None while unknown or for
+        a lasting fault), persistence, what it disables, details. The entry is returned
+        so its effect can be added once measured."""
+        now = round(self._now(), 6)
+        end = fault.end_after(now)
+        entry = {"kind": fault.kind, "command": command, "call": self._calls.get(command, 0),
+                 "time": now, "start": now, "end": None if end is None else round(end, 6),
+                 "persistence": fault.persistence, "disables": list(fault.disables),
+                 **details}
         self.injected.append(entry)
         log.info("fault injected: %s", entry)
+        self._tell("start", entry)
+        if entry["persistence"] == TRANSIENT:
+            self._open.append(entry)
+            self.expire()
         return entry
+
+    def close(self, entry: dict[str, Any]) -> None:
+        """A transient that ends by use (its window reads have failed) ends now."""
+        entry["end"] = round(self._now(), 6)
+        self.expire()
+
+    def expire(self) -> None:
+        """Announce the end of every transient whose end has come."""
+        now = self._now()
+        for entry in [e for e in self._open if e["end"] is not None and e["end"] <= now + 1e-6]:
+            self._open.remove(entry)
+            self._tell("end", entry)
+
+    def _tell(self, event: str, entry: dict[str, Any]) -> None:
+        for listener in self.listeners:
+            listener(event, entry)

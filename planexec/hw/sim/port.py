@@ -7,6 +7,7 @@ the protocol calls only and lets the fault injector act before each command.
 
 from __future__ import annotations
 
+from planexec.errors import WindowReadError
 from planexec.hw.protocols import PotReading
 from planexec.hw.sim.core import Hardware
 from planexec.hw.window import Clips, Intensities, Window
@@ -31,7 +32,12 @@ class CameraPort:
 
     def read_window(self, window: Window, clips: Clips) -> Intensities:
         self._hw.begin("camera.read_window")
-        return self._cam.read_window(window, clips)  # type: ignore[attr-defined]
+        try:
+            return self._cam.read_window(window, clips)  # type: ignore[attr-defined]
+        except WindowReadError as exc:
+            if exc.details.get("injected"):
+                self._hw.window_read_failed()
+            raise
 
     def read_pots(self, count: int = 40) -> PotReading:
         self._hw.begin("camera.read_pots")

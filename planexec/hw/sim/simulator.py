@@ -103,10 +103,25 @@ class Simulator:
             raise ValueError("cannot step backwards")
         if seconds > 0:
             self._hw.rig.settle(seconds)
+        self._hw.expire()
 
     @property
     def faults_injected(self) -> list[dict[str, Any]]:
+        """Every fault that took effect: kind, command, call, start and end (simulated
+        s), transient or lasting, what it disables and its details."""
         return list(self._hw.injector.injected)
+
+    def on_fault(self, listener: Any) -> Any:
+        """Call ``listener(event, entry)`` when a fault takes effect (``"start"``) and
+        when a transient one ends (``"end"``): for the harness's trace, never the robot.
+        Returns the function that stops the calls."""
+        listeners = self._hw.injector.listeners
+        listeners.append(listener)
+        return lambda: listeners.remove(listener)
+
+    def expire_faults(self) -> None:
+        """End (and announce) the transient faults whose time is over."""
+        self._hw.expire()
 
     # -------------------------------------------------------------- helpers
     def _believe(self, rng: np.random.Generator) -> BelievedModels:

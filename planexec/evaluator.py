@@ -6,9 +6,10 @@ simulation run a little longer, so a cube released unstable has time to fall),
 checks the plan's ``goal:`` and decides the result kind:
 
 - (a) the goal holds and the plan says it succeeded;
-- (b) the plan quit for a justifiable reason: an injected fault it could not recover
-  from, or a guard rule the scene truly violates (IV, V), or one that kept it from an
-  unsafe act on what it knew (I, II);
+- (b) the plan quit for a justifiable reason: an injected fault that truly put the goal
+  out of reach (in force beyond a bounded wait and disabling what the failed work
+  needed: docs/faults.md), or a guard rule the scene truly violates (IV, V), or one that
+  kept it from an unsafe act on what it knew (I, II); never a skill's crash;
 - (c) it quit although nothing justified it (or the goal held all the same);
 - (d) it left a wrong state (a cube moved, fallen, or put down out of tolerance) and
   knew it (the run failed);
@@ -606,22 +607,23 @@ def describe_fault(entry: Mapping[str, Any]) -> str:
     return f"{entry.get('kind')} on {entry.get('command')} ({call}{span}, {persistence})"
 
 
-def _too_mild(entry: Mapping[str, Any]) -> str | None:
-    """Why a lighting change or pot drift is too small to disable the eye, if it is."""
+def _strength(entry: Mapping[str, Any]) -> tuple[bool, str] | None:
+    """For a lighting change or pot drift: whether it is too small to disable the eye,
+    and how big it is against what the eye is measured to take (None: other kinds)."""
     kind = entry.get("kind")
     if kind == "lighting":
         level = float(entry.get("level", entry.get("factor", 1.0)))
         lo, hi = LIGHTING_SEEN
-        if lo <= level <= hi:
-            return (f"the light at x{level:g} stays within what the eye is measured to see "
-                    f"in (x{lo:g} to x{hi:g})")
-    elif kind == "pot_drift":
+        within = lo <= level <= hi
+        return within, (f"the light at x{level:g} is {'within' if within else 'outside'} "
+                        f"what the eye is measured to see in (x{lo:g} to x{hi:g})")
+    if kind == "pot_drift":
         angle = math.hypot(float(entry.get("pan", 0.0)), float(entry.get("tilt", 0.0)))
         focus = abs(float(entry.get("focus", 0.0)))
-        if angle <= DRIFT_SEEN and focus <= FOCUS_DRIFT_SEEN:
-            return (f"a drift of {angle * 1e3:.1f} mrad and {focus * 1e3:.2f} mm is within "
-                    f"what the plans absorb ({DRIFT_SEEN * 1e3:g} mrad, "
-                    f"{FOCUS_DRIFT_SEEN * 1e3:g} mm)")
+        within = angle <= DRIFT_SEEN and focus <= FOCUS_DRIFT_SEEN
+        return within, (f"a drift of {angle * 1e3:.1f} mrad and {focus * 1e3:.2f} mm is "
+                        f"{'within' if within else 'beyond'} what the plans absorb "
+                        f"({DRIFT_SEEN * 1e3:g} mrad, {FOCUS_DRIFT_SEEN * 1e3:g} mm)")
     return None
 
 
@@ -644,9 +646,12 @@ def judge_fault(entry: Mapping[str, Any], code: str, where: str, quit_at: float
         return no("it took effect after the quit")
     lasting = "lasting"
     if persistence == TRANSIENT:
+        if end is not None and abs(end - start) < 1e-9:
+            return no("a transient, over as soon as it happened (5.1.6: the next command "
+                      "works): a retry would have outlasted it")
         if end is not None and end <= quit_at + 1e-6:
-            return no(f"a transient, over at {end:.2f} s, before the quit at {quit_at:.2f} s: "
-                      "a retry after it would have outlasted it")
+            return no(f"a transient, over at {end:.2f} s, by the quit at {quit_at:.2f} s: a "
+                      "retry would have outlasted it")
         if end is not None and end - quit_at <= WAIT_BOUND:
             return no(f"a transient, over {end - quit_at:.2f} s after the quit: within a "
                       f"bounded wait ({WAIT_BOUND:g} s)")
@@ -660,16 +665,17 @@ def judge_fault(entry: Mapping[str, Any], code: str, where: str, quit_at: float
     if not disables:
         why = _DISABLES_NOTHING.get(str(entry.get("kind")), "it disables nothing")
         return no(f"it disables nothing the task needs ({why})")
-    mild = _too_mild(entry)
-    if mild is not None:
-        return no(mild)
+    strength = _strength(entry)
+    if strength is not None and strength[0]:
+        return no(strength[1])
     need = needs(code, where)
     hit = sorted(set(disables) & need)
     at = f" at {where}" if where else ""
     if not hit:
         return no(f"it disables {', '.join(disables)}, not what failed ({code}{at} needs "
                   f"{', '.join(sorted(need)) or 'none of it'})")
-    return FaultJudgement(entry, True, f"{name}: {lasting}, it disables {', '.join(hit)}, "
+    how = f" ({strength[1]})" if strength is not None else ""
+    return FaultJudgement(entry, True, f"{name}: {lasting}, it disables {', '.join(hit)}{how}, "
                                        f"which {code}{at} needed: the goal was out of reach")
 
 

@@ -152,13 +152,6 @@ def test_c_quit_although_the_goal_holds():
     assert verdict("failed", on_b(), chain=ROOT_TOLERANCE) == Outcome.C
 
 
-def test_b_an_injected_fault_it_could_not_recover_from():
-    end = snap((-1.5 * INCH, 0.5 * INCH, 0.05), held="A", b=(0.0, 0.0, B / 2))
-    chain = [{"type": "ArmStopped", "code": "hardware.arm_stopped", "message": "stop"}]
-    faults = [{"kind": "arm_stop", "command": "arm.move_to", "time": 3.0}]
-    assert verdict("aborted", end, chain=chain, faults=faults) == Outcome.B
-
-
 def test_a_skill_bug_never_justifies_quitting_even_with_a_fault_injected():
     end = snap(b=(0.0, 0.0, B / 2))
     chain = [{"type": "SkillError", "code": "skill_error", "message": "ZeroDivisionError"}]
@@ -351,3 +344,146 @@ def test_calibration_judged_against_the_true_camera_on_the_simulator(field, expe
     v = judge.finish("failed", ROOT_TOLERANCE, camera=sim.believed.camera)
     assert v.check is not None and v.check.camera_error > 0
     assert v.outcome == expected, v.reason
+
+
+# ------------------------------------------------------------------ faults (docs/faults.md)
+
+QUIT = 20.0
+"""When the hand-made runs below quit (simulated s)."""
+GRASPING = "STACK/grasp/GRASP/feedback/touch"
+LOOKING = "STACK/bottom_edges/RELOCATE/look"
+UNDONE = snap((-1.5 * INCH, 0.5 * INCH, 0.05), held="A", b=(0.0, 0.0, B / 2))
+"""The goal not reached and nothing disturbed (A still held)."""
+
+
+def entry(kind: str, start: float = 5.0, end: float | None = None, command: str = "hand.grip",
+          **details) -> dict:
+    """A ``sim.faults_injected`` entry as the simulator writes it."""
+    from planexec.hw.sim.faults import KINDS
+
+    model = KINDS[kind]
+    transient = kind in ("arm_stop", "window_fail", "pot_noise") or details.get("duration")
+    return {"kind": kind, "command": command, "call": 1, "time": start, "start": start,
+            "end": end, "persistence": "transient" if transient else "lasting",
+            "disables": list(model.disables), **details}
+
+
+def judged(code: str, *faults: dict, where: str = GRASPING, chain: list | None = None,
+           end: TruthSnapshot = UNDONE, start: TruthSnapshot | None = None
+           ) -> tuple[Outcome | None, str]:
+    chain = chain or [{"type": "Failure", "code": code, "message": "it failed"}]
+    check = check_goal(STACK, end)
+    moved = disturbances(STACK, start or snap(b=(0.0, 0.0, B / 2)), end, check)
+    return classify("failed", chain, STACK, check, moved, list(faults), end,
+                    failed_step=where, quit_at=QUIT)
+
+
+FAULT_CASES = {
+    # kind: (code, where, fault entry, outcome, words the reason must hold)
+    "arm_stop-over-at-once": ("hardware.arm_stopped", "STACK/lift", entry(
+        "arm_stop", 19.0, 19.0, "arm.lift", fraction=0.5), Outcome.C, "the next command works"),
+    "touch_dead-for-ever-during-GRASP": ("hardware.touch", GRASPING, entry(
+        "touch_dead", 0.0, finger=1), Outcome.B, "disables touch"),
+    "touch_dead-for-ever-not-what-failed": ("perception.not_found", LOOKING, entry(
+        "touch_dead", 0.0, finger=1), Outcome.C, "not what failed"),
+    "touch_dead-for-a-while": ("hardware.touch", GRASPING, entry(
+        "touch_dead", 18.0, 21.0, finger=1, duration=3.0), Outcome.C, "bounded wait"),
+    "touch_dead-outlasting-any-wait": ("hardware.touch", GRASPING, entry(
+        "touch_dead", 18.0, 618.0, finger=1, duration=600.0), Outcome.B,
+        "outlasting any bounded wait"),
+    "touch_stuck-for-ever-during-GRASP": ("hardware.illegal", "STACK/grasp/GRASP/feedback/correct",
+                                          entry("touch_stuck", 0.0, finger=2), Outcome.B,
+                                          "disables touch"),
+    "grip_slip-cube-still-there": ("hardware.grip_slipped", "STACK/lift", entry(
+        "grip_slip", 15.0, command="arm.lift", cube="A"), Outcome.C, "disables nothing"),
+    "window_fail-few-reads": ("hardware.window", LOOKING, entry(
+        "window_fail", 18.0, command="camera.read_window", reads=3, reads_failed=1),
+        Outcome.C, "bounded retry"),
+    "window_fail-endless": ("perception.not_found", LOOKING, entry(
+        "window_fail", 1.0, command="camera.read_window", reads=100000, reads_failed=40),
+        Outcome.B, "disables vision"),
+    "pot_noise-burst-over-soon": ("hardware.camera.pot_noise", "STACK/grasp/GRASP/locate", entry(
+        "pot_noise", 19.4, 21.4, "camera.read_pots", scale=20.0, duration=2.0), Outcome.C,
+        "bounded wait"),
+    "pot_noise-burst-already-over": ("hardware.camera.pot_noise", "STACK/grasp/GRASP/locate",
+                                     entry("pot_noise", 10.0, 12.0, "camera.read_pots",
+                                           scale=20.0, duration=2.0), Outcome.C,
+                                     "by the quit"),
+    "pot_noise-endless-burst": ("hardware.camera.pot_noise", "STACK/grasp/GRASP/locate", entry(
+        "pot_noise", 19.0, 619.0, "camera.read_pots", scale=20.0, duration=600.0), Outcome.B,
+        "disables pots"),
+    "cube_bump-within-tolerance": ("tolerance", "STACK/align", entry(
+        "cube_bump", 17.0, command="arm.move_down_until_force", cube="B", moved=0.5e-3),
+        Outcome.C, "disables nothing"),
+    "lighting-too-dark-for-the-eye": ("perception.not_found", LOOKING, entry(
+        "lighting", 0.0, factor=0.3, level=0.3), Outcome.B, "disables vision"),
+    "lighting-within-what-the-eye-sees": ("perception.not_found", LOOKING, entry(
+        "lighting", 0.0, factor=0.8, level=0.8), Outcome.C, "within what the eye"),
+    "lighting-not-what-failed": ("hardware.arm_stopped", "STACK/lift", entry(
+        "lighting", 0.0, factor=0.3, level=0.3), Outcome.C, "not what failed"),
+    "lighting-dip-that-ended": ("perception.not_found", LOOKING, entry(
+        "lighting", 10.0, 12.0, factor=0.3, level=0.3, duration=2.0), Outcome.C,
+        "by the quit"),
+    "pot_drift-beyond-what-plans-absorb": ("perception.not_found", LOOKING, entry(
+        "pot_drift", 0.0, pan=0.02, tilt=0.0, focus=0.0), Outcome.B, "disables vision"),
+    "pot_drift-small": ("perception.not_found", LOOKING, entry(
+        "pot_drift", 0.0, pan=0.002, tilt=0.0, focus=0.0), Outcome.C, "within what the plans"),
+    "a-fault-after-the-quit": ("hardware.touch", GRASPING, entry(
+        "touch_dead", 25.0, finger=1), Outcome.C, "after the quit"),
+}
+
+
+@pytest.mark.parametrize(("code", "where", "fault", "expected", "words"), FAULT_CASES.values(),
+                         ids=FAULT_CASES.keys())
+def test_a_quit_under_a_fault_is_b_only_when_the_fault_put_the_goal_out_of_reach(
+        code, where, fault, expected, words):
+    outcome, reason = judged(code, fault, where=where)
+    assert outcome == expected, reason
+    assert fault["kind"] in reason and words in reason
+
+
+def test_every_fault_kind_has_a_judged_case():
+    from planexec.hw.sim.faults import KINDS
+
+    assert {k.split("-")[0] for k in FAULT_CASES} >= set(KINDS)
+
+
+REAL_CRASH = [  # the chain a crash leaves (a run with a pot-noise burst, issue 8)
+    {"type": "RuntimeError", "message": "CameraModule.update() has not run yet"},
+    {"type": "SkillError", "code": "skill_error", "details": {"skill": "LOCATE_CUBE"},
+     "message": "LOCATE_CUBE raised RuntimeError in command: CameraModule.update() has not "
+                "run yet"},
+    {"type": "SkillError", "code": "skill_error", "message": "plan GRASP failed (step 'grasp' "
+     "of STACK)", "details": {"escalated_from": "STACK/grasp/GRASP"}},
+]
+
+
+@pytest.mark.parametrize("chain", [REAL_CRASH, REAL_CRASH[:1]], ids=["wrapped", "raw"])
+def test_a_crash_is_never_b_even_under_a_fault_that_would_justify_a_quit(chain):
+    endless = entry("pot_noise", 0.0, 600.0, "camera.read_pots", scale=20.0, duration=600.0)
+    outcome, reason = judged("skill_error", endless, chain=chain, where="")
+    assert outcome == Outcome.C
+    assert "a skill crashed" in reason and "pot_noise" in reason
+    if len(chain) > 1:
+        assert "at STACK/grasp/GRASP" in reason  # where it escalated from
+
+
+def test_one_justifying_fault_among_several_is_named():
+    brief = entry("pot_noise", 19.0, 21.0, "camera.read_pots", duration=2.0)
+    dead = entry("touch_dead", 0.0, finger=2)
+    outcome, reason = judged("hardware.touch", brief, dead)
+    assert outcome == Outcome.B and "touch_dead" in reason and "pot_noise" not in reason
+
+
+def test_a_slip_that_left_the_cube_elsewhere_is_d():
+    end = snap((2.5 * INCH, 3.0 * INCH, A / 2), "table", (0.0, 0.0, B / 2))
+    slip = entry("grip_slip", 15.0, command="arm.lift", cube="A")
+    assert judged("hardware.grip_slipped", slip, where="STACK/lift", end=end)[0] == Outcome.D
+
+
+def test_entries_without_start_end_are_judged_by_their_kind():
+    # an older report's entry: only kind, command and time
+    outcome, reason = judged("hardware.arm_stopped",
+                             {"kind": "arm_stop", "command": "arm.move_to", "time": 3.0},
+                             where="STACK/grasp/GRASP/approach")
+    assert outcome == Outcome.C and "transient" in reason

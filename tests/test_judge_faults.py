@@ -299,3 +299,49 @@ def test_the_lighting_fault_multiplies_the_scenes_light():
                                faults={"faults": [{"kind": "lighting", "factor": 1.5}]})
     dim.camera.read_pots()
     assert dim.faults_injected[0]["level"] == pytest.approx(0.9)
+
+
+# ---------------------------------------------------------- records in the trace
+
+
+MOVES = """\
+plan: MOVES
+steps:
+  - {id: there, skill: MOVETO, args: {x: "-1 in", y: "13 in", z: "7 in"}}
+  - {id: back, skill: MOVETO, args: {x: "0 in", y: "14 in", z: "7 in"}}
+"""
+
+
+def _traced_run(tmp_path: Path) -> list[str]:
+    from planexec.cli import make_rig
+    from planexec.exec.trace import MemorySink
+    from planexec.plan import load_plan
+    from planexec.trial import run_judged
+
+    path = tmp_path / "moves.yaml"
+    path.write_text(MOVES, encoding="utf-8")
+    faults = {"faults": [{"kind": "touch_stuck", "finger": 2, "duration": "0.3 s"},
+                         {"kind": "arm_stop", "command": "move_to", "at_fraction": 0.4}]}
+    rig = make_rig("sim", scene=scene(exact_arm=True), faults=faults, seed=0)  # type: ignore[arg-type]
+    sink = MemorySink()
+    run = run_judged(load_plan(path), rig, seed=0, sinks=[sink])
+    assert str(run.report.status) == "succeeded"  # the arm stop was retried
+    return sink.lines
+
+
+def test_the_harness_traces_each_fault_taking_effect_and_each_transient_ending(tmp_path):
+    import json
+
+    lines = _traced_run(tmp_path)
+    faults = [json.loads(line) for line in lines if '"kind":"fault"' in line]
+    assert [(r["event"], r["fault"]) for r in faults] == [
+        ("start", "touch_stuck"), ("start", "arm_stop"), ("end", "touch_stuck"),
+        ("end", "arm_stop")]
+    stuck, stop = faults[0], faults[1]
+    assert stuck["command"] == "arm.move_to" and stuck["call"] == 1
+    assert stuck["end"] == pytest.approx(stuck["start"] + 0.3)
+    assert stuck["persistence"] == TRANSIENT and stuck["disables"] == ["touch"]
+    assert stuck["details"] == {"finger": 2, "duration": 0.3}
+    assert stop["start"] == stop["end"] and stop["t"] == pytest.approx(stop["start"], abs=1e-6)
+    assert faults[2]["t"] >= stuck["end"]  # announced once its time has come
+    assert lines == _traced_run(tmp_path)  # simulated time only: the same trace again

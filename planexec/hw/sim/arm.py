@@ -138,7 +138,7 @@ class SimArm:
                           floor=-max_travel)
         bump = next((f for f in faults if f.kind == "cube_bump"), None)
         bumper = _Bumper(hw, bump) if bump is not None else None
-        acts = _MoveFaults(hw, "arm.move_down_until_force", faults, n)
+        acts = _MoveFaults(hw, "arm.move_down_until_force", faults, n, s / max_travel)
         opening0 = rig.half_opening() * 2
 
         def monitor(i: int) -> bool:
@@ -241,13 +241,20 @@ class _MoveFaults:
     before (a force, a touch, the stop itself) is given back to wait for a later call;
     one that happened is recorded, and raises once the arm has settled."""
 
-    def __init__(self, hw: Hardware, command: str, faults: list[Any], n: int) -> None:
+    def __init__(self, hw: Hardware, command: str, faults: list[Any], n: int,
+                 done: np.ndarray | None = None) -> None:
         self.hw = hw
         self.command = command
         self.stop = next((f for f in faults if f.kind == "arm_stop"), None)
         self.slip = next((f for f in faults if f.kind == "grip_slip"), None)
-        self.stop_at = int(self.stop.at_fraction * n) if self.stop is not None else n + 1
-        self.slip_at = int(self.slip.at_fraction * n) if self.slip is not None else n + 1
+        # ``done``: the fraction of the move made after each step (default: of the steps)
+        done = np.arange(1, n + 1) / n if done is None else done
+
+        def step(f: Any) -> int:
+            return int(np.searchsorted(done, f.at_fraction)) if f is not None else n + 1
+
+        self.stop_at = step(self.stop)
+        self.slip_at = step(self.slip)
         self.stopped = False
         self.slipped = False
 
@@ -264,7 +271,7 @@ class _MoveFaults:
 
     def stop_now(self, i: int) -> bool:
         """Whether the arm stops with an error at step ``i``."""
-        if self.stop is not None and i + 1 >= self.stop_at:
+        if self.stop is not None and i >= self.stop_at:
             self.stopped = True
         return self.stopped
 

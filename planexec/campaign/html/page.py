@@ -59,8 +59,8 @@ def _table(header: Sequence[str], rows: Iterable[Sequence[str]], *, numeric: Ite
         cells = "".join(f"<td{cls[i]}>{c if raw else _e(c)}</td>" for i, c in enumerate(row))
         body.append(f"<tr{extra}>{cells}</tr>")
     ident = f' id="{table_id}"' if table_id else ""
-    return (f"<table{ident}><thead><tr>{head}</tr></thead><tbody>{''.join(body)}"
-            "</tbody></table>")
+    return (f'<div class="scroll"><table{ident}><thead><tr>{head}</tr></thead>'
+            f"<tbody>{''.join(body)}</tbody></table></div>")
 
 
 # --------------------------------------------------------------------- sections
@@ -213,11 +213,12 @@ def _loops(s: Mapping[str, Any]) -> str:
             continue
         drawn = True
         out.append(_img(plots.loops_plot(plan, s["trials"]), f"{plan}: loop iterations"))
-        rows = [[plots.group_label(g), *(f"{g['loops'][n]['median']:g} / {g['loops'][n]['max']}"
-                                         if n in g["loops"] else "-" for n in names)]
-                for g in groups]
-        out.append(_table(["group", *(f"{n.split('/', 1)[-1]} med / max" for n in names)],
-                          rows, numeric=range(1, len(names) + 1), table_id=f"loops-{plan}"))
+        rows = [[n.split("/", 1)[-1], *(f"{g['loops'][n]['median']:g} / {g['loops'][n]['max']}"
+                                        if n in g["loops"] else "-" for g in groups)]
+                for n in names]
+        out.append(_table([f"{plan}: loop (median / max)",
+                           *(f"{g['where']} · {g['faults']}" for g in groups)],
+                          rows, numeric=range(1, len(groups) + 1), table_id=f"loops-{plan}"))
     if not drawn:
         out.append('<p class="note">No trial ran a feedback loop.</p>')
     return "".join(out)

@@ -145,7 +145,7 @@ def loops_plot(plan: str, trials: Sequence[Mapping[str, Any]]) -> bytes | None:
         hi = max(vals)
         xs = list(range(hi + 1))
         ax.bar(xs, [vals.count(x) for x in xs], color="#1565c0", width=0.8)
-        ax.set_title(_short(name), fontsize=9)
+        ax.set_title(_short(name), fontsize=8)
         ax.set_xticks(xs if hi <= 12 else xs[:: max(1, hi // 6)])
         ax.set_xlabel("iterations", fontsize=8)
         ax.tick_params(labelsize=8)
@@ -156,9 +156,17 @@ def loops_plot(plan: str, trials: Sequence[Mapping[str, Any]]) -> bytes | None:
     return _png(fig)
 
 
-def _short(path: str) -> str:
-    """A loop's step path without the top plan's name."""
-    return path.split("/", 1)[1] if "/" in path else path
+def _short(path: str, width: int = 30) -> str:
+    """A loop's step path without the top plan's name, broken at slashes into lines of
+    about ``width`` characters (panel titles are narrow)."""
+    parts = (path.split("/", 1)[1] if "/" in path else path).split("/")
+    lines = [parts[0]]
+    for part in parts[1:]:
+        if len(lines[-1]) + 1 + len(part) > width:
+            lines.append(part)
+        else:
+            lines[-1] += "/" + part
+    return "/\n".join(lines)
 
 
 def wall_plot(trials: Sequence[Mapping[str, Any]]) -> bytes | None:

@@ -390,7 +390,9 @@ def record_frames(folder: Path, trials: Sequence[Mapping[str, Any]], *,
                   say: Callable[[str], None] | None = None) -> dict[str, dict[str, Any]]:
     """key -> {"pngs": [paths], "result": rerun's dict or None, "error": message or None}
     for the first :data:`RECORD_LIMIT` attention trials, re-run through the runner's
-    ``rerun_trial`` (frames already recorded are reused)."""
+    ``rerun_trial(folder, key, record_dir=...)``, which writes the PNGs into record_dir
+    and returns a dict whose ``outcome`` the page checks against the stored one (frames
+    already recorded are reused)."""
     chosen = [t for t in trials if t["kind"] in ATTENTION][:RECORD_LIMIT]
     if not chosen:
         return {}

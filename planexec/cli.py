@@ -173,13 +173,12 @@ def make_rig(kind: str, *, scene: str | dict[str, Any] | None = None,
 
 def save_memory(world_state: str, rig: Any, shared: dict[str, Any]) -> None:
     """Save what this run knows for the next (``--world-state FILE``): the world model,
-    and the camera model if calibration changed it or an earlier run had one."""
+    merged under the file's lock with what other runs saved meanwhile, and the camera
+    model if calibration made one in this run (planexec.memory.save)."""
     from planexec import memory
     from planexec.skills.calibration import learned_camera
 
-    mem = getattr(rig, "memory", None)
-    camera = learned_camera(shared) or (mem.camera if mem is not None else None)
-    memory.save(world_state, rig.world, camera)
+    memory.save(world_state, rig.world, learned_camera(shared))
 
 
 def _missing_for_run(opts: argparse.Namespace) -> None:
@@ -272,25 +271,35 @@ def cmd_run(opts: argparse.Namespace) -> int:
         bundled = Path(opts.plan).resolve().parent == BUILTIN_PLANS
         say(f"{plan.name} ({'bundled ' if bundled else ''}{Path(opts.plan).name}) on {where}, "
             f"seed {opts.seed}" + (f": {goal.describe()}" if goal is not None else ""))
-    sinks: list[Any] = [JsonlSink(opts.trace)] if opts.trace else []
-    recorder = None
-    if opts.record:
-        from planexec.recording import Recorder
-
-        recorder = Recorder(opts.record, rig.simulator.truth.frame)
-        sinks.append(recorder)
+    sinks: list[Any] = []
+    recorder = trace_file = None
     try:
+        if opts.trace:
+            trace_file = JsonlSink(opts.trace)
+            sinks.append(trace_file)
+        if opts.record:
+            from planexec.recording import Recorder
+
+            recorder = Recorder(opts.record, rig.simulator.truth.frame)
+            sinks.append(recorder)
         run = run_judged(plan, rig, seed=opts.seed, policy=policy, sinks=sinks,
                          progress=progress,
                          scene=str(opts.scene or DEFAULT_SCENE) if rig.simulator else None)
     except BaseException:
         if recorder is not None:
             recorder.discard()
+        for sink in sinks:
+            sink.close()
+        if trace_file is not None and trace_file.records and not trace_file.complete:
+            print(f"planexec: the run did not finish; its trace so far is in "
+                  f"{trace_file.partial} ({opts.trace} is untouched)", file=sys.stderr)
         raise
-    if opts.world_state:
-        save_memory(opts.world_state, rig, run.shared)
-    if opts.report:
-        _write_atomic(opts.report, json.dumps(run.data, indent=1) + "\n")
+    try:
+        if opts.world_state:
+            save_memory(opts.world_state, rig, run.shared)
+    finally:  # the report is written even if the world state could not be saved
+        if opts.report:
+            _write_atomic(opts.report, json.dumps(run.data, indent=1) + "\n")
     print("\n".join(summary_lines(run.data)))
     if recorder is not None:
         print(f"  recorded {len(recorder.pngs)} measurement pictures and run.gif in "
@@ -301,19 +310,10 @@ def cmd_run(opts: argparse.Namespace) -> int:
 
 
 def _write_atomic(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
-    import os
-    import tempfile
+    """Write ``text`` to ``path`` whole or not at all (planexec.fileio.write_atomic)."""
+    from planexec.fileio import write_atomic
 
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.resolve().parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, text)
 
 
 def _skill_rows(include_testing: bool) -> list[dict[str, Any]]:
@@ -370,9 +370,12 @@ def cmd_graph(opts: argparse.Namespace) -> int:
 
 def cmd_explain(opts: argparse.Namespace) -> int:
     from planexec.exec.explain import explain
-    from planexec.exec.trace import read_trace
+    from planexec.exec.trace import load_trace
 
-    print(explain(read_trace(opts.trace)))
+    trace = load_trace(opts.trace)
+    for note in trace.notes:
+        print(f"({note})")
+    print(explain(trace.records, cut=trace.cut))
     return EXIT_OK
 
 

@@ -14,6 +14,11 @@ camera hardware" in between (5.1.5):
 The CLI uses it at the start and end of ``planexec run`` (the robot side never
 reads files); tests/test_memory.py and bench/memory.py show the second run needing
 fewer feedback loops than the first.
+
+Runs may share one FILE at the same time: loading and saving hold an advisory lock
+on it (planexec.fileio.locked; a second run waits up to :data:`LOCK_WAIT` s), and a
+save re-reads FILE under the lock and merges into what is there now what this run
+learned since it loaded (:func:`merge`), so no run's update is ever lost.
 """
 
 from __future__ import annotations
@@ -28,11 +33,13 @@ from typing import Any
 from pydantic import ValidationError
 
 from planexec.errors import WorldStateError
+from planexec.fileio import locked, write_atomic
 from planexec.hw.protocols import PotReading
 from planexec.perception.camera import CameraParams
 from planexec.skills.restate import restate_point
 from planexec.units import INCH
-from planexec.world import WorldModel, WorldState
+from planexec.world import TABLE, WorldModel, WorldState
+from planexec.world.state import ObjectState, SquareCorrection
 
 log = logging.getLogger(__name__)
 
@@ -42,6 +49,8 @@ camera sees it, so the coordination error cancels)."""
 COORDINATION = 0.6 * INCH
 """The largest coordination error (6.4): how far a saved h.t.c. may lie from the
 c.t.c. of the same place, when no fresh c.t.c. was saved to compare with."""
+LOCK_WAIT = 30.0
+"""Seconds a run waits for another that is loading or saving the same --world-state."""
 
 
 @dataclass(frozen=True)
@@ -60,12 +69,8 @@ def camera_path(world_state: str | Path) -> Path:
 
 
 def save_camera(path: str | Path, params: CameraParams) -> None:
-    """Write a camera model as JSON (a temp file, then rename: never half written)."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(f".{target.name}.tmp")
-    tmp.write_text(params.model_dump_json(indent=1) + "\n", encoding="utf-8")
-    tmp.replace(target)
+    """Write a camera model as JSON, atomically (planexec.fileio.write_atomic)."""
+    write_atomic(path, params.model_dump_json(indent=1) + "\n")
 
 
 def load_camera(path: str | Path) -> CameraParams | None:
@@ -81,18 +86,102 @@ def load_camera(path: str | Path) -> CameraParams | None:
                               file=str(p)) from None
 
 
-def load(world_state: str | Path | None) -> Memory | None:
-    """What the run that wrote ``world_state`` learned; None when there is no such file."""
+def _lock(world_state: str | Path, wait: float | None, required: bool = True) -> Any:
+    return locked(world_state, wait=LOCK_WAIT if wait is None else wait,
+                  error=WorldStateError, what="world-state file", required=required)
+
+
+def load(world_state: str | Path | None, *, wait: float | None = None) -> Memory | None:
+    """What the runs that wrote ``world_state`` learned; None when there is no such file.
+    The world model and its camera model are read together under the file's lock."""
     if world_state is None or not Path(world_state).exists():
         return None
-    return Memory(WorldModel.load(world_state), load_camera(camera_path(world_state)))
+    with _lock(world_state, wait, required=False):
+        return Memory(WorldModel.load(world_state), load_camera(camera_path(world_state)))
 
 
-def save(world_state: str | Path, world: WorldModel, camera: CameraParams | None) -> None:
-    """Save the world model, and the camera model beside it when there is one."""
-    world.save(world_state)
-    if camera is not None:
-        save_camera(camera_path(world_state), camera)
+def save(world_state: str | Path, world: WorldModel, camera: CameraParams | None, *,
+         wait: float | None = None) -> list[str]:
+    """Save what this run knows for the next: under the file's lock, re-read FILE and
+    merge this run's world model into it (:func:`merge`, against ``world.base``, what
+    the run started from), then write it; the camera model beside it when this run
+    made one (None leaves the file there as it is). Returns what the merge kept of
+    other runs' saves (empty when nobody else saved meanwhile)."""
+    with _lock(world_state, wait):
+        now = WorldModel.load(world_state).state if Path(world_state).exists() else None
+        merged, kept = merge(now, world.state, world.base or WorldState())
+        WorldModel(merged).save(world_state)
+        if camera is not None:
+            save_camera(camera_path(world_state), camera)
+    world.base = merged.model_copy(deep=True)
+    if kept:
+        log.info("%s changed since this run loaded it (another run saved): kept its %s",
+                 world_state, ", ".join(kept))
+    return kept
+
+
+def _learned_htc(obj: ObjectState | None, base: ObjectState | None) -> bool:
+    """Whether ``obj`` carries an h.t.c. found since ``base`` (a grasp and release)."""
+    if obj is None or not obj.htc_known or obj.htc is None:
+        return False
+    return base is None or not base.htc_known or base.htc != obj.htc
+
+
+def _merge_square(now: SquareCorrection | None, mine: SquareCorrection,
+                  base: SquareCorrection) -> SquareCorrection:
+    if now is None:
+        return mine
+    if mine == base:  # this run found nothing here: what is there now stands
+        return now
+    # 5.1.5b: the last corrections found (this run saves last); both runs' finds counted
+    updates = max(mine.updates, now.updates + mine.updates - base.updates)
+    return mine.model_copy(update={"updates": updates})
+
+
+def merge(now: WorldState | None, mine: WorldState,
+          base: WorldState) -> tuple[WorldState, list[str]]:
+    """Three-way merge of a world-state file: ``now`` (the file as it is, None if gone),
+    ``mine`` (this run's world model at its end) and ``base`` (what this run started
+    from). When nobody saved meanwhile (``now == base``) the result is ``mine``. Else:
+
+    - a square keeps this run's corrections if this run found the hand-mark there
+      (the last found wins, 5.1.5b; the update counts of both runs add up), else the
+      file's;
+    - an object is this run's record if this run learned its h.t.c. (a grasp and
+      release); else the file's if another run did meanwhile; else this run's; an
+      object only in the file stays if another run changed it meanwhile, else it goes
+      as it would without the other run (this run did not see it);
+    - WM1 (held) is this run's (its hand is the last one to have moved).
+
+    Returns the merged state and what it kept of the other runs' saves."""
+    if now is None or now == base:
+        return mine, []
+    kept: list[str] = []
+    squares: dict[str, SquareCorrection] = {}
+    for key in sorted(set(mine.squares) | set(now.squares)):
+        m, n = mine.squares.get(key), now.squares.get(key)
+        b = base.squares.get(key, SquareCorrection())
+        squares[key] = n if m is None else _merge_square(n, m, b)  # type: ignore[arg-type]
+        if n is not None and n != b and squares[key] is n:
+            kept.append(f"square {key}")
+    objects: dict[str, ObjectState] = {}
+    for name in sorted(set(mine.objects) | set(now.objects)):
+        m, n, b = mine.objects.get(name), now.objects.get(name), base.objects.get(name)
+        if _learned_htc(m, b) or (m is not None and not _learned_htc(n, b)):
+            objects[name] = m  # type: ignore[assignment]
+        elif n is not None and (n != b or m is not None):
+            objects[name] = n
+            kept.append(f"object {name}")
+    pending = list(objects.values())
+    while pending:  # an object record taken from the file keeps the objects it names
+        o = pending.pop()
+        for ref in (o.support, o.supports):
+            if ref not in (None, TABLE) and ref not in objects and ref in now.objects:
+                objects[ref] = now.objects[ref]
+                pending.append(objects[ref])
+    held = mine.held if mine.held in objects else None
+    merged = mine.model_copy(update={"held": held, "squares": squares, "objects": objects})
+    return WorldState.model_validate(merged.model_dump()), kept
 
 
 def _still_there(saved: Any, now: Any, same_place: float, coordination: float) -> bool:
@@ -116,6 +205,7 @@ def adopt(world: WorldModel, saved: WorldModel, *, same_place: float = SAME_PLAC
     keep = {name: obj for name, obj in saved.state.objects.items()
             if _still_there(obj, world.state.objects.get(name), same_place, coordination)}
     chosen = WorldModel(WorldState(held=None, squares=saved.state.squares, objects=keep))
+    world.base = saved.base  # what a save of this run merges against
     return world.adopt_learned(chosen, tolerance=math.inf)
 
 
@@ -141,5 +231,5 @@ def with_camera(believed: Any, camera: CameraParams, pots: PotReading) -> Any:
     return dataclasses.replace(believed, camera=new, objects=objects)
 
 
-__all__ = ["COORDINATION", "SAME_PLACE", "Memory", "adopt", "camera_path", "load",
-           "load_camera", "restate_estimates", "save", "save_camera", "with_camera"]
+__all__ = ["COORDINATION", "LOCK_WAIT", "SAME_PLACE", "Memory", "adopt", "camera_path", "load",
+           "load_camera", "merge", "restate_estimates", "save", "save_camera", "with_camera"]

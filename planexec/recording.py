@@ -6,8 +6,9 @@ noiseless image the read sampled) and notes the window; skills' ``feature``
 records add what the corner-finder found. Every feedback measurement (a saved
 Result with ``max_abs``) becomes one PNG of the frame with the windows read on it
 and the features found drawn; the whole run becomes an animated GIF. Files are
-written to a temporary folder and renamed into place at the end, so a failed run
-leaves nothing half-written.
+written to a temporary folder beside DIR (``.DIR.XXXX.tmp``) and renamed into place at
+the end, so a failed run leaves nothing half-written; the folder is removed on every
+exit path (one a killed run left is removed by the next recording into DIR).
 """
 
 from __future__ import annotations
@@ -15,7 +16,6 @@ from __future__ import annotations
 import logging
 import os
 import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from planexec.fileio import temp_folder
 from planexec.progress import result_dict
 
 log = logging.getLogger(__name__)
@@ -143,19 +144,12 @@ class Recorder:
     def __init__(self, out_dir: str | Path, frame: Any) -> None:
         self.out_dir = Path(out_dir)
         self._frame = frame
-        self._tmp = Path(tempfile.mkdtemp(prefix=".planexec-record-",
-                                          dir=self._parent(self.out_dir)))
+        self._tmp = temp_folder(self.out_dir)  # .DIR.XXXX.tmp beside DIR
         self.views: list[_View] = []
         self.pngs: list[str] = []
         self._last: Any = None
         self._step = ""
         self.closed = False
-
-    @staticmethod
-    def _parent(out: Path) -> str:
-        parent = out.resolve().parent
-        parent.mkdir(parents=True, exist_ok=True)
-        return str(parent)
 
     def _current(self, t: float) -> _View:
         frame = self._frame()

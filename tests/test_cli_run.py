@@ -79,7 +79,7 @@ def test_record_writes_one_png_per_measurement_and_a_gif(stack_run):
     assert len(pngs) == stack_run["report"]["measurements"] >= 2
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
     assert (rec / "run.gif").read_bytes()[:6] == b"GIF89a"
-    assert not list(stack_run["folder"].glob(".planexec-record-*"))  # no temp left
+    assert not list(stack_run["folder"].glob(".rec.*"))  # no temp folder left
 
 
 @pytest.mark.parametrize("ref", ["stack.yaml", "plans/stack.yaml", "stack"])

@@ -1,6 +1,7 @@
 """``planexec explain TRACE``: why a run ended the way it did, for a person.
 
-Reads a JSONL trace and tells: the outcome; the failure chain from the root
+Reads a JSONL trace and tells: the outcome (or, for the trace of a run that was
+killed or is still going, where it ends); the failure chain from the root
 cause up to the run; every decision of the failure handler with the route that
 made it (file:line) and what was skipped; and for each guard violation the
 world-model facts that broke the rule.
@@ -26,9 +27,38 @@ def _facts(facts: dict[str, Any]) -> list[str]:
     return [f"        {k} = {v!r}" for k, v in facts.items()]
 
 
-def explain(records: Iterable[dict[str, Any]]) -> str:
-    """The explanation of one run's trace records, as text."""
+def _unfinished(recs: list[dict[str, Any]], cut: bool) -> list[str]:
+    """What an unfinished trace shows: where it ends and the step the run was in."""
+    last = recs[-1]
+    lines = [f"  The trace ends at record {last.get('seq', len(recs) - 1)} without run_end: "
+             "the run was killed or is still running."]
+    if cut:
+        lines.append("  Its last line was cut in the middle of a record and is left out.")
+    ended = {r.get("step") for r in recs if r["kind"] == "step_end"}
+    step = next((r for r in reversed(recs) if r["kind"] == "step_start"), None)
+    if step is not None:
+        what = (f"{step.get('step')} ({step.get('skill')}, attempt {step.get('attempt')})")
+        state = ("its last step, {}, had ended" if step.get("step") in ended
+                 else "it was in step {}").format(what)
+        lines.append(f"  At the last record (t = {last.get('t', 0.0):.2f} s simulated) "
+                     f"{state}.")
+    failures = [r for r in recs if r["kind"] == "failure"]
+    if failures:
+        lines.append("  Failures so far:")
+        for f in failures:
+            failure = f.get("failure") or {}
+            lines.append(f"    t={f.get('t', 0.0):.2f} {f.get('step')}: "
+                         f"[{failure.get('code')}] {failure.get('message')}")
+    return lines
+
+
+def explain(records: Iterable[dict[str, Any]], *, cut: bool = False) -> str:
+    """The explanation of one run's trace records, as text; ``cut``: the trace file's
+    last line was cut mid-record (see :func:`planexec.exec.trace.load_trace`)."""
     recs = list(records)
+    if not recs:
+        raise InputError("the trace has no whole record: the run was killed before it "
+                         "wrote one, or this is not a planexec trace")
     start = next((r for r in recs if r["kind"] == "run_start"), None)
     end = next((r for r in reversed(recs) if r["kind"] == "run_end"), None)
     if start is None:
@@ -36,7 +66,7 @@ def explain(records: Iterable[dict[str, Any]]) -> str:
     lines = [f"Run of plan {start.get('plan')} (seed {start.get('seed')}, "
              f"file {start.get('file')})"]
     if end is None:
-        lines.append("  The trace ends before the run did (the process stopped?).")
+        lines.extend(_unfinished(recs, cut))
         status = "unfinished"
     else:
         status = end.get("status", "?")

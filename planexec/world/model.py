@@ -14,8 +14,6 @@ from __future__ import annotations
 import json
 import logging
 import math
-import os
-import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -23,6 +21,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from planexec.errors import WorldStateError
+from planexec.fileio import write_atomic
 from planexec.hw.geometry import SQUARES_PER_SIDE, table_square
 from planexec.units import INCH
 from planexec.world.facts import Facts
@@ -82,6 +81,9 @@ class WorldModel:
         self._tx: Transaction | None = None
         self.journal: list[JournalEntry] = []
         """Every committed operation, oldest first."""
+        self.base: WorldState | None = None
+        """The saved state this model started from (set by :meth:`load`), which a save
+        to a shared --world-state file merges against (planexec.memory.merge)."""
 
     # ------------------------------------------------------------ construction
 
@@ -121,23 +123,14 @@ class WorldModel:
             _check_links(state)
         except ValueError as exc:
             raise WorldStateError(str(exc), file=name) from None
-        return cls(state)
+        model = cls(state)
+        model.base = state.model_copy(deep=True)
+        return model
 
     def save(self, path: str | Path) -> None:
-        """Write the model as JSON atomically (temp file in the same folder, then rename)."""
-        target = Path(path)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        text = self._state.model_dump_json(indent=1)
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(text)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, target)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        """Write the model as JSON atomically (planexec.fileio.write_atomic: a unique
+        temporary beside it, fsync, rename; mode 0666 minus the umask)."""
+        write_atomic(path, self._state.model_dump_json(indent=1))
 
     def to_json(self) -> dict[str, Any]:
         return json.loads(self._state.model_dump_json())

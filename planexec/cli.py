@@ -373,9 +373,13 @@ def cmd_explain(opts: argparse.Namespace) -> int:
     from planexec.exec.trace import load_trace
 
     trace = load_trace(opts.trace)
+    try:
+        text = explain(trace.records, cut=trace.cut)
+    except InputError as exc:  # say which file (it may be TRACE.partial)
+        raise InputError(exc.message, file=str(trace.path)) from None
     for note in trace.notes:
         print(f"({note})")
-    print(explain(trace.records, cut=trace.cut))
+    print(text)
     return EXIT_OK
 
 

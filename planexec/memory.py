@@ -161,16 +161,19 @@ def merge(now: WorldState | None, mine: WorldState,
     for key in sorted(set(mine.squares) | set(now.squares)):
         m, n = mine.squares.get(key), now.squares.get(key)
         b = base.squares.get(key, SquareCorrection())
-        squares[key] = n if m is None else _merge_square(n, m, b)  # type: ignore[arg-type]
-        if n is not None and n != b and squares[key] is n:
+        square = _merge_square(n, m, b) if m is not None else n
+        if square is None:
+            continue
+        squares[key] = square
+        if square is n and n != b:
             kept.append(f"square {key}")
     objects: dict[str, ObjectState] = {}
     for name in sorted(set(mine.objects) | set(now.objects)):
-        m, n, b = mine.objects.get(name), now.objects.get(name), base.objects.get(name)
-        if _learned_htc(m, b) or (m is not None and not _learned_htc(n, b)):
-            objects[name] = m  # type: ignore[assignment]
-        elif n is not None and (n != b or m is not None):
-            objects[name] = n
+        mo, no, bo = mine.objects.get(name), now.objects.get(name), base.objects.get(name)
+        if mo is not None and (_learned_htc(mo, bo) or not _learned_htc(no, bo)):
+            objects[name] = mo
+        elif no is not None and (mo is not None or no != bo):
+            objects[name] = no
             kept.append(f"object {name}")
     pending = list(objects.values())
     while pending:  # an object record taken from the file keeps the objects it names

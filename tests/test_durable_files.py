@@ -55,8 +55,8 @@ def _run(*args: str) -> tuple[int, str, str]:
 
 def _spawn(folder: Path, plan: str, report: str, *extra: str) -> subprocess.Popen[bytes]:
     env = dict(os.environ, DURABLE_SLOW_WRITES="1")
-    env["PYTHONPATH"] = os.pathsep.join([str(TESTS.parent), str(TESTS),
-                                         env.get("PYTHONPATH", "")])
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(TESTS.parent), str(TESTS),
+                                                    env.get("PYTHONPATH")) if p)
     return subprocess.Popen(
         [sys.executable, "-m", "planexec.cli", "--skills", "durable_skills", "run", plan,
          "--hardware", "none", "-q", "--world-state", "w.json", "--report", report, *extra],
@@ -72,6 +72,7 @@ def _leftovers(folder: Path, expected: set[str]) -> set[str]:
 
 
 # ------------------------------------------------------------------ kills
+
 
 def _lines(path: Path) -> int:
     try:
@@ -293,6 +294,11 @@ def test_explain_reads_a_cut_partial_trace_up_to_its_last_whole_record(tmp_path,
     partial_path(trace).write_text("".join(lines[:2]) + "{oops\n" + lines[2])
     with pytest.raises(InputError, match=r"t.jsonl.partial:3:2: not a JSON trace line"):
         load_trace(partial_path(trace))  # a bad line inside is still bad input
+    partial_path(trace).write_text("")  # killed before its first record
+    assert main(["explain", str(trace)]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"{trace}.partial: the trace has no whole record: the run was killed before it "
+        "wrote one, or this is not a planexec trace")
 
 
 # --------------------------------------------------- modes and temporaries
@@ -359,7 +365,11 @@ def test_a_killed_runs_stale_temporaries_go_with_the_next_write(tmp_path):
         (tmp_path / name).write_text("{")
         os.utime(tmp_path / name, (time.time() - 3600,) * 2)
     (tmp_path / ".w.json.77-feedbeef.tmp").write_text("{")  # a live writer's: too young
+    stale_folder = tmp_path / ".rec.k1ll3d_x.tmp"  # a --record DIR's, from a killed run
+    stale_folder.mkdir()
+    os.utime(stale_folder, (time.time() - 3600,) * 2)
     fileio.write_atomic(target, "{}")
     fileio.write_atomic(tmp_path / "w.json.camera.json", "{}")
-    assert sorted(os.listdir(tmp_path)) == [".w.json.77-feedbeef.tmp", "w.json",
-                                            "w.json.camera.json"]
+    fresh = fileio.temp_folder(tmp_path / "rec")
+    assert sorted(os.listdir(tmp_path)) == sorted([".w.json.77-feedbeef.tmp", fresh.name,
+                                                   "w.json", "w.json.camera.json"])

@@ -34,6 +34,17 @@ DIMENSIONS: dict[str, dict[str, float]] = {
     "mass": MASS_UNITS,
 }
 
+LIMITS: dict[str, tuple[float, str]] = {
+    "length": (3.0, "3 m: the table is 40 in across, the camera stands about 30 in off it"),
+    "angle": (2 * math.pi, "360 deg: one turn"),
+    "time": (86_400.0, "one day (a run's simulated time is limited to 1 h by default)"),
+    "force": (1_000.0, "1 kN: the hand grips with a few newtons"),
+    "mass": (100.0, "100 kg: the cubes weigh a pound or so"),
+}
+"""The largest magnitude of a quantity of each dimension, and why: no value in a plan,
+scene, fault or world-state file is physical beyond these (``-p threshold=1e308`` is a
+typo, not a threshold)."""
+
 _QUANTITY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z]*)\s*$")
 
 
@@ -48,20 +59,41 @@ def parse_quantity(value: object, dimension: str) -> float:
     if isinstance(value, bool):
         raise ValueError(f"expected a {dimension}, got a boolean")
     if isinstance(value, int | float):
-        return float(value)
+        return in_range(value, dimension)
     if not isinstance(value, str):
         raise ValueError(f"expected a {dimension} such as '0.1 in', got {value!r}")
     m = _QUANTITY.match(value)
     if not m:
         raise ValueError(f"expected a {dimension} such as '0.1 in', got {value!r}")
     number, unit = float(m.group(1)), m.group(2)
-    if not unit:
-        return number
-    if unit not in units:
+    if unit and unit not in units:
         raise ValueError(
             f"unknown {dimension} unit {unit!r} in {value!r}; use one of {', '.join(units)}"
         )
-    return number * units[unit]
+    return in_range(number * units[unit] if unit else number, dimension, value)
+
+
+def in_range(value: float, dimension: str, given: object = None) -> float:
+    """``value`` (SI) as a float when it is finite and within :data:`LIMITS` for its
+    dimension; ValueError saying so otherwise (``given`` is what the user wrote)."""
+    shown = brief(given if given is not None else value)
+    try:
+        v = float(value)
+    except OverflowError:
+        v = math.inf
+    if not math.isfinite(v):
+        raise ValueError(f"{shown} is not a finite {dimension}")
+    limit, why = LIMITS[dimension]
+    if abs(v) > limit:
+        raise ValueError(f"{shown} is not a plausible {dimension}: every {dimension} "
+                         f"here is within +-{why}")
+    return v
+
+
+def brief(value: object, width: int = 40) -> str:
+    """``repr(value)`` cut to ``width`` characters (a 400-digit number in a message)."""
+    text = repr(value)
+    return text if len(text) <= width else text[:width - 3] + "..."
 
 
 def to_inches(metres: float) -> float:

@@ -9,6 +9,7 @@ paths (``("steps", 2, "args", "opening")``) to the position of that value;
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -53,9 +54,108 @@ class Marks:
 _BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 """libyaml's parser when available: three times faster on big plans, same marks."""
 
+MAX_ALIAS_VALUES = 100_000
+"""The most values aliases may expand to in one file. The bundled plans, scenes and
+fault files use none; a "billion laughs" file of a few hundred bytes would expand to
+hundreds of millions (GBs): it is refused before anything is built."""
+MAX_DEPTH = 100
+"""The deepest nesting of mappings and lists in one file (the bundled plans nest at most
+about 15 deep; 100 allows some 30 nested loops)."""
+
 
 class _MarkedLoader(_BaseLoader):  # type: ignore[misc, valid-type]
     """A safe loader whose nodes we walk ourselves to keep every value's position."""
+
+
+def _at(node: yaml.Node, file: str, cls: type[InputError], message: str) -> InputError:
+    return cls(message, file=file, line=node.start_mark.line + 1,
+               column=node.start_mark.column + 1)
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    return []
+
+
+def _measure(root: yaml.Node, file: str, cls: type[InputError]) -> None:
+    """Refuse a node graph that aliases make cyclic, too deep or too big once expanded.
+
+    Works on the composed graph, where an alias is the same node object met again:
+    each node's expanded size and height are worked out once (iteratively, with a
+    memo), so an alias bomb is refused after visiting its few hundred nodes, never
+    expanded.
+    """
+    size: dict[int, int] = {}
+    height: dict[int, int] = {}
+    on_path: set[int] = set()
+    stack: list[tuple[yaml.Node, list[yaml.Node]]] = [(root, _children(root))]
+    on_path.add(id(root))
+    while stack:
+        node, todo = stack[-1]
+        if todo:
+            child = todo.pop()
+            key = id(child)
+            if key in on_path:
+                raise _at(child, file, cls, "a recursive alias: this value contains itself "
+                          "(an alias refers to an anchor that encloses it)")
+            if key in size:
+                if len(stack) + height[key] > MAX_DEPTH:
+                    raise _at(child, file, cls, f"values nest more than {MAX_DEPTH} deep "
+                              "once aliases are expanded")
+                continue
+            if len(stack) >= MAX_DEPTH:
+                raise _at(child, file, cls, f"values nest more than {MAX_DEPTH} deep")
+            on_path.add(key)
+            stack.append((child, _children(child)))
+            continue
+        stack.pop()
+        key = id(node)
+        on_path.discard(key)
+        kids = _children(node)
+        size[key] = 1 + sum(size[id(k)] for k in kids)
+        height[key] = 1 + max((height[id(k)] for k in kids), default=0)
+        distinct = len(size)
+        if size[key] - distinct > MAX_ALIAS_VALUES:
+            raise _at(node, file, cls, f"aliases here expand to {size[key]} values, more "
+                      f"than the {MAX_ALIAS_VALUES} allowed in a file (an alias bomb?)")
+
+
+def _show(path: PathKey) -> str:
+    return ".".join(str(p).lower() if isinstance(p, bool) else str(p) for p in path)
+
+
+def _not_finite(path: PathKey, text: str) -> str:
+    where = f"{_show(path)}: " if path else ""
+    return f"{where}{text} is not a finite number (NaN and infinity are never valid here)"
+
+
+def check_finite(data: Any, marks: Marks, error_cls: type[InputError]) -> None:
+    """Refuse a NaN or infinite float anywhere in already-parsed ``data`` (a scene or
+    fault file given as a dict), as :func:`load_yaml` does for files."""
+    todo: list[tuple[PathKey, Any]] = [((), data)]
+    while todo:
+        path, value = todo.pop()
+        if isinstance(value, float) and not math.isfinite(value):
+            raise marks.error(error_cls, _not_finite(path, repr(value)), path)
+        if isinstance(value, dict):
+            todo.extend(((*path, k), v) for k, v in value.items())
+        elif isinstance(value, list | tuple):
+            todo.extend(((*path, i), v) for i, v in enumerate(value))
+
+
+def _scalar(node: yaml.Node, path: PathKey, marks: Marks, loader: _MarkedLoader,
+            error_cls: type[InputError]) -> Any:
+    try:
+        value = loader.construct_object(node, deep=True)
+    except (ValueError, OverflowError) as exc:  # e.g. an int of more than 4300 digits
+        raise _at(node, marks.file, error_cls, f"{node.value[:20]!r}...: cannot read this "
+                  f"number ({exc})") from None
+    if isinstance(value, float) and not math.isfinite(value):
+        raise _at(node, marks.file, error_cls, _not_finite(path, repr(node.value)))
+    return value
 
 
 def _walk(node: yaml.Node, path: PathKey, marks: Marks, loader: _MarkedLoader,
@@ -64,22 +164,18 @@ def _walk(node: yaml.Node, path: PathKey, marks: Marks, loader: _MarkedLoader,
     if isinstance(node, yaml.MappingNode):
         out: dict[Any, Any] = {}
         for knode, vnode in node.value:
-            k = loader.construct_object(knode, deep=True)
-            if isinstance(k, list | dict):
-                raise error_cls("a mapping key must be a plain value", file=marks.file,
-                                line=knode.start_mark.line + 1,
-                                column=knode.start_mark.column + 1)
+            if not isinstance(knode, yaml.ScalarNode):
+                raise _at(knode, marks.file, error_cls, "a mapping key must be a plain value")
+            k = _scalar(knode, path, marks, loader, error_cls)
             if k in out:
-                raise error_cls(f"duplicate key {k!r}", file=marks.file,
-                                line=knode.start_mark.line + 1,
-                                column=knode.start_mark.column + 1)
+                raise _at(knode, marks.file, error_cls, f"duplicate key {k!r}")
             kp = (*path, k)
             marks.keys[kp] = (knode.start_mark.line + 1, knode.start_mark.column + 1)
             out[k] = _walk(vnode, kp, marks, loader, error_cls)
         return out
     if isinstance(node, yaml.SequenceNode):
         return [_walk(v, (*path, i), marks, loader, error_cls) for i, v in enumerate(node.value)]
-    return loader.construct_object(node, deep=True)
+    return _scalar(node, path, marks, loader, error_cls)
 
 
 def read_text(path: str | Path, error_cls: type[InputError] = InputError,
@@ -109,6 +205,7 @@ def load_yaml(source: str | Path, *, text: str | None = None,
         node = loader.get_single_node()
         if node is None:
             raise error_cls("the file is empty", file=name, line=1, column=1)
+        _measure(node, name, error_cls)
         data = _walk(node, (), marks, loader, error_cls)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
@@ -118,6 +215,8 @@ def load_yaml(source: str | Path, *, text: str | None = None,
                         column=mark.column + 1 if mark else None) from None
     except yaml.YAMLError as exc:
         raise error_cls(f"YAML error: {exc}", file=name) from None
+    except RecursionError:  # the pure-Python composer, on nesting libyaml would refuse
+        raise error_cls(f"values nest more than {MAX_DEPTH} deep", file=name) from None
     finally:
         loader.dispose()
     return data, marks

@@ -3,11 +3,13 @@ arguments to SI values of the declared type."""
 
 from __future__ import annotations
 
+import contextlib
+import math
 from collections.abc import Mapping
 from typing import Any
 
 from planexec.plan.models import ParamSpec, ParamType
-from planexec.units import parse_quantity
+from planexec.units import brief, parse_quantity
 
 _TRUE = {"true", "yes", "on", "1"}
 _FALSE = {"false", "no", "off", "0"}
@@ -15,14 +17,20 @@ _FALSE = {"false", "no", "off", "0"}
 
 def _numeric(value: Any, conv: type, accepted: tuple[type, ...], what: str,
              from_text: bool) -> Any:
+    out: Any = None
     if isinstance(value, accepted) and not isinstance(value, bool):
-        return conv(value)
-    if from_text and isinstance(value, str):
         try:
-            return conv(value)
-        except ValueError:
-            pass
-    raise ValueError(f"expected {what}, got {value!r}")
+            out = conv(value)
+        except OverflowError:
+            raise ValueError(f"{brief(value)} is not a finite number") from None
+    elif from_text and isinstance(value, str):
+        with contextlib.suppress(ValueError):
+            out = conv(value)
+    if out is None:
+        raise ValueError(f"expected {what}, got {brief(value)}")
+    if isinstance(out, float) and not math.isfinite(out):
+        raise ValueError(f"{brief(value)} is not a finite number")
+    return out
 
 
 def coerce(value: Any, kind: ParamType, *, from_text: bool = False) -> Any:
@@ -49,7 +57,7 @@ def coerce(value: Any, kind: ParamType, *, from_text: bool = False) -> Any:
         if isinstance(value, str) and value:
             return value
         what = "an object name" if kind == "object" else "a string"
-        raise ValueError(f"expected {what}, got {value!r}")
+        raise ValueError(f"expected {what}, got {brief(value)}")
     raise ValueError(f"unknown parameter type {kind!r}")
 
 

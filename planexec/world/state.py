@@ -7,11 +7,19 @@ Lengths are metres, angles radians, image corrections raster units.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from planexec.hw.geometry import SQUARES_PER_SIDE
+from planexec.units import LIMITS
+
+_FINITE = ConfigDict(extra="forbid", allow_inf_nan=False)
+_REACH = LIMITS["length"][0]
+"""Metres: no position of the rig is further from the table's centre."""
+_TURN = LIMITS["angle"][0]
+_RASTER = 1_000.0
+"""Raster units: an image correction is a few units; the image is 333 x 256."""
 
 Freshness = Literal["fresh", "stale", "unknown"]
 """WM7: c.t.c. found for the current location ("fresh"), from before a small move
@@ -26,43 +34,47 @@ TABLE = "table"
 class Pose(BaseModel):
     """A position on/above the table (t.c.s., metres) and a yaw about z (radians)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    x: float
-    y: float
-    z: float = 0.0
-    yaw: float = 0.0
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    x: float = Field(ge=-_REACH, le=_REACH)
+    y: float = Field(ge=-_REACH, le=_REACH)
+    z: float = Field(0.0, ge=-_REACH, le=_REACH)
+    yaw: float = Field(0.0, ge=-_TURN, le=_TURN)
 
 
 class InHand(BaseModel):
     """WM4 for cubes: the grasp's remaining errors along the two hand-mark edges."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    along_x: float = 0.0
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    along_x: float = Field(0.0, ge=-0.1, le=0.1)
     """Remaining error along the h.c.s. x axis (the closing axis), metres."""
-    along_y: float = 0.0
+    along_y: float = Field(0.0, ge=-0.1, le=0.1)
     """Remaining error along the h.c.s. y axis, metres."""
 
 
 class SquareCorrection(BaseModel):
     """One 4-inch table square's image-coordinate corrections (5.1.5)."""
 
-    model_config = ConfigDict(extra="forbid")
-    dx: float = 0.0
+    model_config = _FINITE
+    dx: float = Field(0.0, ge=-_RASTER, le=_RASTER)
     """WM2: i.c.s. x correction (found minus predicted), raster units."""
-    dy: float = 0.0
+    dy: float = Field(0.0, ge=-_RASTER, le=_RASTER)
     """WM2: i.c.s. y correction, raster units."""
     known: bool = False
     """WM3: whether the corrections were obtained for this square."""
-    updates: int = 0
+    updates: int = Field(0, ge=0)
     """How many times the hand-mark was found over this square."""
+
+
+_Unit = Annotated[float, Field(ge=-1.0, le=1.0)]
+"""A component of a unit vector."""
 
 
 class ObjectState(BaseModel):
     """What the robot believes about one object (a cube)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = _FINITE
     name: str
-    size: float = Field(gt=0)
+    size: float = Field(gt=0, le=0.5)
     """WM5: the prototype; for cubes the edge length (m)."""
     ctc: Pose | None = None
     """WM6: position from the camera (c.t.c.)."""
@@ -82,9 +94,9 @@ class ObjectState(BaseModel):
     """WM12: whether the hand holds the object firmly (it moves with the hand)."""
     in_hand: InHand | None = None
     """WM4: the object's pose in the hand (remaining grasp errors), while held."""
-    visibility: float | None = None
+    visibility: float | None = Field(None, ge=-1.0, le=1.0)
     """WM13: sine of the angle between the line of sight and the most visible face."""
-    normals: tuple[tuple[float, float, float], ...] = ()
+    normals: tuple[tuple[_Unit, _Unit, _Unit], ...] = ()
     """WM14: normals of the visible vertical faces (o.t.c.)."""
 
     def best_pose(self) -> Pose | None:
@@ -110,7 +122,7 @@ def all_squares() -> dict[str, SquareCorrection]:
 class WorldState(BaseModel):
     """The whole world model as saved to JSON."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = _FINITE
     version: Literal[1] = 1
     held: str | None = None
     """WM1: the object that may be in the hand (not necessarily firmly, see WM12)."""

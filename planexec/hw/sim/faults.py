@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from planexec.errors import FaultFileError
 from planexec.units import INCH, Angle, Duration, Length
-from planexec.yamlio import Marks, load_yaml, validation_error
+from planexec.yamlio import Marks, check_finite, load_yaml, validation_error
 
 log = logging.getLogger(__name__)
 
@@ -31,7 +31,7 @@ ARM_MOVES = ("arm.move_to", "arm.move_incremental", "arm.move_down_until_force",
 
 
 class _Fault(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     command: str | list[str] | None = None
     """Command(s) that can fire the fault; each kind has a default."""
@@ -117,7 +117,7 @@ class PotNoiseBurst(_Fault):
     """A burst of pot noise (power-supply spikes): pot readings fail A.1's check."""
 
     kind: Literal["pot_noise"]
-    scale: float = Field(default=20.0, gt=1.0)
+    scale: float = Field(default=20.0, gt=1.0, le=1000.0)
     duration: Duration = Field(default=2.0, gt=0.0)
     default_on: ClassVar[tuple[str, ...]] = ("camera.read_pots",)
 
@@ -143,9 +143,9 @@ class PotDrift(_Fault):
     """The pot constants drift further (the head stays, its pots read differently)."""
 
     kind: Literal["pot_drift"]
-    pan: Angle = 0.0
-    tilt: Angle = 0.0
-    focus: Length = 0.0
+    pan: Angle = Field(default=0.0, ge=-0.1, le=0.1)
+    tilt: Angle = Field(default=0.0, ge=-0.1, le=0.1)
+    focus: Length = Field(default=0.0, ge=-2 * INCH, le=2 * INCH)
     default_on: ClassVar[tuple[str, ...]] = COMMANDS
 
 
@@ -154,7 +154,7 @@ FaultSpec = Annotated[ArmStop | TouchDead | TouchStuck | GripSlip | WindowFail |
 
 
 class FaultFile(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     seed: int | None = None
     """Seed of the probability triggers (default: the scene's seed)."""
@@ -171,6 +171,8 @@ def load_faults(source: str | Path | dict[str, Any] | None) -> FaultFile:
         data, marks = load_yaml(source, error_cls=FaultFileError)
     if not isinstance(data, dict):
         raise marks.error(FaultFileError, "a fault file is a mapping with a 'faults' list")
+    if isinstance(source, dict):
+        check_finite(data, marks, FaultFileError)
     try:
         return FaultFile.model_validate(data)
     except ValidationError as exc:

@@ -12,7 +12,7 @@ import copy
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 from pydantic import (
@@ -27,7 +27,7 @@ from pydantic import (
 from planexec.errors import SceneError
 from planexec.hw.geometry import TABLE_HALF
 from planexec.units import INCH, Angle, Duration, Length, Mass
-from planexec.yamlio import Marks, load_yaml, validation_error
+from planexec.yamlio import Marks, check_finite, load_yaml, validation_error
 
 DEFAULT_FACES = (0.62, 0.50, 0.70, 0.82, 0.95, 0.30)
 """Face volts +x, -x, +y, -y, +z, -z: the visible vertical faces and the top differ
@@ -37,7 +37,7 @@ STEEL = 7800.0
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class ObjectSpec(_Model):
@@ -104,18 +104,26 @@ class ArmSpec(_Model):
     """RMS of the 3-D error added at every move (2.1.4: 0.03-0.05 in)."""
 
 
+_DriftAngle = Annotated[Angle, Field(ge=-0.1, le=0.1)]
+"""A drifted pot offset or swing: 0.1 rad (6 deg) is far beyond the drift calibration
+updating removes (6.3.1: a few mrad)."""
+_DriftScale = Annotated[Angle, Field(ge=-1e-3, le=1e-3)]
+"""A drifted pot scale, radians per pot unit (the scales are about 0.5 mrad)."""
+_DriftLength = Annotated[Length, Field(ge=-2 * INCH, le=2 * INCH)]
+
+
 class CameraDrift(_Model):
     """Believed camera = true camera plus these differences (6.3.1: drifted pots)."""
 
-    pan_pot_offset: Angle = 0.0
-    tilt_pot_offset: Angle = 0.0
-    pan_pot_scale: Angle = 0.0
-    tilt_pot_scale: Angle = 0.0
-    focus_offset: Length = 0.0
-    focus_scale: Length = 0.0
-    p: tuple[Length, Length, Length] = (0.0, 0.0, 0.0)
-    dp: tuple[Length, Length, Length] = (0.0, 0.0, 0.0)
-    swing: Angle = 0.0
+    pan_pot_offset: _DriftAngle = 0.0
+    tilt_pot_offset: _DriftAngle = 0.0
+    pan_pot_scale: _DriftScale = 0.0
+    tilt_pot_scale: _DriftScale = 0.0
+    focus_offset: _DriftLength = 0.0
+    focus_scale: _DriftLength = 0.0
+    p: tuple[_DriftLength, _DriftLength, _DriftLength] = (0.0, 0.0, 0.0)
+    dp: tuple[_DriftLength, _DriftLength, _DriftLength] = (0.0, 0.0, 0.0)
+    swing: _DriftAngle = 0.0
 
 
 class CameraSection(_Model):
@@ -251,6 +259,8 @@ def _camera(spec: SceneSpec, marks: Marks) -> tuple[Any, Any]:
     else:
         believed = apply_drift(true.model, sec.drift)
     for name, params in (("true", true.model), ("believed", believed)):
+        _camera_ranges(params, marks, ("camera", "true", "model") if name == "true"
+                       else ("camera", "believed" if sec.believed is not None else "drift"))
         if params.kx <= 0 or params.ky <= 0 or params.focal_length <= 0:
             raise marks.error(SceneError, f"the {name} camera needs positive kx, ky and "
                               "focal_length", ("camera", name))
@@ -258,6 +268,30 @@ def _camera(spec: SceneSpec, marks: Marks) -> tuple[Any, Any]:
             raise marks.error(SceneError, f"the {name} camera's pot scales cannot be zero",
                               ("camera", name))
     return true, believed
+
+
+_CAMERA_RANGES: dict[str, tuple[float, float, str]] = {
+    "kx": (10 / INCH, 10_000 / INCH, "raster units per metre (about 600 / in)"),
+    "ky": (10 / INCH, 10_000 / INCH, "raster units per metre (about 590 / in)"),
+    "pp1": (0.0, 1_000.0, "raster units (the image is 333 x 256)"),
+    "pp2": (0.0, 1_000.0, "raster units (the image is 333 x 256)"),
+    "f_number": (0.5, 64.0, ""),
+}
+"""The camera model's plain-number fields (the quantities have their units' limits)."""
+
+
+def _camera_ranges(params: Any, marks: Marks, at: tuple[str, ...]) -> None:
+    """Every number of a camera model finite, and the plain ones within their range."""
+    for key, value in params.model_dump().items():
+        values = value if isinstance(value, tuple | list) else (value,)
+        if not all(math.isfinite(v) for v in values if isinstance(v, float)):
+            raise marks.error(SceneError, f"{'.'.join(at)}.{key}: {value!r} is not finite",
+                              (*at, key))
+        if key in _CAMERA_RANGES:
+            lo, hi, what = _CAMERA_RANGES[key]
+            if not lo <= value <= hi:
+                raise marks.error(SceneError, f"{'.'.join(at)}.{key}: {value:g} is outside "
+                                  f"[{lo:g}, {hi:g}] {what}".rstrip(), (*at, key))
 
 
 def apply_drift(model: Any, drift: CameraDrift | None) -> Any:
@@ -296,6 +330,8 @@ def load_scene(source: str | Path | dict[str, Any]) -> Scene:
         name = str(source)
     if not isinstance(data, dict):
         raise marks.error(SceneError, "a scene file is a mapping (seed, objects, camera, ...)")
+    if isinstance(source, dict):
+        check_finite(data, marks, SceneError)
     _true_key(data, marks)
     try:
         spec = SceneSpec.model_validate(data)

@@ -59,6 +59,15 @@ def build_parser() -> argparse.ArgumentParser:
                         "measurement (windows and found features drawn) and run.gif")
     r.add_argument("-q", "--quiet", action="store_true",
                    help="no progress lines, only the summary")
+    r.add_argument("--max-steps", type=_positive_int, metavar="N",
+                   help="stop the run safely after N skill calls and loop iterations "
+                        "(default: the plan's limits, else 10000)")
+    r.add_argument("--max-sim-time", type=_duration, metavar="S",
+                   help="stop the run safely after S simulated seconds, e.g. '30 min' "
+                        "(default: the plan's limits, else 1 h)")
+    r.add_argument("--max-wall-time", type=_duration, metavar="S",
+                   help="stop the run safely after S seconds of real time "
+                        "(default: the plan's limits, else 10 min)")
 
     s = sub.add_parser("skills", help="list the skills plans can call")
     s.add_argument("--all", action="store_true", help="include the test-double skills")
@@ -72,6 +81,36 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser("explain", help="explain a run from its trace")
     e.add_argument("trace", metavar="TRACE")
     return p
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected at least 1, got {value}")
+    return value
+
+
+def _duration(text: str) -> float:
+    from planexec.units import parse_quantity
+
+    try:
+        value = parse_quantity(text, "time")
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive time, got {text!r}")
+    return value
+
+
+def _run_limits(opts: argparse.Namespace) -> Any:
+    """The command line's run budget (None where a flag is not given)."""
+    from planexec.plan.models import Limits
+
+    return Limits(max_steps=opts.max_steps, max_sim_time=opts.max_sim_time,
+                  max_wall_time=opts.max_wall_time)
 
 
 # ------------------------------------------------------------------- commands
@@ -281,7 +320,7 @@ def cmd_run(opts: argparse.Namespace) -> int:
         sinks.append(recorder)
     try:
         run = run_judged(plan, rig, seed=opts.seed, policy=policy, sinks=sinks,
-                         progress=progress,
+                         progress=progress, limits=_run_limits(opts),
                          scene=str(opts.scene or DEFAULT_SCENE) if rig.simulator else None)
     except BaseException:
         if recorder is not None:

@@ -228,3 +228,11 @@ class TaskRejected(RobotFailure):
     would not stand where it is to go): refused before the arm moves."""
 
     code = "rejected"
+
+
+class BudgetExceeded(RobotFailure):
+    """The run used up its step, simulated-time or wall-time budget (``--max-steps``,
+    ``--max-sim-time``, ``--max-wall-time`` or the plan's ``limits:``): it is stopped
+    safely, never routed to a retry or recovery."""
+
+    code = "budget"

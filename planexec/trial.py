@@ -43,12 +43,14 @@ def goal_of(plan: Any) -> Any:
 
 def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
                sinks: Sequence[Any] = (), progress: ProgressSink | None = None,
-               scene: str | None = None, settle: float | None = None) -> JudgedRun:
+               scene: str | None = None, settle: float | None = None,
+               limits: Any = None) -> JudgedRun:
     """Run ``plan`` on ``rig`` (planexec.exec.hardware.Rig) and judge it.
 
     ``sinks`` get the trace besides ``progress`` (made quiet if not given); the
     evaluator snapshots the truth before the run and after it (``settle`` seconds
-    on, default :data:`planexec.evaluator.SETTLE_TIME`).
+    on, default :data:`planexec.evaluator.SETTLE_TIME`). ``limits``: the run's budget
+    over the plan's own (planexec.plan.models.Limits).
     """
     from planexec.exec import Executor, Trace
     from planexec.skills.calibration import learned_camera
@@ -64,7 +66,7 @@ def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
     wall = time.perf_counter()
     try:
         ex = Executor(hardware=rig.hardware, world=rig.world, seed=seed, trace=trace,
-                      policy=policy, believed=rig.believed)
+                      policy=policy, believed=rig.believed, limits=limits)
         report = ex.run(plan)
     finally:
         wall = time.perf_counter() - wall

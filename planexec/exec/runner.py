@@ -17,12 +17,14 @@ import numpy as np
 from pydantic import BaseModel
 
 from planexec.errors import (
+    BudgetExceeded,
     GuardViolation,
     PlanError,
     RobotFailure,
     SkillError,
     ToleranceNotReached,
 )
+from planexec.exec.budget import Budget, merged
 from planexec.exec.handler import TOP, Decision, FailureHandler, Level
 from planexec.exec.phases import PhaseCursor, RunLifecycle
 from planexec.exec.proxy import record_hardware
@@ -30,7 +32,7 @@ from planexec.exec.report import RunReport, Status, failure_chain
 from planexec.exec.routing import Budgets, Policy, load_policy
 from planexec.exec.safety import safe_stop
 from planexec.exec.trace import Trace
-from planexec.plan.models import LoopStep, Plan, PlanCallStep, Route, SkillStep
+from planexec.plan.models import Limits, LoopStep, Plan, PlanCallStep, Route, SkillStep
 from planexec.skills.base import Hardware, Skill, SkillContext, registry
 from planexec.world import GuardSubject, WorldModel, check_rule
 
@@ -98,12 +100,15 @@ class Executor:
     """Runs plans against one world model and one set of hardware.
 
     ``seed`` seeds the numpy Generator skills get through their context; the same
-    plan, world, hardware and seed give the same trace.
+    plan, world, hardware and seed give the same trace. ``limits`` (the command
+    line's) win over the plan's ``limits:``; unset ones take the defaults of
+    :mod:`planexec.exec.budget`.
     """
 
     def __init__(self, *, hardware: Hardware | None = None, world: WorldModel | None = None,
                  seed: int = 0, trace: Trace | None = None, policy: Policy | None = None,
-                 budgets: Budgets | None = None, believed: Any = None) -> None:
+                 budgets: Budgets | None = None, believed: Any = None,
+                 limits: Limits | None = None) -> None:
         self.world = world if world is not None else WorldModel.empty()
         self.seed = seed
         hw = hardware or Hardware()
@@ -119,6 +124,8 @@ class Executor:
         self._idem: dict[int, bool] = {}
         self._srcs: dict[int, str | None] = {}
         self.steps_run = 0
+        self.limits = limits
+        self.budget = Budget.start(limits, lambda: hw.now)
         self.lifecycle = RunLifecycle()
 
     # ------------------------------------------------------------------ the run
@@ -130,6 +137,7 @@ class Executor:
             raise RuntimeError("an Executor runs one plan once; make a new one per run")
         self.lifecycle.start()
         params = dict(plan.param_values)
+        self.budget = Budget.start(merged(self.limits, plan.limits), lambda: self.hardware.now)
         emit("run_start", plan=plan.name, file=str(plan.source) if plan.source else None,
              seed=self.seed, params=params)
         frame = Frame(plan, dict(params), (plan.name,), plan.name)
@@ -232,7 +240,7 @@ class Executor:
                     break
                 if decision.action == "recover" or decision.action == "retry":
                     if decision.action == "retry":
-                        self._backoff(decision.route)
+                        self._backoff(decision.route, frame, path)
                     level.attempt += 1
                     continue
                 if decision.action == "answer":
@@ -290,6 +298,7 @@ class Executor:
         emit = self.trace.emit
         ctx = self.ctx
         path = level.path
+        self._charge(path, frame)
         ctx.stack = frame.stack + (step.skill,)
         ctx.step = path
         ctx.attempt = level.attempt
@@ -395,6 +404,7 @@ class Executor:
         emit("step_start", step=level.path, loop=loop.until, max=loop.max,
              attempt=level.attempt, src=self._src(step))
         for i in range(1, loop.max + 1):
+            self._charge(level.path, frame)
             try:
                 self._run_steps(frame, loop.steps, level.path, top=False)
             except _Escalation:
@@ -449,10 +459,25 @@ class Executor:
 
     # ---------------------------------------------------------------- actions
 
-    def _backoff(self, route: Route | None) -> None:
+    def _backoff(self, route: Route | None, frame: Frame, path: str) -> None:
         if route is not None and route.backoff:
+            self._charge(path, frame, steps=0, wait=route.backoff)
             self.trace.emit("wait", seconds=route.backoff, why="retry backoff")
             self.hardware.wait(route.backoff)
+
+    def _charge(self, path: str, frame: Frame, *, steps: int = 1, wait: float = 0.0) -> None:
+        """Count a step (or a wait) against the run's budget; when it is used up, stop
+        the run through the abort path (halt, keep an unstable grip), unrouted."""
+        try:
+            self.budget.charge(steps, wait)
+        except BudgetExceeded as failure:
+            decision = Decision("abort", TOP, None, f"run budget: {failure.message}")
+            emit = self.trace.emit
+            emit("failure", step=path, phase="budget", attempt=1, stack=list(frame.stack),
+                 failure=failure.to_json())
+            emit("budget", step=path, steps=self.budget.steps, **failure.details)
+            self._abort()
+            raise AbortRun(failure, decision) from None
 
     def _recover(self, frame: Frame, owner: Frame, level: Level, route: Route | None,
                  failure: RobotFailure) -> None:
@@ -505,10 +530,11 @@ class Executor:
 
 def run_plan(plan: Plan, *, hardware: Hardware | None = None, world: WorldModel | None = None,
              seed: int = 0, trace: Trace | None = None, policy: Policy | None = None,
-             budgets: Budgets | None = None, believed: Any = None) -> RunReport:
+             budgets: Budgets | None = None, believed: Any = None,
+             limits: Limits | None = None) -> RunReport:
     """Run ``plan`` once; see :class:`Executor`."""
     ex = Executor(hardware=hardware, world=world, seed=seed, trace=trace, policy=policy,
-                  budgets=budgets, believed=believed)
+                  budgets=budgets, believed=believed, limits=limits)
     return ex.run(plan)
 
 

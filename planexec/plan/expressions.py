@@ -8,15 +8,23 @@ plan's scope (parameters, saved results, ``world``, ``attempt``): an undefined
 name is a load error. Attribute names are checked against the pydantic model a
 name stands for when it is known (a skill's ``Result``, the world state).
 Evaluation uses simpleeval on the pre-parsed tree (no ``eval``).
+
+Cost is bounded before anything is computed: an expression is at most
+:data:`MAX_LENGTH` characters and :data:`MAX_DEPTH` levels deep; ``**``, ``*`` and
+``+`` refuse a result above :data:`MAX_INT_BITS` bits or :data:`MAX_ITEMS` items (and
+``%`` on strings, formatting, is refused). Constant parts are folded at load, so
+``4000000**4000000`` is a load error; with names it fails when evaluated.
 """
 
 from __future__ import annotations
 
 import ast
 import difflib
+import math
+import operator
 import types
 import typing
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,6 +32,7 @@ import simpleeval
 from pydantic import BaseModel
 
 from planexec.errors import PlanError
+from planexec.units import brief
 
 FUNCTIONS: dict[str, Any] = {"abs": abs, "max": max, "min": min, "len": len}
 """The only functions an expression may call."""
@@ -35,6 +44,16 @@ _ALLOWED = (
     ast.Is, ast.IsNot, ast.Call, ast.Name, ast.Load, ast.Constant, ast.Attribute,
     ast.Subscript, ast.Tuple, ast.List, ast.IfExp,
 )
+
+MAX_LENGTH = 1_000
+"""Characters in one expression (the bundled plans' longest is under 100)."""
+MAX_DEPTH = 40
+"""Levels of the expression's syntax tree."""
+MAX_INT_BITS = 4_096
+"""Bits of an integer result (about 1200 digits)."""
+MAX_ITEMS = 10_000
+"""Characters of a string, or items (nested ones counted) of a list or tuple, an
+operator may build."""
 
 Scope = Mapping[str, type[BaseModel] | None]
 """Names an expression may use -> the pydantic model each stands for (None: unchecked)."""
@@ -49,6 +68,115 @@ class ExpressionSyntaxError(ValueError):
         self.column = column
         self.name = name
         """The undefined name, for an undefined-name error."""
+
+
+class ExpressionTooCostly(ArithmeticError):
+    """An operation whose result would exceed the expression bounds (refused unrun)."""
+
+
+def _items(value: Any, cap: int = MAX_ITEMS) -> int:
+    """The size of a string, list or tuple with nested ones counted, stopping past
+    ``cap`` (0 for anything else)."""
+    if isinstance(value, str):
+        return len(value)
+    if not isinstance(value, list | tuple):
+        return 0
+    total = len(value)
+    for v in value:
+        if total > cap:
+            break
+        if isinstance(v, str | list | tuple):
+            total += _items(v, cap - total)
+    return total
+
+
+def _int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _too_big(what: str) -> ExpressionTooCostly:
+    return ExpressionTooCostly(f"{what}; expressions are limited to {MAX_INT_BITS}-bit "
+                               f"integers and {MAX_ITEMS} items")
+
+
+def _pow(a: Any, b: Any) -> Any:
+    if _int(a) and _int(b) and b > 0 and abs(a) > 1:
+        bits = b * math.log2(abs(a))
+        if bits > MAX_INT_BITS:
+            raise _too_big(f"{brief(a)} ** {brief(b)} would have about {bits:.3g} bits")
+    return a ** b
+
+
+def _mult(a: Any, b: Any) -> Any:
+    if _int(a) and _int(b) and a.bit_length() + b.bit_length() > MAX_INT_BITS:
+        raise _too_big(f"{brief(a)} * {brief(b)} would have more than {MAX_INT_BITS} bits")
+    for seq, n in ((a, b), (b, a)):
+        if (isinstance(seq, str | list | tuple) and _int(n) and n > 1
+                and (n > MAX_ITEMS or _items(seq) * n > MAX_ITEMS)):
+            raise _too_big(f"repeating {brief(seq)} {brief(n)} times")
+    return a * b
+
+
+def _add(a: Any, b: Any) -> Any:
+    if (isinstance(a, str | list | tuple) and isinstance(b, str | list | tuple)
+            and _items(a) + _items(b) > MAX_ITEMS):
+        raise _too_big(f"joining {brief(a)} and {brief(b)}")
+    return a + b
+
+
+def _mod(a: Any, b: Any) -> Any:
+    if isinstance(a, str):
+        raise TypeError("string formatting (str % ...) is not allowed in expressions")
+    return a % b
+
+
+_OPERATORS: dict[type, Callable[..., Any]] = {
+    **simpleeval.DEFAULT_OPERATORS, ast.Add: _add, ast.Mult: _mult, ast.Pow: _pow,
+    ast.Mod: _mod, ast.Sub: operator.sub,
+}
+"""simpleeval's operators with ours for those that can build big values."""
+
+
+def _depth(tree: ast.AST) -> int:
+    """Depth of a syntax tree, without recursion."""
+    deepest = 0
+    todo: list[tuple[ast.AST, int]] = [(tree, 1)]
+    while todo:
+        node, d = todo.pop()
+        deepest = max(deepest, d)
+        todo.extend((child, d + 1) for child in ast.iter_child_nodes(node))
+    return deepest
+
+
+_UNKNOWN = object()
+_FOLDABLE_UNARY: dict[type, Callable[[Any], Any]] = {
+    ast.USub: operator.neg, ast.UAdd: operator.pos, ast.Not: operator.not_}
+
+
+def _fold(node: ast.AST) -> Any:
+    """The value of a part that uses no names, computed with the bounded operators so
+    a too costly constant fails at load; ``_UNKNOWN`` when it depends on a name or on
+    something not folded here. Every part is visited (a costly ``2**10**10`` inside a
+    call or comparison is found too)."""
+    if isinstance(node, ast.Constant):
+        return node.value
+    parts = [_fold(child) for child in ast.iter_child_nodes(node)
+             if isinstance(child, ast.expr)]
+    if any(p is _UNKNOWN for p in parts):
+        return _UNKNOWN
+    try:
+        if isinstance(node, ast.BinOp) and type(node.op) in _OPERATORS:
+            return _OPERATORS[type(node.op)](_fold(node.left), _fold(node.right))
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _FOLDABLE_UNARY:
+            return _FOLDABLE_UNARY[type(node.op)](_fold(node.operand))
+        if isinstance(node, ast.Tuple | ast.List):
+            values = [_fold(e) for e in node.elts]
+            return tuple(values) if isinstance(node, ast.Tuple) else values
+    except ExpressionTooCostly:
+        raise
+    except Exception:  # 1/0 and the like: left for run time, where it is reported
+        return _UNKNOWN
+    return _UNKNOWN
 
 
 def _not_allowed(node: ast.AST) -> str:
@@ -155,7 +283,7 @@ class _Checker:
         return None
 
 
-_EVALUATOR = simpleeval.EvalWithCompoundTypes(functions=FUNCTIONS)
+_EVALUATOR = simpleeval.EvalWithCompoundTypes(operators=_OPERATORS, functions=FUNCTIONS)
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,12 +302,16 @@ class Expression:
         ev = _EVALUATOR
         ev.names = names
         try:
-            return ev.eval(self.text, previously_parsed=self.tree)
+            value = ev.eval(self.text, previously_parsed=self.tree)
         except Exception as exc:  # simpleeval and Python errors alike
             msg = f"evaluating {self.text!r} failed: {type(exc).__name__}: {exc}"
             raise PlanError(f"{self.where}: {msg}" if self.where else msg) from exc
         finally:
             ev.names = {}
+        if isinstance(value, float) and not math.isfinite(value):
+            msg = f"{self.text!r} evaluated to {value}, not a finite number"
+            raise PlanError(f"{self.where}: {msg}" if self.where else msg)
+        return value
 
     def __str__(self) -> str:
         return self.text
@@ -190,13 +322,24 @@ def compile_expression(text: str, scope: Scope, where: str = "") -> Expression:
     if not isinstance(text, str) or not text.strip():
         raise ExpressionSyntaxError("an expression must be a non-empty string")
     src = text.strip()
+    if len(src) > MAX_LENGTH:
+        raise ExpressionSyntaxError(f"an expression of {len(src)} characters; at most "
+                                    f"{MAX_LENGTH} are allowed")
     try:
         module = ast.parse(src, mode="eval")
     except SyntaxError as exc:
         raise ExpressionSyntaxError(f"invalid expression {src!r}: {exc.msg}",
                                     exc.offset) from None
+    except (RecursionError, MemoryError):
+        raise ExpressionSyntaxError(f"expression nested more than {MAX_DEPTH} deep") from None
+    if _depth(module) > MAX_DEPTH:
+        raise ExpressionSyntaxError(f"expression nested more than {MAX_DEPTH} deep")
     checker = _Checker(scope)
     checker.check(module)
+    try:
+        _fold(module.body)
+    except ExpressionTooCostly as exc:
+        raise ExpressionSyntaxError(f"{src!r} would be too costly to evaluate: {exc}") from None
     return Expression(src, module.body, frozenset(checker.names), where)
 
 

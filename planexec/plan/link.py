@@ -20,6 +20,7 @@ from planexec.errors import PlanError, RobotFailure
 from planexec.plan.expressions import ExpressionSyntaxError, compile_expression, embedded
 from planexec.plan.models import LoopStep, Plan, PlanCallStep, Route, SkillStep, Source
 from planexec.plan.params import bind, coerce
+from planexec.plan.resolve import MAX_NESTING
 from planexec.world.state import WorldState
 from planexec.yamlio import Marks
 
@@ -77,18 +78,36 @@ class _Linker:
         self.plan = plan
         self.marks = marks
         self.path = path
-        self.base = path.parent
+        self.folder = path.parent
         self.library = library
         self.registry = library.registry
         self.codes = failure_codes()
         self.ids: set[str] = set()
         self.counters: dict[str, int] = {}
         self.saves: set[str] = set()
+        self.base = library.level
+        """The nesting level this plan is linked at (0 for the plan run)."""
+        self.loops = 0
+        """Loops around the step being linked."""
 
     # -- helpers ----------------------------------------------------------------------
 
     def err(self, message: str, path: PathKey, *, key: bool = False) -> PlanError:
         return self.marks.error(PlanError, message, path, key=key)
+
+    def nest(self, extra: int, path: PathKey, what: str) -> int:
+        """The nesting level ``extra`` levels inside the current step (a loop: 1; a
+        called plan: 1 + its own depth); PlanError past MAX_NESTING. The plan's depth
+        grows to it."""
+        depth = self.loops + extra
+        if self.base + depth > MAX_NESTING:
+            chain = self.library.chain()
+            raise self.err(f"{what} nests plan calls and loops more than {MAX_NESTING} deep "
+                           f"({chain}{' -> ...' if extra > 1 else ''}); flatten the plans "
+                           "(the limit keeps plans readable and the run's stack bounded)",
+                           path)
+        self.plan._depth = max(self.plan._depth, depth)
+        return self.base + depth
 
     def source(self, path: PathKey) -> Source:
         pos = self.marks.find(path)
@@ -205,7 +224,12 @@ class _Linker:
             elif isinstance(step, PlanCallStep):
                 self.call_step(step, p, here)
             else:
-                inner = self.steps(step.loop.steps, (*p, "loop", "steps"), here)
+                self.nest(1, p, "this loop")
+                self.loops += 1
+                try:
+                    inner = self.steps(step.loop.steps, (*p, "loop", "steps"), here)
+                finally:
+                    self.loops -= 1
                 step.loop._until = self.expr(step.loop.until, {**here, **inner},
                                              (*p, "loop", "until"))
                 saved.update(inner)
@@ -287,11 +311,18 @@ class _Linker:
         return None
 
     def call_step(self, step: PlanCallStep, p: PathKey, scope: Scope) -> None:
-        target = self.library.resolve_call(step.plan, self.base, self.marks, (*p, "plan"))
+        target = self.call(step.plan, (*p, "plan"))
         step._target = target
         exprs = self.call_args(target, step.args, (*p, "args"), scope)
         if exprs:
             step._exprs = exprs
+
+    def call(self, ref: str, at: PathKey) -> Plan:
+        """The plan ``ref`` names (a call or a recovery), within the nesting limit."""
+        level = self.nest(1, at, f"calling {ref!r}")
+        target = self.library.resolve_call(ref, self.folder, self.marks, at, level)
+        self.nest(1 + target._depth, at, f"calling {ref!r}")
+        return target
 
     def call_args(self, target: Plan, args: dict[str, Any], path: PathKey,
                   scope: Scope) -> dict[str, Any]:
@@ -328,6 +359,10 @@ class _Linker:
                 codes = sorted(self.codes)
                 raise self.err(f"unknown failure code {m.failure!r}{_suggest(m.failure, codes)};"
                                f" codes: {', '.join(codes)}", (*p, "match", "failure"))
+            if m.failure == "budget":
+                raise self.err("a budget failure is never routed: the run stops safely when "
+                               "its budget is used up (raise it with limits: or --max-steps)",
+                               (*p, "match", "failure"))
             if m.skill is not None:
                 self.skill(m.skill, (*p, "match", "skill"))
             if m.rule is not None and m.failure not in (None, "guard"):
@@ -339,7 +374,7 @@ class _Linker:
                 self.check_answer(r, p, covered)
             if r.action == "recover":
                 assert r.plan is not None
-                rec = self.library.resolve_call(r.plan, self.base, self.marks, (*p, "plan"))
+                rec = self.call(r.plan, (*p, "plan"))
                 r._recovery = rec
                 exprs = self.call_args(rec, r.args, (*p, "args"), scope)
                 if exprs:

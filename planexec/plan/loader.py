@@ -19,6 +19,7 @@ from planexec.errors import PlanError
 from planexec.plan.goal import Goal
 from planexec.plan.models import (
     STEP_TAGS,
+    Limits,
     Loop,
     LoopStep,
     ParamSpec,
@@ -135,6 +136,7 @@ def parse_plan(source: str | Path, *, text: str | None = None) -> tuple[Plan, Ma
     _check_steps(data.get("steps"), marks, ("steps",))
     _check_routes(data.get("on_failure"), marks, ("on_failure",))
     _check_goal(data.get("goal"), marks)
+    _check_mapping(data.get("limits"), marks, ("limits",), Limits, "limits")
     try:
         plan = Plan.model_validate(data)
     except ValidationError as exc:

@@ -43,7 +43,7 @@ _NO_EXPRS: Any = MappingProxyType({})
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class Source(_Model):
@@ -297,6 +297,21 @@ Step = Annotated[
 """One step: a skill call, a plan call or a loop (told apart by their key)."""
 
 
+class Limits(_Model):
+    """A run's budget (``limits:`` of the plan run, or ``planexec run --max-steps``...):
+    when one is used up the run is stopped safely with failure code ``budget``. Unset
+    ones take the defaults of :mod:`planexec.exec.budget`, which no real plan reaches;
+    the command line's flags win over the plan's values. Only the plan run's own
+    ``limits:`` count, not those of plans it calls."""
+
+    max_steps: int | None = Field(None, ge=1)
+    """Skill calls and loop iterations."""
+    max_sim_time: Duration | None = Field(None, gt=0)
+    """Simulated seconds (``"30 min"``)."""
+    max_wall_time: Duration | None = Field(None, gt=0)
+    """Seconds of real time."""
+
+
 class Plan(_Model):
     """A task plan: typed parameters, steps and plan-level failure routes."""
 
@@ -309,8 +324,12 @@ class Plan(_Model):
     goal: Goal | None = None
     """What the plan claims to achieve, for the evaluator (planexec.plan.goal); the
     robot never reads it."""
+    limits: Limits = Field(default_factory=Limits)
+    """The run's budget when this plan is the one run."""
 
     _source: Source | None = PrivateAttr(None)
+    _depth: int = PrivateAttr(0)
+    """How deep loops and plan calls nest inside it (set by the loader)."""
     _values: dict[str, Any] = PrivateAttr(default_factory=dict)
     _param_lines: dict[str, tuple[int, int]] = PrivateAttr(default_factory=dict)
 

@@ -23,6 +23,11 @@ log = logging.getLogger(__name__)
 BUILTIN_PLANS = Path(__file__).resolve().parent.parent / "data" / "plans"
 """The plans shipped with planexec."""
 
+MAX_NESTING = 32
+"""How deep plan calls (recovery plans included) and loops may nest, counted over all
+the plans a run goes through. The bundled STACK nests 5 deep; the limit keeps plans
+readable and the executor's (and loader's) stack far from Python's recursion limit."""
+
 
 class PlanCycle(Exception):
     """Raised inside the library when a plan (indirectly) calls itself."""
@@ -52,6 +57,8 @@ class PlanLibrary:
         self.registry = registry
         self._cache: dict[Path, Plan] = {}
         self._loading: list[Path] = []
+        self._levels: list[int] = []
+        """The nesting level each plan in ``_loading`` is linked at (the top plan: 0)."""
 
     def search_dirs(self, base: Path | None) -> list[Path]:
         """Folders searched for a plan name called from a file in ``base``."""
@@ -79,8 +86,21 @@ class PlanLibrary:
                 found.update(p.stem for p in d.iterdir() if p.suffix in (".yaml", ".yml"))
         return sorted(found)
 
-    def load(self, path: Path, *, text: str | None = None) -> Plan:
-        """The linked plan in ``path`` (cached); raises PlanCycle for a cycle."""
+    @property
+    def level(self) -> int:
+        """The nesting level of the plan being linked now."""
+        return self._levels[-1] if self._levels else 0
+
+    def chain(self) -> str:
+        """The plans being linked, outermost first (for nesting-limit messages)."""
+        names = [p.stem for p in self._loading]
+        if len(names) > 7:
+            names = [*names[:3], "...", *names[-3:]]
+        return " -> ".join(names)
+
+    def load(self, path: Path, *, text: str | None = None, level: int = 0) -> Plan:
+        """The linked plan in ``path`` (cached), linked at nesting ``level``; raises
+        PlanCycle for a cycle."""
         key = path.resolve() if text is None else path
         if key in self._loading:
             chain = self._loading[self._loading.index(key):] + [key]
@@ -92,18 +112,21 @@ class PlanLibrary:
         from planexec.plan.loader import parse_plan
 
         self._loading.append(key)
+        self._levels.append(level)
         try:
             plan, marks = parse_plan(path, text=text)
             link(plan, marks, key, self)
         finally:
             self._loading.pop()
+            self._levels.pop()
         self._cache[key] = plan
         log.debug("loaded plan %s from %s", plan.plan, path)
         return plan
 
     def resolve_call(self, ref: str, base: Path | None, marks: Marks,
-                     at: tuple[str | int, ...]) -> Plan:
-        """The plan a reference names, with errors located at the reference."""
+                     at: tuple[str | int, ...], level: int = 1) -> Plan:
+        """The plan a reference names, linked at nesting ``level``, with errors located
+        at the reference."""
         target = self.find(ref, base)
         if target is None:
             if is_path_ref(ref):
@@ -117,7 +140,7 @@ class PlanLibrary:
             raise marks.error(PlanError, f"unknown plan {ref!r}; looked in {where}; "
                               f"{'similar' if close else 'plans found'}: {known}", at)
         try:
-            return self.load(target)
+            return self.load(target, level=level)
         except PlanCycle as cyc:
             raise marks.error(PlanError, f"plan cycle: {cyc}", at) from None
 

@@ -106,8 +106,12 @@ def plan_json_schema(registry: Any = None, *, testing: bool = False) -> dict[str
         "anyOf": [{"enum": sorted(failure_codes())}, {"type": "null"}],
         "description": "a failure code; a parent code matches its children",
     }
-    defs["Route"]["properties"]["backoff"] = {
-        "anyOf": [quantity_schema("time"), {"type": "null"}]}
+    for model, key in (("Route", "backoff"), ("Limits", "max_sim_time"),
+                       ("Limits", "max_wall_time")):
+        desc = defs[model]["properties"][key].get("description")
+        defs[model]["properties"][key] = {
+            "anyOf": [quantity_schema("time"), {"type": "null"}],
+            **({"description": desc} if desc else {})}
     schema["$schema"] = SCHEMA_DIALECT
     schema["title"] = "planexec plan file"
     return schema

@@ -22,7 +22,7 @@ LENGTH_UNITS: dict[str, float] = {
 ANGLE_UNITS: dict[str, float] = {
     "rad": 1.0, "mrad": 1e-3, "deg": math.pi / 180.0, "degrees": math.pi / 180.0,
 }
-TIME_UNITS: dict[str, float] = {"s": 1.0, "ms": 1e-3, "min": 60.0}
+TIME_UNITS: dict[str, float] = {"s": 1.0, "ms": 1e-3, "min": 60.0, "h": 3600.0}
 FORCE_UNITS: dict[str, float] = {"N": 1.0, "kN": 1e3, "lbf": 4.448222}
 MASS_UNITS: dict[str, float] = {"kg": 1.0, "g": 1e-3, "lb": 0.45359237}
 

@@ -171,7 +171,8 @@ class PlanLibrary:
             col = src.column if src else None
             if name is not None and name in plan._param_lines:
                 line, col = plan._param_lines[name]
-            raise PlanError(f"{msg} (set it with -p name=value)", file=str(path),
-                            line=line, column=col) from None
+            hint = (f" (given as -p {name}=...)" if name in overrides
+                    else " (set it with -p name=value)")
+            raise PlanError(f"{msg}{hint}", file=str(path), line=line, column=col) from None
         plan._values = values
         return plan

@@ -43,7 +43,7 @@ def merged(*limits: Limits | None) -> Limits:
 
 
 @dataclass
-class Budget:
+class RunBudget:
     """The limits of one run and what it used; :meth:`charge` raises BudgetExceeded."""
 
     max_steps: int
@@ -56,7 +56,7 @@ class Budget:
     """``time.monotonic()`` when the run started."""
 
     @classmethod
-    def start(cls, limits: Limits | None, now: Callable[[], float]) -> Budget:
+    def start(cls, limits: Limits | None, now: Callable[[], float]) -> RunBudget:
         lim = limits or Limits()
         return cls(lim.max_steps or DEFAULT_MAX_STEPS,
                    lim.max_sim_time or DEFAULT_MAX_SIM_TIME,

@@ -24,7 +24,7 @@ from planexec.errors import (
     SkillError,
     ToleranceNotReached,
 )
-from planexec.exec.budget import Budget, merged
+from planexec.exec.budget import RunBudget, merged
 from planexec.exec.handler import TOP, Decision, FailureHandler, Level
 from planexec.exec.phases import PhaseCursor, RunLifecycle
 from planexec.exec.proxy import record_hardware
@@ -125,7 +125,7 @@ class Executor:
         self._srcs: dict[int, str | None] = {}
         self.steps_run = 0
         self.limits = limits
-        self.budget = Budget.start(limits, lambda: hw.now)
+        self.budget = RunBudget.start(limits, lambda: hw.now)
         self.lifecycle = RunLifecycle()
 
     # ------------------------------------------------------------------ the run
@@ -137,7 +137,7 @@ class Executor:
             raise RuntimeError("an Executor runs one plan once; make a new one per run")
         self.lifecycle.start()
         params = dict(plan.param_values)
-        self.budget = Budget.start(merged(self.limits, plan.limits), lambda: self.hardware.now)
+        self.budget = RunBudget.start(merged(self.limits, plan.limits), lambda: self.hardware.now)
         emit("run_start", plan=plan.name, file=str(plan.source) if plan.source else None,
              seed=self.seed, params=params)
         frame = Frame(plan, dict(params), (plan.name,), plan.name)
@@ -476,7 +476,8 @@ class Executor:
             emit("failure", step=path, phase="budget", attempt=1, stack=list(frame.stack),
                  failure=failure.to_json())
             emit("budget", step=path, steps=self.budget.steps, **failure.details)
-            self._abort()
+            # checked between skill calls: no skill is in motion, halt the arm itself
+            safe_stop(self.world, self.ctx, None, emit)
             raise AbortRun(failure, decision) from None
 
     def _recover(self, frame: Frame, owner: Frame, level: Level, route: Route | None,

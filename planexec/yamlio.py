@@ -75,9 +75,7 @@ def _at(node: yaml.Node, file: str, cls: type[InputError], message: str) -> Inpu
 def _children(node: yaml.Node) -> list[yaml.Node]:
     if isinstance(node, yaml.MappingNode):
         return [n for pair in node.value for n in pair]
-    if isinstance(node, yaml.SequenceNode):
-        return list(node.value)
-    return []
+    return list(node.value)
 
 
 def _measure(root: yaml.Node, file: str, cls: type[InputError]) -> None:
@@ -88,38 +86,45 @@ def _measure(root: yaml.Node, file: str, cls: type[InputError]) -> None:
     memo), so an alias bomb is refused after visiting its few hundred nodes, never
     expanded.
     """
-    size: dict[int, int] = {}
-    height: dict[int, int] = {}
-    on_path: set[int] = set()
-    stack: list[tuple[yaml.Node, list[yaml.Node]]] = [(root, _children(root))]
-    on_path.add(id(root))
+    if isinstance(root, yaml.ScalarNode):
+        return
+    memo: dict[int, tuple[int, int]] = {}
+    """Node id -> (expanded size, height), for every node measured (scalars too)."""
+    on_path = {id(root)}
+    stack: list[tuple[yaml.Node, list[yaml.Node], int]] = [(root, _children(root), 0)]
     while stack:
-        node, todo = stack[-1]
-        if todo:
-            child = todo.pop()
+        node, kids, i = stack[-1]
+        if i < len(kids):
+            stack[-1] = (node, kids, i + 1)
+            child = kids[i]
             key = id(child)
-            if key in on_path:
-                raise _at(child, file, cls, "a recursive alias: this value contains itself "
+            if isinstance(child, yaml.ScalarNode):
+                if len(stack) >= MAX_DEPTH:
+                    raise _at(child, file, cls, f"values nest more than {MAX_DEPTH} deep")
+                memo[key] = (1, 1)
+            elif key in on_path:  # located at the value holding the alias
+                raise _at(node, file, cls, "a recursive alias: this value contains itself "
                           "(an alias refers to an anchor that encloses it)")
-            if key in size:
-                if len(stack) + height[key] > MAX_DEPTH:
-                    raise _at(child, file, cls, f"values nest more than {MAX_DEPTH} deep "
+            elif key in memo:
+                if len(stack) + memo[key][1] > MAX_DEPTH:
+                    raise _at(node, file, cls, f"values nest more than {MAX_DEPTH} deep "
                               "once aliases are expanded")
-                continue
-            if len(stack) >= MAX_DEPTH:
+            elif len(stack) >= MAX_DEPTH:
                 raise _at(child, file, cls, f"values nest more than {MAX_DEPTH} deep")
-            on_path.add(key)
-            stack.append((child, _children(child)))
+            else:
+                on_path.add(key)
+                stack.append((child, _children(child), 0))
             continue
         stack.pop()
-        key = id(node)
-        on_path.discard(key)
-        kids = _children(node)
-        size[key] = 1 + sum(size[id(k)] for k in kids)
-        height[key] = 1 + max((height[id(k)] for k in kids), default=0)
-        distinct = len(size)
-        if size[key] - distinct > MAX_ALIAS_VALUES:
-            raise _at(node, file, cls, f"aliases here expand to {size[key]} values, more "
+        on_path.discard(id(node))
+        size, height = 1, 0
+        for k in kids:
+            s, h = memo[id(k)]
+            size += s
+            height = max(height, h)
+        memo[id(node)] = (size, height + 1)
+        if size - len(memo) > MAX_ALIAS_VALUES:
+            raise _at(node, file, cls, f"aliases here expand to {size} values, more "
                       f"than the {MAX_ALIAS_VALUES} allowed in a file (an alias bomb?)")
 
 
@@ -161,6 +166,8 @@ def _scalar(node: yaml.Node, path: PathKey, marks: Marks, loader: _MarkedLoader,
 def _walk(node: yaml.Node, path: PathKey, marks: Marks, loader: _MarkedLoader,
           error_cls: type[InputError]) -> Any:
     marks.values[path] = (node.start_mark.line + 1, node.start_mark.column + 1)
+    if len(path) >= MAX_DEPTH and not isinstance(node, yaml.ScalarNode):
+        raise _at(node, marks.file, error_cls, f"values nest more than {MAX_DEPTH} deep")
     if isinstance(node, yaml.MappingNode):
         out: dict[Any, Any] = {}
         for knode, vnode in node.value:
@@ -205,7 +212,8 @@ def load_yaml(source: str | Path, *, text: str | None = None,
         node = loader.get_single_node()
         if node is None:
             raise error_cls("the file is empty", file=name, line=1, column=1)
-        _measure(node, name, error_cls)
+        if "&" in text:  # no anchor, no alias: nothing to expand (_walk bounds the depth)
+            _measure(node, name, error_cls)
         data = _walk(node, (), marks, loader, error_cls)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark

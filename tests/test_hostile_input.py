@@ -87,6 +87,14 @@ CASES = [
          "(an alias bomb?)", "bomb.yaml:8"),
     Case("scene-alias-bomb", {"bomb.yaml": _bomb(9, 9)},
          [*STACK, "--scene", "bomb.yaml"], 2, "(an alias bomb?)", "bomb.yaml:"),
+    Case("plan-nested-150-deep", {"p.yaml": "plan: P\nsteps: [{skill: NOOP}]\ndoc: "
+                                            + "[" * 150 + "]" * 150 + "\n"},
+         ["validate", "p.yaml"], 2, "values nest more than 100 deep", "p.yaml:3"),
+    Case("plan-nested-by-aliases", {"p.yaml": "plan: P\nsteps: [{skill: NOOP}]\nx: &x "
+                                              + "[" * 60 + "]" * 60 + "\ndoc: " + "[" * 60
+                                              + "*x" + "]" * 60 + "\n"},
+         ["validate", "p.yaml"], 2, "nest more than 100 deep once aliases are expanded",
+         "p.yaml:4"),
     # self-referencing aliases in every kind of file
     Case("plan-self-alias", {"p.yaml": "plan: P\nsteps: &s [{skill: NOOP, doc: *s}]\n"},
          ["validate", "p.yaml"], 2, "a recursive alias", "p.yaml:2"),

@@ -137,17 +137,6 @@ _OPERATORS: dict[type, Callable[..., Any]] = {
 """simpleeval's operators with ours for those that can build big values."""
 
 
-def _depth(tree: ast.AST) -> int:
-    """Depth of a syntax tree, without recursion."""
-    deepest = 0
-    todo: list[tuple[ast.AST, int]] = [(tree, 1)]
-    while todo:
-        node, d = todo.pop()
-        deepest = max(deepest, d)
-        todo.extend((child, d + 1) for child in ast.iter_child_nodes(node))
-    return deepest
-
-
 _UNKNOWN = object()
 _FOLDABLE_UNARY: dict[type, Callable[[Any], Any]] = {
     ast.USub: operator.neg, ast.UAdd: operator.pos, ast.Not: operator.not_}
@@ -219,8 +208,12 @@ class _Checker:
         col = getattr(node, "col_offset", None)
         return ExpressionSyntaxError(message, None if col is None else col + 1)
 
-    def check(self, node: ast.AST) -> type[BaseModel] | None:
-        """Check ``node``; return the model its value is known to be (or None)."""
+    def check(self, node: ast.AST, depth: int = 1) -> type[BaseModel] | None:
+        """Check ``node`` (``depth`` levels down); return the model its value is known to
+        be (or None)."""
+        if depth > MAX_DEPTH:
+            raise self.fail(node, f"expression nested more than {MAX_DEPTH} deep")
+        depth += 1
         if not isinstance(node, _ALLOWED):
             raise self.fail(node, f"{_not_allowed(node)} are not allowed in expressions")
         if isinstance(node, ast.Name):
@@ -239,12 +232,12 @@ class _Checker:
             if node.keywords:
                 raise self.fail(node, "keyword arguments are not allowed")
             for a in node.args:
-                self.check(a)
+                self.check(a, depth)
             return None
         if isinstance(node, ast.Attribute):
             if node.attr.startswith("_"):
                 raise self.fail(node, f"attribute {node.attr!r} is not allowed")
-            model = self.check(node.value)
+            model = self.check(node.value, depth)
             if model is None:
                 return None
             fields = model.model_fields
@@ -254,13 +247,13 @@ class _Checker:
                                 f"it has: {known}")
             return _field_model(fields[node.attr].annotation, False)
         if isinstance(node, ast.Subscript):
-            self.check(node.slice)
-            model = self.check(node.value)
+            self.check(node.slice, depth)
+            model = self.check(node.value, depth)
             if model is not None:
                 return None
             return self._subscript_model(node.value)
         for child in ast.iter_child_nodes(node):
-            self.check(child)
+            self.check(child, depth)
         return None
 
     def _subscript_model(self, value: ast.AST) -> type[BaseModel] | None:
@@ -332,12 +325,11 @@ def compile_expression(text: str, scope: Scope, where: str = "") -> Expression:
                                     exc.offset) from None
     except (RecursionError, MemoryError):
         raise ExpressionSyntaxError(f"expression nested more than {MAX_DEPTH} deep") from None
-    if _depth(module) > MAX_DEPTH:
-        raise ExpressionSyntaxError(f"expression nested more than {MAX_DEPTH} deep")
     checker = _Checker(scope)
-    checker.check(module)
+    checker.check(module)  # also bounds the depth, before _fold and simpleeval recurse
     try:
-        _fold(module.body)
+        if "*" in src or "+" in src:  # only **, * and + can be too costly
+            _fold(module.body)
     except ExpressionTooCostly as exc:
         raise ExpressionSyntaxError(f"{src!r} would be too costly to evaluate: {exc}") from None
     return Expression(src, module.body, frozenset(checker.names), where)

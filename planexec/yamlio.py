@@ -58,6 +58,9 @@ MAX_ALIAS_VALUES = 100_000
 """The most values aliases may expand to in one file. The bundled plans, scenes and
 fault files use none; a "billion laughs" file of a few hundred bytes would expand to
 hundreds of millions (GBs): it is refused before anything is built."""
+MAX_BYTES = 1 << 20
+"""The largest YAML file read (1 MiB): the bundled ones are under 10 KB, and a 1 MiB
+plan already takes some 70 MB and a second to load."""
 MAX_DEPTH = 100
 """The deepest nesting of mappings and lists in one file (the bundled plans nest at most
 about 15 deep; 100 allows some 30 nested loops)."""
@@ -186,10 +189,14 @@ def _walk(node: yaml.Node, path: PathKey, marks: Marks, loader: _MarkedLoader,
 
 
 def read_text(path: str | Path, error_cls: type[InputError] = InputError,
-               what: str = "file") -> str:
+               what: str = "file", max_bytes: int | None = None) -> str:
     """The text of a file a user named; a missing or unreadable one is ``error_cls``
-    naming it (never a bare OSError traceback)."""
+    naming it (never a bare OSError traceback), and so is one over ``max_bytes``."""
     try:
+        if max_bytes is not None and Path(path).stat().st_size > max_bytes:
+            size = Path(path).stat().st_size
+            raise error_cls(f"the {what} has {size} bytes, more than the {max_bytes} allowed",
+                            file=str(path))
         return Path(path).read_text(encoding="utf-8")
     except FileNotFoundError:
         raise error_cls(f"{what} not found", file=str(path)) from None
@@ -198,14 +205,21 @@ def read_text(path: str | Path, error_cls: type[InputError] = InputError,
 
 
 def load_yaml(source: str | Path, *, text: str | None = None,
-              error_cls: type[InputError] = InputError) -> tuple[Any, Marks]:
+              error_cls: type[InputError] = InputError,
+              max_bytes: int = MAX_BYTES) -> tuple[Any, Marks]:
     """Parse one YAML document; return (data, marks). Errors raise ``error_cls``.
 
-    ``source`` names the file (and is read unless ``text`` is given).
+    ``source`` names the file (and is read unless ``text`` is given). Files over
+    ``max_bytes``, aliases expanding to more than :data:`MAX_ALIAS_VALUES` values,
+    recursive aliases, nesting deeper than :data:`MAX_DEPTH` and NaN or infinite
+    numbers are refused, located.
     """
     name = str(source)
     if text is None:
-        text = read_text(source, error_cls)
+        text = read_text(source, error_cls, max_bytes=max_bytes)
+    elif len(text) > max_bytes:
+        raise error_cls(f"the file has {len(text)} characters, more than the {max_bytes} "
+                        "allowed", file=name)
     marks = Marks(name)
     loader = _MarkedLoader(text)
     try:

@@ -87,6 +87,8 @@ CASES = [
          "(an alias bomb?)", "bomb.yaml:8"),
     Case("scene-alias-bomb", {"bomb.yaml": _bomb(9, 9)},
          [*STACK, "--scene", "bomb.yaml"], 2, "(an alias bomb?)", "bomb.yaml:"),
+    Case("plan-of-2-mb", {"p.yaml": "plan: P\nsteps:\n" + "  - {skill: NOOP}\n" * 120_000},
+         ["validate", "p.yaml"], 2, "more than the 1048576 allowed", "p.yaml"),
     Case("plan-nested-150-deep", {"p.yaml": "plan: P\nsteps: [{skill: NOOP}]\ndoc: "
                                             + "[" * 150 + "]" * 150 + "\n"},
          ["validate", "p.yaml"], 2, "values nest more than 100 deep", "p.yaml:3"),

@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from planexec.errors import FaultFileError
 from planexec.units import INCH, Angle, Duration, Length
-from planexec.yamlio import Marks, check_finite, load_yaml, validation_error
+from planexec.yamlio import Marks, load_yaml, validation_error
 
 log = logging.getLogger(__name__)
 
@@ -171,8 +171,6 @@ def load_faults(source: str | Path | dict[str, Any] | None) -> FaultFile:
         data, marks = load_yaml(source, error_cls=FaultFileError)
     if not isinstance(data, dict):
         raise marks.error(FaultFileError, "a fault file is a mapping with a 'faults' list")
-    if isinstance(source, dict):
-        check_finite(data, marks, FaultFileError)
     try:
         return FaultFile.model_validate(data)
     except ValidationError as exc:

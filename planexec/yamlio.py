@@ -141,8 +141,8 @@ def _not_finite(path: PathKey, text: str) -> str:
 
 
 def check_finite(data: Any, marks: Marks, error_cls: type[InputError]) -> None:
-    """Refuse a NaN or infinite float anywhere in already-parsed ``data`` (a scene or
-    fault file given as a dict), as :func:`load_yaml` does for files."""
+    """Refuse a NaN or infinite float anywhere in already-parsed ``data`` (a scene given
+    as a dict, as scene families are), as :func:`load_yaml` does for files."""
     todo: list[tuple[PathKey, Any]] = [((), data)]
     while todo:
         path, value = todo.pop()

@@ -58,7 +58,7 @@ def full_command(name: str) -> str:
 
 
 class _Fault(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     command: str | list[str] | None = None
     """Command(s) that can fire the fault; each kind has a default."""
@@ -195,7 +195,7 @@ class PotNoiseBurst(_Fault):
     """A burst of pot noise (power-supply spikes): pot readings fail A.1's check."""
 
     kind: Literal["pot_noise"]
-    scale: float = Field(default=20.0, gt=1.0)
+    scale: float = Field(default=20.0, gt=1.0, le=1000.0)
     duration: Duration = Field(default=2.0, gt=0.0)
     default_on: ClassVar[tuple[str, ...]] = ("camera.read_pots",)
     disables: ClassVar[tuple[str, ...]] = ("pots",)
@@ -228,9 +228,9 @@ class PotDrift(_Fault):
     """The pot constants drift further (the head stays, its pots read differently)."""
 
     kind: Literal["pot_drift"]
-    pan: Angle = 0.0
-    tilt: Angle = 0.0
-    focus: Length = 0.0
+    pan: Angle = Field(default=0.0, ge=-0.1, le=0.1)
+    tilt: Angle = Field(default=0.0, ge=-0.1, le=0.1)
+    focus: Length = Field(default=0.0, ge=-2 * INCH, le=2 * INCH)
     default_on: ClassVar[tuple[str, ...]] = COMMANDS
     disables: ClassVar[tuple[str, ...]] = ("vision",)
 
@@ -246,7 +246,7 @@ KINDS: dict[str, type[_Fault]] = {
 
 
 class FaultFile(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     seed: int | None = None
     """Seed of the probability triggers (default: the scene's seed)."""

@@ -5,7 +5,7 @@ kind of file the command reads. Each ends with exit 2 and a located one-line mes
 
 All the cases run in one child process (a hang fails them all at the timeout, which
 only catches hangs: no test here times anything); each case's peak of Python memory
-is measured with tracemalloc and the process's peak RSS with getrusage.
+is measured with tracemalloc and the process's peak RSS from /proc (VmHWM).
 """
 
 from __future__ import annotations
@@ -168,7 +168,7 @@ CASES = [
 ]
 
 RUNNER = """
-import contextlib, io, json, os, resource, sys, time, tracemalloc
+import contextlib, io, json, os, sys, time, tracemalloc
 from planexec.cli import main
 rows = json.loads(sys.argv[1])
 out = {}
@@ -184,7 +184,10 @@ for row in rows:
                       "peak_mb": tracemalloc.get_traced_memory()[1] / 2**20,
                       "seconds": time.perf_counter() - start}  # shown, never asserted
 tracemalloc.stop()
-out["maxrss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+# VmHWM is this program's own peak: ru_maxrss would keep the forking parent's (Linux
+# carries it across exec), so a big pytest process would count against the cases
+hwm = next(line for line in open("/proc/self/status") if line.startswith("VmHWM:"))
+out["maxrss_mb"] = int(hwm.split()[1]) / 1024
 print(json.dumps(out))
 """
 

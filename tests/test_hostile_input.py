@@ -147,6 +147,8 @@ CASES = [
     # deep sub-plans
     Case("validate-200-sub-plans", _chain(200), ["validate", "p0.yaml"], 2,
          "nests plan calls and loops more than 32 deep", "p32.yaml:3"),
+    Case("trace-nested-too-deep", {"t.jsonl": "[" * 100_000 + "]" * 100_000 + "\n"},
+         ["explain", "t.jsonl"], 2, "nested too deep", "t.jsonl:1"),
     Case("graph-200-sub-plans", _chain(200), ["graph", "p0.yaml"], 2,
          "more than 32 deep", "p32.yaml:3"),
     # runs that would never end: stopped by the budget

@@ -18,13 +18,12 @@ from __future__ import annotations
 import json
 import logging
 import math
-import os
-import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from planexec.errors import MissingComponentError, PlanexecError
+from planexec.fileio import write_atomic
 
 log = logging.getLogger(__name__)
 
@@ -417,22 +416,6 @@ def record_frames(folder: Path, trials: Sequence[Mapping[str, Any]], *,
             entry["pngs"] = sorted(record_dir.glob("*.png")) if record_dir.is_dir() else []
         out[t["key"]] = entry
     return out
-
-
-def write_atomic(path: Path, data: bytes, mode: int = 0o644) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder, flushed to
-    disk and renamed over it: a reader sees the old file or the new one, never half."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 __all__ = ["ATTENTION", "KINDS", "KIND_NAMES", "REPORT_NAME", "distribution", "rate",

@@ -222,6 +222,9 @@ def load_trace(path: str | Path) -> TraceFile:
                 break
             raise InputError(f"not a JSON trace line: {exc.msg}", file=str(file), line=n,
                              column=exc.colno) from None
+        except RecursionError:  # nested past Python's limit: no trace record is
+            raise InputError("not a planexec trace record (nested too deep)",
+                             file=str(file), line=n, column=1) from None
         if not isinstance(record, dict) or "kind" not in record:
             raise InputError("not a planexec trace record (no 'kind')", file=str(file),
                              line=n, column=1)

@@ -63,7 +63,7 @@ PerLength = Annotated[float, BeforeValidator(_per_length)]
 class CameraParams(BaseModel):
     """The camera model of one lens (thesis 4.2.2, 4.2.3, A.2); SI units."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     p: tuple[Length, Length, Length]
     """P1 P2 P3: intersection of the pan and tilt axes, t.c.s."""

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from planexec.errors import InputError, MissingComponentError
+from planexec.view import cli as view_cli
 
 log = logging.getLogger(__name__)
 
@@ -59,6 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "measurement (windows and found features drawn) and run.gif")
     r.add_argument("-q", "--quiet", action="store_true",
                    help="no progress lines, only the summary")
+    view_cli.add_run_flags(r)
 
     s = sub.add_parser("skills", help="list the skills plans can call")
     s.add_argument("--all", action="store_true", help="include the test-double skills")
@@ -71,6 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     e = sub.add_parser("explain", help="explain a run from its trace")
     e.add_argument("trace", metavar="TRACE")
+    view_cli.add_commands(sub)
     return p
 
 
@@ -279,11 +282,15 @@ def cmd_run(opts: argparse.Namespace) -> int:
 
         recorder = Recorder(opts.record, rig.simulator.truth.frame)
         sinks.append(recorder)
+    views = view_cli.RunViews(opts, plan, rig)
+    sinks += views.sinks
     try:
         run = run_judged(plan, rig, seed=opts.seed, policy=policy, sinks=sinks,
                          progress=progress,
-                         scene=str(opts.scene or DEFAULT_SCENE) if rig.simulator else None)
+                         scene=str(opts.scene or DEFAULT_SCENE) if rig.simulator else None,
+                         watchers=views.watchers)
     except BaseException:
+        views.stop()
         if recorder is not None:
             recorder.discard()
         raise
@@ -293,10 +300,13 @@ def cmd_run(opts: argparse.Namespace) -> int:
         _write_atomic(opts.report, json.dumps(run.data, indent=1) + "\n")
     print("\n".join(summary_lines(run.data)))
     if recorder is not None:
-        print(f"  recorded {len(recorder.pngs)} measurement pictures and run.gif in "
-              f"{opts.record}")
+        print(f"  recorded {len(recorder.pngs)} measurement pictures (each with its top-down "
+              f"view) and run.gif in {opts.record}")
+    for line in views.finish():
+        print(line)
     if opts.trace and not run.report.ok:
         print(f"  (planexec explain {opts.trace} tells why)")
+    views.linger()
     return run.report.exit_code
 
 
@@ -377,7 +387,8 @@ def cmd_explain(opts: argparse.Namespace) -> int:
 
 
 COMMANDS = {"validate": cmd_validate, "run": cmd_run, "skills": cmd_skills,
-            "schema": cmd_schema, "graph": cmd_graph, "explain": cmd_explain}
+            "schema": cmd_schema, "graph": cmd_graph, "explain": cmd_explain,
+            "view": view_cli.cmd_view, "export": view_cli.cmd_export}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -61,16 +61,42 @@ def fault_record(event: str, entry: dict[str, Any]) -> dict[str, Any]:
             "details": {k: v for k, v in entry.items() if k not in skip}}
 
 
+def _watched_trace(sinks: list[Any], watchers: Sequence[Any]) -> Any:
+    """A Trace that calls each watcher's ``after(kind, data, emit)`` once every sink has
+    the record, so a watcher's own records follow the one they note, in order (a
+    watcher's records are not watched)."""
+    from planexec.exec import Trace
+
+    class WatchedTrace(Trace):
+        watching = False
+
+        def emit(self, kind: str, **data: Any) -> None:
+            super().emit(kind, **data)
+            if self.watching:
+                return
+            self.watching = True
+            try:
+                for watcher in watchers:
+                    watcher.after(kind, data, self.emit)
+            finally:
+                self.watching = False
+
+    return WatchedTrace(sinks) if watchers else Trace(sinks)
+
+
 def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
                sinks: Sequence[Any] = (), progress: ProgressSink | None = None,
-               scene: str | None = None, settle: float | None = None) -> JudgedRun:
+               scene: str | None = None, settle: float | None = None,
+               watchers: Sequence[Any] = ()) -> JudgedRun:
     """Run ``plan`` on ``rig`` (planexec.exec.hardware.Rig) and judge it.
 
     ``sinks`` get the trace besides ``progress`` (made quiet if not given); the
     evaluator snapshots the truth before the run and after it (``settle`` seconds
-    on, default :data:`planexec.evaluator.SETTLE_TIME`).
+    on, default :data:`planexec.evaluator.SETTLE_TIME`). ``watchers`` are harness
+    observers that add records after others (planexec.view.observe.RunObserver);
+    one with a ``tap(hardware)`` method also wraps the hardware the robot gets.
     """
-    from planexec.exec import Executor, Trace
+    from planexec.exec import Executor
     from planexec.skills.calibration import learned_camera
 
     judge = None
@@ -80,14 +106,19 @@ def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
         judge = Evaluator(rig.simulator, goal_of(plan),
                           settle=SETTLE_TIME if settle is None else settle)
     progress = progress or ProgressSink()
-    trace = Trace([progress, *sinks])
+    trace = _watched_trace([progress, *sinks], watchers)
+    hardware = rig.hardware
+    for watcher in watchers:
+        tap = getattr(watcher, "tap", None)
+        if tap is not None:
+            hardware = tap(hardware)
     stop_listening = None
     if rig.simulator is not None:
         stop_listening = rig.simulator.on_fault(
             lambda event, entry: trace.emit("fault", **fault_record(event, entry)))
     wall = time.perf_counter()
     try:
-        ex = Executor(hardware=rig.hardware, world=rig.world, seed=seed, trace=trace,
+        ex = Executor(hardware=hardware, world=rig.world, seed=seed, trace=trace,
                       policy=policy, believed=rig.believed)
         report = ex.run(plan)
     finally:

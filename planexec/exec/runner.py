@@ -345,7 +345,10 @@ class Executor:
             raise failure from exc
         if step.save:
             self._save(frame, step.save, result, path)
-        emit("step_end", step=path, outcome="ok", phases=cursor.visited)
+        if result is None:
+            emit("step_end", step=path, outcome="ok", phases=cursor.visited)
+        else:  # the skill's Result, for the viewers (the saved record names it too)
+            emit("step_end", step=path, outcome="ok", phases=cursor.visited, result=result)
 
     def _as_failure(self, exc: BaseException, skill: str, phase: str) -> RobotFailure:
         if isinstance(exc, RobotFailure):

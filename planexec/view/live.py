@@ -160,6 +160,10 @@ class _Handler(BaseHTTPRequestHandler):
             with self.live._lock:
                 body = "".join(line + "\n" for line in self.live.lines)
             self._send(200, "application/x-ndjson; charset=utf-8", body.encode("utf-8"))
+        elif url.path == "/favicon.ico":  # the browser asks; there is none
+            self.send_response(204)
+            self.send_header("Content-Length", "0")
+            self.end_headers()
         else:
             self._send(404, "text/plain; charset=utf-8", b"not found\n")
 

@@ -34,7 +34,7 @@ TEMPLATE = """<!doctype html>
  <select id="speed" title="simulated seconds per second">
   <option value="1">1×</option><option value="2" selected>2×</option>
   <option value="5">5×</option><option value="10">10×</option></select>
- <input id="scrub" type="range" min="0" max="1" value="0" step="0.001"
+ <input id="scrub" type="range" min="0" max="1" value="0" step="any"
   aria-label="simulated time">
  <button id="next-failure" title="the next failure">next failure</button>
  <span id="clock"></span>

@@ -119,7 +119,7 @@ function stateAt(i) {
     status: new Map(), failedOnce: new Set(), stack: [], lastSkill: null, world: null,
     worldStart: null, worldRecs: [], failures: [], faults: [], frame: null, views: [],
     truth: null, sizes: null, handBelieved: null, opening: null, end: null, time: 0,
-    skipped: new Set(),
+    skipped: new Set(), failing: null,
     window: 0,
   };
   for (let k = 0; k <= i && k < REC.length; k++) {
@@ -130,6 +130,7 @@ function stateAt(i) {
       case "world_start": s.world = clone(r.state); s.worldStart = r.state; break;
       case "step_start": {
         s.status.set(r.step, "running");
+        s.failing = null;
         s.stack.push({ path: r.step, rec: r, at: k });
         if (r.skill) s.lastSkill = { path: r.step, start: r, end: null, at: k };
         break;
@@ -139,7 +140,11 @@ function stateAt(i) {
         if (failed) s.failedOnce.add(r.step);
         s.status.set(r.step, failed ? "failed" : (s.failedOnce.has(r.step) ? "recovered" : "ok"));
         for (let j = s.stack.length - 1; j >= 0; j--) {
-          if (s.stack[j].path === r.step) { s.stack.splice(j); break; }
+          if (s.stack[j].path === r.step) {
+            if (failed && s.stack[j].rec.skill) s.failing = s.stack[j];  // until decided and acted on
+            s.stack.splice(j);
+            break;
+          }
         }
         if (s.lastSkill && s.lastSkill.path === r.step) s.lastSkill.end = r;
         break;
@@ -296,11 +301,13 @@ function paintNow(s) {
   $("now").innerHTML = r ? '<b>' + esc(r.kind) + '</b> <span class="mono">' + esc(r.step || "") + '</span><br>' +
     esc(describe(r)) : "no records yet";
   const st = $("stack");
-  st.innerHTML = s.stack.length ? "" : '<li class="muted">nothing running</li>';
-  for (const f of s.stack) {
+  st.innerHTML = s.stack.length || s.failing ? "" : '<li class="muted">nothing running</li>';
+  const frames = s.failing ? s.stack.concat([s.failing]) : s.stack;
+  for (const f of frames) {
     const li = document.createElement("li");
     const what = f.rec.skill || (f.rec.plan ? "plan " + f.rec.plan : "loop");
-    li.textContent = f.path + "  [" + what + "]  " + shortSrc(f.rec.src);
+    li.textContent = f.path + "  [" + what + "]  " + shortSrc(f.rec.src) + (f === s.failing ? "  — failed, being handled" : "");
+    if (f === s.failing) li.className = "failing";
     st.appendChild(li);
   }
   const sk = s.lastSkill;
@@ -723,7 +730,7 @@ $("title").textContent = DATA.title;
 $("goal").textContent = DATA.goal ? "goal: " + DATA.goal : "no goal stated";
 buildTree();
 $("scrub").max = endTime();
-$("scrub").step = "0.001";
+$("scrub").step = "any";
 go(DATA.live ? REC.length - 1 : 0);
 if (DATA.live) live();
 window.planexecViewer = { records: REC, go: go, state: () => stateAt(cursor), cursor: () => cursor };

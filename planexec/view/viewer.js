@@ -428,7 +428,7 @@ function paintCamera(s) {
   const box = $("camera-view");
   box.innerHTML = "";
   if (!s.frame) {
-    box.innerHTML = '<span class="muted">' + (REC.some((r) => r.kind === "frame") ? "no window read yet" :
+    box.innerHTML = '<span class="muted">' + (DATA.live || REC.some((r) => r.kind === "frame") ? "no window read yet" :
       "no camera frames in this trace (run with --html, --serve, --record or --frames)") + '</span>';
     $("camera-caption").textContent = "";
     return;
@@ -712,6 +712,7 @@ function live() {
     noteForTree(r);
     if (nodes.size !== grew) buildTree();
     if (r.kind === "truth" || r.kind === "world_start") tableBox = null;
+    if (r.kind === "run_start") $("title").textContent = r.plan + " (seed " + r.seed + ")";
     if (r.kind === "run_end") { src.close(); state.textContent = "run over"; DATA.live = false; }
     if (!pending) {  // repaint once per animation frame, however many records came
       pending = true;

@@ -47,7 +47,7 @@ def _reader(port: int, got: list[int]) -> None:
     conn.request("GET", "/events?from=0")
     resp = conn.getresponse()
     for line in resp:
-        if line.startswith(b"data: "):
+        if line.startswith(b"data: {"):
             got.append(1)
     conn.close()
 

@@ -41,7 +41,7 @@ def _events(port: int, last_id: int | None = None, path: str = "/events") -> lis
     conn.request("GET", path, headers={} if last_id is None else {"Last-Event-ID": str(last_id)})
     body = conn.getresponse().read().decode()
     conn.close()
-    return [json.loads(line[6:]) for line in body.splitlines() if line.startswith("data: ")]
+    return [json.loads(line[6:]) for line in body.splitlines() if line.startswith("data: {")]
 
 
 def test_a_stalled_client_is_dropped_never_waited_for_and_catches_up(monkeypatch):

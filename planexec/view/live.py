@@ -206,6 +206,9 @@ class _Handler(BaseHTTPRequestHandler):
                 if line is _END:
                     break
                 n = self._event(line, n)
+            if client is None or not client.dropped:  # the run is over: say so, no retry
+                self.wfile.write(b"event: end\ndata: end\n\n")
+                self.wfile.flush()
         except (BrokenPipeError, ConnectionResetError, OSError):
             pass  # the browser went away: nothing else changes
         finally:

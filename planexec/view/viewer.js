@@ -713,16 +713,21 @@ function live() {
     if (nodes.size !== grew) buildTree();
     if (r.kind === "truth" || r.kind === "world_start") tableBox = null;
     if (r.kind === "run_start") $("title").textContent = r.plan + " (seed " + r.seed + ")";
-    if (r.kind === "run_end") { src.close(); state.textContent = "run over"; DATA.live = false; }
     if (!pending) {  // repaint once per animation frame, however many records came
       pending = true;
       requestAnimationFrame(() => {
         pending = false;
-        if (following || !DATA.live) go(following || r.kind === "run_end" ? REC.length - 1 : cursor);
+        if (following) go(REC.length - 1);
         else render();
       });
     }
   };
+  src.addEventListener("end", () => {  // the run is over and every record came
+    src.close();
+    DATA.live = false;
+    state.textContent = "run over";
+    go(following ? REC.length - 1 : cursor);
+  });
   src.onerror = () => { if (DATA.live) state.textContent = "reconnecting…"; };
   window.planexecLive = src;
 }

@@ -56,10 +56,16 @@ def test_the_replay_page_shows_the_tree_a_failure_its_route_and_that_moments_wor
     row = page.locator('#tree li[data-path="STACK/grasp/GRASP/approach"] > .row')
     assert "MOVETO" in row.inner_text() and "grasp.yaml:30" in row.inner_text()
 
-    # the arrows step through the records
+    # the arrows step through the records; play runs them in simulated time
     page.keyboard.press("ArrowRight")
     page.keyboard.press("ArrowRight")
     assert page.evaluate("planexecViewer.cursor()") == 2
+    page.select_option("#speed", "10")
+    page.click("#play")
+    page.wait_for_function("planexecViewer.cursor() > 20")
+    page.click("#play")  # pause
+    assert page.inner_text("#play").endswith("play")
+    page.keyboard.press("Home")
 
     # to the failure: GRASP's approach breaks guard rule III; its route recovers
     page.click("#next-failure")

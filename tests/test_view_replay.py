@@ -198,3 +198,25 @@ def test_record_adds_legend_labels_top_down_views_and_a_time_bar():
                              & (bottom[:, 2] < 80)).sum()))
         width = gif.size[0]
     assert bars[0] < bars[1] and bars[1] > 0.9 * width  # the bar fills with time
+
+
+def test_the_viewer_records_keep_a_seed_s_trace_the_same():
+    from task_runs import DEFAULT, PLANS, rig_for
+
+    from planexec.exec import MemorySink
+    from planexec.plan import load_plan
+    from planexec.trial import goal_of, run_judged
+    from planexec.view.observe import RunObserver
+
+    def traced() -> list[str]:
+        plan = load_plan(PLANS / "grasp.yaml")
+        rig = rig_for(DEFAULT, seed=3)
+        sink = MemorySink()
+        run_judged(plan, rig, seed=3, sinks=[sink], watchers=[
+            RunObserver(rig.world, rig.simulator, goal=goal_of(plan), frames=True)])
+        return sink.lines
+
+    first_run, second_run = traced(), traced()
+    assert first_run == second_run
+    kinds = Counter(json.loads(line)["kind"] for line in first_run)
+    assert kinds["truth"] > 3 and kinds["frame"] > 1 and kinds["window"] > 10

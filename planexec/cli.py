@@ -57,7 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--policy", metavar="FILE", help="routing policy (default: built-in)")
     r.add_argument("--record", metavar="DIR",
                    help="save the camera frames the robot looked at: one PNG per feedback "
-                        "measurement (windows and found features drawn) and run.gif")
+                        "measurement (windows and found features drawn, with a legend and "
+                        "the error against its threshold), its top-down view, and run.gif")
     r.add_argument("-q", "--quiet", action="store_true",
                    help="no progress lines, only the summary")
     view_cli.add_run_flags(r)

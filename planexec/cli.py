@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from planexec.errors import InputError, MissingComponentError
+from planexec.view import cli as view_cli
 
 log = logging.getLogger(__name__)
 
@@ -56,7 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--policy", metavar="FILE", help="routing policy (default: built-in)")
     r.add_argument("--record", metavar="DIR",
                    help="save the camera frames the robot looked at: one PNG per feedback "
-                        "measurement (windows and found features drawn) and run.gif")
+                        "measurement (windows and found features drawn, with a legend and "
+                        "the error against its threshold), its top-down view, and run.gif")
     r.add_argument("-q", "--quiet", action="store_true",
                    help="no progress lines, only the summary")
     r.add_argument("--max-steps", type=_positive_int, metavar="N",
@@ -68,6 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--max-wall-time", type=_duration, metavar="S",
                    help="stop the run safely after S seconds of real time "
                         "(default: the plan's limits, else 10 min)")
+    view_cli.add_run_flags(r)
 
     s = sub.add_parser("skills", help="list the skills plans can call")
     s.add_argument("--all", action="store_true", help="include the test-double skills")
@@ -80,6 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     e = sub.add_parser("explain", help="explain a run from its trace")
     e.add_argument("trace", metavar="TRACE")
+    view_cli.add_commands(sub)
     return p
 
 
@@ -312,6 +316,7 @@ def cmd_run(opts: argparse.Namespace) -> int:
             f"seed {opts.seed}" + (f": {goal.describe()}" if goal is not None else ""))
     sinks: list[Any] = []
     recorder = trace_file = None
+    views = view_cli.RunViews(opts, plan, rig)
     try:
         if opts.trace:
             trace_file = JsonlSink(opts.trace)
@@ -321,10 +326,13 @@ def cmd_run(opts: argparse.Namespace) -> int:
 
             recorder = Recorder(opts.record, rig.simulator.truth.frame)
             sinks.append(recorder)
+        sinks += views.sinks
         run = run_judged(plan, rig, seed=opts.seed, policy=policy, sinks=sinks,
                          progress=progress, limits=_run_limits(opts),
-                         scene=str(opts.scene or DEFAULT_SCENE) if rig.simulator else None)
+                         scene=str(opts.scene or DEFAULT_SCENE) if rig.simulator else None,
+                         watchers=views.watchers)
     except BaseException:
+        views.stop()
         if recorder is not None:
             recorder.discard()
         for sink in sinks:
@@ -341,10 +349,13 @@ def cmd_run(opts: argparse.Namespace) -> int:
             _write_atomic(opts.report, json.dumps(run.data, indent=1) + "\n")
     print("\n".join(summary_lines(run.data)))
     if recorder is not None:
-        print(f"  recorded {len(recorder.pngs)} measurement pictures and run.gif in "
-              f"{opts.record}")
+        print(f"  recorded {len(recorder.pngs)} measurement pictures (each with its top-down "
+              f"view) and run.gif in {opts.record}")
+    for line in views.finish():
+        print(line)
     if opts.trace and not run.report.ok:
         print(f"  (planexec explain {opts.trace} tells why)")
+    views.linger()
     return run.report.exit_code
 
 
@@ -423,7 +434,8 @@ def cmd_explain(opts: argparse.Namespace) -> int:
 
 
 COMMANDS = {"validate": cmd_validate, "run": cmd_run, "skills": cmd_skills,
-            "schema": cmd_schema, "graph": cmd_graph, "explain": cmd_explain}
+            "schema": cmd_schema, "graph": cmd_graph, "explain": cmd_explain,
+            "view": view_cli.cmd_view, "export": view_cli.cmd_export}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -41,12 +41,11 @@ from typing import Any
 import yaml
 
 from planexec.exec import MemorySink, Trace
-from planexec.exec.hardware import world_from_believed
 from planexec.exec.runner import Executor
 from planexec.hw.sim import Simulator
 from planexec.perception.calibration import model_disagreement
 from planexec.plan import load_plan
-from planexec.skills.base import Hardware
+from planexec.session import rig_from_simulator
 from planexec.skills.calibration import learned_camera
 from planexec.units import INCH
 
@@ -63,11 +62,10 @@ GRASP = "plan: GRASP_A\nsteps:\n  - {plan: grasp, args: {cube: A}}\n"
 
 def run(plan: Any, sim: Simulator, seed: int, **overrides: str) -> tuple[Any, Executor,
                                                                          list[dict[str, Any]]]:
-    hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock,
-                  hold=sim.step)
+    rig = rig_from_simulator(sim)
     sink = MemorySink()
-    ex = Executor(hardware=hw, world=world_from_believed(sim.believed.objects), seed=seed,
-                  trace=Trace([sink]), believed=sim.believed)
+    ex = Executor(hardware=rig.hardware, world=rig.world, seed=seed, trace=Trace([sink]),
+                  believed=rig.believed)
     return ex.run(load_plan(plan, overrides=overrides)), ex, sink.records
 
 

@@ -3,16 +3,15 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from planexec.exec import Executor
-from planexec.exec.hardware import world_from_believed
 from planexec.exec.trace import MemorySink, Trace
 from planexec.hw.sim import Simulator
 from planexec.plan.loader import load_plan
-from planexec.skills.base import Hardware
+from planexec.session import rig_from_simulator
 from planexec.world import WorldModel
 
 PLANS = Path(__file__).resolve().parents[1] / "planexec" / "data" / "plans"
@@ -70,13 +69,12 @@ def run_plan_on_sim(plan: str | Path, scene: Any, *, seed: int = 0, faults: Any 
     if not path.suffix:
         path = PLANS / f"{plan}.yaml"
     sim = Simulator.from_scene(scene, seed=seed, faults=faults)
-    hw = Hardware(arm=sim.arm, hand=hand(sim.hand) if hand else sim.hand,
-                  camera=camera(sim) if camera else sim.camera, clock=sim.clock,
-                  hold=sim.step)
-    wm = world if world is not None else world_from_believed(sim.believed.objects)
+    rig = rig_from_simulator(sim, world)
+    hw = replace(rig.hardware, hand=hand(sim.hand) if hand else sim.hand,
+                 camera=camera(sim) if camera else sim.camera)
     sink = MemorySink()
     start = {n: p.centre for n, p in sim.truth.cube_poses().items()}
-    ex = Executor(hardware=hw, world=wm, seed=seed, trace=Trace([sink]),
-                  believed=sim.believed)
+    ex = Executor(hardware=hw, world=rig.world, seed=seed, trace=Trace([sink]),
+                  believed=rig.believed)
     report = ex.run(load_plan(path, overrides=params or {}))
     return Run(report, sim, ex, sink.records, start)

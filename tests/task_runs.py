@@ -10,10 +10,9 @@ from pathlib import Path
 from typing import Any
 
 from planexec.exec import MemorySink
-from planexec.exec.hardware import Rig, world_from_believed
-from planexec.hw.sim import Simulator
+from planexec.exec.hardware import Rig
 from planexec.plan import load_plan
-from planexec.skills.base import Hardware
+from planexec.session import build_rig
 from planexec.trial import JudgedRun, run_judged
 
 DATA = Path(__file__).resolve().parents[1] / "planexec" / "data"
@@ -23,10 +22,7 @@ DEFAULT = DATA / "scenes" / "default.yaml"
 
 def rig_for(scene: Any, seed: int = 0, faults: Any = None) -> Rig:
     """A fresh simulator on ``scene`` (path or dict) and the robot's starting knowledge."""
-    sim = Simulator.from_scene(scene, seed=seed, faults=faults)
-    hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock,
-                  hold=sim.step)
-    return Rig(hw, world_from_believed(sim.believed.objects), sim.believed, sim)
+    return build_rig(scene, faults=faults, seed=seed)
 
 
 def judged(plan: str, scene: Any, seed: int = 0, faults: Any = None, *,
@@ -71,13 +67,8 @@ def two_cubes(a: tuple[str, str, str], b: tuple[str, str, str]) -> dict[str, Any
 
 
 def bench_scene(seed: int) -> dict[str, Any]:
-    """The scene bench/tasks.py draws for ``seed`` (drift up to 20 raster units, arm
-    error up to 0.6 in): a test can replay a bench trial."""
-    import importlib.util
+    """The scene bench/tasks.py draws for ``seed`` (the scene family ``default``: drift up
+    to 20 raster units, arm error up to 0.6 in): a test can replay a bench trial."""
+    from planexec.campaign.families import load_family
 
-    path = Path(__file__).resolve().parents[1] / "bench" / "tasks.py"
-    spec = importlib.util.spec_from_file_location("bench_tasks", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.draw_scene(seed)
+    return load_family("default").draw(seed).scene

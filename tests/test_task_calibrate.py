@@ -13,7 +13,6 @@ import pytest
 from sim_scenes import scene
 
 from planexec.exec import MemorySink, Trace
-from planexec.exec.hardware import world_from_believed
 from planexec.exec.runner import Executor
 from planexec.hw.geometry import table_square
 from planexec.hw.sim import Simulator
@@ -26,7 +25,7 @@ from planexec.perception.calibration import (
 from planexec.perception.camera import CameraParams
 from planexec.perception.predict import facing_finger, hand_mark_centre
 from planexec.plan import load_plan
-from planexec.skills.base import Hardware
+from planexec.session import rig_from_simulator
 from planexec.skills.calibration import (
     CLEARANCE,
     clear_positions,
@@ -66,12 +65,11 @@ class Run:
     def __init__(self, plan: Path, sim: Simulator, world: WorldModel | None = None,
                  **overrides: str) -> None:
         self.sim = sim
-        self.world = world or world_from_believed(sim.believed.objects)
-        hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock,
-                      hold=sim.step)
+        rig = rig_from_simulator(sim, world)
+        self.world = rig.world
         self.sink = MemorySink()
-        self.executor = Executor(hardware=hw, world=self.world, seed=0,
-                                 trace=Trace([self.sink]), believed=sim.believed)
+        self.executor = Executor(hardware=rig.hardware, world=self.world, seed=0,
+                                 trace=Trace([self.sink]), believed=rig.believed)
         self.report = self.executor.run(load_plan(plan, overrides=overrides))
 
     def records(self, kind: str) -> list[dict[str, Any]]:
@@ -83,7 +81,7 @@ def calibrated() -> Run:
     """calibrate.yaml (pan/tilt only) on the drifted scene, with one far square's WM2
     known beforehand as a FIND_HAND with the drifted model would have measured it."""
     sim = Simulator.from_scene(drifted_scene(), seed=0)
-    world = world_from_believed(sim.believed.objects)
+    world = rig_from_simulator(sim).world
     corner = (16 * INCH, 16 * INCH, 2 * INCH)
     with world.transaction("test", "setup"):
         world.set_square_correction(*table_square(corner[0], corner[1]),

@@ -1,0 +1,215 @@
+"""One place that turns a scene into a rig and runs one judged trial.
+
+``planexec run``, campaigns, benchmarks and tests all build the simulated hardware,
+the robot's believed models and its starting world model the same way
+(:func:`build_rig`, :func:`rig_from_simulator`), and run a plan on it judged by the
+evaluator the same way (:func:`run_trial`); so a trial a campaign ran is the trial
+``planexec run`` repeats.
+
+This module sits outside the wall: it holds the simulator for the evaluator, and
+hands the plan only the hardware protocols and the believed models.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from planexec.errors import MissingComponentError
+
+log = logging.getLogger(__name__)
+
+DATA = Path(__file__).resolve().parent / "data"
+DEFAULT_SCENE = DATA / "scenes" / "default.yaml"
+BUILTIN_PLANS = DATA / "plans"
+BUILTIN_FAULTS = DATA / "faults"
+SIM_MODULE = "planexec.hw.sim"
+
+SceneRef = str | Path | Mapping[str, Any]
+"""A scene: a file path, a bundled scene's name (``stacked``) or a parsed dict."""
+
+
+def _bundled(ref: str | Path, folder: Path) -> str:
+    """``ref`` if such a file exists, else the bundled file of that name in ``folder``
+    (``stack.yaml``, ``plans/stack.yaml`` or ``stack``), else ``ref`` unchanged (the
+    loader then reports it missing, located)."""
+    if Path(ref).exists():
+        return str(ref)
+    name = Path(ref).name
+    for cand in (name, f"{name}.yaml", f"{name}.yml"):
+        p = folder / cand
+        if p.is_file():
+            log.info("%s is not here; using the bundled %s", ref, p)
+            return str(p)
+    return str(ref)
+
+
+def find_plan_file(ref: str | Path) -> str:
+    """The plan file ``ref`` names: the path as given if it exists, else the bundled
+    plan of that name (``stack.yaml``, ``plans/stack.yaml`` or ``stack`` typed anywhere)."""
+    return _bundled(ref, BUILTIN_PLANS)
+
+
+def find_scene_file(ref: str | Path | None) -> str | None:
+    """The scene file ``ref`` names (a bundled scene by name when no such file exists)."""
+    return None if ref is None else _bundled(ref, DEFAULT_SCENE.parent)
+
+
+def find_fault_file(ref: str | Path | None) -> str | None:
+    """The fault file ``ref`` names (a bundled fault file by name when no such file exists)."""
+    return None if ref is None else _bundled(ref, BUILTIN_FAULTS)
+
+
+def simulator_class() -> Any:
+    """The simulator class, or MissingComponentError saying what is not built."""
+    try:
+        module = importlib.import_module(SIM_MODULE)
+        cls = getattr(module, "Simulator", None)
+    except ImportError as exc:
+        raise MissingComponentError(
+            f"the DART simulation ({SIM_MODULE}) cannot be imported ({exc}); run with "
+            "--hardware none to use test doubles") from None
+    if cls is None or not hasattr(cls, "from_scene"):
+        raise MissingComponentError(
+            f"the DART simulation is not built yet: {SIM_MODULE}.Simulator.from_scene is "
+            "missing; run with --hardware none to use test doubles")
+    return cls
+
+
+def rig_from_simulator(sim: Any, world: Any = None, *, believed: Any = None) -> Any:
+    """The rig a plan runs on in ``sim``: the hardware protocols (nothing else of the
+    simulator), the believed models and the world model built from the robot's own
+    scene analysis (thesis 5.1.6) unless ``world`` is given."""
+    from planexec.exec.hardware import Rig, world_from_believed
+    from planexec.skills.base import Hardware
+
+    believed = sim.believed if believed is None else believed
+    hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock,
+                  hold=sim.step)
+    if world is None:
+        world = world_from_believed(believed.objects)
+    return Rig(hw, world, believed, sim)
+
+
+def build_rig(scene: SceneRef | None = None, *, faults: str | Path | Mapping[str, Any] | None
+              = None, seed: int = 0, world_state: str | Path | None = None,
+              hardware: str = "sim") -> Any:
+    """A fresh rig on ``scene`` (default: the bundled default scene) with ``faults``.
+
+    ``hardware="none"`` gives the test doubles (no scene, no faults). ``world_state``,
+    when it names an existing file, brings what an earlier run learned (5.1.5): the
+    square corrections and h.t.c. of objects still in place, and a calibrated camera
+    model saved beside it (planexec.memory); the rig's ``memory`` keeps it.
+    """
+    from planexec import memory
+    from planexec.world import WorldModel
+
+    mem = memory.load(str(world_state)) if world_state is not None else None
+    if hardware == "none":
+        if scene is not None or faults is not None:
+            raise MissingComponentError("--scene and --faults need the simulator "
+                                        "(--hardware sim)")
+        from planexec.exec.hardware import Rig
+        from planexec.skills.testing import fake_hardware
+
+        return Rig(fake_hardware(), mem.world if mem is not None else WorldModel.empty())
+    if isinstance(scene, str | Path):
+        scene = find_scene_file(scene)
+    if isinstance(faults, str | Path):
+        faults = find_fault_file(faults)
+    sim = simulator_class().from_scene(scene if scene is not None else DEFAULT_SCENE,
+                                       seed=seed, faults=faults)
+    believed = sim.believed
+    if mem is not None and mem.camera is not None:  # a calibrated model from before
+        believed = memory.with_camera(believed, mem.camera, sim.camera.read_pots())
+    rig = rig_from_simulator(sim, believed=believed)
+    if mem is not None:  # 5.1.5: keep the corrections and h.t.c. an earlier run learned
+        with rig.world.transaction("run", "start"):
+            taken = memory.adopt(rig.world, mem.world)
+        log.info("adopted from %s: square corrections and the h.t.c. of %s", world_state,
+                 ", ".join(taken) or "no object")
+    rig.memory = mem  # type: ignore[attr-defined]
+    return rig
+
+
+@dataclass
+class TrialRun:
+    """One judged trial: the report dict, and what produced it."""
+
+    data: dict[str, Any]
+    """The run's report (what ``planexec run --report`` writes)."""
+    judged: Any
+    """planexec.trial.JudgedRun: the executor's report, the verdict, ``shared``."""
+    rig: Any
+    """The rig it ran on (its ``simulator`` holds the truth the evaluator read)."""
+    plan: Any
+    """The loaded plan (with its parameter values)."""
+    params: dict[str, str] = field(default_factory=dict)
+    """The ``-p`` values the plan ran with (given ones and those a family drew)."""
+
+
+def param_text(value: Any) -> str:
+    """A parameter value as ``-p name=value`` would type it (floats exactly: repr)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def run_trial(plan: str | Path | Any, *, scene: SceneRef | None = None,
+              family: str | Path | Any = None, scene_seed: int | None = None,
+              faults: str | Path | Mapping[str, Any] | None = None, seed: int = 0,
+              params: Mapping[str, Any] | None = None, policy: Any = None,
+              world_state: str | Path | None = None, hardware: str = "sim",
+              library_dirs: Sequence[str | Path] = (), sinks: Sequence[Any] = (),
+              progress: Any = None, attach: Callable[[Any], Sequence[Any]] | None = None,
+              scene_label: str | None = None) -> TrialRun:
+    """Run ``plan`` once on a fresh rig, judged by the evaluator; return the report.
+
+    ``plan`` is a file, a bundled plan's name or a loaded plan (then ``params`` and
+    ``library_dirs`` are not used). The scene is ``scene`` (a file, a bundled name or a
+    dict) or drawn from ``family`` (a family name, file or
+    :class:`~planexec.campaign.families.Family`) with ``scene_seed`` (default ``seed``);
+    a family also draws the plan parameters it defines for this plan, which ``params``
+    override. ``attach(rig)`` returns more trace sinks once the rig exists (a frame
+    recorder needs the simulator). ``scene_label`` names the scene in the report
+    (default: the file). Everything else is as for ``planexec run``.
+    """
+    from planexec.plan import load_plan
+    from planexec.trial import run_judged
+
+    given = {k: param_text(v) for k, v in (params or {}).items()}
+    if family is not None:
+        from planexec.campaign.families import load_family
+
+        fam = load_family(family) if isinstance(family, str | Path) else family
+        draw = fam.draw(seed if scene_seed is None else scene_seed)
+        scene = draw.scene
+        if not isinstance(plan, str | Path):
+            raise TypeError("a family draws plan parameters: give the plan as a file or name")
+        path = find_plan_file(plan)
+        drawn = draw.params_for(load_plan(path, library_dirs, require_params=False))
+        given = {**drawn, **given}
+    if isinstance(plan, str | Path):
+        loaded = load_plan(find_plan_file(plan), library_dirs, overrides=given)
+    else:
+        loaded = plan
+    rig = build_rig(scene, faults=faults, seed=seed, world_state=world_state,
+                    hardware=hardware)
+    more = list(attach(rig)) if attach is not None else []
+    if scene_label is None and rig.simulator is not None:
+        scene_label = (str(find_scene_file(scene)) if isinstance(scene, str | Path)
+                       else "<scene dict>" if scene is not None else str(DEFAULT_SCENE))
+    judged = run_judged(loaded, rig, seed=seed, policy=policy, sinks=[*sinks, *more],
+                        progress=progress, scene=scene_label)
+    return TrialRun(judged.data, judged, rig, loaded, given)
+
+
+__all__ = ["BUILTIN_PLANS", "DEFAULT_SCENE", "TrialRun", "build_rig", "find_fault_file",
+           "find_plan_file", "find_scene_file", "param_text", "rig_from_simulator",
+           "run_trial", "simulator_class"]

@@ -17,157 +17,95 @@ every success, median loops <= 2, a STACK run < 10 s wall.
 
 Run: python bench/tasks.py [--trials N | --quick] [--plans grasp,place,stack]
      [--workers 2] [--seed S] [--plan-dir DIR]
-     [--max-error 0.6] [--max-drift 20]
+     [--max-error 0.6] [--max-drift 20] [--out DIR]
+
+The trials are a campaign (planexec.campaign) over the scene family ``default``
+(scenes/families/default.yaml: the scenes, GRASP's cube and PLACE's target, drawn per
+seed); ``--out DIR`` keeps its folder for ``planexec campaign report DIR``.
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
 import json
-import math
-import multiprocessing as mp
 import statistics
 import sys
+import tempfile
 import time
-from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
 
-from planexec.units import INCH, parse_quantity
+from planexec.campaign.families import LengthRange, NumberRange, load_family
+from planexec.campaign.runner import run_campaign
+from planexec.campaign.spec import campaign_from_data
+from planexec.units import INCH
+from planexec.yamlio import Marks
 
 DATA = Path(__file__).resolve().parents[1] / "planexec" / "data"
-SCENE = DATA / "scenes" / "default.yaml"
 PLANS = DATA / "plans"
-
-RASTER_ANGLE = 1.0 / (600.0 * 2.0)
-"""About one raster unit of image motion as a pan or tilt angle (rad): 1 / (KX F) for
-the 2 in lens and 600 samples per inch."""
-SIZES = {"A": 1.25 * INCH, "B": 1.50 * INCH}
+MAX_ERROR, MAX_DRIFT = 0.6, 20.0
+"""The family ``default``'s largest coordination error (in) and pot drift (raster units)."""
 
 
-@cache
-def _default_scene() -> dict[str, Any]:
-    return yaml.safe_load(SCENE.read_text(encoding="utf-8"))
+def family_ref(max_error: float, max_drift: float, folder: Path) -> str:
+    """The scene family to draw from: ``default`` itself, or a copy with the largest
+    coordination error and drift changed (written into ``folder``)."""
+    if (max_error, max_drift) == (MAX_ERROR, MAX_DRIFT):
+        return "default"
+    base = load_family("default")
+    spec = base.spec.model_copy(update={
+        "family": f"default-error{max_error:g}in-drift{max_drift:g}",
+        "base": str(DATA / "scenes" / "default.yaml"),
+        "arm": base.spec.arm.model_copy(update={
+            "error_field": LengthRange(lo=0.0, hi=max_error, unit=INCH)}),
+        "camera": base.spec.camera.model_copy(update={
+            "drift": NumberRange(lo=0.0, hi=max_drift)})})
+    path = folder / "family.yaml"
+    path.write_text(yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False),
+                    encoding="utf-8")
+    return str(path)
 
 
-def _positions(rng: np.random.Generator) -> list[tuple[float, float, float]]:
-    """Centres and yaws of A and B in front of the camera, far enough apart that the
-    fingers fit between them (rule V's clearance and a little more)."""
-    while True:
-        pts = [(rng.uniform(-4.0, 4.0) * INCH, rng.uniform(-2.0, 3.0) * INCH,
-                math.radians(rng.uniform(-40.0, 40.0))) for _ in SIZES]
-        if math.dist(pts[0][:2], pts[1][:2]) > 3.2 * INCH:
-            return pts
+def bench_rows(trials: list[dict[str, Any]], folder: Path) -> list[dict[str, Any]]:
+    """One row per trial in the bench's terms (from the store and each kept report)."""
+    rows = []
+    for t in trials:
+        task = Path(t["plan"]).stem
+        if t["status"] in ("crash", "timeout"):
+            rows.append({"task": task, "seed": t["seed"], "outcome": "crash",
+                         "status": t["status"], "root": f"{t['status']} {t['root_message']}"
+                         [:60], "failed_step": None, "why": t["root_message"],
+                         "wall_s": t["wall_s"], "loops": [], "error_in": None})
+            continue
+        data = json.loads((folder / t["report_path"]).read_text(encoding="utf-8"))
+        truth = data.get("truth") or {}
+        rows.append({"task": task, "seed": t["seed"], "outcome": data.get("outcome"),
+                     "status": data["status"], "why": data.get("outcome_reason"),
+                     "root": (data.get("chain") or [{}])[0].get("code"),
+                     "failed_step": data.get("failed_step"),
+                     "wall_s": data["times"]["wall_s"], "sim_s": data["times"]["sim_s"],
+                     "loops": [r["iterations"] for r in data.get("loop_runs", [])],
+                     "error_in": t["true_error_in"],
+                     "absolute_in": (max(abs(e) for e in truth["absolute_error_in"])
+                                     if truth.get("absolute_error_in") else None)})
+    return rows
 
 
-def draw_scene(seed: int, max_error: float = 0.6 * INCH, max_drift: float = 20.0
-               ) -> dict[str, Any]:
-    """The default scene with this trial's perturbations (a fresh dict, SI numbers):
-    coordination error field up to ``max_error`` (m), pot drift up to ``max_drift``
-    raster units."""
-    rng = np.random.default_rng(seed)
-    data = copy.deepcopy(_default_scene())
-    data["seed"] = seed
-    for obj, (x, y, yaw) in zip(data["objects"], _positions(rng), strict=True):
-        obj["position"] = [x, y]
-        obj["yaw"] = yaw
-    data["arm"]["error_field"]["max"] = float(rng.uniform(0.0, 1.0)) * max_error
-    data["arm"]["error_field"]["seed"] = int(rng.integers(1 << 30))
-    data["arm"]["repeatability"] = float(rng.uniform(0.03, 0.05)) * INCH
-    units = float(rng.uniform(0.0, 1.0)) * max_drift
-    angle = float(rng.uniform(0.0, 2.0 * math.pi))
-    drift = data["camera"]["drift"]
-    drift["pan_pot_offset"] = units * RASTER_ANGLE * math.cos(angle)
-    drift["tilt_pot_offset"] = units * RASTER_ANGLE * math.sin(angle)
-    return data
-
-
-def _place_target(scene: dict[str, Any], rng: np.random.Generator) -> tuple[float, float]:
-    """A free table point for PLACE: clear of both cubes (the moved one is still there
-    when CHECK_EMPTY looks) by more than rule V's clearance, and not where a cube's top
-    seen from the camera falls on the table plane (up to ~3 in behind it), which a look
-    at the place could not tell from a cube lying there."""
-    head = scene["camera"].get("true", scene["camera"].get(True))  # YAML 1.1 reads true: as True
-    cam = head["model"]["p"]
-    cx, cy = (float(parse_quantity(v, "length")) for v in cam[:2])
-    behind = []
-    for o in scene["objects"]:
-        ox, oy = o["position"]
-        d = math.hypot(ox - cx, oy - cy)
-        behind += [(ox + k * (ox - cx) / d * INCH, oy + k * (oy - cy) / d * INCH)
-                   for k in (0.0, 1.0, 2.0, 3.0)]
-    for _ in range(10000):
-        x, y = rng.uniform(-6.0, 6.0) * INCH, rng.uniform(-3.0, 3.0) * INCH
-        if all(math.dist((x, y), p) > 3.2 * INCH for p in behind):
-            return float(x), float(y)
-    raise RuntimeError("no free place for PLACE on this scene")
-
-
-def _param(plan: Any, *names: str) -> str | None:
-    return next((n for n in names if n in plan.params), None)
-
-
-def trial_args(task: str, plan: Any, scene: dict[str, Any], seed: int) -> dict[str, Any]:
-    """Parameter overrides for one trial (typed values)."""
-    rng = np.random.default_rng([seed, 7])
-    out: dict[str, Any] = {}
-    if task == "grasp":
-        cube = str(rng.choice(sorted(SIZES)))
-        name = _param(plan, "cube", "object")
-        if name:
-            out[name] = cube
-    elif task == "place":
-        name = _param(plan, "cube", "object")
-        cube = "A"
-        if name:
-            out[name] = cube
-        x, y = _place_target(scene, rng)
-        for names, v in ((("x", "at_x", "target_x"), x), (("y", "at_y", "target_y"), y)):
-            pname = _param(plan, *names)
-            if pname:
-                out[pname] = v
-    return out
-
-
-def run_trial(job: tuple[str, int, str, float, float]) -> dict[str, Any]:
-    """One judged run of ``task`` (the plan in folder ``plans``) on the scene drawn
-    from ``seed`` (with the largest coordination error and drift)."""
-    task, seed, plans, max_error, max_drift = job
-    from planexec.cli import make_rig
-    from planexec.plan import load_plan
-    from planexec.trial import run_judged
-
-    path = Path(plans) / f"{task}.yaml"
-    scene = draw_scene(seed, max_error, max_drift)
-    t0 = time.perf_counter()
-    try:
-        plan = load_plan(path)
-        args = trial_args(task, plan, scene, seed)
-        if args:
-            plan = load_plan(path, overrides=args)
-        rig = make_rig("sim", scene=scene, seed=seed)  # type: ignore[arg-type]
-        run = run_judged(plan, rig, seed=seed)
-    except Exception as exc:  # a crash is a result too: report it, do not lose the bench
-        return {"task": task, "seed": seed, "outcome": "crash", "status": "crash",
-                "root": f"crash {type(exc).__name__}", "failed_step": None,
-                "why": f"{type(exc).__name__}: {exc}", "wall_s": time.perf_counter() - t0,
-                "loops": [], "error_in": None}
-    data = run.data
-    truth = data.get("truth") or {}
-    err = truth.get("final_error_in")
-    return {"task": task, "seed": seed, "outcome": data.get("outcome"),
-            "status": data["status"], "why": data.get("outcome_reason"),
-            "root": (data.get("chain") or [{}])[0].get("code"),
-            "failed_step": data.get("failed_step"),
-            "wall_s": data["times"]["wall_s"], "sim_s": data["times"]["sim_s"],
-            "loops": [r["iterations"] for r in data.get("loop_runs", [])],
-            "error_in": max(abs(e) for e in err) if err else None,
-            "absolute_in": (max(abs(e) for e in truth["absolute_error_in"])
-                            if truth.get("absolute_error_in") else None)}
+def run_bench(tasks: list[str], plans: Path, seeds: range, workers: int, max_error: float,
+              max_drift: float, out: Path, work: Path) -> list[dict[str, Any]]:
+    """The bench as a campaign into ``out``: every plan on the family's scene of every
+    seed (``work``: a scratch folder)."""
+    data = {"campaign": "bench-tasks", "plans": [str(plans / f"{t}.yaml") for t in tasks],
+            "scenes": [{"family": family_ref(max_error, max_drift, work)}],
+            "seeds": {"range": [seeds.start, seeds.stop]}, "workers": workers,
+            "keep": {"reports": "all", "traces": "none"}}
+    loaded = campaign_from_data(data, Marks("bench/tasks.py"), Path.cwd(),
+                                default_name="bench-tasks")
+    result = run_campaign(loaded, out=out)
+    return bench_rows(result.trials(), out)
 
 
 def _stats(values: list[float]) -> dict[str, float | None]:
@@ -238,12 +176,15 @@ def main() -> None:
                     help="comma-separated bundled plans (default grasp,place,stack)")
     ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     ap.add_argument("--seed", type=int, default=1000, help="first trial's seed")
-    ap.add_argument("--max-error", type=float, default=0.6,
+    ap.add_argument("--max-error", type=float, default=MAX_ERROR,
                     help="largest coordination error drawn, inches (default 0.6)")
-    ap.add_argument("--max-drift", type=float, default=20.0,
+    ap.add_argument("--max-drift", type=float, default=MAX_DRIFT,
                     help="largest pot drift drawn, raster units (default 20)")
     ap.add_argument("--plan-dir", default=str(PLANS),
                     help="folder of the plans (default: the bundled plans)")
+    ap.add_argument("--out", metavar="DIR",
+                    help="keep the campaign folder here (planexec campaign report DIR reads "
+                         "it; default: a temporary folder)")
     opts = ap.parse_args()
     n = 10 if opts.quick else opts.trials
     tasks = [t.strip() for t in opts.plans.split(",") if t.strip()]
@@ -252,23 +193,11 @@ def main() -> None:
     for t in missing:
         print(f"skipping {t}: no plan {plans / t}.yaml", file=sys.stderr)
     tasks = [t for t in tasks if t not in missing]
-    from planexec.plan import load_plan
-
-    for t in tasks:  # a plan that does not load is one message, not N crashed trials
-        load_plan(plans / f"{t}.yaml")
-    jobs = [(t, opts.seed + i, str(plans), opts.max_error * INCH, opts.max_drift)
-            for t in tasks for i in range(n)]
     t0 = time.perf_counter()
-    ctx = mp.get_context("fork")
-    rows: list[dict[str, Any]] = []
-    with ctx.Pool(max(1, opts.workers)) as pool:
-        for i, row in enumerate(pool.imap_unordered(run_trial, jobs, chunksize=1), 1):
-            rows.append(row)
-            if row["outcome"] != "a":
-                print(f"[{i}/{len(jobs)}] {row['task']} seed {row['seed']}: "
-                      f"({row['outcome']}) {row['why']}", file=sys.stderr)
-            elif i % 20 == 0:
-                print(f"[{i}/{len(jobs)}] ...", file=sys.stderr)
+    with tempfile.TemporaryDirectory(prefix="planexec-bench-") as tmp:
+        out_dir = Path(opts.out) if opts.out else Path(tmp) / "campaign"
+        rows = run_bench(tasks, plans, range(opts.seed, opts.seed + n), opts.workers,
+                         opts.max_error, opts.max_drift, out_dir, Path(tmp))
     out: dict[str, Any] = {}
     for t in tasks:
         out[t.upper()] = summarise(sorted((r for r in rows if r["task"] == t),

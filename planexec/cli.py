@@ -17,6 +17,13 @@ from pathlib import Path
 from typing import Any
 
 from planexec.errors import InputError, MissingComponentError
+from planexec.session import (
+    BUILTIN_PLANS,
+    DEFAULT_SCENE,
+    find_plan_file,
+    find_scene_file,
+)
+from planexec.session import simulator_class as _simulator_class
 
 log = logging.getLogger(__name__)
 
@@ -71,6 +78,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     e = sub.add_parser("explain", help="explain a run from its trace")
     e.add_argument("trace", metavar="TRACE")
+
+    from planexec.campaign import cli as campaign_cli
+
+    campaign_cli.add_parser(sub)
     return p
 
 
@@ -111,64 +122,13 @@ def _overrides(items: Sequence[str]) -> dict[str, str]:
     return out
 
 
-SIM_MODULE = "planexec.hw.sim"
-DEFAULT_SCENE = Path(__file__).resolve().parent / "data" / "scenes" / "default.yaml"
-BUILTIN_PLANS = Path(__file__).resolve().parent / "data" / "plans"
-
-
-def _simulator_class() -> Any:
-    """The simulator class, or MissingComponentError saying what is not built."""
-    try:
-        module = importlib.import_module(SIM_MODULE)
-        cls = getattr(module, "Simulator", None)
-    except ImportError as exc:
-        raise MissingComponentError(
-            f"the DART simulation ({SIM_MODULE}) cannot be imported ({exc}); run with "
-            "--hardware none to use test doubles") from None
-    if cls is None or not hasattr(cls, "from_scene"):
-        raise MissingComponentError(
-            f"the DART simulation is not built yet: {SIM_MODULE}.Simulator.from_scene is "
-            "missing; run with --hardware none to use test doubles")
-    return cls
-
-
 def make_rig(kind: str, *, scene: str | dict[str, Any] | None = None,
              faults: str | None = None, seed: int = 0, world_state: str | None = None) -> Any:
-    """The hardware, believed models and starting world model for ``planexec run``.
+    """The rig of ``planexec run`` (:func:`planexec.session.build_rig`): the CLI, not
+    the executor, touches the simulator (the wall)."""
+    from planexec.session import build_rig
 
-    The CLI, not the executor, touches the simulator (the wall). ``world_state``,
-    when it names an existing file, brings what an earlier run learned (5.1.5): the
-    square corrections and h.t.c. of objects still in place, and a calibrated camera
-    model saved beside it (planexec.memory).
-    """
-    from planexec import memory
-    from planexec.exec.hardware import Rig, world_from_believed
-    from planexec.skills.base import Hardware
-    from planexec.world import WorldModel
-
-    mem = memory.load(world_state)
-    if kind == "none":
-        if scene is not None or faults is not None:
-            raise MissingComponentError("--scene and --faults need the simulator "
-                                        "(--hardware sim)")
-        from planexec.skills.testing import fake_hardware
-
-        return Rig(fake_hardware(), mem.world if mem is not None else WorldModel.empty())
-    sim = _simulator_class().from_scene(scene or DEFAULT_SCENE, seed=seed, faults=faults)
-    hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock,
-                  hold=sim.step)
-    believed = sim.believed
-    if mem is not None and mem.camera is not None:  # a calibrated model from before
-        believed = memory.with_camera(believed, mem.camera, sim.camera.read_pots())
-    world = world_from_believed(believed.objects)
-    if mem is not None:  # 5.1.5: keep the corrections and h.t.c. an earlier run learned
-        with world.transaction("run", "start"):
-            taken = memory.adopt(world, mem.world)
-        log.info("adopted from %s: square corrections and the h.t.c. of %s", world_state,
-                 ", ".join(taken) or "no object")
-    rig = Rig(hw, world, believed, sim)
-    rig.memory = mem  # type: ignore[attr-defined]
-    return rig
+    return build_rig(scene, faults=faults, seed=seed, world_state=world_state, hardware=kind)
 
 
 def save_memory(world_state: str, rig: Any, shared: dict[str, Any]) -> None:
@@ -225,33 +185,11 @@ def _unknown_skills(path: str) -> list[str]:
     return sorted(set(names))
 
 
-def find_plan_file(ref: str) -> str:
-    """The plan file ``ref`` names: the path as given if it exists, else the bundled
-    plan of that name (``stack.yaml``, ``plans/stack.yaml`` or ``stack`` typed anywhere)."""
-    return _bundled(ref, BUILTIN_PLANS)
-
-
-def find_scene_file(ref: str | None) -> str | None:
-    """The scene file ``ref`` names (a bundled scene by name when no such file exists)."""
-    return None if ref is None else _bundled(ref, DEFAULT_SCENE.parent)
-
-
-def _bundled(ref: str, folder: Path) -> str:
-    if Path(ref).exists():
-        return ref
-    name = Path(ref).name
-    for cand in (name, f"{name}.yaml", f"{name}.yml"):
-        p = folder / cand
-        if p.is_file():
-            log.info("%s is not here; using the bundled %s", ref, p)
-            return str(p)
-    return ref
-
-
 def cmd_run(opts: argparse.Namespace) -> int:
     from planexec.exec import JsonlSink, load_policy
     from planexec.progress import ProgressSink, summary_lines
-    from planexec.trial import goal_of, run_judged
+    from planexec.session import run_trial
+    from planexec.trial import goal_of
 
     opts.plan = find_plan_file(opts.plan)
     opts.scene = find_scene_file(opts.scene)
@@ -261,32 +199,36 @@ def cmd_run(opts: argparse.Namespace) -> int:
     policy = load_policy(opts.policy)
     if opts.record and opts.hardware != "sim":
         raise MissingComponentError("--record needs the simulator (--hardware sim)")
-    rig = make_rig(opts.hardware, scene=opts.scene, faults=opts.faults, seed=opts.seed,
-                   world_state=opts.world_state)
     say = None if opts.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
     progress = ProgressSink(say)
-    if say is not None:
-        goal = goal_of(plan)
-        where = (Path(opts.scene or DEFAULT_SCENE).name if rig.simulator is not None
-                 else "test doubles")
-        bundled = Path(opts.plan).resolve().parent == BUILTIN_PLANS
-        say(f"{plan.name} ({'bundled ' if bundled else ''}{Path(opts.plan).name}) on {where}, "
-            f"seed {opts.seed}" + (f": {goal.describe()}" if goal is not None else ""))
     sinks: list[Any] = [JsonlSink(opts.trace)] if opts.trace else []
-    recorder = None
-    if opts.record:
-        from planexec.recording import Recorder
+    recorders: list[Any] = []
 
-        recorder = Recorder(opts.record, rig.simulator.truth.frame)
-        sinks.append(recorder)
+    def attach(rig: Any) -> list[Any]:  # the rig is built: say what runs, record frames
+        if say is not None:
+            goal = goal_of(plan)
+            where = (Path(opts.scene or DEFAULT_SCENE).name if rig.simulator is not None
+                     else "test doubles")
+            bundled = Path(opts.plan).resolve().parent == BUILTIN_PLANS
+            say(f"{plan.name} ({'bundled ' if bundled else ''}{Path(opts.plan).name}) on "
+                f"{where}, seed {opts.seed}"
+                + (f": {goal.describe()}" if goal is not None else ""))
+        if opts.record:
+            from planexec.recording import Recorder
+
+            recorders.append(Recorder(opts.record, rig.simulator.truth.frame))
+        return recorders
+
     try:
-        run = run_judged(plan, rig, seed=opts.seed, policy=policy, sinks=sinks,
-                         progress=progress,
-                         scene=str(opts.scene or DEFAULT_SCENE) if rig.simulator else None)
+        trial = run_trial(plan, scene=opts.scene, faults=opts.faults, seed=opts.seed,
+                          world_state=opts.world_state, hardware=opts.hardware,
+                          policy=policy, sinks=sinks, progress=progress, attach=attach)
     except BaseException:
-        if recorder is not None:
+        for recorder in recorders:
             recorder.discard()
         raise
+    run, rig = trial.judged, trial.rig
+    recorder = recorders[0] if recorders else None
     if opts.world_state:
         save_memory(opts.world_state, rig, run.shared)
     if opts.report:
@@ -376,8 +318,15 @@ def cmd_explain(opts: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_campaign(opts: argparse.Namespace) -> int:
+    from planexec.campaign import cli as campaign_cli
+
+    return campaign_cli.command(opts)
+
+
 COMMANDS = {"validate": cmd_validate, "run": cmd_run, "skills": cmd_skills,
-            "schema": cmd_schema, "graph": cmd_graph, "explain": cmd_explain}
+            "schema": cmd_schema, "graph": cmd_graph, "explain": cmd_explain,
+            "campaign": cmd_campaign}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

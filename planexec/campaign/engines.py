@@ -1,0 +1,259 @@
+"""Where trials run: a local pool of worker processes, or a Ray cluster.
+
+Both take trial jobs and yield ``(job, result)`` as trials finish, in whatever order
+they finish; the caller (the process that owns the store) commits each at once. A
+trial that runs past its timeout is stopped and comes back as a ``timeout`` row, a
+worker that dies as a ``crash`` row: the campaign goes on.
+
+The local pool keeps one worker process per slot (imports paid once per worker), each
+started fresh (``spawn``: no state of the parent, no threads of a progress bar);
+a worker dies with its parent (Linux: PR_SET_PDEATHSIG), so a killed campaign leaves
+no orphan running trials.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import signal
+import time
+from collections import deque
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+from planexec.campaign.spec import TrialJob
+from planexec.campaign.worker import Result, failed_row
+from planexec.errors import MissingComponentError
+
+log = logging.getLogger(__name__)
+
+
+class Engine(Protocol):
+    def run(self, jobs: Iterable[TrialJob]) -> Iterator[tuple[TrialJob, Result]]: ...
+
+    def close(self) -> None: ...
+
+
+def default_workers() -> int:
+    """The cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+# ------------------------------------------------------------------ local pool
+
+
+def _die_with_parent() -> None:
+    """Ask Linux to SIGKILL this process when its parent dies (no orphan trials)."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def _worker_main(conn: Any, parent: int) -> None:
+    """A worker process: run the jobs the parent sends until it sends None."""
+    _die_with_parent()
+    if os.getppid() != parent:  # the parent died before the line above took effect
+        os._exit(0)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    from planexec.campaign.worker import execute, warm_up
+
+    warm_up()
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return
+        if job is None:
+            return
+        try:
+            conn.send(execute(job))
+        except (BrokenPipeError, OSError):
+            return
+
+
+@dataclass
+class _Slot:
+    proc: Any
+    conn: Any
+    job: TrialJob | None = None
+    started: float = 0.0
+
+
+class LocalPool:
+    """``workers`` processes on this machine."""
+
+    def __init__(self, workers: int | None = None) -> None:
+        import multiprocessing as mp
+
+        self.workers = workers or default_workers()
+        self._ctx = mp.get_context("spawn")
+        self._slots: list[_Slot] = []
+
+    def _start(self) -> _Slot:
+        parent_end, child_end = self._ctx.Pipe(duplex=True)
+        proc = self._ctx.Process(target=_worker_main, args=(child_end, os.getpid()),
+                                 daemon=True, name="planexec-trial")
+        proc.start()
+        child_end.close()
+        return _Slot(proc, parent_end)
+
+    def _stop(self, slot: _Slot) -> None:
+        if slot.proc.is_alive():
+            slot.proc.kill()
+        slot.proc.join(5.0)
+        slot.conn.close()
+
+    def run(self, jobs: Iterable[TrialJob]) -> Iterator[tuple[TrialJob, Result]]:
+        from multiprocessing.connection import wait
+
+        pending = deque(jobs)
+        while len(self._slots) < min(self.workers, len(pending)):
+            self._slots.append(self._start())
+        while pending or any(s.job is not None for s in self._slots):
+            for i, slot in enumerate(self._slots):
+                if slot.job is None and pending:
+                    if not slot.proc.is_alive():
+                        self._stop(slot)
+                        slot = self._slots[i] = self._start()
+                    slot.job, slot.started = pending.popleft(), time.monotonic()
+                    slot.conn.send(slot.job)
+            busy = [s for s in self._slots if s.job is not None]
+            now = time.monotonic()
+            nearest = min(s.started + s.job.timeout for s in busy if s.job is not None)
+            ready = wait([s.conn for s in busy] + [s.proc.sentinel for s in busy],
+                         timeout=max(0.0, nearest - now))
+            for i, slot in enumerate(self._slots):
+                job = slot.job
+                if job is None:
+                    continue
+                wall = time.monotonic() - slot.started
+                if slot.conn in ready:
+                    try:
+                        result = slot.conn.recv()
+                    except (EOFError, OSError):
+                        result = None
+                    if result is not None:
+                        slot.job = None
+                        yield job, result
+                        continue
+                if slot.conn in ready or slot.proc.sentinel in ready:
+                    slot.proc.join(1.0)
+                    code = slot.proc.exitcode
+                    why = (f"the worker process was killed by signal {-code}" if code and
+                           code < 0 else f"the worker process exited ({code})")
+                    self._replace(i)
+                    yield job, {"row": failed_row(job, "crash", why, wall), "files": {}}
+                elif wall >= job.timeout:
+                    log.warning("trial %s ran past its timeout (%.0f s): stopped", job.key,
+                                job.timeout)
+                    self._replace(i)
+                    yield job, {"row": failed_row(job, "timeout", f"no result after "
+                                                  f"{job.timeout:g} s (stopped)", wall),
+                                "files": {}}
+
+    def _replace(self, i: int) -> None:
+        self._stop(self._slots[i])
+        self._slots[i] = self._start()
+
+    def close(self) -> None:
+        for slot in self._slots:
+            if slot.job is None and slot.proc.is_alive():
+                with contextlib.suppress(OSError):
+                    slot.conn.send(None)
+        for slot in self._slots:
+            slot.proc.join(0.5 if slot.job is None else 0.0)
+            self._stop(slot)
+        self._slots = []
+
+
+# ------------------------------------------------------------------ Ray
+
+
+def _ray() -> Any:
+    try:
+        import ray
+    except ImportError:
+        raise MissingComponentError("--engine ray needs Ray: pip install 'planexec[ray]'"
+                                    ) from None
+    return ray
+
+
+def _ray_execute(job: TrialJob) -> Result:
+    from planexec.campaign.worker import execute
+
+    return execute(job)
+
+
+class RayEngine:
+    """Trials as Ray tasks (one CPU each) on the cluster at ``address`` (default: a
+    local Ray started here, or the one ``ray.init`` already connected to); at most
+    ``workers`` (default: the cluster's CPUs) in flight, results as they finish."""
+
+    def __init__(self, workers: int | None = None, address: str | None = None) -> None:
+        self._ray = ray = _ray()
+        self._started = False
+        if not ray.is_initialized():
+            import sys
+
+            # the workers import planexec as this process does (a checkout on PYTHONPATH)
+            env = {"env_vars": {"PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}}
+            ray.init(address=address, include_dashboard=False, log_to_driver=False,
+                     runtime_env=env if address is None else None)
+            self._started = True
+        cpus = int(ray.cluster_resources().get("CPU", 1))
+        self.workers = workers or max(1, cpus)
+        self._task = ray.remote(num_cpus=1, max_retries=0)(_ray_execute)
+
+    def run(self, jobs: Iterable[TrialJob]) -> Iterator[tuple[TrialJob, Result]]:
+        ray = self._ray
+        pending = deque(jobs)
+        flying: dict[Any, tuple[TrialJob, float]] = {}
+        while pending or flying:
+            while pending and len(flying) < self.workers:
+                job = pending.popleft()
+                flying[self._task.remote(job)] = (job, time.monotonic())
+            now = time.monotonic()
+            nearest = min(t + j.timeout for j, t in flying.values())
+            done, _ = ray.wait(list(flying), num_returns=1, timeout=max(0.0, nearest - now))
+            for ref in done:
+                job, started = flying.pop(ref)
+                try:
+                    yield job, ray.get(ref)
+                except Exception as exc:  # the task's worker died, or Ray failed it
+                    why = f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+                    yield job, {"row": failed_row(job, "crash", why,
+                                                  time.monotonic() - started), "files": {}}
+            now = time.monotonic()
+            for ref, (job, started) in list(flying.items()):
+                if now - started >= job.timeout:
+                    ray.cancel(ref, force=True)
+                    flying.pop(ref)
+                    yield job, {"row": failed_row(job, "timeout", f"no result after "
+                                                  f"{job.timeout:g} s (cancelled)",
+                                                  now - started), "files": {}}
+
+    def close(self) -> None:
+        if self._started:
+            self._ray.shutdown()
+
+
+def make_engine(kind: str, *, workers: int | None = None, address: str | None = None
+                ) -> Engine:
+    """The engine ``--engine`` names."""
+    if kind == "ray":
+        return RayEngine(workers, address)
+    if address is not None:
+        raise MissingComponentError("--address is for --engine ray")
+    return LocalPool(workers)
+
+
+__all__ = ["Engine", "LocalPool", "RayEngine", "default_workers", "make_engine"]

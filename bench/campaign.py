@@ -11,8 +11,10 @@ scene and report files, progress off) at 1 and 2 workers, each from the call to 
 alike. ``overhead_pct``: ``vs_bare_loop`` the campaign at 1 worker
 against the bare loop; ``in_campaign`` the campaign at 1 worker against the sum of its
 own trials' times (measured in the worker, so side by side with the machinery however
-busy the machine is). ``estimate``: 10,000 trials here at 2 workers, and the core-hours
-they cost anywhere (a Ray cluster of N machines of C cores: core-hours / (N C)).
+busy the machine is); ``machinery_ms_per_trial`` the same without the workers' start-up
+(``worker_startup_s``, once per round). ``estimate``: 10,000 trials here at 2 workers,
+and the core-hours they cost anywhere (a Ray cluster of N machines of C cores:
+core-hours / (N C)).
 ``same_results``: the two campaigns' rows agree (every column but times and paths).
 
 Run: python bench/campaign.py [--trials 200] [--seed 2000] [--plan stack] [--rounds 4]
@@ -128,6 +130,7 @@ def main() -> None:
         "scaling_2_over_1": round(one_s / two_s, 3),
         "overhead_pct": {"vs_bare_loop": round((one_s - bare) / bare * 100.0, 2),
                          "in_campaign": round((one_s - in_trials) / in_trials * 100.0, 2)},
+        "machinery_ms_per_trial": round((one_s - rounds * startup - in_trials) / n * 1e3, 1),
         "worker_startup_s": round(startup, 2),
         "trial_s": {"mean": round(per_trial, 3),
                     "median_in_campaign": round(statistics.median(r["wall_s"] for r in one),

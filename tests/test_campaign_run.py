@@ -107,9 +107,16 @@ def test_the_rerun_command_repeats_the_trial_exactly(short, tmp_path):
 
 
 def _children(pid: int) -> list[int]:
-    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True,
-                         text=True)
-    return [int(p) for p in out.stdout.split()]
+    """The processes whose parent is ``pid`` (Linux /proc)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
 
 
 def _wait_rows(folder: Path, n: int, proc: subprocess.Popen, limit: float = 120.0) -> None:
@@ -193,3 +200,30 @@ def test_a_trial_that_raises_is_a_crash_row_with_its_traceback(tmp_path):
     assert row["status"] == "crash" and row["outcome"] is None
     assert "not found" in row["outcome_reason"]
     assert "Traceback" in result["files"][f"trials/{job.key}/crash.txt"]
+
+
+def test_progress_is_a_live_bar_on_a_terminal_one_line_per_tenth_elsewhere():
+    from planexec.campaign.monitor import Progress
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    rows = [{"status": "succeeded", "outcome": "a", "plan": "STACK", "seed": i}
+            for i in range(99)]
+    rows.append({"status": "crash", "outcome": None, "plan": "STACK", "seed": 99,
+                 "outcome_reason": "crash: ValueError: boom"})
+    shown = {}
+    for name, stream, quiet in (("tty", Terminal(), False), ("log", io.StringIO(), False),
+                                ("quiet", io.StringIO(), True)):
+        progress = Progress(100, stream=stream, quiet=quiet)
+        for row in rows:
+            progress.update(row)
+        progress.close()
+        shown[name] = stream.getvalue()
+    assert "100/100" in shown["tty"] and "a 99" in shown["tty"] and "crash 1" in shown["tty"]
+    assert "(crash) STACK seed 99: crash: ValueError: boom" in shown["tty"]
+    lines = shown["log"].splitlines()
+    assert len(lines) == 11 and lines[-1].startswith("[100/100] a 99 b 0 c 0 d 0 e 0 crash 1")
+    assert "eta" in lines[0] and "trials/min" in lines[0]
+    assert shown["quiet"] == ""

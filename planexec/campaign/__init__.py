@@ -1,4 +1,7 @@
-"""Campaigns: many seeded, judged trials over scene families and faults (issue: campaigns).
+"""Campaigns: many seeded, judged trials over scene families and fault sets.
 
-Nothing heavy is imported here; see :mod:`planexec.campaign.store` for the results store.
+``spec`` reads campaign files, ``families`` draws scenes, ``worker`` runs one trial,
+``engines`` runs many (a local process pool, or Ray), ``runner`` runs, resumes and
+reruns campaigns into a folder, ``store`` keeps the results (docs/campaigns.md).
+Nothing heavy is imported here.
 """

@@ -67,7 +67,7 @@ def add_parser(sub: Any) -> None:
 
 
 def _engine_flags(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--workers", type=int, metavar="N",
+    p.add_argument("--workers", type=_workers, metavar="N",
                    help="trials at a time (default: the campaign's, else the cores)")
     p.add_argument("--engine", choices=("local", "ray"),
                    help="local: processes on this machine (default); ray: a Ray cluster")
@@ -199,6 +199,13 @@ def cmd_schema(opts: argparse.Namespace) -> int:
 
     print(json.dumps(campaign_schema(), indent=2))
     return EXIT_OK
+
+
+def _workers(value: str) -> int:
+    n = int(value)
+    if n < 1:
+        raise argparse.ArgumentTypeError("at least 1")
+    return n
 
 
 COMMANDS = {"run": cmd_run, "resume": cmd_resume, "report": cmd_report,

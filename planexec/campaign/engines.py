@@ -58,6 +58,12 @@ def _die_with_parent() -> None:
         pass
 
 
+READY = "ready"
+"""What a worker sends once its imports are done (its trials' clocks start after)."""
+START_FAILURES = 3
+"""Worker processes that die while starting, one after another, before a campaign stops."""
+
+
 def _worker_main(conn: Any, parent: int) -> None:
     """A worker process: run the jobs the parent sends until it sends None."""
     _die_with_parent()
@@ -67,23 +73,22 @@ def _worker_main(conn: Any, parent: int) -> None:
     from planexec.campaign.worker import execute, warm_up
 
     warm_up()
-    while True:
-        try:
+    try:
+        conn.send(READY)
+        while True:
             job = conn.recv()
-        except (EOFError, OSError):
-            return
-        if job is None:
-            return
-        try:
+            if job is None:
+                return
             conn.send(execute(job))
-        except (BrokenPipeError, OSError):
-            return
+    except (EOFError, OSError):  # the parent is gone
+        return
 
 
 @dataclass
 class _Slot:
     proc: Any
     conn: Any
+    ready: bool = False
     job: TrialJob | None = None
     started: float = 0.0
 
@@ -97,6 +102,7 @@ class LocalPool:
         self.workers = workers or default_workers()
         self._ctx = mp.get_context("spawn")
         self._slots: list[_Slot] = []
+        self._start_failures = 0
 
     def _start(self) -> _Slot:
         parent_end, child_end = self._ctx.Pipe(duplex=True)
@@ -112,6 +118,16 @@ class LocalPool:
         slot.proc.join(5.0)
         slot.conn.close()
 
+    def _replace(self, i: int) -> None:
+        self._stop(self._slots[i])
+        self._slots[i] = self._start()
+
+    def _death(self, slot: _Slot) -> str:
+        slot.proc.join(1.0)
+        code = slot.proc.exitcode
+        return (f"the worker process was killed by signal {-code}" if code and code < 0
+                else f"the worker process exited ({code})")
+
     def run(self, jobs: Iterable[TrialJob]) -> Iterator[tuple[TrialJob, Result]]:
         from multiprocessing.connection import wait
 
@@ -120,18 +136,21 @@ class LocalPool:
             self._slots.append(self._start())
         while pending or any(s.job is not None for s in self._slots):
             for i, slot in enumerate(self._slots):
-                if slot.job is None and pending:
-                    if not slot.proc.is_alive():
-                        self._stop(slot)
-                        slot = self._slots[i] = self._start()
+                if slot.ready and slot.job is None and pending:
+                    if not slot.proc.is_alive():  # died idle: a fresh one takes the job
+                        self._replace(i)
+                        continue
                     slot.job, slot.started = pending.popleft(), time.monotonic()
                     slot.conn.send(slot.job)
-            busy = [s for s in self._slots if s.job is not None]
-            now = time.monotonic()
-            nearest = min(s.started + s.job.timeout for s in busy if s.job is not None)
-            ready = wait([s.conn for s in busy] + [s.proc.sentinel for s in busy],
-                         timeout=max(0.0, nearest - now))
+            watched = [s for s in self._slots if s.job is not None or not s.ready]
+            deadlines = [s.started + s.job.timeout for s in watched if s.job is not None]
+            timeout = max(0.0, min(deadlines) - time.monotonic()) if deadlines else None
+            ready = wait([s.conn for s in watched] + [s.proc.sentinel for s in watched],
+                         timeout=timeout)
             for i, slot in enumerate(self._slots):
+                if not slot.ready:
+                    self._starting(i, slot, ready)
+                    continue
                 job = slot.job
                 if job is None:
                     continue
@@ -146,10 +165,7 @@ class LocalPool:
                         yield job, result
                         continue
                 if slot.conn in ready or slot.proc.sentinel in ready:
-                    slot.proc.join(1.0)
-                    code = slot.proc.exitcode
-                    why = (f"the worker process was killed by signal {-code}" if code and
-                           code < 0 else f"the worker process exited ({code})")
+                    why = self._death(slot)
                     self._replace(i)
                     yield job, {"row": failed_row(job, "crash", why, wall), "files": {}}
                 elif wall >= job.timeout:
@@ -160,17 +176,32 @@ class LocalPool:
                                                   f"{job.timeout:g} s (stopped)", wall),
                                 "files": {}}
 
-    def _replace(self, i: int) -> None:
-        self._stop(self._slots[i])
-        self._slots[i] = self._start()
+    def _starting(self, i: int, slot: _Slot, ready: list[Any]) -> None:
+        """A worker still importing: ready now, or dead (started again, a few times)."""
+        if slot.conn in ready:
+            try:
+                slot.ready = slot.conn.recv() == READY
+            except (EOFError, OSError):
+                slot.ready = False
+            if slot.ready:
+                self._start_failures = 0
+                return
+        elif slot.proc.sentinel not in ready:
+            return
+        why = self._death(slot)
+        self._start_failures += 1
+        if self._start_failures >= START_FAILURES:
+            raise RuntimeError(f"worker processes die while starting ({why}); "
+                               "planexec run of one trial shows why")
+        self._replace(i)
 
     def close(self) -> None:
         for slot in self._slots:
-            if slot.job is None and slot.proc.is_alive():
+            if slot.job is None and slot.ready and slot.proc.is_alive():
                 with contextlib.suppress(OSError):
                     slot.conn.send(None)
         for slot in self._slots:
-            slot.proc.join(0.5 if slot.job is None else 0.0)
+            slot.proc.join(0.5 if slot.job is None and slot.ready else 0.0)
             self._stop(slot)
         self._slots = []
 
@@ -202,12 +233,17 @@ class RayEngine:
         self._ray = ray = _ray()
         self._started = False
         if not ray.is_initialized():
-            import sys
+            from pathlib import Path
 
-            # the workers import planexec as this process does (a checkout on PYTHONPATH)
-            env = {"env_vars": {"PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}}
+            import planexec
+
+            # a local Ray's workers import this planexec, even from a checkout
+            here = str(Path(planexec.__file__).resolve().parents[1])
+            path = os.pathsep.join(p for p in (here, os.environ.get("PYTHONPATH")) if p)
             ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                     runtime_env=env if address is None else None)
+                     logging_level=logging.WARNING,
+                     runtime_env={"env_vars": {"PYTHONPATH": path}} if address is None
+                     else None)
             self._started = True
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.workers = workers or max(1, cpus)

@@ -32,7 +32,7 @@ from planexec.yamlio import Marks, load_yaml, validation_error
 BUNDLED = Path(__file__).resolve().parents[1] / "data" / "scenes" / "families"
 RASTER_ANGLE = 1.0 / (600.0 * 2.0)
 """About one raster unit of image motion as a pan or tilt angle (rad): 1 / (KX F) for
-the 2 in lens and 600 samples per inch (thesis 4.3)."""
+the 2 in lens and a raster cell of about 1/600 in (thesis appendix B)."""
 TRIES = 10000
 """Draws of a position before a family gives up finding a free one."""
 TASK_STREAM = 7

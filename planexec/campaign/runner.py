@@ -79,6 +79,14 @@ def write_file(folder: Path, rel: str, text: str) -> None:
         raise
 
 
+def _sweep(folder: Path) -> None:
+    """Remove the temporary files a killed campaign may have left (``.NAME.xxxx``)."""
+    for sub in ("scenes", "faults", "trials", "trials/*"):
+        for tmp in folder.glob(f"{sub}/.*"):
+            if tmp.is_file():
+                tmp.unlink(missing_ok=True)
+
+
 def new_folder(name: str, out: str | Path | None) -> Path:
     """``out`` (which must hold no campaign yet), or a new folder under ./campaigns/."""
     if out is not None:
@@ -168,15 +176,29 @@ def _counts(rows: Iterable[Mapping[str, Any]]) -> dict[str, int]:
     return out
 
 
-def run_campaign(campaign: str | Path | LoadedCampaign, *, out: str | Path | None = None,
-                 workers: int | None = None, engine: str | None = None,
-                 address: str | None = None, quiet: bool = False) -> CampaignResult:
-    """Run a campaign file (or a loaded campaign) into ``out`` (default: a new folder
-    under ./campaigns/); ``workers``, ``engine``, ``address`` override the file's."""
+def run_campaign(campaign: str | Path | Mapping[str, Any] | LoadedCampaign, *,
+                 out: str | Path | None = None, workers: int | None = None,
+                 engine: str | None = None, address: str | None = None,
+                 quiet: bool = False) -> CampaignResult:
+    """Run a campaign file (a path, the file's contents as a dict, or a loaded campaign)
+    into ``out`` (default: a new folder under ./campaigns/); ``workers``, ``engine``,
+    ``address`` override the campaign's."""
     from planexec import __version__
 
-    loaded = campaign if isinstance(campaign, LoadedCampaign) else load_campaign(campaign)
+    if isinstance(campaign, Mapping):
+        from planexec.campaign.spec import campaign_from_data
+        from planexec.yamlio import Marks
+
+        loaded = campaign_from_data(dict(campaign), Marks("<campaign dict>"), Path.cwd(),
+                                    default_name="campaign")
+    elif isinstance(campaign, LoadedCampaign):
+        loaded = campaign
+    else:
+        loaded = load_campaign(campaign)
     folder = new_folder(loaded.name, out)
+    if folder.is_dir() and any(folder.iterdir()) and not (folder / DB_NAME).exists():
+        raise CampaignError("this folder is not empty and holds no campaign: use another "
+                            "--out", file=str(folder))
     with Store.open(folder, write=True) as store:
         if store.meta() is not None or store.count():
             raise CampaignError("this folder already holds a campaign: planexec campaign "
@@ -218,6 +240,7 @@ def resume_campaign(folder: str | Path, *, workers: int | None = None,
         if meta.version != __version__:
             log.warning("%s was started by planexec %s, this is %s", root, meta.version,
                         __version__)
+        _sweep(root)
         jobs = expand(meta.spec, meta.campaign_id, root)
         rows = store.trials()
         if retry:

@@ -121,7 +121,8 @@ def _max_abs(values: Any) -> float | None:
 def base_row(job: TrialJob) -> dict[str, Any]:
     """The columns that say which trial it is."""
     return {"key": job.key, "idx": job.idx, "campaign_id": job.campaign_id, "plan": job.plan,
-            "params": dict(job.params), "scene": job.scene, "family": job.family,
+            "params": dict(job.params), "scene": job.scene_file if job.scene else None,
+            "family": job.family,
             "scene_seed": job.scene_seed, "faults": job.faults, "fault_spec": job.fault_spec,
             "seed": job.seed}
 

@@ -27,11 +27,18 @@ Result = dict[str, Any]
 
 
 def warm_up() -> None:
-    """Import what every trial needs, once per worker process."""
+    """Pay once per worker process what a first trial would: imports (DART, OpenCV, the
+    skills), the bundled plans and policy, a first simulated world."""
     import planexec.evaluator  # noqa: F401
-    import planexec.hw.sim  # noqa: F401
-    import planexec.session  # noqa: F401
     import planexec.trial  # noqa: F401
+    from planexec.exec import load_policy
+    from planexec.plan import load_plan
+    from planexec.session import BUILTIN_PLANS, build_rig
+
+    load_policy(None)
+    for plan in sorted(BUILTIN_PLANS.glob("*.yaml")):
+        load_plan(plan, require_params=False)
+    build_rig(None, seed=0)
 
 
 @cache

@@ -156,3 +156,12 @@ def test_family_mistakes_are_located_in_the_family_file(tmp_path, text, where, m
         load_family(path)
     assert str(info.value).startswith(f"{path.resolve()}:{where}: "), str(info.value)
     assert message in str(info.value)
+
+
+def test_ray_without_its_extra_is_one_line_before_anything_runs(tmp_path, monkeypatch):
+    monkeypatch.setitem(__import__("sys").modules, "ray", None)  # import ray fails
+    code, _, err = _run("campaign", "run", "stack", "--trials", "2", "--engine", "ray",
+                        "--out", str(tmp_path / "o"))
+    assert code == 2
+    assert err == "planexec: --engine ray needs Ray: pip install 'planexec[ray]'\n"
+    assert not (tmp_path / "o").exists()

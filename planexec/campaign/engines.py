@@ -218,9 +218,17 @@ def _ray() -> Any:
     return ray
 
 
-def _ray_execute(job: TrialJob) -> Result:
-    from planexec.campaign.worker import execute
+_warm = False
 
+
+def _ray_execute(job: TrialJob) -> Result:
+    """A trial in a Ray worker (which warms up at its first, as a local worker would)."""
+    global _warm
+    from planexec.campaign.worker import execute, warm_up
+
+    if not _warm:
+        warm_up()
+        _warm = True
     return execute(job)
 
 
@@ -282,14 +290,21 @@ class RayEngine:
             self._ray.shutdown()
 
 
+def check_engine(kind: str, address: str | None = None) -> None:
+    """Refuse, before anything runs, an engine that cannot be had."""
+    if kind == "ray":
+        _ray()
+    elif address is not None:
+        raise MissingComponentError("--address is for --engine ray")
+
+
 def make_engine(kind: str, *, workers: int | None = None, address: str | None = None
                 ) -> Engine:
     """The engine ``--engine`` names."""
+    check_engine(kind, address)
     if kind == "ray":
         return RayEngine(workers, address)
-    if address is not None:
-        raise MissingComponentError("--address is for --engine ray")
     return LocalPool(workers)
 
 
-__all__ = ["Engine", "LocalPool", "RayEngine", "default_workers", "make_engine"]
+__all__ = ["Engine", "LocalPool", "RayEngine", "check_engine", "default_workers", "make_engine"]

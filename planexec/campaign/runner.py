@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from planexec.campaign.engines import make_engine
+from planexec.campaign.engines import check_engine, make_engine
 from planexec.campaign.monitor import Progress, kind_of
 from planexec.campaign.spec import LoadedCampaign, TrialJob, expand, load_campaign
 from planexec.campaign.store import DB_NAME, CampaignMeta, Store, rows_frame
@@ -195,6 +195,9 @@ def run_campaign(campaign: str | Path | Mapping[str, Any] | LoadedCampaign, *,
         loaded = campaign
     else:
         loaded = load_campaign(campaign)
+    prepared = json.loads(json.dumps(loaded.prepared))  # exactly what resume reads
+    kind, n, addr = _engine_options(prepared, engine, workers, address)
+    check_engine(kind, addr)
     folder = new_folder(loaded.name, out)
     if folder.is_dir() and any(folder.iterdir()) and not (folder / DB_NAME).exists():
         raise CampaignError("this folder is not empty and holds no campaign: use another "
@@ -210,12 +213,10 @@ def run_campaign(campaign: str | Path | Mapping[str, Any] | LoadedCampaign, *,
             write_file(folder, rel, text)
         if loaded.text is not None:
             write_file(folder, "campaign.yaml", loaded.text)
-        prepared = json.loads(json.dumps(loaded.prepared))  # exactly what resume reads
         jobs = expand(prepared, campaign_id, folder)
         store.set_meta(CampaignMeta(campaign_id, prepared,
                                     stamp.isoformat(timespec="seconds"), __version__,
                                     len(jobs)))
-        kind, n, addr = _engine_options(prepared, engine, workers, address)
         ran, counts = _execute(store, folder, jobs, total=len(jobs), done=0, counts={},
                                engine=kind, workers=n, address=addr, quiet=quiet)
     return CampaignResult(folder, campaign_id, len(jobs), ran, counts)
@@ -229,6 +230,8 @@ def resume_campaign(folder: str | Path, *, workers: int | None = None,
     from planexec import __version__
 
     root = Path(folder)
+    if engine is not None or address is not None:
+        check_engine(engine or "local", address)
     if not (root / DB_NAME).is_file():
         raise CampaignError(f"no campaign here ({DB_NAME} missing)", file=str(root))
     with Store.open(root, write=True) as store:

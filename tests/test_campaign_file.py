@@ -47,7 +47,10 @@ def _run(*argv: str) -> tuple[int, str, str]:
      "    triggers: [{occurrence: 1}, {ocurrence: 2}]\n", "5:34", "ocurrence: unknown key"),
     ("plans: [stack]\nseeds: 2\nfaults:\n  - templates: [{kind: arm_stop, at_fraction: 2}]\n",
      "4:47", "at_fraction: Input should be less than 1"),
-    ("plans: [stack, stack]\nseeds: 2\n", "1:16", "listed twice"),
+    ("plans: [stack, stack]\nseeds: 2\n", "1:16", "plan stack (with these parameters) is "
+     "listed twice"),
+    ("plans: [stack]\nseeds: 2\nfaults: [none, transient_arm_stop, null]\n", "3:36",
+     "fault set none is listed twice"),
     ("plans: [stack]\nseeds: 2\nengine: spark\n", "3:9", "engine"),
 ])
 def test_a_mistake_is_one_located_line_and_exit_2(tmp_path, text, where, message):

@@ -403,7 +403,7 @@ class _Preparer:
             raise self._fail(exc.message, "plans", i, "params") from None
         bundled = Path(path).resolve().parent == BUILTIN_PLANS
         return {"ref": entry.plan, "path": str(Path(path).resolve()), "params": params,
-                "bundled": bundled}
+                "bundled": bundled, "entry": i}
 
     def _scene(self, i: int, entry: SceneEntry) -> dict[str, Any]:
         from planexec.hw.sim.scene import load_scene
@@ -420,7 +420,8 @@ class _Preparer:
             except InputError as exc:
                 raise self._fail(exc.message, *at) from None
             family = load_family(path)
-            return {"family": family.name, "data": family.to_json(), "ref": entry.family}
+            return {"family": family.name, "data": family.to_json(), "ref": entry.family,
+                    "entry": i}
         assert entry.file is not None
         path = self._path(entry.file)
         if not Path(path).is_file():
@@ -433,7 +434,8 @@ class _Preparer:
         rel = f"{SCENES}/{_safe(name)}.yaml"
         text = read_text(path, CampaignError, "scene file")
         self.files[rel] = text
-        return {"name": name, "file": rel, "text": text, "source": str(Path(path).resolve())}
+        return {"name": name, "file": rel, "text": text, "source": str(Path(path).resolve()),
+                "entry": i}
 
     def _faults(self, i: int, entry: FaultEntry | None) -> list[dict[str, Any]]:
         from planexec.hw.sim.faults import load_faults
@@ -441,7 +443,7 @@ class _Preparer:
         from planexec.yamlio import read_text
 
         if entry is None:
-            return [{"name": None}]
+            return [{"name": None, "entry": i}]
         at = ("faults", i, "file" if entry.file else "templates")
         if entry.file is not None:
             path = self._path(entry.file)
@@ -455,7 +457,7 @@ class _Preparer:
             name = entry.name or Path(entry.file).stem
             rel = f"{FAULTS}/{_safe(name)}.yaml"
             self.files[rel] = read_text(path, CampaignError, "fault file")
-            return [{"name": name, "file": rel, "spec": data}]
+            return [{"name": name, "file": rel, "spec": data, "entry": i}]
         import yaml
 
         out = []
@@ -474,7 +476,7 @@ class _Preparer:
                 rel = f"{FAULTS}/{_safe(name)}.yaml"
                 self.files[rel] = (f"# campaign fault set {name}\n"
                                    + yaml.safe_dump(spec, sort_keys=False))
-                out.append({"name": name, "file": rel, "spec": spec})
+                out.append({"name": name, "file": rel, "spec": spec, "entry": i})
         return out
 
     def _check_fault(self, spec: dict[str, Any], i: int, template: tuple[int, dict],
@@ -501,23 +503,20 @@ class _Preparer:
                              f"{'unknown key' if unknown else msg}", *at, key=unknown) from None
 
     def _unique(self, prepared: dict[str, Any]) -> None:
-        for what, items, key in (("plan", prepared["plans"], lambda p: (p["ref"],
-                                  tuple(sorted(p["params"].items())))),
-                                 ("scene", prepared["scenes"], lambda s: s.get("name")
-                                  or f"family {s['family']}"),
-                                 ("fault set", prepared["fault_sets"], lambda f: f["name"])):
+        """Every plan (with its parameters), scene and fault set once."""
+        checks = (
+            ("plans", prepared["plans"], lambda p: (p["ref"], tuple(sorted(p["params"].items()))),
+             lambda p: f"plan {p['ref']} (with these parameters)"),
+            ("scenes", prepared["scenes"], lambda s: s.get("name") or ("family", s["family"]),
+             lambda s: f"scene {s['name']}" if "name" in s else f"family {s['family']}"),
+            ("faults", prepared["fault_sets"], lambda f: f["name"],
+             lambda f: f"fault set {f['name'] or 'none'}"))
+        for where, items, key, label in checks:
             seen: set[Any] = set()
-            for n, item in enumerate(items):
-                k = key(item)
-                if k in seen:
-                    where = {"plan": "plans", "scene": "scenes", "fault set": "faults"}[what]
-                    raise self._fail(f"{what} {k if isinstance(k, str) else k[0]!s} is listed "
-                                     "twice (give it other parameters or a name)",
-                                     where, n if what != "fault set" else 0)
-                seen.add(k)
-        files = [s["file"] for s in prepared["scenes"] if "file" in s]
-        if len(set(files)) != len(files):
-            raise self._fail("two scene files have the same name", "scenes")
+            for item in items:
+                if key(item) in seen:
+                    raise self._fail(f"{label(item)} is listed twice", where, item["entry"])
+                seen.add(key(item))
 
 
 def _trigger_text(trigger: Mapping[str, Any]) -> str:

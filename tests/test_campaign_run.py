@@ -106,6 +106,20 @@ def test_the_rerun_command_repeats_the_trial_exactly(short, tmp_path):
     assert code == (0 if row["status"] == "succeeded" else 1)
 
 
+def test_rerun_trial_repeats_a_stored_trial_recording_its_frames(short, tmp_path):
+    from planexec.campaign.runner import rerun_trial
+
+    with Store.open(short["folder"]) as store:
+        row = store.trials()[-1]
+    data = rerun_trial(short["folder"], row["key"][:8], record_dir=tmp_path / "frames")
+    kept = json.loads((short["folder"] / row["report_path"]).read_text(encoding="utf-8"))
+    for report in (data, kept):
+        report["times"].pop("wall_s")
+    assert data == kept
+    assert (tmp_path / "frames" / "run.gif").is_file()
+    assert list((tmp_path / "frames").glob("measurement_*.png"))
+
+
 def _children(pid: int) -> list[int]:
     """The processes whose parent is ``pid`` (Linux /proc)."""
     out = []

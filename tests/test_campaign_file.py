@@ -168,3 +168,14 @@ def test_ray_without_its_extra_is_one_line_before_anything_runs(tmp_path, monkey
     assert code == 2
     assert err == "planexec: --engine ray needs Ray: pip install 'planexec[ray]'\n"
     assert not (tmp_path / "o").exists()
+
+
+def test_the_documented_family_loads_and_draws_valid_scenes(tmp_path):
+    from planexec.hw.sim.scene import load_scene
+
+    readme = (Path(__file__).resolve().parents[1] / "scenes" / "README.md").read_text("utf-8")
+    section = readme.split("# Scene families", 1)[1]
+    example = section.split("```yaml\n", 1)[1].split("```", 1)[0]
+    family = load_family(_write(tmp_path, "wide.yaml", example))
+    for seed in range(3):
+        load_scene(family.draw(seed).scene)

@@ -136,6 +136,9 @@ def main() -> None:
                     "median_in_campaign": round(statistics.median(r["wall_s"] for r in one),
                                                 3)},
         "outcomes": kinds,
+        "not_a": [{"seed": r["seed"], "outcome": r["outcome"] or r["status"],
+                   "why": (r["outcome_reason"] or "")[:120]} for r in two
+                  if r["outcome"] != "a"][:10],
         "same_results": same,
         "estimate": {"10000_trials_here_2_workers_h": round(10000 / n * two_s / 3600.0, 2),
                      "10000_trials_core_h": round(10000 * per_trial / 3600.0, 2)},

@@ -27,9 +27,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from camera_rig import cube, head_config, make_params, sim_camera  # noqa: E402
 
+from planexec.geometry import camera as cm  # noqa: E402
 from planexec.hw.sim.render import RenderBox, polygon_coverage, render_frame  # noqa: E402
 from planexec.hw.window import Clips, Window  # noqa: E402
-from planexec.perception import camera as cm  # noqa: E402
 from planexec.units import INCH  # noqa: E402
 
 

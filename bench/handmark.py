@@ -41,10 +41,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from eye_doubles import DEFAULT_SCENE, sim_cube_views  # noqa: E402
 
 from planexec.errors import FeatureNotFound  # noqa: E402
-from planexec.hw.protocols import HandPose  # noqa: E402
+from planexec.geometry import camera as cm  # noqa: E402
+from planexec.geometry.frames import HandPose  # noqa: E402
 from planexec.hw.sim import Simulator  # noqa: E402
 from planexec.hw.window import Window  # noqa: E402
-from planexec.perception import camera as cm  # noqa: E402
 from planexec.perception.autofocus import ModuleFocusDrive, autofocus  # noqa: E402
 from planexec.perception.camera_module import CameraModule  # noqa: E402
 from planexec.perception.edges import locate_cube_corner, predict_cube_edges  # noqa: E402

@@ -22,7 +22,7 @@ import statistics
 import time
 from pathlib import Path
 
-from planexec.hw.protocols import HandPose
+from planexec.geometry.frames import HandPose
 from planexec.hw.sim.render import render_frame
 from planexec.hw.sim.scene import load_scene
 from planexec.hw.sim.simulator import Simulator

@@ -32,8 +32,10 @@ from typing import Any
 
 import numpy as np
 
+from planexec.geometry.table import TABLE_HALF
 from planexec.plan.goal import GoalSpec
 from planexec.units import INCH
+from planexec.world.guards import CLEARANCE_MARGIN
 
 log = logging.getLogger(__name__)
 
@@ -45,8 +47,6 @@ TILTED = 0.02
 """A cube tilted more than this (rad) has fallen or leans."""
 DISTURBED = 0.05 * INCH
 """A cube not moved by the task but displaced more than this was disturbed."""
-CLEARANCE_MARGIN = 0.5 * INCH
-"""Rule V's margin (planexec.world.guards), for judging whether a place is truly taken."""
 
 
 class Outcome(StrEnum):
@@ -163,7 +163,7 @@ def camera_frame_point(sim: Any, believed: Any, x: float, y: float) -> tuple[flo
     its pots give, then back-projected through the TRUE camera at the true head onto
     the table. With a perfect camera model it is (x, y) itself.
     """
-    from planexec.perception import camera as cm
+    from planexec.geometry import camera as cm
 
     true = sim.truth.camera_params()
     pan, tilt, foc = sim.truth.camera_head()
@@ -443,10 +443,6 @@ def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot, moving: str | 
                    for p in places):
                 return True
     return False
-
-
-TABLE_HALF = 20.0 * INCH
-"""The table spans x, y in [-20 in, 20 in] (hw/geometry.py)."""
 
 
 def required_centre(goal: GoalSpec, end: TruthSnapshot) -> tuple[float, float] | None:

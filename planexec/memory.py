@@ -34,8 +34,8 @@ from pydantic import ValidationError
 
 from planexec.errors import WorldStateError
 from planexec.fileio import locked, write_atomic
+from planexec.geometry.camera import CameraParams
 from planexec.hw.protocols import PotReading
-from planexec.perception.camera import CameraParams
 from planexec.skills.restate import restate_point
 from planexec.units import INCH
 from planexec.world import TABLE, WorldModel, WorldState

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 
+from planexec.geometry import camera as cm
 from planexec.hw.clock import SimClock
 from planexec.hw.sim.camera import CameraHeadConfig, SimCamera
 from planexec.hw.sim.render import RenderBox
-from planexec.perception import camera as cm
 from planexec.units import INCH
 
 CUBE_VOLTS = (0.55, 0.45, 0.65, 0.75, 0.9, 0.3)

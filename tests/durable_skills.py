@@ -16,7 +16,7 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict
 
 from planexec import fileio
-from planexec.perception.camera import CameraParams
+from planexec.geometry.camera import CameraParams
 from planexec.skills.base import Skill, SkillContext
 from planexec.skills.calibration import LEARNED_KEY
 from planexec.world import WorldModel

@@ -17,10 +17,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from planexec.hw.geometry import HAND, HandGeometry
-from planexec.hw.protocols import HandPose, MoveResult, PotReading
-from planexec.hw.window import FRAME_SHAPE, Clips, Window, check_window, digitise
-from planexec.perception.camera import (
+from planexec.geometry.camera import (
     CameraParams,
     angles_to_pots,
     blur_diameter,
@@ -32,7 +29,11 @@ from planexec.perception.camera import (
     project_points,
     to_camera,
 )
-from planexec.perception.predict import hand_mark_centre, hand_to_table
+from planexec.geometry.frames import HandPose, hand_to_table
+from planexec.geometry.hand import HAND, HandGeometry
+from planexec.hw.protocols import MoveResult, PotReading
+from planexec.hw.window import FRAME_SHAPE, Clips, Window, check_window, digitise
+from planexec.perception.predict import hand_mark_centre
 from planexec.units import INCH
 
 TRUE_CAMERA = CameraParams(

@@ -7,6 +7,7 @@ import pytest
 from eye_doubles import DEFAULT_SCENE, TRUE_CAMERA, FocusCamera
 
 from planexec.errors import FocusFailed
+from planexec.geometry.camera import depth_of_field
 from planexec.hw.window import Clips, Window
 from planexec.perception.autofocus import (
     PotFocusDrive,
@@ -15,7 +16,6 @@ from planexec.perception.autofocus import (
     sobel_magnitude,
     thresholded_score,
 )
-from planexec.perception.camera import depth_of_field
 from planexec.units import INCH
 
 EDGE_WINDOW = Window(150, 128, 18, 18)
@@ -97,9 +97,9 @@ def test_clips_stay_legal_for_a_saturated_window() -> None:
 def test_autofocus_on_the_simulated_hand_mark() -> None:
     import math
 
-    from planexec.hw.protocols import HandPose
+    from planexec.geometry import camera as cm
+    from planexec.geometry.frames import HandPose
     from planexec.hw.sim import Simulator
-    from planexec.perception import camera as cm
     from planexec.perception.camera_module import CameraModule
     from planexec.perception.handmark import find_hand_mark
     from planexec.perception.predict import hand_mark_centre, yaw_facing

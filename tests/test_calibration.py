@@ -8,6 +8,13 @@ import numpy as np
 import pytest
 from eye_doubles import TRUE_CAMERA, HandEye, calibration_scene
 
+from planexec.geometry.camera import (
+    CameraParams,
+    centre_angles,
+    foc_for_range,
+    project,
+    range_for_focus_pot,
+)
 from planexec.perception.calibration import (
     HandMarkRig,
     calibration_positions,
@@ -19,13 +26,6 @@ from planexec.perception.calibration import (
     solve_angles_exact,
     update_focus,
     update_pan_tilt,
-)
-from planexec.perception.camera import (
-    CameraParams,
-    centre_angles,
-    foc_for_range,
-    project,
-    range_for_focus_pot,
 )
 from planexec.perception.camera_module import CameraModule
 from planexec.units import INCH

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from planexec.perception import camera as cm
+from planexec.geometry import camera as cm
 from planexec.units import INCH
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import importlib
 import math
 from pathlib import Path
 
@@ -11,8 +12,8 @@ import pytest
 from camera_rig import cube, head_config, make_params, sim_camera
 
 from planexec.errors import IllegalCommand, PotNoise
+from planexec.geometry import camera as cm
 from planexec.hw.protocols import PotReading
-from planexec.perception import camera as cm
 from planexec.perception.camera_module import CameraModule
 from planexec.units import INCH
 
@@ -138,9 +139,9 @@ def test_head_config_helper_is_consistent() -> None:
     assert cfg.lens_focal_lengths[cfg.lens] == pytest.approx(2 * INCH)
 
 
-@pytest.mark.parametrize("name", ["camera.py", "camera_module.py"])
+@pytest.mark.parametrize("name", ["planexec.geometry.camera", "planexec.perception.camera_module"])
 def test_robot_side_modules_stay_behind_the_wall(name: str) -> None:
-    path = Path(cm.__file__).with_name(name)
+    path = Path(str(importlib.import_module(name).__file__))
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.Import | ast.ImportFrom):
             names = [a.name for a in node.names] + [getattr(node, "module", "") or ""]

@@ -9,10 +9,10 @@ import pytest
 from eye_doubles import TRUE_CAMERA
 
 from planexec.errors import FeatureNotFound
-from planexec.hw.protocols import HandPose
+from planexec.geometry.camera import centre_angles, foc_for_range
+from planexec.geometry.frames import HandPose
 from planexec.hw.sim.render import RenderBox, render_frame
 from planexec.perception import ArrayImage
-from planexec.perception.camera import centre_angles, foc_for_range
 from planexec.perception.edges import (
     CubePlacement,
     ImageLine,

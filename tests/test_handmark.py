@@ -9,16 +9,15 @@ import pytest
 from eye_doubles import DEFAULT_SCENE, TABLE_VOLTS, TRUE_CAMERA, hand_polygons, render_polygons
 
 from planexec.errors import FeatureNotFound
-from planexec.hw.geometry import HAND, HandGeometry
-from planexec.hw.protocols import HandPose
+from planexec.geometry.camera import centre_angles, foc_for_range
+from planexec.geometry.frames import HandPose, hand_to_table
+from planexec.geometry.hand import HAND, HandGeometry
 from planexec.perception import ArrayImage, find_feature
-from planexec.perception.camera import centre_angles, foc_for_range
 from planexec.perception.handmark import find_hand_mark, look_at_hand
 from planexec.perception.predict import (
     View,
     facing_finger,
     hand_mark_centre,
-    hand_to_table,
     predict_hand_mark,
     yaw_facing,
 )

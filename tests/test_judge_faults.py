@@ -23,11 +23,11 @@ from planexec.errors import (
     PotNoise,
     WindowReadError,
 )
-from planexec.hw.protocols import HandPose
+from planexec.geometry import camera as cm
+from planexec.geometry.frames import HandPose
 from planexec.hw.sim import Simulator
 from planexec.hw.sim.faults import COMMANDS, KINDS, LASTING, TRANSIENT, load_faults
 from planexec.hw.window import Clips, Window
-from planexec.perception import camera as cm
 from planexec.units import INCH
 
 A_WINDOW = Window(48, 124, 24, 24)

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from camera_rig import CUBE_VOLTS, cube, make_params
 
+from planexec.geometry import camera as cm
 from planexec.hw.sim.render import RenderBox, polygon_coverage, render_frame, save_frame_png
-from planexec.perception import camera as cm
 from planexec.units import INCH
 
 BG = 0.1

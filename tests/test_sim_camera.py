@@ -10,9 +10,9 @@ from camera_rig import cube, head_config, make_params, sim_camera
 from pydantic import ValidationError
 
 from planexec.errors import IllegalCommand, PotNoise, WindowReadError
+from planexec.geometry import camera as cm
 from planexec.hw.protocols import Camera
 from planexec.hw.window import Clips, Window
-from planexec.perception import camera as cm
 from planexec.units import INCH
 
 OPEN = Clips.open()

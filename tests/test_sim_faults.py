@@ -10,7 +10,7 @@ import pytest
 from sim_scenes import scene
 
 from planexec.errors import ArmStopped, FaultFileError, GripSlipped, PotNoise, WindowReadError
-from planexec.hw.protocols import HandPose
+from planexec.geometry.frames import HandPose
 from planexec.hw.sim import Simulator
 from planexec.hw.window import Clips, Window
 from planexec.units import INCH

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from planexec.hw.geometry import TABLE_HALF
+from planexec.geometry.table import TABLE_HALF
 from planexec.hw.sim import trajectory as tr
 from planexec.hw.sim.field import CoordinationField
 from planexec.hw.sim.kinematics import ArmGeometry, forward, inverse

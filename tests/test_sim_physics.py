@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from sim_scenes import cube, exact_sim
 
-from planexec.hw.geometry import HAND
-from planexec.hw.protocols import HandPose
+from planexec.geometry.frames import HandPose
+from planexec.geometry.hand import HAND
 from planexec.units import INCH
 
 

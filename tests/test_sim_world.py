@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 from sim_scenes import DEFAULT, scene
 
-from planexec.hw.protocols import Arm, Camera, Hand, HandPose
+from planexec.geometry import camera as cm
+from planexec.geometry.frames import HandPose
+from planexec.hw.protocols import Arm, Camera, Hand
 from planexec.hw.sim import Simulator
 from planexec.hw.window import Clips, Window
-from planexec.perception import camera as cm
 from planexec.units import INCH
 
 ROOT = Path(__file__).resolve().parents[1] / "planexec"

@@ -13,7 +13,8 @@ from exec_support import kinds, load, run
 from grasp_support import run_plan_on_sim
 
 from planexec.errors import ArmStopped, HardwareFault
-from planexec.hw.geometry import HAND
+from planexec.geometry.frames import finger_outward
+from planexec.geometry.hand import HAND
 from planexec.hw.protocols import GripResult, MoveResult
 from planexec.skills import grasp_geometry as gg
 from planexec.skills.base import registry
@@ -260,7 +261,7 @@ def test_the_hand_mark_plane_follows_from_the_touched_face(
     centre = np.array([0.1, 0.2, 0.02])
     n, d = gg.mark_plane(centre, CUBE, 0.3, 2 * INCH, facing, touched, HAND)
     assert d - float(n @ centre) == pytest.approx(expected + HAND.finger_thickness)
-    assert float(n @ gg.finger_outward(0.3, facing)) == pytest.approx(1.0)
+    assert float(n @ finger_outward(0.3, facing)) == pytest.approx(1.0)
 
 
 def test_the_hand_error_is_the_shift_of_the_found_corners() -> None:

@@ -14,15 +14,15 @@ from sim_scenes import scene
 
 from planexec.exec import MemorySink, Trace
 from planexec.exec.runner import Executor
-from planexec.hw.geometry import table_square
+from planexec.geometry import camera as cm
+from planexec.geometry.camera import CameraParams
+from planexec.geometry.table import table_square
 from planexec.hw.sim import Simulator
-from planexec.perception import camera as cm
 from planexec.perception.calibration import (
     HAND_HEIGHT,
     focus_disagreement,
     model_disagreement,
 )
-from planexec.perception.camera import CameraParams
 from planexec.perception.predict import facing_finger, hand_mark_centre
 from planexec.plan import load_plan
 from planexec.session import rig_from_simulator

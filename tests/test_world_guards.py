@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from planexec.hw.geometry import table_square
+from planexec.geometry.table import table_square
 from planexec.units import INCH
 from planexec.world import RULES, GuardSubject, Pose, WorldModel, check_rule, check_rules
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from planexec.errors import GripFailed, WorldStateError
-from planexec.hw.geometry import table_square
+from planexec.geometry.table import table_square
 from planexec.units import INCH
 from planexec.world import InHand, ObjectState, Pose, WorldModel
 

@@ -10,7 +10,6 @@ from planexec.hw.protocols import (
     Clock,
     GripResult,
     Hand,
-    HandPose,
     MoveResult,
     PotReading,
     TouchResult,
@@ -18,6 +17,6 @@ from planexec.hw.protocols import (
 from planexec.hw.window import FRAME_SHAPE, Clips, ImageSource, Window
 
 __all__ = [
-    "Arm", "Camera", "Clips", "Clock", "FRAME_SHAPE", "GripResult", "Hand", "HandPose",
+    "Arm", "Camera", "Clips", "Clock", "FRAME_SHAPE", "GripResult", "Hand",
     "ImageSource", "MoveResult", "PotReading", "TouchResult", "Window",
 ]

@@ -4,7 +4,8 @@ These are the signals the 1972 hand-eye hardware gave: the arm model's hand
 pose computed from joint readings (h.t.c., never the true pose), touch-sensor
 and force-stop states, the finger opening, pot readings, and window reads of
 the camera image. The DART simulator implements them; skills and perception
-see nothing else. Distances are metres, angles radians, times seconds.
+see nothing else. Distances are metres, angles radians, times seconds; the hand's
+pose is a :class:`planexec.geometry.frames.HandPose` (t.c.s.).
 
 Failures raise subclasses of :class:`planexec.errors.HardwareFault`.
 """
@@ -14,26 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
+from planexec.geometry.frames import HandPose
 from planexec.hw.window import ImageSource
-
-
-@dataclass(frozen=True, slots=True)
-class HandPose:
-    """Pose of the hand's reference point in table coordinates (t.c.s.).
-
-    The reference point is the midpoint between the touch sensors (5.1.5). The
-    hand points down (fingers vertical, 5.1.7: every trajectory starts and ends
-    so); ``yaw`` is the angle from the table x axis to the fingers' closing axis.
-    """
-
-    x: float
-    y: float
-    z: float
-    yaw: float = 0.0
-
-    def moved(self, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0,
-              dyaw: float = 0.0) -> HandPose:
-        return HandPose(self.x + dx, self.y + dy, self.z + dz, self.yaw + dyaw)
 
 
 @dataclass(frozen=True, slots=True)

@@ -25,9 +25,9 @@ import numpy as np
 import numpy.typing as npt
 
 from planexec.errors import FocusFailed, HardwareFault
+from planexec.geometry.camera import CameraParams, depth_of_field, focus_pot_for_range
 from planexec.hw.protocols import Camera
 from planexec.hw.window import LEVELS, Clips, ImageSource, Window, check_window
-from planexec.perception.camera import CameraParams, depth_of_field, focus_pot_for_range
 from planexec.perception.camera_module import CameraModule
 
 log = logging.getLogger(__name__)

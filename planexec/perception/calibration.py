@@ -28,11 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planexec.errors import FeatureNotFound, HardwareFault
-from planexec.hw.geometry import HAND, TABLE_HALF, HandGeometry, table_square
-from planexec.hw.protocols import Arm, Camera, Hand, HandPose
-from planexec.hw.window import Window
-from planexec.perception.autofocus import ModuleFocusDrive, autofocus
-from planexec.perception.camera import (
+from planexec.geometry.camera import (
     CameraParams,
     angles_to_pots,
     centre_angles,
@@ -46,9 +42,15 @@ from planexec.perception.camera import (
     range_for_focus_pot,
     to_camera,
 )
+from planexec.geometry.frames import HandPose, ImagePoint, ImageVector
+from planexec.geometry.hand import HAND, HandGeometry
+from planexec.geometry.table import TABLE_HALF, table_square
+from planexec.hw.protocols import Arm, Camera, Hand
+from planexec.hw.window import Window
+from planexec.perception.autofocus import ModuleFocusDrive, autofocus
 from planexec.perception.camera_module import CameraModule
 from planexec.perception.handmark import Finder, seek_corner
-from planexec.perception.predict import Point2, hand_mark_centre, predict_hand_mark, yaw_facing
+from planexec.perception.predict import hand_mark_centre, predict_hand_mark, yaw_facing
 from planexec.units import INCH
 
 log = logging.getLogger(__name__)
@@ -159,9 +161,9 @@ class Observation:
     foc: float
     point: tuple[float, float, float]
     """The corner's h.t.c. (arm model + hand design)."""
-    predicted: Point2
+    predicted: ImagePoint
     """Its image as the believed model predicts, without instant adaptation."""
-    found: Point2 | None
+    found: ImagePoint | None
     """Where the corner-finder found it (None when not found)."""
     pan: float | None = None
     tilt: float | None = None
@@ -207,10 +209,10 @@ class PanTiltUpdate:
     def found(self) -> int:
         return sum(o.found is not None for o in self.observations)
 
-    def corrections(self) -> dict[tuple[int, int], Point2]:
+    def corrections(self) -> dict[tuple[int, int], ImageVector]:
         """Image corrections (found - predicted by the new model) by 4-inch table
         square, to seed WM2/WM3 (5.1.5) with what the run measured."""
-        out: dict[tuple[int, int], Point2] = {}
+        out: dict[tuple[int, int], ImageVector] = {}
         for o in self.observations:
             if o.found is None:
                 continue
@@ -247,7 +249,7 @@ class HandMarkRig:
         return self.arm.move_to(HandPose(*position, yaw=yaw)).pose
 
     def look(self, position: tuple[float, float, float], finger: int = 2,
-             offset: Point2 = (0.0, 0.0), search: int = CALIBRATION_SEARCH
+             offset: ImageVector = (0.0, 0.0), search: int = CALIBRATION_SEARCH
              ) -> tuple[Observation, HandPose]:
         """4.4 a-c at one position: place the hand, centre the camera on the hand-mark,
         predict its lower right corner (plus ``offset``), seek it."""

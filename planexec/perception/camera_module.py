@@ -20,9 +20,9 @@ import numpy as np
 import numpy.typing as npt
 
 from planexec.errors import IllegalCommand, PotNoise
+from planexec.geometry import camera as cm
+from planexec.geometry.camera import CameraParams, Ray
 from planexec.hw.protocols import Camera, PotReading
-from planexec.perception import camera as cm
-from planexec.perception.camera import CameraParams, Ray
 from planexec.units import INCH
 
 log = logging.getLogger(__name__)

@@ -22,16 +22,14 @@ import numpy as np
 import numpy.typing as npt
 
 from planexec.errors import FeatureNotFound
-from planexec.hw.protocols import HandPose
+from planexec.geometry.frames import HandPose, ImagePoint, ImageVector, TablePoint, hand_to_table
 from planexec.hw.window import ImageSource
 from planexec.perception.corner.types import Feature, FeatureQuery
 from planexec.perception.handmark import WINDOW, Finder, default_finder, window_at
 from planexec.perception.predict import (
     HeadModel,
-    Point2,
     PredictedLine,
     camera_position,
-    hand_to_table,
     predict_line,
     ray_through,
     unit,
@@ -140,8 +138,8 @@ def predict_cube_edges(view: HeadModel, cube: CubePlacement, level: Level) -> Cu
 class ImageLine:
     """A located edge: a point on it and its unit direction (image coordinates)."""
 
-    point: Point2
-    direction: Point2
+    point: ImagePoint
+    direction: ImageVector
     feature: Feature | None = None
 
     @classmethod
@@ -152,7 +150,7 @@ class ImageLine:
     def from_prediction(cls, p: PredictedLine) -> ImageLine:
         return cls(p.midpoint, p.direction)
 
-    def distance(self, point: Point2) -> float:
+    def distance(self, point: ImagePoint) -> float:
         """Perpendicular distance of ``point`` from the line."""
         dx, dy = point[0] - self.point[0], point[1] - self.point[1]
         return abs(dx * self.direction[1] - dy * self.direction[0])
@@ -165,14 +163,14 @@ class ImageLine:
         """Whether two image lines are one edge (parallel and within ``px``)."""
         return self.sin_angle(other) < SAME_LINE_SIN and other.distance(self.point) < px
 
-    def intersect(self, other: ImageLine) -> Point2:
+    def intersect(self, other: ImageLine) -> ImagePoint:
         (ax, ay), (bx, by) = self.direction, other.direction
         det = ax * by - ay * bx
         if abs(det) < 1e-9:
             raise ValueError("parallel lines do not intersect")
         dx, dy = other.point[0] - self.point[0], other.point[1] - self.point[1]
         t = (dx * by - dy * bx) / det
-        return self.point[0] + t * ax, self.point[1] + t * ay
+        return ImagePoint((self.point[0] + t * ax, self.point[1] + t * ay))
 
 
 def line_query(predicted: PredictedLine, search: int,
@@ -182,14 +180,14 @@ def line_query(predicted: PredictedLine, search: int,
                         form=(d, (-d[0], -d[1])), match="either")
 
 
-def window_centres(predicted: PredictedLine, size: int = WINDOW) -> list[Point2]:
+def window_centres(predicted: PredictedLine, size: int = WINDOW) -> list[ImagePoint]:
     """Where to look for a predicted edge: its midpoint, then (for an edge longer
     than 1.5 windows) points at 30 % and 70 % along it -- FOLINE's idea of trying
     further along the line when one window does not give it."""
     out = [predicted.midpoint]
     if predicted.length > 1.5 * size:
         (ax, ay), (bx, by) = predicted.ends
-        out += [(ax + f * (bx - ax), ay + f * (by - ay)) for f in (0.3, 0.7)]
+        out += [ImagePoint((ax + f * (bx - ax), ay + f * (by - ay))) for f in (0.3, 0.7)]
     return out
 
 
@@ -232,10 +230,10 @@ class CubeCornerFound:
 
     level: Level
     lines: tuple[ImageLine, ImageLine]
-    image_corner: Point2
-    corner: npt.NDArray[np.float64]
+    image_corner: ImagePoint
+    corner: TablePoint
     """c.t.c. of the corner, on the plane z = the edges' height (support hypothesis)."""
-    predicted_corner: Point2
+    predicted_corner: ImagePoint
     """The (corrected) predicted image corner, for the error report."""
     windows_read: int
 
@@ -254,7 +252,7 @@ def steered(found: ImageLine, predicted: PredictedLine, how: Direction) -> Image
 
 
 def locate_cube_corner(source: ImageSource, view: HeadModel, cube: CubePlacement, level: Level, *,
-                       correction: Point2 = (0.0, 0.0), exclude: Sequence[ImageLine] = (),
+                       correction: ImageVector = (0.0, 0.0), exclude: Sequence[ImageLine] = (),
                        finder: Finder | None = None,
                        direction: Direction = "blend") -> CubeCornerFound:
     """Locate the MVVF and SVVF edges of ``cube`` at ``level`` and intersect them

@@ -19,16 +19,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from planexec.errors import FeatureNotFound
-from planexec.hw.geometry import HAND, HandGeometry
-from planexec.hw.protocols import HandPose
+from planexec.geometry.camera import Ray
+from planexec.geometry.frames import HandPose, ImageVector
+from planexec.geometry.hand import HAND, HandGeometry
 from planexec.hw.window import FRAME_SHAPE, ImageSource, Window
-from planexec.perception.camera import Ray
 from planexec.perception.camera_module import CameraModule, CameraState
 from planexec.perception.corner.types import Feature, FeatureQuery, FindResult
 from planexec.perception.predict import (
     HandMarkPrediction,
     HeadModel,
-    Point2,
     PredictedCorner,
     facing_finger,
     hand_mark_centre,
@@ -98,7 +97,7 @@ class HandMarkFound:
 
     prediction: HandMarkPrediction
     """The uncorrected prediction (arm + believed camera models)."""
-    correction: Point2
+    correction: ImageVector
     """The stored image correction (WM2) applied to the prediction, (0, 0) if none."""
     right: Feature
     left: Feature
@@ -109,14 +108,14 @@ class HandMarkFound:
     windows_read: int
 
     @property
-    def errors(self) -> tuple[Point2, Point2]:
+    def errors(self) -> tuple[ImageVector, ImageVector]:
         """Found minus uncorrected predicted image positions, right and left corner."""
         (rx, ry), (lx, ly) = self.right.vertex, self.left.vertex
         (prx, pry), (plx, ply) = self.prediction.right.vertex, self.prediction.left.vertex
         return (rx - prx, ry - pry), (lx - plx, ly - ply)
 
     @property
-    def error(self) -> Point2:
+    def error(self) -> ImageVector:
         """The image correction to store for this square (WM2): the mean error."""
         (a, b), (c, d) = self.errors
         return (a + c) / 2, (b + d) / 2
@@ -151,7 +150,7 @@ def look_at_hand(module: CameraModule, pose: HandPose, opening: float,
 
 
 def find_hand_mark(source: ImageSource, view: HeadModel, pose: HandPose, opening: float, *,
-                   correction: Point2 | None = None, finger: int | None = None,
+                   correction: ImageVector | None = None, finger: int | None = None,
                    search: int = SEARCH, tolerance: float = FORM_TOLERANCE,
                    finder: Finder | None = None,
                    geometry: HandGeometry = HAND) -> HandMarkFound:

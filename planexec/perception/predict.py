@@ -16,19 +16,23 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
-from planexec.hw.geometry import HAND, HandGeometry
-from planexec.hw.protocols import HandPose
-from planexec.perception.camera import (
+from planexec.geometry.camera import (
     CameraParams,
     Ray,
     back_project,
     lens_centre,
     project,
 )
-
-Point2 = tuple[float, float]
-Form = tuple[Point2, Point2]
-Vec3 = npt.NDArray[np.float64]
+from planexec.geometry.frames import (
+    Form,
+    HandPose,
+    ImagePoint,
+    ImageVector,
+    TablePoint,
+    finger_outward,
+    hand_to_table,
+)
+from planexec.geometry.hand import HAND, HandGeometry
 
 
 class HeadModel(Protocol):
@@ -45,7 +49,7 @@ class HeadModel(Protocol):
     def foc(self) -> float: ...
 
 
-def image_of(view: HeadModel, point: npt.ArrayLike) -> Point2:
+def image_of(view: HeadModel, point: npt.ArrayLike) -> ImagePoint:
     """Image coordinates of a t.c.s. point under ``view`` (A.2)."""
     return project(view.params, point, view.pan, view.tilt, view.foc)
 
@@ -55,7 +59,7 @@ def ray_through(view: HeadModel, xi: float, yi: float) -> Ray:
     return back_project(view.params, xi, yi, view.pan, view.tilt, view.foc)
 
 
-def camera_position(view: HeadModel) -> Vec3:
+def camera_position(view: HeadModel) -> TablePoint:
     """The lens centre in t.c.s. under ``view``."""
     return lens_centre(view.params, view.pan, view.tilt)
 
@@ -74,27 +78,29 @@ class View:
 class PredictedCorner:
     """A corner's predicted image vertex and form, and the 3-D point it images."""
 
-    vertex: Point2
+    vertex: ImagePoint
     form: Form
     point: tuple[float, float, float]
+    """The t.c.s. point imaged at ``vertex``."""
 
     def shifted(self, dx: float, dy: float) -> PredictedCorner:
         """The same prediction corrected by an image offset (WM2, instant adaptation)."""
-        return replace(self, vertex=(self.vertex[0] + dx, self.vertex[1] + dy))
+        return replace(self, vertex=ImagePoint((self.vertex[0] + dx, self.vertex[1] + dy)))
 
 
 @dataclass(frozen=True, slots=True)
 class PredictedLine:
     """A 3-D segment's predicted image: midpoint, unit direction and end points."""
 
-    midpoint: Point2
-    direction: Point2
-    ends: tuple[Point2, Point2]
+    midpoint: ImagePoint
+    direction: ImageVector
+    ends: tuple[ImagePoint, ImagePoint]
 
     def shifted(self, dx: float, dy: float) -> PredictedLine:
         (ax, ay), (bx, by) = self.ends
-        return PredictedLine((self.midpoint[0] + dx, self.midpoint[1] + dy), self.direction,
-                             ((ax + dx, ay + dy), (bx + dx, by + dy)))
+        return PredictedLine(ImagePoint((self.midpoint[0] + dx, self.midpoint[1] + dy)),
+                             self.direction,
+                             (ImagePoint((ax + dx, ay + dy)), ImagePoint((bx + dx, by + dy))))
 
     @property
     def length(self) -> float:
@@ -102,21 +108,22 @@ class PredictedLine:
         return math.hypot(bx - ax, by - ay)
 
 
-def unit(dx: float, dy: float) -> Point2:
+def unit(dx: float, dy: float) -> ImageVector:
     n = math.hypot(dx, dy)
     if n == 0.0:
         raise ValueError("a side projects to a point: the form is undefined from this view")
     return dx / n, dy / n
 
 
-def image_direction(view: HeadModel, point: npt.ArrayLike, towards: npt.ArrayLike) -> Point2:
+def image_direction(view: HeadModel, point: npt.ArrayLike, towards: npt.ArrayLike
+                    ) -> ImageVector:
     """Unit image direction from the image of ``point`` towards that of ``towards``."""
     x0, y0 = image_of(view, point)
     x1, y1 = image_of(view, towards)
     return unit(x1 - x0, y1 - y0)
 
 
-def ordered_form(a: Point2, b: Point2) -> Form:
+def ordered_form(a: ImageVector, b: ImageVector) -> Form:
     """The two sides in the corner-finder's order: the first is reached
     counter-clockwise, as seen, from inside the corner (cross(first, second) > 0
     with y down, 3.1.2)."""
@@ -135,30 +142,17 @@ def predict_corner(view: HeadModel, vertex: npt.ArrayLike, side1_end: npt.ArrayL
 def predict_line(view: HeadModel, a: npt.ArrayLike, b: npt.ArrayLike) -> PredictedLine:
     """The image of the 3-D segment a-b."""
     pa, pb = image_of(view, a), image_of(view, b)
-    mid = ((pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2)
+    mid = ImagePoint(((pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2))
     return PredictedLine(mid, unit(pb[0] - pa[0], pb[1] - pa[1]), (pa, pb))
 
 
 # ------------------------------------------------------------------- the hand
 
 
-def hand_to_table(pose: HandPose, points: npt.ArrayLike) -> npt.NDArray[np.float64]:
-    """h.c.s. points (..., 3) to t.c.s. for a hand pointing down at ``pose`` (h.t.c.)."""
-    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return np.asarray(points, dtype=np.float64) @ rot.T + np.array([pose.x, pose.y, pose.z])
-
-
-def finger_normal(pose: HandPose, finger: int) -> Vec3:
-    """The outward normal (t.c.s.) of ``finger``'s outer face, the hand-mark's face."""
-    sign = -1.0 if finger == 1 else 1.0
-    return np.array([sign * math.cos(pose.yaw), sign * math.sin(pose.yaw), 0.0])
-
-
 def facing_finger(pose: HandPose, camera_at: npt.ArrayLike) -> int:
     """The finger (1 or 2) whose hand-mark faces the camera at ``camera_at``."""
     to_camera = np.asarray(camera_at, dtype=np.float64) - np.array([pose.x, pose.y, pose.z])
-    return 2 if float(finger_normal(pose, 2) @ to_camera) >= 0 else 1
+    return 2 if float(finger_outward(pose.yaw, 2) @ to_camera) >= 0 else 1
 
 
 def yaw_facing(x: float, y: float, camera_at: npt.ArrayLike, finger: int = 2) -> float:
@@ -198,9 +192,9 @@ class HandMarkPrediction:
 
 
 def hand_mark_centre(pose: HandPose, opening: float, finger: int,
-                     geometry: HandGeometry = HAND) -> Vec3:
+                     geometry: HandGeometry = HAND) -> TablePoint:
     """The centre of ``finger``'s hand-mark in t.c.s. (where FIND_HAND centres the camera)."""
-    return hand_to_table(pose, geometry.mark_corners(opening, finger)).mean(axis=0)
+    return TablePoint(hand_to_table(pose, geometry.mark_corners(opening, finger)).mean(axis=0))
 
 
 def predict_hand_mark(view: HeadModel, pose: HandPose, opening: float, finger: int | None = None,
@@ -216,6 +210,6 @@ def predict_hand_mark(view: HeadModel, pose: HandPose, opening: float, finger: i
         lo_a, lo_b, up_a, up_b = lo_b, lo_a, up_b, up_a
     right = predict_corner(view, lo_a, lo_b, up_a)
     left = predict_corner(view, lo_b, lo_a, up_b)
-    n = finger_normal(pose, finger)
+    n = finger_outward(pose.yaw, finger)
     corners = tuple(tuple(float(c) for c in p) for p in (lo_a, lo_b, up_b, up_a))
     return HandMarkPrediction(finger, right, left, corners, (float(n[0]), float(n[1]), 0.0))

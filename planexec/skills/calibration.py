@@ -36,8 +36,9 @@ from planexec.errors import (
     HardwareFault,
     IllegalCommand,
 )
+from planexec.geometry import camera as cm
+from planexec.geometry.camera import CameraParams
 from planexec.hw.window import ImageSource, Window
-from planexec.perception import camera as cm
 from planexec.perception.autofocus import AUTO_CUT_FRACTION, ModuleFocusDrive, autofocus
 from planexec.perception.calibration import (
     CALIBRATION_SEARCH,
@@ -50,7 +51,6 @@ from planexec.perception.calibration import (
     update_focus,
     update_pan_tilt,
 )
-from planexec.perception.camera import CameraParams
 from planexec.perception.corner.types import Feature, FeatureQuery, FindResult
 from planexec.perception.handmark import Finder, default_finder, seek_corner
 from planexec.perception.predict import predict_hand_mark

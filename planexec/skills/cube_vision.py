@@ -37,7 +37,7 @@ from planexec.errors import (
     TaskRejected,
     ToleranceNotReached,
 )
-from planexec.hw.geometry import TABLE_HALF
+from planexec.geometry.table import TABLE_HALF, fold_yaw
 from planexec.hw.window import Window
 from planexec.perception.corner.types import Feature, FeatureQuery
 from planexec.perception.edges import (
@@ -135,11 +135,6 @@ class CubeFound(BaseModel):
 
 
 # ------------------------------------------------------------------ helpers
-
-
-def fold_yaw(a: float) -> float:
-    """A cube's yaw folded into [-pi/4, pi/4): its four vertical faces look alike."""
-    return (a + math.pi / 4) % (math.pi / 2) - math.pi / 4
 
 
 def believed_cube(obj: ObjectState) -> CubePlacement:

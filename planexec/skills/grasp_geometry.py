@@ -1,6 +1,6 @@
 """Pure geometry of the grasping task (thesis 5.2), over believed quantities only.
 
-Frames as in :mod:`planexec.hw.geometry`: the hand's closing axis is h.c.s. x,
+Frames as in :mod:`planexec.geometry.frames`: the hand's closing axis is h.c.s. x,
 turned by the hand's yaw about the vertical. A cube's c.t.c. is its centre and
 the yaw of its faces (WM6). Nothing here touches hardware or the world model.
 """
@@ -13,9 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planexec.hw.geometry import HandGeometry
-
-Vec3 = np.ndarray
+from planexec.geometry.frames import Vec3, closing_axis, finger_outward
+from planexec.geometry.hand import HandGeometry
 
 
 def grasp_offset(size: float) -> float:
@@ -39,16 +38,6 @@ def grasp_yaw(cube_x: float, cube_y: float, cube_yaw: float,
     """Hand yaw with the fingers parallel to the MVVF (5.2 a) and finger 2's
     hand-mark on the camera side (its outward normal is h.c.s. +x)."""
     return mvvf_normal_angle(cube_x, cube_y, cube_yaw, camera_at)
-
-
-def closing_axis(yaw: float) -> Vec3:
-    """h.c.s. x in t.c.s. for a hand pointing down with ``yaw``."""
-    return np.array([math.cos(yaw), math.sin(yaw), 0.0])
-
-
-def finger_outward(yaw: float, finger: int) -> Vec3:
-    """Outward normal (t.c.s.) of ``finger``'s outer face (finger 1 at -x, 2 at +x)."""
-    return closing_axis(yaw) * (-1.0 if finger == 1 else 1.0)
 
 
 def touched_finger(sensors: tuple[bool, bool]) -> int | None:

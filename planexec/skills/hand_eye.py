@@ -21,7 +21,7 @@ from planexec.errors import (
     SkillError,
     WindowReadError,
 )
-from planexec.hw.protocols import HandPose
+from planexec.geometry.frames import HandPose
 from planexec.perception.handmark import SEARCH, HandMarkFound, find_hand_mark, look_at_hand
 from planexec.skills.base import Skill, SkillContext
 from planexec.skills.grasp_geometry import (

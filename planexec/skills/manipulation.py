@@ -34,8 +34,8 @@ from planexec.errors import (
     SkillError,
     TouchTripped,
 )
-from planexec.hw.geometry import HandGeometry
-from planexec.hw.protocols import HandPose
+from planexec.geometry.frames import HandPose
+from planexec.geometry.hand import HandGeometry
 from planexec.perception.predict import yaw_facing
 from planexec.skills.base import Skill, SkillContext
 from planexec.skills.grasp_geometry import grasp_offset, grasp_yaw

@@ -14,10 +14,10 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict
 
-from planexec.hw.geometry import SQUARES_PER_SIDE, square_centre
-from planexec.perception import camera as cm
+from planexec.geometry import camera as cm
+from planexec.geometry.camera import CameraParams
+from planexec.geometry.table import SQUARES_PER_SIDE, square_centre
 from planexec.perception.calibration import PanTiltUpdate
-from planexec.perception.camera import CameraParams
 from planexec.units import INCH
 from planexec.world import WorldModel, square_key
 

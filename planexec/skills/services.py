@@ -23,11 +23,12 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from planexec.errors import SkillError
-from planexec.hw.geometry import HAND, HandGeometry, table_square
+from planexec.geometry.hand import HAND, HandGeometry
+from planexec.geometry.table import table_square
 
 if TYPE_CHECKING:
+    from planexec.geometry.camera import CameraParams
     from planexec.hw.protocols import TouchResult
-    from planexec.perception.camera import CameraParams
     from planexec.perception.camera_module import CameraModule
     from planexec.skills.base import SkillContext
     from planexec.world import WorldModel

@@ -21,8 +21,9 @@ from planexec.errors import (
     PerceptionFailure,
     RobotFailure,
 )
+from planexec.geometry.frames import HandPose
 from planexec.hw.clock import SimClock
-from planexec.hw.protocols import GripResult, HandPose, MoveResult, TouchResult
+from planexec.hw.protocols import GripResult, MoveResult, TouchResult
 from planexec.skills.base import Hardware, Skill, SkillContext
 from planexec.units import INCH, Length
 from planexec.world import GuardSubject, InHand, WorldModel

@@ -186,7 +186,7 @@ class RunObserver:
     def _in_image(self) -> dict[str, list[float]]:
         """Where each cube's top face centre truly is in the frame (image x, y): for
         labelling the cubes in pictures."""
-        from planexec.perception import camera as cm
+        from planexec.geometry import camera as cm
 
         truth = self.sim.truth
         params = truth.camera_params()

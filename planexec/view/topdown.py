@@ -10,17 +10,16 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from planexec.geometry.table import SQUARE_SIZE, TABLE_HALF
+from planexec.units import INCH
 from planexec.view.state import RunState
 
-INCH = 0.0254
 SIZE = 420
 """Picture side in pixels (the drawing area; bands above and below)."""
 BELIEVED_BGR = (192, 101, 21)
 TRUE_BGR = (170, 36, 142)
 GOAL_BGR = (50, 125, 46)
 GRID_BGR = (225, 225, 225)
-SQUARE = 4 * INCH
-TABLE_HALF = 20 * INCH
 
 
 def _bounds(state: RunState) -> tuple[float, float, float]:
@@ -60,14 +59,14 @@ def draw_topdown(state: RunState, caption: str = "", goal_object: str | None = N
     def px(x: float, y: float) -> tuple[int, int]:
         return int(round((x - x0) * k)), int(round((y0 + side - y) * k))
 
-    g = math.ceil((x0 + TABLE_HALF) / SQUARE) * SQUARE - TABLE_HALF
+    g = math.ceil((x0 + TABLE_HALF) / SQUARE_SIZE) * SQUARE_SIZE - TABLE_HALF
     while g <= x0 + side:
         cv2.line(img, px(g, y0), px(g, y0 + side), GRID_BGR, 1)
-        g += SQUARE
-    g = math.ceil((y0 + TABLE_HALF) / SQUARE) * SQUARE - TABLE_HALF
+        g += SQUARE_SIZE
+    g = math.ceil((y0 + TABLE_HALF) / SQUARE_SIZE) * SQUARE_SIZE - TABLE_HALF
     while g <= y0 + side:
         cv2.line(img, px(x0, g), px(x0 + side, g), GRID_BGR, 1)
-        g += SQUARE
+        g += SQUARE_SIZE
 
     def outline(pts: list[tuple[float, float]], colour: tuple[int, int, int],
                 dashed: bool) -> None:

@@ -81,7 +81,7 @@ class Facts(ReadOnly):
 
     def square_at(self, x: float, y: float) -> Any:
         """WM2/WM3 of the square under table point (x, y)."""
-        from planexec.hw.geometry import table_square
+        from planexec.geometry.table import table_square
         from planexec.world.state import square_key
 
         rec = object.__getattribute__(self, "_rec")

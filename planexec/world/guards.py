@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from planexec.hw.geometry import CUBE_SIZES, table_square
+from planexec.geometry.table import CUBE_SIZES, table_square
 from planexec.units import INCH
 from planexec.world.state import TABLE, square_key
 

@@ -22,7 +22,7 @@ from pydantic import ValidationError
 
 from planexec.errors import WorldStateError
 from planexec.fileio import write_atomic
-from planexec.hw.geometry import SQUARES_PER_SIDE, table_square
+from planexec.geometry.table import SQUARES_PER_SIDE, table_square
 from planexec.units import INCH
 from planexec.world.facts import Facts
 from planexec.world.journal import _MISSING, Change, JournalEntry, UndoLog

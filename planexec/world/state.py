@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from planexec.hw.geometry import SQUARES_PER_SIDE
+from planexec.geometry.table import SQUARES_PER_SIDE
 from planexec.units import LIMITS
 
 _FINITE = ConfigDict(extra="forbid", allow_inf_nan=False)
@@ -127,5 +127,5 @@ class WorldState(BaseModel):
     held: str | None = None
     """WM1: the object that may be in the hand (not necessarily firmly, see WM12)."""
     squares: dict[str, SquareCorrection] = Field(default_factory=all_squares)
-    """WM2/WM3 per 4-inch square, keyed ``"i,j"`` (planexec.hw.geometry.table_square)."""
+    """WM2/WM3 per 4-inch square, keyed ``"i,j"`` (planexec.geometry.table.table_square)."""
     objects: dict[str, ObjectState] = Field(default_factory=dict)

@@ -33,7 +33,7 @@ def parser() -> argparse.ArgumentParser:
 
 
 def snapshot(args: argparse.Namespace) -> str:
-    from planexec.hw.protocols import HandPose
+    from planexec.geometry.frames import HandPose
     from planexec.hw.sim.render import save_frame_png
     from planexec.hw.sim.simulator import Simulator
 

@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from planexec.errors import ArmBlocked, ArmStopped, GripSlipped, IllegalCommand, SimulationError
-from planexec.hw.protocols import HandPose, MoveResult
+from planexec.geometry.frames import HandPose
+from planexec.hw.protocols import MoveResult
 from planexec.hw.sim import trajectory as tr
 from planexec.hw.sim.core import Hardware
 from planexec.hw.sim.kinematics import forward

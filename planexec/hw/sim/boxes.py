@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planexec.hw.geometry import HandGeometry
+from planexec.geometry.hand import HandGeometry
 from planexec.hw.sim.render import RenderBox
 from planexec.hw.sim.world import PALM_THICKNESS, Handles, block_parts
 from planexec.units import INCH

@@ -20,6 +20,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from planexec.errors import IllegalCommand, PotNoise, WindowReadError
+from planexec.geometry import camera as cm
+from planexec.geometry.camera import CameraParams
 from planexec.hw.clock import SimClock
 from planexec.hw.protocols import PotReading
 from planexec.hw.sim.render import RenderBox, render_frame
@@ -32,8 +34,6 @@ from planexec.hw.window import (
     check_window,
     digitise,
 )
-from planexec.perception import camera as cm
-from planexec.perception.camera import CameraParams
 from planexec.units import INCH, Angle, Length
 
 log = logging.getLogger(__name__)
@@ -68,7 +68,7 @@ class CameraHeadConfig(BaseModel):
     pot_noise: tuple[float, float, float] = (0.3, 0.15, 0.02)
     """RMS noise of single (pan, tilt, focus) pot readings, pot units. The A.1
     check of 40 averaged readings passes while each is below about 5 x its limit
-    (:func:`planexec.perception.camera.pot_noise_limits`)."""
+    (:func:`planexec.geometry.camera.pot_noise_limits`)."""
     video_noise: float = Field(default=1.0 / 60.0, ge=0.0)
     """RMS video noise, volts (60:1 signal to noise, 2.1.2)."""
     background_volts: float = Field(default=0.1, ge=0.0, le=1.0)

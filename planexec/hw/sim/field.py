@@ -11,7 +11,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from planexec.hw.geometry import TABLE_HALF
+from planexec.geometry.table import TABLE_HALF
 
 Array = npt.NDArray[np.float64]
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import logging
 
 from planexec.errors import IllegalCommand, SimulationError
-from planexec.hw.geometry import HAND
+from planexec.geometry.hand import HAND
 from planexec.hw.protocols import GripResult, TouchResult
 from planexec.hw.sim.core import Hardware
 from planexec.units import INCH

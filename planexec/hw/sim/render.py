@@ -2,7 +2,7 @@
 
 The frame is 256 lines x 333 samples of video volts, made from the true scene:
 boxes (cubes, fingers, hand-marks, palm) whose visible faces are projected
-through the TRUE camera model (perception.camera, A.2) and composited in
+through the TRUE camera model (geometry.camera, A.2) and composited in
 depth order over the dark table.
 
 Antialiasing is analytic: for each pixel and each edge of a projected face the
@@ -28,13 +28,13 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from planexec.hw.window import FRAME_HEIGHT, FRAME_WIDTH
-from planexec.perception.camera import (
+from planexec.geometry.camera import (
     CameraParams,
     blur_diameter,
     lens_centre,
     project_points,
 )
+from planexec.hw.window import FRAME_HEIGHT, FRAME_WIDTH
 
 log = logging.getLogger(__name__)
 

@@ -25,7 +25,7 @@ from pydantic import (
 )
 
 from planexec.errors import SceneError
-from planexec.hw.geometry import TABLE_HALF
+from planexec.geometry.table import TABLE_HALF
 from planexec.units import INCH, Angle, Duration, Length, Mass
 from planexec.yamlio import Marks, check_finite, load_yaml, validation_error
 
@@ -181,7 +181,7 @@ class Scene:
     camera_true: Any
     """planexec.hw.sim.camera.CameraHeadConfig"""
     camera_believed: Any
-    """planexec.perception.camera.CameraParams"""
+    """planexec.geometry.camera.CameraParams"""
     source: str
 
 
@@ -240,8 +240,8 @@ def _place(spec: SceneSpec, marks: Marks) -> tuple[PlacedObject, ...]:
 
 
 def _camera(spec: SceneSpec, marks: Marks) -> tuple[Any, Any]:
+    from planexec.geometry.camera import CameraParams
     from planexec.hw.sim.camera import CameraHeadConfig
-    from planexec.perception.camera import CameraParams
 
     sec = spec.camera
     try:

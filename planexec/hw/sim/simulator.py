@@ -15,8 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from planexec.geometry.hand import HAND
+from planexec.geometry.table import fold_yaw
 from planexec.hw.clock import SimClock
-from planexec.hw.geometry import HAND
 from planexec.hw.sim.arm import SimArm
 from planexec.hw.sim.boxes import scene_boxes
 from planexec.hw.sim.core import Hardware
@@ -29,7 +30,7 @@ from planexec.hw.sim.render import RenderBox
 from planexec.hw.sim.rig import Rig
 from planexec.hw.sim.scene import Scene, load_scene
 from planexec.hw.sim.truth import BelievedModels, ObjectEstimate, Truth
-from planexec.hw.sim.world import CubeSpec, PhysicsSpec, build, fold_yaw
+from planexec.hw.sim.world import CubeSpec, PhysicsSpec, build
 
 log = logging.getLogger(__name__)
 
@@ -128,7 +129,7 @@ class Simulator:
         """The robot's starting knowledge: its camera model and its scene analyser's
         c.t.c. of each cube, i.e. the true cube seen through the TRUE camera and
         interpreted through the BELIEVED one with the support hypothesis (4.1.2)."""
-        from planexec.perception import camera as cm
+        from planexec.geometry import camera as cm
 
         cfg = self.scene.camera_true
         lens_f = cfg.lens_focal_lengths[cfg.lens]

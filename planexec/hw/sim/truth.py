@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from planexec.hw.geometry import HandGeometry
-from planexec.hw.protocols import HandPose
+from planexec.geometry.frames import HandPose
+from planexec.geometry.hand import HandGeometry
 from planexec.hw.sim.world import yaw_of
 
 
@@ -39,7 +39,7 @@ class BelievedModels:
     """Robot-side knowledge at the start of a run."""
 
     camera: Any
-    """planexec.perception.camera.CameraParams for the lens in use."""
+    """planexec.geometry.camera.CameraParams for the lens in use."""
     objects: tuple[ObjectEstimate, ...]
     hand: HandGeometry
     lenses: tuple[float, float, float, float] = (0.0254, 0.0508, 0.0762, 0.1651)

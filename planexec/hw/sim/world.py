@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from planexec.hw.geometry import HAND, TABLE_SIZE, HandGeometry
+from planexec.geometry.hand import HAND, HandGeometry
+from planexec.geometry.table import TABLE_SIZE, fold_yaw
 from planexec.hw.sim.kinematics import ArmGeometry
 from planexec.units import INCH
 
@@ -305,11 +306,6 @@ def build(spec: PhysicsSpec, cubes: list[CubeSpec], arm_q: np.ndarray,
     h.world = world
     h.arm = arm
     return h
-
-
-def fold_yaw(a: float) -> float:
-    """A cube's yaw folded into [-pi/4, pi/4): its four vertical faces look alike."""
-    return (a + math.pi / 4) % (math.pi / 2) - math.pi / 4
 
 
 def yaw_of(rotation: np.ndarray) -> float:

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 from planexec.errors import WindowReadError
+from planexec.geometry.frames import ImagePoint
 from planexec.hw.window import Clips, ImageSource, Intensities, Window
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
 from planexec.perception.corner.fits import (
@@ -133,8 +134,9 @@ def _feature(fit: Fit, b: Boundary, window: Window, query: FeatureQuery,
                                     query.form[0] if query.form else None)
     else:
         sides, inside = relint(fit, lighter)
-    return Feature(vertex=(fit.vertex[0] + ox, fit.vertex[1] + oy), sides=sides,
-                   is_line=fit.is_line, inside=inside, residual=fit.residual, window=window)
+    return Feature(vertex=ImagePoint((fit.vertex[0] + ox, fit.vertex[1] + oy)),
+                   sides=sides, is_line=fit.is_line, inside=inside, residual=fit.residual,
+                   window=window)
 
 
 def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: bool,

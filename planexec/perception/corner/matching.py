@@ -5,17 +5,17 @@ from __future__ import annotations
 
 from typing import Literal
 
+from planexec.geometry.frames import Form, ImageVector
 from planexec.perception.corner.fits import Fit
-from planexec.perception.corner.types import Form, Vec
 
 Inside = Literal["light", "dark"]
 
 
-def cross(a: Vec, b: Vec) -> float:
+def cross(a: ImageVector, b: ImageVector) -> float:
     return a[0] * b[1] - a[1] * b[0]
 
 
-def dot(a: Vec, b: Vec) -> float:
+def dot(a: ImageVector, b: ImageVector) -> float:
     return a[0] * b[0] + a[1] * b[1]
 
 
@@ -35,8 +35,8 @@ def relint(fit: Fit, region_lighter: bool) -> tuple[Form, Inside]:
     return sides, inside
 
 
-def orient_line(d: Vec, region_normal_sign: float, region_lighter: bool,
-                want: Inside | None, form_first: Vec | None) -> tuple[Form, Inside]:
+def orient_line(d: ImageVector, region_normal_sign: float, region_lighter: bool,
+                want: Inside | None, form_first: ImageVector | None) -> tuple[Form, Inside]:
     """A line's sides (d, -d), with the ``inside`` region clockwise (as seen) of d:
     the demanded intensity's side, else the side agreeing with the form's first
     direction, else the traced region's side."""
@@ -59,7 +59,7 @@ def colt(sides: Form, form: Form, tolerance: float,
     s1, s2 = sides
     f1, f2 = form
 
-    def ok(s: Vec, f: Vec) -> bool:
+    def ok(s: ImageVector, f: ImageVector) -> bool:
         return 1.0 - dot(s, f) <= tolerance
 
     if match == "both":

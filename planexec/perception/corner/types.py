@@ -1,7 +1,8 @@
 """The corner-finder's query, its features and its result (thesis 3.3: BKGR, INT,
 SEARCH, TOLER, DIRC in, the 8-cell feature arrays and EYEFLG out).
 
-Image coordinates: x along the scan line, y down the lines (DESIGN.md). Directions
+Image coordinates (i.c.s., :mod:`planexec.geometry.frames`): x along the scan line, y
+down the lines. Directions
 are unit vectors in those coordinates. The *first* side of a corner is the one
 reached counter-clockwise, as seen on the image, from points inside the corner
 (3.1.2); with y pointing down this means ``cross(first, second) > 0``.
@@ -17,10 +18,8 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 
 from planexec.errors import FeatureNotFound
+from planexec.geometry.frames import Form, ImagePoint, ImageVector
 from planexec.hw.window import Window
-
-Vec = tuple[float, float]
-Form = tuple[Vec, Vec]
 
 
 class FindFailure(StrEnum):
@@ -60,7 +59,7 @@ class FindFailure(StrEnum):
 FitMethod = Literal["improved", "faithful"]
 
 
-def _unit(v: tuple[float, float]) -> Vec:
+def _unit(v: tuple[float, float]) -> ImageVector:
     n = math.hypot(v[0], v[1])
     if not n > 1e-12 or not math.isfinite(n):
         raise ValueError(f"direction {v} has no length")
@@ -147,7 +146,7 @@ class Feature:
     1 / 2 the found side that matched (or contra-matched when ``contra``).
     """
 
-    vertex: Vec
+    vertex: ImagePoint
     sides: Form
     is_line: bool
     inside: Literal["light", "dark"]

@@ -1,10 +1,10 @@
 """The camera model of thesis appendix A (Sobel's model, 4.2): pure functions.
 
-Coordinate systems: table (t.c.s., metres, z up), camera (c.c.s.: origin at the
-lens centre, z along the principal ray, y towards the table top) and image
-(i.c.s.: x along the scan line, y down the lines; pixel (row i, col j) has its
-centre at (x=j, y=i)). A :class:`CameraParams` holds the 17 parameters of one
-lens (4.2.2, 4.2.3) plus the lens' focal length; everything else is a pure
+Coordinate systems (:mod:`planexec.geometry.frames`): table (t.c.s., metres, z up),
+camera (c.c.s.: origin at the lens centre, z along the principal ray, y towards the
+table top) and image (i.c.s.: x along the scan line, y down the lines; pixel (row i,
+col j) has its centre at (x=j, y=i)). A :class:`CameraParams` holds the 17 parameters
+of one lens (4.2.2, 4.2.3) plus the lens' focal length; everything else is a pure
 function of it and of the head state (pan, tilt, foc).
 
 The same code serves the robot (with the *believed* parameters) and the
@@ -28,17 +28,13 @@ import numpy as np
 import numpy.typing as npt
 from pydantic import BaseModel, BeforeValidator, ConfigDict
 
+from planexec.geometry.frames import CameraPoint, ImagePoint, Mat3, TablePoint, Vec3
 from planexec.units import INCH, LENGTH_UNITS, Angle, Length
 
 SAMPLES_PER_LINE = 333
 """The 1/333 rad slant of the scan lines comes from this (4.2.3 d)."""
 RASTER_CELL = INCH / 600.0
 """Size of a raster cell on the vidicon face, C of appendix B (about 1/600 in)."""
-
-Vec3 = npt.NDArray[np.float64]
-"""A (3,) vector."""
-Mat3 = npt.NDArray[np.float64]
-"""A (3, 3) matrix."""
 
 _PER_LENGTH = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(?:/|per)\s*"
                          r"([A-Za-z]+)\s*$")
@@ -102,13 +98,13 @@ class CameraParams(BaseModel):
 
     # Thin conveniences over the module functions (the contract's spelling).
     def project(self, point: npt.ArrayLike, pan: float, tilt: float,
-                foc: float) -> tuple[float, float]:
+                foc: float) -> ImagePoint:
         return project(self, point, pan, tilt, foc)
 
     def col(self, pan: float, tilt: float, foc: float) -> Mat3:
         return col_matrix(self, pan, tilt, foc)
 
-    def lens_centre(self, pan: float, tilt: float) -> Vec3:
+    def lens_centre(self, pan: float, tilt: float) -> TablePoint:
         return lens_centre(self, pan, tilt)
 
     def back_project(self, xi: float, yi: float, pan: float, tilt: float,
@@ -153,18 +149,18 @@ def col_matrix(params: CameraParams, pan: float, tilt: float, foc: float) -> Mat
     return int_matrix(params, foc) @ ext_matrix(params, pan, tilt)
 
 
-def lens_centre(params: CameraParams, pan: float, tilt: float) -> Vec3:
+def lens_centre(params: CameraParams, pan: float, tilt: float) -> TablePoint:
     """[C] = [P] + INV([R]) [DP], the lens centre in t.c.s. (A.2)."""
     r = rotation(pan, tilt, params.swing)
-    return np.asarray(params.p) + r.T @ np.asarray(params.dp)
+    return TablePoint(np.asarray(params.p) + r.T @ np.asarray(params.dp))
 
 
 def to_camera(params: CameraParams, points: npt.ArrayLike, pan: float,
-              tilt: float) -> npt.NDArray[np.float64]:
+              tilt: float) -> CameraPoint:
     """[U] = [R] ([B] - [P]) - [DP] for points (..., 3) in t.c.s. (A.2)."""
     r = rotation(pan, tilt, params.swing)
     b = np.asarray(points, dtype=np.float64)
-    return (b - np.asarray(params.p)) @ r.T - np.asarray(params.dp)
+    return CameraPoint((b - np.asarray(params.p)) @ r.T - np.asarray(params.dp))
 
 
 # ------------------------------------------------------------------- projection
@@ -190,7 +186,7 @@ def project_points(params: CameraParams, points: npt.ArrayLike, pan: float, tilt
 
 
 def project(params: CameraParams, point: npt.ArrayLike, pan: float, tilt: float,
-            foc: float) -> tuple[float, float]:
+            foc: float) -> ImagePoint:
     """Image coordinates (xi, yi) of a t.c.s. point seen through the lens centre (A.2).
 
     Raises ``ValueError`` for a point at or behind the lens plane.
@@ -198,14 +194,14 @@ def project(params: CameraParams, point: npt.ArrayLike, pan: float, tilt: float,
     xy, w = project_points(params, point, pan, tilt, foc)
     if not w > 0.0:
         raise ValueError(f"point {tuple(np.asarray(point))} is behind the camera (w={w:.4g})")
-    return float(xy[0]), float(xy[1])
+    return ImagePoint((float(xy[0]), float(xy[1])))
 
 
 def project_table_point(params: CameraParams, x: float, y: float, pan: float, tilt: float,
-                        foc: float) -> tuple[float, float]:
+                        foc: float) -> ImagePoint:
     """A.2 literally: [J] = [COL] (x, y, 1), xi = J1/J3, yi = J2/J3 for a table-top point."""
     j = col_matrix(params, pan, tilt, foc) @ np.array([x, y, 1.0])
-    return float(j[0] / j[2]), float(j[1] / j[2])
+    return ImagePoint((float(j[0] / j[2]), float(j[1] / j[2])))
 
 
 # ------------------------------------------------------------ back-projection
@@ -215,7 +211,7 @@ def project_table_point(params: CameraParams, x: float, y: float, pan: float, ti
 class Ray:
     """A ray in t.c.s. from the lens centre through an image point (4.2.1)."""
 
-    origin: Vec3
+    origin: TablePoint
     direction: Vec3
     """Unit vector (normalised on construction)."""
 
@@ -224,10 +220,10 @@ class Ray:
         object.__setattr__(self, "origin", np.asarray(self.origin, dtype=np.float64))
         object.__setattr__(self, "direction", d / np.linalg.norm(d))
 
-    def at(self, t: float) -> Vec3:
-        return self.origin + t * self.direction
+    def at(self, t: float) -> TablePoint:
+        return TablePoint(self.origin + t * self.direction)
 
-    def intersect_plane(self, normal: npt.ArrayLike, offset: float) -> Vec3:
+    def intersect_plane(self, normal: npt.ArrayLike, offset: float) -> TablePoint:
         """The point where the ray meets the plane ``normal . X = offset``.
 
         Raises ``ValueError`` if the ray is parallel to the plane or the plane
@@ -242,7 +238,7 @@ class Ray:
             raise ValueError("the plane is behind the camera along this ray")
         return self.at(t)
 
-    def intersect_z(self, height: float = 0.0) -> Vec3:
+    def intersect_z(self, height: float = 0.0) -> TablePoint:
         """The support hypothesis (4.1.2, 5.1.4): the point lies on the plane z = height."""
         return self.intersect_plane((0.0, 0.0, 1.0), height)
 
@@ -250,7 +246,8 @@ class Ray:
 
 def image_to_camera_direction(params: CameraParams, xi: float, yi: float,
                               foc: float) -> Vec3:
-    """(u/w, v/w, 1) of an image point: INV([INT]) (xi, yi, 1), A.4's alpha and beta."""
+    """(u/w, v/w, 1) of an image point: INV([INT]) (xi, yi, 1), A.4's alpha and beta: a
+    direction in c.c.s."""
     alpha = (xi - params.pp1) / (foc * params.kx)
     beta = (yi - params.pp2 + (xi - params.pp1) / SAMPLES_PER_LINE) / (foc * params.ky)
     return np.array([alpha, beta, 1.0])
@@ -265,7 +262,7 @@ def back_project(params: CameraParams, xi: float, yi: float, pan: float, tilt: f
 
 
 def image_to_table(params: CameraParams, xi: float, yi: float, pan: float, tilt: float,
-                   foc: float, height: float = 0.0) -> Vec3:
+                   foc: float, height: float = 0.0) -> TablePoint:
     """The t.c.s. point imaged at (xi, yi) assuming it lies on z = ``height``."""
     return back_project(params, xi, yi, pan, tilt, foc).intersect_z(height)
 

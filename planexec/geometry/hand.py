@@ -1,42 +1,18 @@
-"""Design data of the hand-eye hardware: what a robot engineer knows from the
-drawings, shared by the simulator (to build it) and the robot side (to predict
-where the hand-mark appears). Not truth about errors: the coordination error,
-pot drift and noise live in the simulator alone.
+"""Design data of the two-finger hand (2.1.4, fig. 6) in hand coordinates (h.c.s.).
 
-Table coordinates (t.c.s.): origin at the centre of the table top, z up, the
-table top (rubber pad surface) at z = 0, the table spanning
-x, y in [-20 in, 20 in]. The camera stands off the -y edge, looking across the
-table; the arm's base stands off the +y edge.
+What a robot engineer knows from the drawings, shared by the simulator (to build the
+hand) and the robot side (to predict where the hand-mark appears). Not truth about
+errors: the coordination error, pot drift and noise live in the simulator alone.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
+import numpy as np
+
+from planexec.geometry.frames import HandPoint
 from planexec.units import INCH
-
-TABLE_SIZE = 40 * INCH
-"""Side of the square table (40 in)."""
-TABLE_HALF = TABLE_SIZE / 2
-SQUARE_SIZE = 4 * INCH
-"""Side of a table square for image corrections (5.1.5)."""
-SQUARES_PER_SIDE = 10
-
-CUBE_SIZES = (1.25 * INCH, 1.50 * INCH)
-"""The thesis' cubes (6.4)."""
-
-
-def table_square(x: float, y: float) -> tuple[int, int]:
-    """Index (i, j) of the 4-inch square under table point (x, y), clamped to the table."""
-    def idx(v: float) -> int:
-        return min(SQUARES_PER_SIDE - 1, max(0, math.floor((v + TABLE_HALF) / SQUARE_SIZE)))
-    return idx(x), idx(y)
-
-
-def square_centre(i: int, j: int) -> tuple[float, float]:
-    """Table coordinates of the centre of square (i, j)."""
-    return (-TABLE_HALF + (i + 0.5) * SQUARE_SIZE, -TABLE_HALF + (j + 0.5) * SQUARE_SIZE)
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,8 +42,8 @@ class HandGeometry:
     mark_bottom: float = 0.15 * INCH
     """Height of the hand-mark's lower edge above the fingertips."""
 
-    def mark_corners(self, opening: float, finger: int) -> tuple[tuple[float, float, float], ...]:
-        """The hand-mark's corners in h.c.s. for the given sensor-tip ``opening``:
+    def mark_corners(self, opening: float, finger: int) -> HandPoint:
+        """The hand-mark's corners (4, 3) in h.c.s. for the given sensor-tip ``opening``:
         (lower -y, lower +y, upper +y, upper -y) on the outer face of ``finger`` (1 or 2)."""
         if finger not in (1, 2):
             raise ValueError("finger is 1 or 2")
@@ -76,7 +52,7 @@ class HandGeometry:
         z0 = self.mark_bottom - self.sensor_height
         z1 = z0 + self.mark_height
         hw = self.mark_width / 2
-        return ((x, -hw, z0), (x, hw, z0), (x, hw, z1), (x, -hw, z1))
+        return HandPoint(np.array([(x, -hw, z0), (x, hw, z0), (x, hw, z1), (x, -hw, z1)]))
 
 
 HAND = HandGeometry()

@@ -41,8 +41,8 @@ TIMES = ("wall_s", "finished_at", "rerun", "campaign_id")
 
 def bare_loop(plan: str, seeds: range) -> float:
     """Seconds for the trials one after another here (imports paid before)."""
-    from planexec.campaign.families import load_family
     from planexec.campaign.worker import warm_up
+    from planexec.families import load_family
     from planexec.session import run_trial
 
     warm_up()

@@ -38,9 +38,9 @@ from typing import Any
 import numpy as np
 import yaml
 
-from planexec.campaign.families import LengthRange, NumberRange, load_family
 from planexec.campaign.runner import run_campaign
 from planexec.campaign.spec import campaign_from_data
+from planexec.families import LengthRange, NumberRange, load_family
 from planexec.units import INCH
 from planexec.yamlio import Marks
 

@@ -16,13 +16,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from planexec.bundled import BUILTIN_PLANS, DEFAULT_SCENE, find_plan_file, find_scene_file
 from planexec.errors import InputError, MissingComponentError
-from planexec.session import (
-    BUILTIN_PLANS,
-    DEFAULT_SCENE,
-    find_plan_file,
-    find_scene_file,
-)
 from planexec.session import simulator_class as _simulator_class
 from planexec.view import cli as view_cli
 
@@ -152,19 +147,6 @@ def cmd_validate(opts: argparse.Namespace) -> int:
     return EXIT_INPUT if bad else EXIT_OK
 
 
-def _overrides(items: Sequence[str]) -> dict[str, str]:
-    from planexec.plan.params import parse_override
-
-    out: dict[str, str] = {}
-    for item in items:
-        try:
-            name, value = parse_override(item)
-        except ValueError as exc:
-            raise InputError(f"-p {item}: {exc}") from None
-        out[name] = value
-    return out
-
-
 def make_rig(kind: str, *, scene: str | dict[str, Any] | None = None,
              faults: str | None = None, seed: int = 0, world_state: str | None = None) -> Any:
     """The rig of ``planexec run`` (:func:`planexec.session.build_rig`): the CLI, not
@@ -229,6 +211,7 @@ def _unknown_skills(path: str) -> list[str]:
 
 def cmd_run(opts: argparse.Namespace) -> int:
     from planexec.exec import JsonlSink, load_policy
+    from planexec.plan.params import parse_overrides
     from planexec.progress import ProgressSink, summary_lines
     from planexec.session import Attachments, run_trial
     from planexec.trial import goal_of
@@ -236,7 +219,7 @@ def cmd_run(opts: argparse.Namespace) -> int:
     opts.plan = find_plan_file(opts.plan)
     opts.scene = find_scene_file(opts.scene)
     _missing_for_run(opts)
-    plan = _load(opts.plan, opts, _overrides(opts.params))
+    plan = _load(opts.plan, opts, parse_overrides(opts.params))
     goal_of(plan)  # a bad goal value is bad input, found before anything moves
     policy = load_policy(opts.policy)
     if opts.record and opts.hardware != "sim":

@@ -30,6 +30,8 @@ import numpy.typing as npt
 from planexec.fileio import temp_folder
 from planexec.progress import result_dict
 from planexec.units import INCH
+from planexec.view.observe import grey_frame
+from planexec.view.state import image_points
 
 log = logging.getLogger(__name__)
 
@@ -74,23 +76,6 @@ def _window(value: Any) -> tuple[float, float, int, int] | None:
         h = int(value[3]) if len(value) > 3 else w
         return float(value[0]), float(value[1]), w, h
     return None
-
-
-def _points(value: Any) -> list[tuple[float, float]]:
-    """Image points in a record value: [x, y], [[x, y], ...]; NaNs and junk dropped."""
-    if not isinstance(value, list | tuple) or not value:
-        return []
-    if all(isinstance(v, int | float) for v in value) and len(value) == 2:
-        pts = [(float(value[0]), float(value[1]))]
-    else:
-        pts = [p for v in value for p in _points(v)]
-    return [(x, y) for x, y in pts if np.isfinite(x) and np.isfinite(y)]
-
-
-def _grey(volts: Any) -> npt.NDArray[np.uint8]:
-    v = np.asarray(volts, dtype=float)
-    top = max(float(v.max()), 1e-6)
-    return np.clip(v / top * 255.0, 0, 255).astype(np.uint8)
 
 
 LEGEND = (("window read", WINDOW_BGR), ("predicted", PREDICTED_BGR), ("found", FOUND_BGR),
@@ -149,7 +134,7 @@ def draw(view: _View, caption: str = "", details: list[str] | None = None,
         cv2.rectangle(img, px(x0 - 0.5, y0 - 0.5), px(x0 + w - 0.5, y0 + h - 0.5),
                       WINDOW_BGR, 1)
     for f in view.features:
-        for x, y in _points(f.get("predicted")):
+        for x, y in image_points(f.get("predicted")):
             c = px(x, y)
             cv2.drawMarker(img, c, PREDICTED_BGR, cv2.MARKER_CROSS, 7, 1)
         found = f.get("found")
@@ -160,13 +145,13 @@ def draw(view: _View, caption: str = "", details: list[str] | None = None,
                          SIDE_BGR, 1, cv2.LINE_AA)
             cv2.circle(img, px(vx, vy), 4, FOUND_BGR, 1, cv2.LINE_AA)
         elif f.get("kind") == "find_hand":
-            for x, y in _points(f.get("right")) + _points(f.get("left")):
+            for x, y in image_points(f.get("right")) + image_points(f.get("left")):
                 cv2.circle(img, px(x, y), 4, FOUND_BGR, 1, cv2.LINE_AA)
         elif found:
-            for x, y in _points(found):
+            for x, y in image_points(found):
                 cv2.circle(img, px(x, y), 4, FOUND_BGR, 1, cv2.LINE_AA)
         else:
-            for x, y in _points(f.get("predicted")):
+            for x, y in image_points(f.get("predicted")):
                 cv2.circle(img, px(x, y), 9, MISSED_BGR, 1, cv2.LINE_AA)
             win = _window(f.get("window"))
             if win is not None:  # a query that found nothing
@@ -235,7 +220,7 @@ class Recorder:
         frame = self._frame()
         if not self.views or self._last is not frame:
             self._last = frame
-            self.views.append(_View(_grey(frame), t, self._step))
+            self.views.append(_View(grey_frame(frame), t, self._step))
         return self.views[-1]
 
     def write(self, record: dict[str, Any]) -> None:

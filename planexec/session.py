@@ -19,49 +19,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from planexec.bundled import DEFAULT_SCENE, find_fault_file, find_plan_file, find_scene_file
 from planexec.errors import MissingComponentError
 
 log = logging.getLogger(__name__)
 
-DATA = Path(__file__).resolve().parent / "data"
-DEFAULT_SCENE = DATA / "scenes" / "default.yaml"
-BUILTIN_PLANS = DATA / "plans"
-BUILTIN_FAULTS = DATA / "faults"
 SIM_MODULE = "planexec.hw.sim"
 
 SceneRef = str | Path | Mapping[str, Any]
 """A scene: a file path, a bundled scene's name (``stacked``) or a parsed dict."""
-
-
-def _bundled(ref: str | Path, folder: Path) -> str:
-    """``ref`` if such a file exists, else the bundled file of that name in ``folder``
-    (``stack.yaml``, ``plans/stack.yaml`` or ``stack``), else ``ref`` unchanged (the
-    loader then reports it missing, located)."""
-    if Path(ref).exists():
-        return str(ref)
-    name = Path(ref).name
-    for cand in (name, f"{name}.yaml", f"{name}.yml"):
-        p = folder / cand
-        if p.is_file():
-            log.info("%s is not here; using the bundled %s", ref, p)
-            return str(p)
-    return str(ref)
-
-
-def find_plan_file(ref: str | Path) -> str:
-    """The plan file ``ref`` names: the path as given if it exists, else the bundled
-    plan of that name (``stack.yaml``, ``plans/stack.yaml`` or ``stack`` typed anywhere)."""
-    return _bundled(ref, BUILTIN_PLANS)
-
-
-def find_scene_file(ref: str | Path | None) -> str | None:
-    """The scene file ``ref`` names (a bundled scene by name when no such file exists)."""
-    return None if ref is None else _bundled(ref, DEFAULT_SCENE.parent)
-
-
-def find_fault_file(ref: str | Path | None) -> str | None:
-    """The fault file ``ref`` names (a bundled fault file by name when no such file exists)."""
-    return None if ref is None else _bundled(ref, BUILTIN_FAULTS)
 
 
 def simulator_class() -> Any:
@@ -152,15 +118,6 @@ class TrialRun:
     """The ``-p`` values the plan ran with (given ones and those a family drew)."""
 
 
-def param_text(value: Any) -> str:
-    """A parameter value as ``-p name=value`` would type it (floats exactly: repr)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
-
-
 @dataclass(frozen=True)
 class Attachments:
     """What a caller adds to a trial once its rig exists (``run_trial(attach=...)``)."""
@@ -184,7 +141,7 @@ def run_trial(plan: str | Path | Any, *, scene: SceneRef | None = None,
     ``plan`` is a file, a bundled plan's name or a loaded plan (then ``params`` and
     ``library_dirs`` are not used). The scene is ``scene`` (a file, a bundled name or a
     dict) or drawn from ``family`` (a family name, file or
-    :class:`~planexec.campaign.families.Family`) with ``scene_seed`` (default ``seed``);
+    :class:`~planexec.families.Family`) with ``scene_seed`` (default ``seed``);
     a family also draws the plan parameters it defines for this plan, which ``params``
     override. ``attach(rig)`` returns more trace sinks and harness observers once the rig
     exists (a frame recorder needs the simulator). ``scene_label`` names the scene in the
@@ -192,11 +149,12 @@ def run_trial(plan: str | Path | Any, *, scene: SceneRef | None = None,
     Everything else is as for ``planexec run``.
     """
     from planexec.plan import load_plan
+    from planexec.plan.params import param_text
     from planexec.trial import run_judged
 
     given = {k: param_text(v) for k, v in (params or {}).items()}
     if family is not None:
-        from planexec.campaign.families import load_family
+        from planexec.families import load_family
 
         fam = load_family(family) if isinstance(family, str | Path) else family
         draw = fam.draw(seed if scene_seed is None else scene_seed)
@@ -222,6 +180,5 @@ def run_trial(plan: str | Path | Any, *, scene: SceneRef | None = None,
     return TrialRun(judged.data, judged, rig, loaded, given)
 
 
-__all__ = ["BUILTIN_PLANS", "DEFAULT_SCENE", "Attachments", "TrialRun", "build_rig",
-           "find_fault_file", "find_plan_file", "find_scene_file", "param_text",
-           "rig_from_simulator", "run_trial", "simulator_class"]
+__all__ = ["Attachments", "TrialRun", "build_rig", "rig_from_simulator", "run_trial",
+           "simulator_class"]

@@ -69,6 +69,6 @@ def two_cubes(a: tuple[str, str, str], b: tuple[str, str, str]) -> dict[str, Any
 def bench_scene(seed: int) -> dict[str, Any]:
     """The scene bench/tasks.py draws for ``seed`` (the scene family ``default``: drift up
     to 20 raster units, arm error up to 0.6 in): a test can replay a bench trial."""
-    from planexec.campaign.families import load_family
+    from planexec.families import load_family
 
     return load_family("default").draw(seed).scene

@@ -60,13 +60,13 @@ def test_the_report_opens_in_chromium_with_its_tables_and_plots(tmp_path, monkey
                                                                    playwright_api):
     from campaign_report_support import fake_rerun, fill_store, make_rows
 
-    from planexec.campaign import report
+    from planexec.campaign import figures, report
 
     monkeypatch.setitem(sys.modules, "planexec.campaign.runner",
                         types.SimpleNamespace(rerun_trial=fake_rerun))
     folder = fill_store(tmp_path, make_rows())
     path = report.write_report(folder, record=True)
-    s = report.summary(folder)
+    s = figures.summary(folder)
     e_count = s["overall"]["counts"]["e"]
 
     browser = open_browser(playwright_api)

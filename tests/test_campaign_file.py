@@ -12,10 +12,10 @@ from pathlib import Path
 
 import pytest
 
-from planexec.campaign.families import load_family
 from planexec.campaign.spec import expand, load_campaign
 from planexec.cli import main
 from planexec.errors import InputError
+from planexec.families import load_family
 
 
 def _write(folder: Path, name: str, text: str) -> Path:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from campaign_report_support import SPECIAL, fake_rerun, fill_store, make_rows
 
-from planexec.campaign import report
+from planexec.campaign import figures, report
 from planexec.campaign.compare import compare, compare_lines, newcombe
 from planexec.errors import CampaignError, MissingComponentError
 
@@ -22,7 +22,7 @@ from planexec.errors import CampaignError, MissingComponentError
 def written(tmp_path_factory):
     """One fixture campaign with its report.html (read, never changed, by the tests)."""
     folder = fill_store(tmp_path_factory.mktemp("campaign"), make_rows())
-    return folder, report.summary(folder), report.write_report(folder)
+    return folder, figures.summary(folder), report.write_report(folder)
 
 
 # Newcombe (1998), Statistics in Medicine 17:857, table I (Wilson score, no correction)
@@ -30,7 +30,7 @@ def written(tmp_path_factory):
     (81, 263, 0.2553, 0.3662), (15, 148, 0.0624, 0.1605), (0, 20, 0.0, 0.1611),
     (1, 29, 0.0061, 0.1718)])
 def test_wilson_interval_matches_published_values(k, n, lo, hi):
-    assert report.wilson(k, n) == pytest.approx((lo, hi), abs=5e-5)
+    assert figures.wilson(k, n) == pytest.approx((lo, hi), abs=5e-5)
 
 
 def test_the_difference_interval_matches_newcombes_example():
@@ -49,7 +49,7 @@ def test_summary_figures_of_a_group_follow_its_trials(written):
     assert {k: g["counts"][k] for k in "abcde"} == {k: kinds.count(k) for k in "abcde"}
     assert g["success"]["k"] == kinds.count("a")
     assert (g["success"]["lo"], g["success"]["hi"]) == pytest.approx(
-        report.wilson(kinds.count("a"), 25), abs=1e-4)
+        figures.wilson(kinds.count("a"), 25), abs=1e-4)
     errs = [r["true_error_in"] for r in rows if r["outcome"] == "a"]
     assert g["true_error_in"]["median"] == pytest.approx(statistics.median(errs), abs=1e-4)
     assert g["true_error_in"]["max"] == pytest.approx(max(errs))
@@ -71,7 +71,7 @@ def test_the_goal_tolerance_follows_the_plans_parameters(tmp_path):
         if row["plan"] == "stack" and row["faults"] == "slip":
             row["params"] = {**row["params"], "threshold": "0.2 in"}
 
-    s = report.summary(fill_store(tmp_path, make_rows(change=wider)))
+    s = figures.summary(fill_store(tmp_path, make_rows(change=wider)))
     tol = {(g["plan"], g["faults"]): g["tolerance_in"] for g in s["groups"]}
     assert tol[("stack", "slip")] == pytest.approx(0.2)
     assert tol[("stack", "none")] == tol[("place", "slip")] == pytest.approx(0.1)
@@ -81,7 +81,7 @@ def test_the_goal_tolerance_follows_the_plans_parameters(tmp_path):
 def test_e_and_c_trials_come_first_with_reason_and_rerun(written):
     _, s, _ = written
     kinds = [t["kind"] for t in s["trials"]]
-    n = {k: kinds.count(k) for k in report.ATTENTION}
+    n = {k: kinds.count(k) for k in figures.ATTENTION}
     assert n["e"] == 2 and n["c"] > 0 and n["crash"] == n["timeout"] == 1
     head = sum(n.values())
     assert kinds[:head] == ["e"] * n["e"] + ["c"] * n["c"] + ["crash", "timeout"]
@@ -124,7 +124,7 @@ def test_report_html_is_self_contained_and_small(written):
     cards = re.findall(r'<div class="trial" id="trial-(\d+)"><div><span class="badge k-(\w+)"',
                        text)
     assert [k for _, k in cards] == [t["kind"] for t in s["trials"]
-                                     if t["kind"] in report.ATTENTION]
+                                     if t["kind"] in figures.ATTENTION]
     assert [int(i) for i, _ in cards[:2]] == [7, 40]  # the (e) cards first
     assert text.count("<tr data-kind=") == 300
 
@@ -160,8 +160,8 @@ def test_record_reruns_the_e_and_c_trials_and_embeds_their_frames(tmp_path, monk
     _runner(monkeypatch, calls)
     said: list[str] = []
     text = report.write_report(folder, record=True, say=said.append).read_text()
-    s = report.summary(folder)
-    expected = [t["key"] for t in s["trials"] if t["kind"] in report.ATTENTION]
+    s = figures.summary(folder)
+    expected = [t["key"] for t in s["trials"] if t["kind"] in figures.ATTENTION]
     assert calls == expected[:report.RECORD_LIMIT]
     assert len(said) == len(calls) and "seed" in said[0]
     assert text.count('<img class="frame"') == 2 * len(calls)
@@ -185,7 +185,7 @@ def test_record_without_the_runner_is_a_one_line_error(tmp_path, monkeypatch):
 
 def test_a_campaign_with_no_trial_yet_reports_so(tmp_path):
     folder = fill_store(tmp_path, [])
-    s = report.summary(folder)
+    s = figures.summary(folder)
     assert s["finished"] == 0 and s["groups"] == []
     assert report.summary_lines(s)[-1] == "  no trial has finished yet"
     assert "No trial has finished yet" in report.write_report(folder).read_text()
@@ -193,7 +193,7 @@ def test_a_campaign_with_no_trial_yet_reports_so(tmp_path):
 
 def test_a_folder_without_results_is_a_clear_error(tmp_path):
     with pytest.raises(CampaignError, match="no campaign results here"):
-        report.summary(tmp_path)
+        figures.summary(tmp_path)
 
 
 def test_compare_finds_exactly_the_trials_whose_kind_changed(tmp_path):

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from planexec.cli import BUILTIN_PLANS, find_plan_file, find_scene_file, main
+from planexec.bundled import BUILTIN_PLANS, find_plan_file, find_scene_file
+from planexec.cli import main
 
 
 @pytest.fixture(scope="module")

@@ -94,14 +94,14 @@ def _is_campaign_file(target: str) -> bool:
 def short_form(opts: argparse.Namespace) -> Any:
     """The campaign the short form's flags describe (validated like a file)."""
     from planexec.campaign.spec import campaign_from_data
-    from planexec.cli import _overrides
+    from planexec.plan.params import parse_overrides
     from planexec.yamlio import Marks
 
     if opts.trials is None:
         raise CampaignError("the short form (a plan, not a campaign file) needs --trials N")
     data: dict[str, Any] = {
         "campaign": Path(opts.target).stem or "campaign",
-        "plans": [{"plan": opts.target, "params": _overrides(opts.params)}],
+        "plans": [{"plan": opts.target, "params": parse_overrides(opts.params)}],
         "scenes": [{"file": opts.scene} if opts.scene else {"family": opts.family or
                                                               "default"}],
         "faults": [{"file": opts.faults} if opts.faults else None],
@@ -164,14 +164,15 @@ def _report_module(name: str) -> Any:
 
 
 def cmd_report(opts: argparse.Namespace) -> int:
+    figures = _report_module("figures")
     report = _report_module("report")
     folder = Path(opts.folder)
     _check_folder(folder)
     if opts.json:
-        print(json.dumps(report.summary(folder), indent=1))
+        print(json.dumps(figures.summary(folder), indent=1))
         return EXIT_OK
     path = report.write_report(folder, record=opts.record)
-    print("\n".join(report.summary_lines(report.summary(folder))))
+    print("\n".join(report.summary_lines(figures.summary(folder))))
     print(f"  report: {path}")
     return EXIT_OK
 

@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from planexec.campaign.report import (
+from planexec.campaign.figures import (
     ATTENTION,
     KINDS,
     faults_name,

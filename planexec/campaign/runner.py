@@ -111,7 +111,7 @@ def rerun_command(job: TrialJob, params: Mapping[str, str], folder: Path) -> str
         words += ["--plans", d]
     for m in job.skills:
         words += ["--skills", m]
-    from planexec.session import BUILTIN_PLANS
+    from planexec.bundled import BUILTIN_PLANS
 
     plan = (Path(job.plan_path).stem if Path(job.plan_path).parent == BUILTIN_PLANS
             else job.plan_path)

@@ -380,8 +380,9 @@ class _Preparer:
                                  "skills", i) from None
 
     def _plan(self, i: int, entry: PlanEntry, dirs: list[str]) -> dict[str, Any]:
+        from planexec.bundled import BUILTIN_PLANS, find_plan_file
         from planexec.plan import load_plan
-        from planexec.session import BUILTIN_PLANS, find_plan_file, param_text
+        from planexec.plan.params import param_text
 
         at = ("plans", i, "plan")
         path = self._path(entry.plan)
@@ -406,13 +407,13 @@ class _Preparer:
                 "bundled": bundled, "entry": i}
 
     def _scene(self, i: int, entry: SceneEntry) -> dict[str, Any]:
+        from planexec.bundled import find_scene_file
         from planexec.hw.sim.scene import load_scene
-        from planexec.session import find_scene_file
         from planexec.yamlio import read_text
 
         at = ("scenes", i, "file" if entry.file else "family")
         if entry.family is not None:
-            from planexec.campaign.families import find_family_file, load_family
+            from planexec.families import find_family_file, load_family
 
             ref = self._path(entry.family)
             try:
@@ -438,8 +439,8 @@ class _Preparer:
                 "entry": i}
 
     def _faults(self, i: int, entry: FaultEntry | None) -> list[dict[str, Any]]:
+        from planexec.bundled import find_fault_file
         from planexec.hw.sim.faults import load_faults
-        from planexec.session import find_fault_file
         from planexec.yamlio import read_text
 
         if entry is None:

@@ -31,9 +31,10 @@ def warm_up() -> None:
     skills), the bundled plans and policy, a first simulated world."""
     import planexec.evaluator  # noqa: F401
     import planexec.trial  # noqa: F401
+    from planexec.bundled import BUILTIN_PLANS
     from planexec.exec import load_policy
     from planexec.plan import load_plan
-    from planexec.session import BUILTIN_PLANS, build_rig
+    from planexec.session import build_rig
 
     load_policy(None)
     for plan in sorted(BUILTIN_PLANS.glob("*.yaml")):
@@ -43,7 +44,7 @@ def warm_up() -> None:
 
 @cache
 def _family(data_json: str) -> Any:
-    from planexec.campaign.families import Family
+    from planexec.families import Family
 
     return Family.from_json(json.loads(data_json))
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import contextlib
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
+from planexec.errors import InputError
 from planexec.plan.models import ParamSpec, ParamType
 from planexec.units import brief, parse_quantity
 
@@ -67,6 +68,28 @@ def parse_override(text: str) -> tuple[str, str]:
     if not sep or not name.strip():
         raise ValueError(f"expected name=value, got {text!r}")
     return name.strip(), value.strip()
+
+
+def parse_overrides(items: Sequence[str]) -> dict[str, str]:
+    """The ``-p name=value`` overrides of a command line, by name (InputError naming the
+    bad one)."""
+    out: dict[str, str] = {}
+    for item in items:
+        try:
+            name, value = parse_override(item)
+        except ValueError as exc:
+            raise InputError(f"-p {item}: {exc}") from None
+        out[name] = value
+    return out
+
+
+def param_text(value: Any) -> str:
+    """A parameter value as ``-p name=value`` would type it (floats exactly: repr)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
 
 
 def bind(params: Mapping[str, ParamSpec], given: Mapping[str, Any], *,

@@ -14,14 +14,12 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from planexec.bundled import BUILTIN_PLANS
 from planexec.errors import PlanError
 from planexec.plan.models import Plan
 from planexec.yamlio import Marks
 
 log = logging.getLogger(__name__)
-
-BUILTIN_PLANS = Path(__file__).resolve().parent.parent / "data" / "plans"
-"""The plans shipped with planexec."""
 
 MAX_NESTING = 32
 """How deep plan calls (recovery plans included) and loops may nest, counted over all

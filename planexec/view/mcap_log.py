@@ -28,6 +28,7 @@ from typing import Any
 
 from planexec.errors import MissingComponentError
 from planexec.view.files import atomic_output
+from planexec.view.state import image_points
 
 log = logging.getLogger(__name__)
 
@@ -202,12 +203,6 @@ def _true_scene(r: dict[str, Any], sizes: dict[str, float]) -> dict[str, Any]:
     return {"deletions": [{"timestamp": _time(t), "type": 1, "id": ""}], "entities": entities}
 
 
-def _points(value: Any) -> list[tuple[float, float]]:
-    from planexec.recording import _points as points
-
-    return points(value)
-
-
 def _annotations(t: float, views: list[dict[str, Any]]) -> dict[str, Any]:
     """Windows and features on the current frame; image points get +0.5 (Foxglove's
     origin is the top-left pixel's corner, ours its centre)."""
@@ -242,7 +237,7 @@ def _annotations(t: float, views: list[dict[str, Any]]) -> dict[str, Any]:
                                                                                     0.0)})
             continue
         r = v["record"]
-        pred = _points(r.get("predicted"))
+        pred = image_points(r.get("predicted"))
         if pred:
             poly(1, pred, "#00e5ff")
         found = r.get("found")
@@ -252,10 +247,10 @@ def _annotations(t: float, views: list[dict[str, Any]]) -> dict[str, Any]:
             for side in found.get("sides") or []:
                 poly(3, [(vx, vy), (vx + 12 * side[0], vy + 12 * side[1])], "#00e676")
         elif r.get("kind") == "find_hand":
-            for x, y in _points(r.get("right")) + _points(r.get("left")):
+            for x, y in image_points(r.get("right")) + image_points(r.get("left")):
                 circle(x, y, 5.0, "#ff1744")
         elif found:
-            for x, y in _points(found):
+            for x, y in image_points(found):
                 circle(x, y, 5.0, "#ff1744")
         else:
             for x, y in pred:

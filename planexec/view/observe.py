@@ -23,6 +23,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 log = logging.getLogger(__name__)
 
@@ -36,13 +37,18 @@ TARGET_MOVE = 1e-4
 Emit = Callable[..., None]
 
 
+def grey_frame(volts: Any) -> npt.NDArray[np.uint8]:
+    """A frame of video volts as 8-bit grey, scaled to its brightest."""
+    v = np.asarray(volts, dtype=float)
+    top = max(float(v.max()), 1e-6)
+    return np.clip(v / top * 255.0, 0, 255).astype(np.uint8)
+
+
 def grey_png(volts: Any) -> str:
     """A frame of video volts as an 8-bit grey PNG (scaled to its brightest), base64."""
     import cv2
 
-    from planexec.recording import _grey
-
-    ok, png = cv2.imencode(".png", _grey(volts))
+    ok, png = cv2.imencode(".png", grey_frame(volts))
     if not ok:  # pragma: no cover - OpenCV encodes any 2-D uint8 array
         raise RuntimeError("could not encode the frame as PNG")
     return base64.b64encode(png.tobytes()).decode("ascii")

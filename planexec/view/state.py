@@ -6,8 +6,20 @@ recorded top-down pictures read it; the replay page does the same in its script.
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass, field
 from typing import Any
+
+
+def image_points(value: Any) -> list[tuple[float, float]]:
+    """Image points in a record value: [x, y], [[x, y], ...]; NaNs and junk dropped."""
+    if not isinstance(value, list | tuple) or not value:
+        return []
+    if all(isinstance(v, int | float) for v in value) and len(value) == 2:
+        pts = [(float(value[0]), float(value[1]))]
+    else:
+        pts = [p for v in value for p in image_points(v)]
+    return [(x, y) for x, y in pts if math.isfinite(x) and math.isfinite(y)]
 
 
 def apply_change(state: dict[str, Any], path: str, value: Any) -> None:

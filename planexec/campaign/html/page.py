@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import quote
 
-from planexec.campaign import report
+from planexec.campaign import figures
 from planexec.campaign.html import plots
 
 SHOWN_PER_KIND = 200
@@ -42,7 +42,7 @@ def _img(png: bytes | None, alt: str, cls: str = "plot") -> str:
 
 def _badge(kind: str) -> str:
     text = f"({kind})" if kind in "abcde" else kind
-    return f'<span class="badge k-{_e(kind)}" title="{_e(report.KIND_NAMES[kind])}">{text}</span>'
+    return f'<span class="badge k-{_e(kind)}" title="{_e(figures.KIND_NAMES[kind])}">{text}</span>'
 
 
 def _table(header: Sequence[str], rows: Iterable[Sequence[str]], *, numeric: Iterable[int] = (),
@@ -75,8 +75,8 @@ def _headline(s: Mapping[str, Any]) -> str:
     if not s["finished"]:
         return "".join(out) + '<p class="note">No trial has finished yet.</p>'
     o = s["overall"]
-    counts = " · ".join(f"{_badge(k)} {o['counts'][k]}" for k in report.shown_kinds(s))
-    out.append(f"<p>{counts} · success {_e(report.rate_text(o['success']))} (95% interval)</p>")
+    counts = " · ".join(f"{_badge(k)} {o['counts'][k]}" for k in figures.shown_kinds(s))
+    out.append(f"<p>{counts} · success {_e(figures.rate_text(o['success']))} (95% interval)</p>")
     e = o["counts"]["e"]
     if e:
         out.append(f'<p class="alarm"><b>{e} trial{"s" if e != 1 else ""} claimed success '
@@ -88,8 +88,8 @@ def _headline(s: Mapping[str, Any]) -> str:
 
 
 def _summary(s: Mapping[str, Any]) -> str:
-    header, rows = report.summary_rows(s)
-    kinds = report.shown_kinds(s)
+    header, rows = figures.summary_rows(s)
+    kinds = figures.shown_kinds(s)
     first, last = 3, 3 + len(kinds)
     bad = {header.index(k) for k in ("c", "e", "crash", "timeout") if k in header}
     html_rows = []
@@ -132,8 +132,8 @@ def _frames(entry: Mapping[str, Any] | None, stored: str) -> str:
 
 def _card(t: Mapping[str, Any], frames: Mapping[str, Mapping[str, Any]]) -> str:
     ident = f"cmd-{int(t['idx'])}"
-    facts = [f"seed {_e(t['seed'])}", _e(t["plan"]), _e(report.where(t)),
-             f"faults {_e(report.faults_name(t))}"]
+    facts = [f"seed {_e(t['seed'])}", _e(t["plan"]), _e(figures.where(t)),
+             f"faults {_e(figures.faults_name(t))}"]
     if t.get("true_error_in") is not None:
         facts.append(f"true error {t['true_error_in']:.3f} in")
     if t.get("believed_error_in") is not None:
@@ -161,12 +161,12 @@ def _card(t: Mapping[str, Any], frames: Mapping[str, Mapping[str, Any]]) -> str:
 def _attention(s: Mapping[str, Any], frames: Mapping[str, Mapping[str, Any]]) -> str:
     out = ["<h2 id='attention'>Trials to look at</h2>"]
     shown = 0
-    for kind in report.ATTENTION:
+    for kind in figures.ATTENTION:
         these = [t for t in s["trials"] if t["kind"] == kind]
         if not these:
             continue
         shown += len(these)
-        out.append(f"<h3>{_badge(kind)} {_e(report.KIND_NAMES[kind])}: {len(these)}</h3>")
+        out.append(f"<h3>{_badge(kind)} {_e(figures.KIND_NAMES[kind])}: {len(these)}</h3>")
         out += [_card(t, frames) for t in these[:SHOWN_PER_KIND]]
         if len(these) > SHOWN_PER_KIND:
             out.append(f'<p class="note">… and {len(these) - SHOWN_PER_KIND} more in the '
@@ -226,7 +226,7 @@ def _loops(s: Mapping[str, Any]) -> str:
 
 def _wall(s: Mapping[str, Any]) -> str:
     png = plots.wall_plot(s["trials"])
-    rows = [[plots.group_label(g), *(report.number_text(g["wall_s"][k], ".2f")
+    rows = [[plots.group_label(g), *(figures.number_text(g["wall_s"][k], ".2f")
                                      for k in ("median", "p95", "max"))] for g in s["groups"]]
     return ("<h2 id='wall'>Wall time per trial</h2>" + _img(png, "wall time per trial")
             + _table(["group", "median s", "p95 s", "max s"], rows, numeric=(1, 2, 3),
@@ -235,17 +235,17 @@ def _wall(s: Mapping[str, Any]) -> str:
 
 def _trials(s: Mapping[str, Any]) -> str:
     trials = sorted(s["trials"], key=lambda t: t["idx"])
-    options = "".join(f'<option value="{k}">({k}) {_e(report.KIND_NAMES[k])}</option>'
+    options = "".join(f'<option value="{k}">({k}) {_e(figures.KIND_NAMES[k])}</option>'
                       if k in "abcde" else f'<option value="{k}">{k}</option>'
-                      for k in report.shown_kinds(s))
+                      for k in figures.shown_kinds(s))
     rows, attrs = [], []
     for t in trials[:TABLE_ROWS]:
         reason = t["reason"]
         if len(reason) > REASON_CHARS:
             reason = reason[:REASON_CHARS - 1] + "…"
-        num = report.number_text
-        rows.append([_e(t["idx"]), _e(t["seed"]), _e(t["plan"]), _e(report.where(t)),
-                     _e(report.faults_name(t)), _badge(t["kind"]), num(t["true_error_in"]),
+        num = figures.number_text
+        rows.append([_e(t["idx"]), _e(t["seed"]), _e(t["plan"]), _e(figures.where(t)),
+                     _e(figures.faults_name(t)), _badge(t["kind"]), num(t["true_error_in"]),
                      num(t["believed_error_in"]),
                      _e(t["loop_iterations"] if t["loop_iterations"] is not None else "-"),
                      num(t["wall_s"], ".1f"), _e(reason)])
@@ -264,7 +264,7 @@ def _trials(s: Mapping[str, Any]) -> str:
 
 
 def _how_to_read() -> str:
-    kinds = "".join(f"<dt>{_badge(k)}</dt><dd>{_e(n)}</dd>" for k, n in report.KIND_NAMES.items())
+    kinds = "".join(f"<dt>{_badge(k)}</dt><dd>{_e(n)}</dd>" for k, n in figures.KIND_NAMES.items())
     return ("<h2 id='how'>How to read this</h2>"
             "<p>Every trial is judged by the evaluator against the simulator's truth into "
             "one of the thesis' five result kinds (6.1), or it got no verdict:</p>"
@@ -277,7 +277,7 @@ def _how_to_read() -> str:
 
 
 def render(summary: Mapping[str, Any], frames: Mapping[str, Mapping[str, Any]]) -> str:
-    """The page for ``summary`` (:func:`planexec.campaign.report.summary`); ``frames``:
+    """The page for ``summary`` (:func:`planexec.campaign.figures.summary`); ``frames``:
     trial key -> re-run measurement frames (:func:`planexec.campaign.report.record_frames`)."""
     camp = summary.get("campaign") or {}
     body = [_headline(summary)]

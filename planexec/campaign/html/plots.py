@@ -2,7 +2,7 @@
 
 No pyplot: each plot is its own ``Figure`` on its own Agg canvas, so nothing global
 (backend choice, open figures) is touched and a report can be drawn in any process.
-Every function takes the figures of :func:`planexec.campaign.report.summary`.
+Every function takes the figures of :func:`planexec.campaign.figures.summary`.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ def outcome_bars(summary: Mapping[str, Any]) -> bytes:
     with the success rate's Wilson 95% interval drawn over the end of the (a) part."""
     from matplotlib.patches import Patch
 
-    from planexec.campaign.report import KINDS
+    from planexec.campaign.figures import KINDS
 
     groups = list(summary["groups"])
     fig = _figure(9.0, 1.0 + 0.38 * len(groups))
@@ -120,7 +120,7 @@ def error_plot(plan: str, groups: Sequence[Mapping[str, Any]],
 
 
 def _where(t: Mapping[str, Any]) -> str:
-    from planexec.campaign.report import where
+    from planexec.campaign.figures import where
 
     return where(t)
 

@@ -25,11 +25,13 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from planexec.bundled import DATA, find_scene_file
 from planexec.errors import InputError, SceneError
 from planexec.units import _QUANTITY, DIMENSIONS, INCH, Length, parse_quantity
 from planexec.yamlio import Marks, load_yaml, validation_error
 
-BUNDLED = Path(__file__).resolve().parents[1] / "data" / "scenes" / "families"
+BUNDLED = DATA / "scenes" / "families"
+"""The bundled families (``scenes/families/``)."""
 RASTER_ANGLE = 1.0 / (600.0 * 2.0)
 """About one raster unit of image motion as a pan or tilt angle (rad): 1 / (KX F) for
 the 2 in lens and a raster cell of about 1/600 in (thesis appendix B)."""
@@ -332,7 +334,7 @@ class Family:
                     ) -> dict[str, str]:
         """The ``-p`` values of the task draws for plan ``plan_name`` (only those the
         plan has), from the generator seeded [seed, 7]."""
-        from planexec.session import param_text
+        from planexec.plan.params import param_text
 
         tasks = {k.lower(): v for k, v in self.spec.tasks.items()}
         task = tasks.get(plan_name.lower())
@@ -416,7 +418,6 @@ def _load_family(path: str) -> Family:
 def family_from_data(data: Any, marks: Marks, folder: Path) -> Family:
     """A family from parsed YAML (``marks`` locate errors; ``folder`` resolves ``base``)."""
     from planexec.hw.sim.scene import load_scene
-    from planexec.session import find_scene_file
 
     if not isinstance(data, dict):
         raise marks.error(SceneError, "a scene family is a mapping (family, base, cubes, ...)")

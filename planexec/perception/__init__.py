@@ -4,8 +4,9 @@ The public face is the corner-finder::
 
     from planexec.perception import ArrayImage, Window, FeatureQuery, Feature, find_feature
 
-Other modules of this package (camera model, auto-focus, calibration, hand-mark and
-edge location) are imported by their full path. Importing this package does no work
+Other modules of this package (the camera module, feature prediction, auto-focus,
+calibration, hand-mark and edge location) are imported by their full path; the camera
+model they use is :mod:`planexec.geometry.camera`. Importing this package does no work
 and imports no OpenCV.
 """
 

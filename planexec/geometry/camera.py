@@ -400,6 +400,13 @@ def blur_diameter(params: CameraParams, foc: float, depth: float) -> float:
     return (f / params.f_number) * abs(foc - v) / v * params.kx
 
 
+# ------------------------------------------------------------ the turret's lenses
+
+TURRET_FOCAL_LENGTHS: tuple[float, float, float, float] = (
+    1 * INCH, 2 * INCH, 3 * INCH, 6.5 * INCH)
+"""Design focal lengths of the four turret lenses (2.1.3 a), metres."""
+
+
 # ------------------------------------------------------------ A.1 servo figures
 
 PAN_RATE = 0.13

@@ -23,14 +23,8 @@ from planexec.errors import IllegalCommand, PotNoise
 from planexec.geometry import camera as cm
 from planexec.geometry.camera import CameraParams, Ray
 from planexec.hw.protocols import Camera, PotReading
-from planexec.units import INCH
 
 log = logging.getLogger(__name__)
-
-TURRET_FOCAL_LENGTHS: tuple[float, float, float, float] = (
-    1 * INCH, 2 * INCH, 3 * INCH, 6.5 * INCH)
-"""Design focal lengths of the four turret lenses (2.1.3 a), metres."""
-
 
 @dataclass(frozen=True)
 class CameraState:
@@ -80,7 +74,7 @@ class CameraModule:
     """
 
     def __init__(self, camera: Camera, params: CameraParams,
-                 lens_focal_lengths: Sequence[float] = TURRET_FOCAL_LENGTHS,
+                 lens_focal_lengths: Sequence[float] = cm.TURRET_FOCAL_LENGTHS,
                  pot_reads: int = cm.POT_READS) -> None:
         if len(lens_focal_lengths) != 4:
             raise ValueError("the turret has 4 lenses")

@@ -66,7 +66,8 @@ class Services:
         its model with :meth:`CameraModule.set_params`, and every later skill sees it.
         """
         if self._camera is None:
-            from planexec.perception.camera_module import TURRET_FOCAL_LENGTHS, CameraModule
+            from planexec.geometry.camera import TURRET_FOCAL_LENGTHS
+            from planexec.perception.camera_module import CameraModule
 
             params = self.believed_camera()
             lenses = tuple(getattr(self.ctx.believed, "lenses", None) or TURRET_FOCAL_LENGTHS)

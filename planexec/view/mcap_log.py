@@ -27,12 +27,12 @@ from pathlib import Path
 from typing import Any
 
 from planexec.errors import MissingComponentError
+from planexec.units import INCH
 from planexec.view.files import atomic_output
 from planexec.view.state import image_points
 
 log = logging.getLogger(__name__)
 
-INCH = 0.0254
 LOG_KINDS = ("run_start", "step_start", "step_end", "failure", "decision", "recover",
              "world", "fault", "guard", "run_end")
 """Records that become ``/log`` messages."""

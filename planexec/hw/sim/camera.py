@@ -63,8 +63,7 @@ class CameraHeadConfig(BaseModel):
     focus_range: Length
     """Initial range in focus, from the lens centre."""
     lens: int = Field(default=1, ge=0, le=3)
-    lens_focal_lengths: tuple[Length, Length, Length, Length] = (
-        1 * INCH, 2 * INCH, 3 * INCH, 6.5 * INCH)
+    lens_focal_lengths: tuple[Length, Length, Length, Length] = cm.TURRET_FOCAL_LENGTHS
     pot_noise: tuple[float, float, float] = (0.3, 0.15, 0.02)
     """RMS noise of single (pan, tilt, focus) pot readings, pot units. The A.1
     check of 40 averaged readings passes while each is below about 5 x its limit

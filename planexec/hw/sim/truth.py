@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from planexec.geometry.camera import TURRET_FOCAL_LENGTHS
 from planexec.geometry.frames import HandPose
 from planexec.geometry.hand import HandGeometry
 from planexec.hw.sim.world import yaw_of
@@ -42,7 +43,7 @@ class BelievedModels:
     """planexec.geometry.camera.CameraParams for the lens in use."""
     objects: tuple[ObjectEstimate, ...]
     hand: HandGeometry
-    lenses: tuple[float, float, float, float] = (0.0254, 0.0508, 0.0762, 0.1651)
+    lenses: tuple[float, float, float, float] = TURRET_FOCAL_LENGTHS
     """Focal lengths of the turret's lenses (design data): ``camera.with_lens(lenses[n])``."""
 
     def object(self, name: str) -> ObjectEstimate:

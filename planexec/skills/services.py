@@ -23,11 +23,12 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from planexec.errors import SkillError
-from planexec.hw.geometry import HAND, HandGeometry, table_square
+from planexec.geometry.hand import HAND, HandGeometry
+from planexec.geometry.table import table_square
 
 if TYPE_CHECKING:
+    from planexec.geometry.camera import CameraParams
     from planexec.hw.protocols import TouchResult
-    from planexec.perception.camera import CameraParams
     from planexec.perception.camera_module import CameraModule
     from planexec.skills.base import SkillContext
     from planexec.world import WorldModel
@@ -65,7 +66,8 @@ class Services:
         its model with :meth:`CameraModule.set_params`, and every later skill sees it.
         """
         if self._camera is None:
-            from planexec.perception.camera_module import TURRET_FOCAL_LENGTHS, CameraModule
+            from planexec.geometry.camera import TURRET_FOCAL_LENGTHS
+            from planexec.perception.camera_module import CameraModule
 
             params = self.believed_camera()
             lenses = tuple(getattr(self.ctx.believed, "lenses", None) or TURRET_FOCAL_LENGTHS)

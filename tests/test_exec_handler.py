@@ -189,7 +189,9 @@ def test_the_default_policy_retries_a_transient_of_an_idempotent_skill(tmp_path)
     assert report.ok and report.steps == 3
     assert [d["route"]["source"] for d in kinds(records, "decision")] == [
         "planexec/data/policy.yaml:14:5"] * 2
-    assert hw.clock.now == pytest.approx(1.0)  # two 0.5 s backoffs in simulated time
+    # the backoff grows: 0.5 s, then 1 s (simulated time)
+    assert [w["seconds"] for w in kinds(records, "wait")] == [0.5, 1.0]
+    assert hw.clock.now == pytest.approx(1.5)
 
 
 def test_the_policy_never_repeats_an_incremental_move(tmp_path):

@@ -68,9 +68,12 @@ class Decision:
     skipped: tuple[dict[str, Any], ...] = ()
     owner: int = TOP
     """Index of the level whose step (or plan) wrote the route."""
+    """Routes that matched but could not apply, with why (for the trace)."""
     escalated_by: tuple[str, ...] = ()
     """Sources of the ``escalate`` routes the walk went through before deciding."""
-    """Routes that matched but could not apply, with why (for the trace)."""
+    wait: float = 0.0
+    """Seconds to wait before a retry: the route's backoff for this retry of the unit
+    (it grows with each retry by the same route, bounded)."""
 
     def to_json(self, levels: list[Level]) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -83,6 +86,8 @@ class Decision:
             out["skipped"] = list(self.skipped)
         if self.escalated_by:
             out["escalated_by"] = list(self.escalated_by)
+        if self.wait:
+            out["wait"] = round(self.wait, 6)
         return out
 
 
@@ -142,8 +147,11 @@ class FailureHandler:
             if why is not None:
                 skipped.append({"source": describe_route(route)["source"], "why": why})
                 continue
+            wait = 0.0
             if action in ("retry", "recover"):
                 self._count(route, levels[target], action)
+                if action == "retry":
+                    wait = route.wait_before(levels[target].uses[id(route)])
             if action == "recover" and route.then == "resume":
                 reason = f"recover with plan {route.plan}, then resume"
             elif action == "recover":
@@ -151,7 +159,7 @@ class FailureHandler:
             else:
                 reason = f"route says {action}"
             return Decision(action, target, route, reason, tuple(skipped), level,
-                            tuple(escalated))
+                            tuple(escalated), wait)
         why = "no further route matched" if escalated else "no route matched"
         return Decision("escalate", TOP, None, f"{why}: the run fails", tuple(skipped),
                         TOP, tuple(escalated))

@@ -192,6 +192,8 @@ def describe_route(route: Route) -> dict[str, Any]:
         value = getattr(route, key)
         if value is not None:
             out[key] = value
-    if route.backoff is not None:
-        out["backoff"] = route.backoff
+    for key in ("backoff", "growth", "backoff_max"):
+        value = getattr(route, key)
+        if value is not None:
+            out[key] = value
     return out

@@ -232,7 +232,7 @@ class Executor:
                     break
                 if decision.action == "recover" or decision.action == "retry":
                     if decision.action == "retry":
-                        self._backoff(decision.route)
+                        self._backoff(decision)
                     level.attempt += 1
                     continue
                 if decision.action == "answer":
@@ -449,10 +449,11 @@ class Executor:
 
     # ---------------------------------------------------------------- actions
 
-    def _backoff(self, route: Route | None) -> None:
-        if route is not None and route.backoff:
-            self.trace.emit("wait", seconds=route.backoff, why="retry backoff")
-            self.hardware.wait(route.backoff)
+    def _backoff(self, decision: Decision) -> None:
+        """The retry's wait (the route's backoff, grown for a later retry)."""
+        if decision.wait > 0.0:
+            self.trace.emit("wait", seconds=decision.wait, why="retry backoff")
+            self.hardware.wait(decision.wait)
 
     def _recover(self, frame: Frame, owner: Frame, level: Level, route: Route | None,
                  failure: RobotFailure) -> None:

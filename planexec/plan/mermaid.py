@@ -32,6 +32,8 @@ def _action_label(r: Route) -> str:
         extra = [f"max {r.max}"] if r.max else []
         if r.backoff:
             extra.append(f"backoff {r.backoff:g} s")
+        if (r.growth or 1.0) > 1.0:
+            extra.append(f"x{r.growth:g} up to {r.backoff_max:g} s")
         return "retry" + (f" ({', '.join(extra)})" if extra else "")
     if r.action == "recover":
         return f"recover: {r.plan}, then {r.then}"

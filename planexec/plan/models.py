@@ -104,7 +104,9 @@ class Route(_Model):
     """A failure-routing rule: when ``match`` holds, take ``action``.
 
     - ``retry``: repeat the failed skill (idempotent skills only), at most ``max``
-      times, waiting ``backoff`` between tries.
+      times, waiting ``backoff`` before the first retry and ``growth`` times longer
+      before each further one, never longer than ``backoff_max`` (a transient that
+      lasts a while, a burst of pot noise, is outlasted by a bounded, growing wait).
     - ``recover``: run the recovery plan ``plan`` (with ``args``), then ``then``:
       ``retry`` the failed step or ``resume`` after it.
     - ``answer``: the failure is the step's result; ``value`` is bound as the
@@ -116,7 +118,12 @@ class Route(_Model):
     match: RouteMatch = Field(default_factory=RouteMatch)
     action: Action
     max: int | None = Field(None, ge=1)
-    backoff: Duration | None = None
+    backoff: Duration | None = Field(None, ge=0.0)
+    """Seconds to wait before the route's first retry."""
+    growth: float | None = Field(None, ge=1.0, le=10.0)
+    """Each further retry by the route waits this many times longer (default 1)."""
+    backoff_max: Duration | None = Field(None, gt=0.0)
+    """The longest wait a growing backoff reaches (required with ``growth`` over 1)."""
     plan: str | None = None
     args: dict[str, Any] = Field(default_factory=dict)
     then: Literal["retry", "resume"] | None = None
@@ -134,13 +141,39 @@ class Route(_Model):
         wrong = [k for k, ok in (("plan", a == "recover"), ("then", a == "recover"),
                                  ("args", a == "recover"), ("value", a == "answer"),
                                  ("backoff", a in ("retry", "recover")),
+                                 ("growth", a in ("retry", "recover")),
+                                 ("backoff_max", a in ("retry", "recover")),
                                  ("max", a in ("retry", "recover")))
                  if k in self.model_fields_set and not ok]
         if wrong:
             raise ValueError(f"`{wrong[0]}:` does not apply to a {a} route")
         if a == "recover" and self.then is None:
             self.then = "retry"
+        self._check_backoff()
         return self
+
+    def _check_backoff(self) -> None:
+        """A growing backoff starts somewhere and is bounded."""
+        given = self.model_fields_set
+        for key in ("growth", "backoff_max"):
+            if key in given and self.backoff is None:
+                raise ValueError(f"`{key}:` needs `backoff:` (the first wait)")
+        if (self.growth or 1.0) > 1.0 and self.backoff_max is None:
+            raise ValueError("a growing backoff needs `backoff_max:` (the longest wait)")
+        if self.backoff_max is not None and self.backoff is not None \
+                and self.backoff_max < self.backoff:
+            raise ValueError(f"`backoff_max:` ({self.backoff_max:g} s) is shorter than "
+                             f"`backoff:` ({self.backoff:g} s)")
+
+    def wait_before(self, retry: int) -> float:
+        """Seconds to wait before this route's ``retry``-th retry of a step (1: the
+        first): ``backoff`` times ``growth`` to the power ``retry - 1``, at most
+        ``backoff_max``."""
+        if not self.backoff:
+            return 0.0
+        growth = self.growth or 1.0
+        wait = self.backoff * growth ** min(max(retry - 1, 0), 64)
+        return min(wait, self.backoff_max) if self.backoff_max is not None else wait
 
     @property
     def expressions(self) -> dict[str, Any]:

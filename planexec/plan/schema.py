@@ -106,8 +106,9 @@ def plan_json_schema(registry: Any = None, *, testing: bool = False) -> dict[str
         "anyOf": [{"enum": sorted(failure_codes())}, {"type": "null"}],
         "description": "a failure code; a parent code matches its children",
     }
-    defs["Route"]["properties"]["backoff"] = {
-        "anyOf": [quantity_schema("time"), {"type": "null"}]}
+    for key in ("backoff", "backoff_max"):
+        defs["Route"]["properties"][key] = {
+            "anyOf": [quantity_schema("time"), {"type": "null"}]}
     schema["$schema"] = SCHEMA_DIALECT
     schema["title"] = "planexec plan file"
     return schema

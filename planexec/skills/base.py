@@ -189,6 +189,7 @@ class Registry:
         self._skills: dict[str, type[Skill]] = {}
         self._package = package
         self._loaded = False
+        self._loading = False
 
     def register(self, cls: type[Skill]) -> None:
         name = cls.__dict__["name"]
@@ -211,13 +212,17 @@ class Registry:
 
     def load(self) -> None:
         """Import every skill module of the package once (registration side effect)."""
-        if self._loaded:
+        if self._loaded or self._loading:
             return
-        self._loaded = True
-        pkg = importlib.import_module(self._package)
-        for info in pkgutil.iter_modules(pkg.__path__):
-            if info.name != "base" and not info.name.startswith("_"):
-                importlib.import_module(f"{self._package}.{info.name}")
+        self._loading = True  # a module that looks a skill up while importing
+        try:
+            pkg = importlib.import_module(self._package)
+            for info in pkgutil.iter_modules(pkg.__path__):
+                if info.name != "base" and not info.name.startswith("_"):
+                    importlib.import_module(f"{self._package}.{info.name}")
+            self._loaded = True  # only once every module imported: a failed import is retried
+        finally:
+            self._loading = False
 
     def get(self, name: str) -> type[Skill]:
         """The skill class called ``name``; KeyError names the known skills."""

@@ -63,16 +63,19 @@ class Services:
 
         Built (and CAM_UPDATE run once) on first use; calibration updating replaces
         its model with :meth:`CameraModule.set_params`, and every later skill sees it.
+        Kept only once its first CAM_UPDATE succeeded (construct, then publish): a
+        failed first pot reading (noise, A.1) leaves nothing cached, so the retry
+        builds it again instead of finding a module with no state.
         """
         if self._camera is None:
             from planexec.perception.camera_module import TURRET_FOCAL_LENGTHS, CameraModule
 
             params = self.believed_camera()
             lenses = tuple(getattr(self.ctx.believed, "lenses", None) or TURRET_FOCAL_LENGTHS)
-            self._camera = CameraModule(self.ctx.camera, params, lenses)
-            self._camera.update()
-            log.debug("camera module built over the believed model (lens %d)",
-                      self._camera.lens)
+            module = CameraModule(self.ctx.camera, params, lenses)
+            module.update()
+            self._camera = module
+            log.debug("camera module built over the believed model (lens %d)", module.lens)
         return self._camera
 
     def camera_position(self) -> Any:

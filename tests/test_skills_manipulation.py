@@ -129,6 +129,7 @@ def test_lift_marks_the_cube_loose_before_the_command_and_frees_its_support_afte
 class _StoppingArm(FakeArm):
     def lift(self, height: float) -> MoveResult:
         self.commands.append("lift")
+        self.pose = self.pose.moved(dz=height / 2)  # half way up, then the stop
         raise ArmStopped("stopped mid-lift")
 
     def move_incremental(self, dx: float, dy: float, dz: float = 0.0,
@@ -142,9 +143,13 @@ def test_a_failed_lift_keeps_the_before_updates_and_the_support_pointer(
     wm = _held(_world())
     hw = fake_hardware()
     hw.arm = _StoppingArm(hw.clock)
+    start = hw.arm.pose.z
     report, _, _ = run(_plan(tmp_path, "{skill: LIFT}"), wm=wm, hardware=hw)
     assert str(report.status) == "failed"
-    assert hw.arm.commands.count("lift") == 1, "LIFT is not idempotent: never retried"
+    # LIFT is not idempotent, but the policy's retries resume it (5.1.6): from where the
+    # arm stopped towards the height fixed when it began, never beyond it
+    assert hw.arm.commands.count("lift") == 4
+    assert start < hw.arm.pose.z < start + 0.5 * INCH
     assert wm.object("A").support is None and wm.object("B").supports == "A"
 
 

@@ -1,19 +1,20 @@
 policy: default
 doc: >
-  The routes tried after every plan's own (thesis 7.2.5). A failure no route
-  matches escalates to the enclosing step and, at the top, fails the run.
-  Retry routes apply to idempotent skills only (5.1.6: an incremental move is
-  never blindly repeated); the budgets stop retry storms. A transient is waited
-  out with a backoff that grows (each wait `growth` times the last, at most
-  `backoff_max`), so the waits of one route outlast the transient's length.
+  The routes tried after every plan's own (thesis 7.2.5); a failure no route matches
+  fails the run. Retries repeat idempotent skills only (5.1.6), within the budgets, each
+  after a backoff that grows (`growth`, at most `backoff_max`) to outlast a transient.
 budgets:
   run: 20          # retries in one run, over all skills
   skill: 8         # retries of one skill (or one sub-plan) in one run
   default_max: 3   # retries a route allows when it gives no max
 on_failure:
+  # the hand pressed on something (6.4, fig. 38 a): not a transient, a retry presses again
+  - match: {failure: hardware.arm_stopped.opposing_force}
+    action: escalate
   - match: {failure: hardware.arm_stopped}
     # 5.1.6: "the arm simply stops moving and indicates the source of failure":
-    # a transient, so a planned (idempotent) move is tried again after a pause.
+    # a transient, so a planned (idempotent) move is tried again after a pause; a LIFT
+    # stopped part of the way resumes to its height.
     action: retry
     max: 3
     backoff: "0.5 s"   # then 1 s, 2 s

@@ -30,7 +30,8 @@ from typing import Any, Literal
 
 from planexec.errors import RobotFailure
 from planexec.exec.routing import Budgets, FailureView, Policy, describe_route, route_matches
-from planexec.plan.models import Route
+from planexec.plan.models import Route, SkillStep
+from planexec.skills.base import registry
 
 TOP = -1
 """Unit index meaning "the run itself": the failure fails the run."""
@@ -143,7 +144,8 @@ class FailureHandler:
                                     tuple(skipped), level, tuple(escalated))
                 continue
             why = self._refusal(route, levels[target],
-                                guard_only=target == origin and "guard" in codes)
+                                guard_only=target == origin and "guard" in codes,
+                                resumes=target == origin and _resumes(levels[target], codes))
             if why is not None:
                 skipped.append({"source": describe_route(route)["source"], "why": why})
                 continue
@@ -164,15 +166,18 @@ class FailureHandler:
         return Decision("escalate", TOP, None, f"{why}: the run fails", tuple(skipped),
                         TOP, tuple(escalated))
 
-    def _refusal(self, route: Route, lv: Level, *, guard_only: bool) -> str | None:
+    def _refusal(self, route: Route, lv: Level, *, guard_only: bool,
+                 resumes: bool = False) -> str | None:
         """Why ``route`` cannot apply to ``lv`` now (None: it can).
 
         ``guard_only``: the unit failed its guards, so no command was sent and
-        repeating it repeats nothing, idempotent or not.
+        repeating it repeats nothing, idempotent or not. ``resumes``: the failed skill
+        resumes after this failure (an arm stop during LIFT), so a retry continues its
+        move instead of repeating it.
         """
         action = route.action
         retrying = action == "retry" or (action == "recover" and route.then != "resume")
-        if retrying and not lv.idempotent and not guard_only:
+        if retrying and not lv.idempotent and not guard_only and not resumes:
             return f"{lv.unit_name} is not idempotent: it is never blindly repeated (5.1.6)"
         if action not in ("retry", "recover"):
             return None
@@ -194,3 +199,10 @@ class FailureHandler:
         if action == "retry" or route.then != "resume":
             self.retries += 1
             self.retries_by_unit[lv.unit_name] = self.retries_by_unit.get(lv.unit_name, 0) + 1
+
+
+def _resumes(lv: Level, codes: tuple[str, ...]) -> bool:
+    """Whether the skill step ``lv`` resumes after a failure with these codes (the
+    failure's own code first): see ``Skill.resumes_after``."""
+    return isinstance(lv.step, SkillStep) and bool(codes) \
+        and registry.get(lv.step.skill).resumes(codes[0])

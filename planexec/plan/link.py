@@ -377,8 +377,10 @@ class _Linker:
             if guard_only and isinstance(unit, SkillStep):
                 continue  # a guard fails before the command: repeating it repeats nothing
             for name in sorted(names):
-                if self.registry.get(name).idempotent:
-                    continue
+                skill = self.registry.get(name)
+                if skill.idempotent or (isinstance(unit, SkillStep) and fam is not None
+                                        and skill.resumes(fam)):
+                    continue  # a retry of this very step after that failure resumes it
                 what = ("" if isinstance(unit, SkillStep) else
                         f" (inside step {unit.id!r}, which a retry would run again)")
                 how = ("; narrow the route with match.skill, or use "

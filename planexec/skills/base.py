@@ -137,6 +137,11 @@ class Skill:
     Result: ClassVar[type[BaseModel] | None] = None
     guards: ClassVar[tuple[str, ...]] = ()
     idempotent: ClassVar[bool] = True
+    resumes_after: ClassVar[tuple[type[RobotFailure], ...]] = ()
+    """Failures (exactly these classes, not their subclasses) after which a skill that is
+    not idempotent may still be retried: the retry resumes it, moving from where the arm
+    stopped to the target the skill computed when it began (LIFT after an arm stop,
+    5.1.6), instead of repeating the move."""
     failure_codes: ClassVar[tuple[type[RobotFailure], ...]] = ()
     testing: ClassVar[bool] = False
     """A test double (planexec.skills.testing), hidden from ``planexec skills`` by default."""
@@ -145,6 +150,12 @@ class Skill:
         super().__init_subclass__(**kwargs)
         if "name" in cls.__dict__:
             registry.register(cls)
+
+    @classmethod
+    def resumes(cls, code: str) -> bool:
+        """Whether a retry after a failure with this code resumes the skill (see
+        ``resumes_after``): repeating it is then safe though it is not idempotent."""
+        return cls.idempotent or any(f.code == code for f in cls.resumes_after)
 
     # -- the phases (defaults do nothing) -------------------------------------------
 

@@ -38,6 +38,7 @@ from planexec.errors import (
     ToleranceNotReached,
 )
 from planexec.hw.geometry import TABLE_HALF
+from planexec.hw.protocols import HandPose
 from planexec.hw.window import Window
 from planexec.perception.corner.types import Feature, FeatureQuery
 from planexec.perception.edges import (
@@ -92,6 +93,15 @@ sought again over a wider search (as LOCATE_CUBE's): the held cube may sit farth
 than the grasp's remaining error after a carry (stack seeds 1062, 1084: 0.2-0.45 in).
 A vertex taken wrongly there is caught by the check after the release (STACK_ERROR)."""
 
+YAW_MEASURED = math.radians(3.0)
+"""LOCATE_TOP_EDGES takes the yaw its two found edges give (their directions as found)
+instead of the believed one when they differ by more than this: the free top edges are
+then the better measurement (the held cube's yaw is the hand's, never measured, so the
+check after the release must not share it). Measured (bench/tasks.py stack, seeds
+1000-1019, 44 top-edge locations): the found edges differ from the believed yaw by at
+most 1.6 degrees (median 0.35)."""
+BOTTOM_TRY: tuple[tuple[Level, Vertex], ...] = (("bottom", "near"),)
+"""The vertex LOCATE_CUBE seeks: the near bottom one, against its support."""
 MEASURES = 2
 """On a stack PLACE_ERROR takes two vertices when it can and combines them
 (:func:`combine`): one junction corner is good to 1-2 raster units only."""
@@ -131,7 +141,10 @@ class CubeFound(BaseModel):
     moved: float
     """Horizontal distance from the c.t.c. believed before (a bump shows here)."""
     yaw: float | None = None
-    """The yaw found (a dropped cube), else None: the believed yaw is kept."""
+    """The yaw found (a dropped cube, or top edges turned from the belief), else None:
+    the believed yaw is kept."""
+    on: str | None = None
+    """Where a dropped cube was found resting: ``table`` or a cube's name."""
 
 
 # ------------------------------------------------------------------ helpers
@@ -188,10 +201,11 @@ def vertex_prediction(view: HeadModel, cube: CubePlacement, level: str,
 def seek_vertex(source: object, predicted: PredictedCorner, *,
                 exclude: tuple[tuple[float, float], ...] = (),
                 level: Level = "bottom", search: int = CORNER_SEARCH,
-                max_off: float = MAX_OFF_PX) -> tuple[Feature | None, int]:
-    """The corner-finder on a predicted cube vertex. Candidates within
-    :data:`SAME_VERTEX_PX` of an ``exclude`` point (another cube's vertex, 5.4 e) are set
-    aside; the one nearest the prediction is taken. A top vertex is sought as the corner
+                max_off: float = MAX_OFF_PX, apart: float = SAME_VERTEX_PX
+                ) -> tuple[Feature | None, int]:
+    """The corner-finder on a predicted cube vertex. Candidates within ``apart`` raster
+    units of an ``exclude`` point (another cube's vertex, 5.4 e) are set aside; the one
+    nearest the prediction is taken. A top vertex is sought as the corner
     of the top face, the lightest region (3.3 BKGR ``high``): with the fingers hiding the
     middle of the MVVF, the three-region junction there otherwise gives only lines.
     Returns the feature (or None) and the windows read."""
@@ -210,7 +224,7 @@ def seek_vertex(source: object, predicted: PredictedCorner, *,
         reads += result.windows_read
         keep = [f for f in result.features if not f.is_line
                 and math.dist(f.vertex, predicted.vertex) < max_off
-                and all(math.dist(f.vertex, e) > SAME_VERTEX_PX for e in exclude)]
+                and all(math.dist(f.vertex, e) > apart for e in exclude)]
         if keep:
             return min(keep, key=lambda f: math.dist(f.vertex, predicted.vertex)), reads
     return None, reads
@@ -285,6 +299,11 @@ class LocateTopEdges(Skill):
             raise
         _record_feature(ctx, f"top edges of {args.object}", view, found.predicted_corner,
                         found.image_corner, found.windows_read)
+        yaw = edges_yaw(view, found, cube.yaw)
+        turned = abs(yaw - cube.yaw) > YAW_MEASURED
+        if turned:  # the edges say the cube is turned: its corner-to-centre offset too
+            ctx.record("measurement", what="yaw from top edges", believed=cube.yaw, found=yaw)
+            cube = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, yaw)
         predicted = np.asarray(predict_cube_edges(view, cube, "top").corner)
         if abs(cube.bottom) < 1e-6:
             corner = self._height_shift(ctx, view, cube, found)
@@ -293,7 +312,8 @@ class LocateTopEdges(Skill):
         x, y = centre_from_corner(cube, predicted, corner)
         return CubeFound(x=x, y=y, z=cube.bottom + cube.size / 2,
                          corner_x=float(corner[0]), corner_y=float(corner[1]),
-                         moved=math.hypot(x - cube.x, y - cube.y))
+                         moved=math.hypot(x - cube.x, y - cube.y),
+                         yaw=yaw if turned else None)
 
     def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
@@ -378,11 +398,71 @@ class LocateCubeArgs(_Args):
     """The cube to locate."""
     dropped: bool = False
     """The cube slipped out of the hand during a move (``hardware.grip_slipped``): look
-    for it on the table along the way from where it was to under the hand."""
+    for it on a known cube under the hand, then on the table along the way from where
+    it was to under the hand."""
 
 
 DROP_STEP = 0.8 * INCH
 """Spacing of the places LOCATE_CUBE(dropped) looks at along the carry."""
+SQUARE_SIDES = math.radians(10.0)
+"""A dropped cube stands when the two sides of its found bottom corner, put on its
+support's plane, are square to within this: a cube that lies tilted (leaning on another,
+on an edge) does not show a right angle there, and is not grasped as if it stood."""
+
+
+OTHER_VERTEX_PX = 4.0
+"""LOCATE_CUBE(dropped) sets aside a vertex this close (raster units) to where another
+known cube's vertex images: a cube fallen near another is not mistaken for it (the other
+cube's c.t.c. is fresh to 1-2 units; the fallen cube's own vertices lie farther off)."""
+
+
+def _other_vertices(view: HeadModel, world: WorldModel, name: str
+                    ) -> tuple[tuple[float, float], ...]:
+    """Image points of the near bottom and both top vertices of every other known cube."""
+    out: list[tuple[float, float]] = []
+    for o in world.state.objects.values():
+        if o.name == name or o.ctc is None or not o.size:
+            continue
+        cube = believed_cube(o)
+        for level, which in (("bottom", "near"), ("top", "near"), ("top", "far")):
+            try:
+                v = vertex_prediction(view, cube, level, which).vertex  # type: ignore[arg-type]
+            except FeatureNotFound:  # one face visible: no vertex to mistake
+                continue
+            out.append((float(v[0]), float(v[1])))
+    return tuple(out)
+
+
+def dropped_guesses(world: WorldModel, name: str, last: CubePlacement,
+                    hand: HandPose) -> list[tuple[str, CubePlacement]]:
+    """Where a cube that slipped out of the hand may rest, each with its support, in
+    the order LOCATE_CUBE(dropped) looks: where it was last seen if it was only lifted
+    since (its c.t.c. stale, not unknown: it fell back about there), under the hand, then
+    along the way from its last known place to under the hand. A point over another
+    known cube means resting on that cube (a slip as it lifted off it, or at the end of
+    a carry to it), else on the table. A held cube's faces are parallel to the fingers
+    (5.2), so under the hand its yaw is the hand's; along the way it turns towards the
+    yaw it had before."""
+    obj = world.object(name)
+    others = [o for o in world.state.objects.values()
+              if o.name != name and o.ctc is not None and o.size]
+    turn = math.remainder(last.yaw - hand.yaw, math.pi / 2)
+    span = math.hypot(hand.x - last.x, hand.y - last.y)
+    n = max(1, math.ceil(span / DROP_STEP))
+    points = [(last.x, last.y, last.yaw)] if obj.ctc_status == "stale" else []
+    points += [(hand.x + (last.x - hand.x) * k / n, hand.y + (last.y - hand.y) * k / n,
+                hand.yaw + turn * k / n) for k in range(n + 1)]
+    out: list[tuple[str, CubePlacement]] = []
+    for x, y, yaw in points:
+        below = next((o for o in others if math.hypot(x - o.ctc.x, y - o.ctc.y)  # type: ignore[union-attr]
+                      < (o.size + last.size) / 2), None)
+        if below is None:
+            out.append((TABLE, CubePlacement(x, y, 0.0, last.size, yaw)))
+        elif all(support != below.name for support, _c in out):
+            assert below.ctc is not None
+            out.append((below.name, CubePlacement(x, y, below.ctc.z + below.size / 2,
+                                                  last.size, yaw)))
+    return out
 
 
 class LocateCube(Skill):
@@ -415,59 +495,77 @@ class LocateCube(Skill):
             raise SkillError(f"{args.object} is in the hand; LOCATE_CUBE finds cubes at rest")
         last = believed_cube(obj)
         if args.dropped:
-            bottom = 0.0
-            hand = ctx.arm.hand_pose()
-            span = math.hypot(hand.x - last.x, hand.y - last.y)
-            n = max(1, math.ceil(span / DROP_STEP))
-            guesses = [CubePlacement(hand.x + (last.x - hand.x) * k / n,
-                                     hand.y + (last.y - hand.y) * k / n, 0.0, last.size,
-                                     last.yaw) for k in range(n + 1)]
+            guesses = dropped_guesses(world, args.object, last, ctx.arm.hand_pose())
         else:
             bottom = support_height(world, obj.support) if obj.support else last.bottom
-            guesses = [CubePlacement(last.x, last.y, bottom, last.size, last.yaw)]
+            guesses = [(obj.support or TABLE,
+                        CubePlacement(last.x, last.y, bottom, last.size, last.yaw))]
         camera = services(ctx).camera
         reads = 0
-        for cube in guesses:
-            corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
+        tilted: list[list[float]] = []
+        feature = None
+        for support, cube in guesses:
+            # on another cube its bottom edges hardly show (see STACK_TRIES): its top face
+            tries = STACK_TRIES if args.dropped and support != TABLE else BOTTOM_TRY
+            corner3 = np.asarray(predict_cube_edges(camera.state, cube, tries[0][0]).corner)
             view = camera.center(corner3)
-            predicted = vertex_prediction(view, cube, "bottom")
-            feature, n_read = seek_vertex(ctx.camera, predicted, search=RELOCATE_SEARCH,
-                                          max_off=RELOCATE_OFF_PX)
-            reads += n_read
-            _record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
-                            None if feature is None else feature.vertex, n_read)
+            for level, which in tries:
+                predicted = vertex_prediction(view, cube, level, which)
+                # a wide search near another cube may find that cube's vertex instead
+                others = _other_vertices(view, world, args.object) if args.dropped else ()
+                feature, n_read = seek_vertex(ctx.camera, predicted, level=level,
+                                              search=RELOCATE_SEARCH, max_off=RELOCATE_OFF_PX,
+                                              exclude=others, apart=OTHER_VERTEX_PX)
+                reads += n_read
+                _record_feature(ctx, f"{level} {which} corner of {args.object}", view,
+                                predicted.vertex, None if feature is None else feature.vertex,
+                                n_read)
+                if feature is not None and args.dropped \
+                        and not sides_square(view, feature, cube.height(level)):
+                    tilted.append([cube.x, cube.y])  # 5.1.6 rule II: it may not stand
+                    feature = None
+                if feature is not None:
+                    break
             if feature is not None:
+                on = support
                 break
         if feature is None:
+            why = (f"; a corner at {len(tilted)} place(s) was not square (the cube lies "
+                   "tilted)" if tilted else "")
             raise FeatureNotFound(f"the bottom corner of {args.object} was not found where "
-                                  "it was believed to be", reason="corner_not_found",
+                                  f"it was believed to be{why}",
+                                  reason="not_standing" if tilted else "corner_not_found",
                                   object=args.object, windows_read=reads,
-                                  looked_at=[[c.x, c.y] for c in guesses])
-        at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(bottom),
-                            bottom)
+                                  looked_at=[[c.x, c.y] for _s, c in guesses], tilted=tilted)
+        bottom, height = cube.bottom, cube.height(level)
+        at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(height),
+                            height)
         yaw = cube.yaw
         if args.dropped:  # the fall may have turned it: the yaw of the corner's sides
-            yaw = side_yaw(view, feature, bottom, cube.yaw)
+            yaw = side_yaw(view, feature, height, cube.yaw)
             cube = CubePlacement(cube.x, cube.y, bottom, cube.size, yaw)
-            predicted = vertex_prediction(view, cube, "bottom")
+            predicted = vertex_prediction(view, cube, level, which)
         x, y = centre_from_corner(cube, np.asarray(predicted.point), at)
         return CubeFound(x=x, y=y, z=bottom + cube.size / 2, corner_x=float(at[0]),
                          corner_y=float(at[1]), moved=math.hypot(x - last.x, y - last.y),
-                         yaw=yaw)
+                         yaw=yaw, on=on if args.dropped else None)
 
     def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
         assert isinstance(args, LocateCubeArgs) and isinstance(result, CubeFound)
         name = args.object
         if args.dropped:
+            on = result.on or TABLE
             if world.object(name).firmly_held:
                 world.set_firmly_held(name, False)
             world.set_in_hand(name, None)
             if world.held == name:
                 world.clear_held()
             _clear_supporting(world, name)
-            world.set_support(name, TABLE)
-            world.set_stable(name, True)
+            world.set_support(name, on)
+            if on != TABLE:  # it fell back on a cube: WM9 of that cube points at it
+                world.set_supported(on, name)
+            world.set_stable(name, on == TABLE)  # on a cube, rule II wants a visual check
             if world.object(name).htc_known:  # an old h.t.c. would send the arm astray
                 world.set_htc(name, Pose(x=result.x, y=result.y, z=result.z,
                                          yaw=fold_yaw(result.yaw or 0.0)))
@@ -481,16 +579,46 @@ def _clear_supporting(world: WorldModel, name: str) -> None:
             world.set_supported(other.name, None)
 
 
-def side_yaw(view: HeadModel, feature: Feature, height: float, guess: float) -> float:
-    """A cube's yaw from a found corner of its bottom (or top) face: the sides' image
-    directions put on the plane z = ``height``; the face direction nearest ``guess``."""
+def _side_angles(view: HeadModel, feature: Feature, height: float) -> list[float]:
+    """Directions (rad, t.c.s.) of a found corner's two sides put on the plane z =
+    ``height``."""
     v = np.asarray(feature.vertex)
     ray = view.back_project  # type: ignore[attr-defined]
     p0 = ray(*v).intersect_z(height)
-    angles = []
+    out = []
     for side in feature.sides:
         p1 = ray(*(v + 8.0 * np.asarray(side))).intersect_z(height)
-        angles.append(math.atan2(p1[1] - p0[1], p1[0] - p0[0]))
+        out.append(math.atan2(p1[1] - p0[1], p1[0] - p0[0]))
+    return out
+
+
+def edges_yaw(view: HeadModel, found: CubeCornerFound, guess: float) -> float:
+    """A cube's yaw from its two located edges (their directions as found, not blended
+    with the prediction) put on the plane of their level: the face direction of each
+    nearest ``guess``, averaged."""
+    ray = view.back_project  # type: ignore[attr-defined]
+    height = float(found.corner[2])
+    folded = []
+    for line in found.lines:
+        d = line.feature.sides[0] if line.feature is not None else line.direction
+        p0 = ray(*line.point).intersect_z(height)
+        p1 = ray(line.point[0] + 8.0 * d[0], line.point[1] + 8.0 * d[1]).intersect_z(height)
+        a = math.atan2(p1[1] - p0[1], p1[0] - p0[0])
+        folded.append(guess + math.remainder(a - guess, math.pi / 2))
+    return float(np.mean(folded))
+
+
+def sides_square(view: HeadModel, feature: Feature, height: float) -> bool:
+    """Whether a found bottom corner's sides make a right angle on the plane z =
+    ``height`` (within :data:`SQUARE_SIDES`): a cube standing on that plane."""
+    a, b = _side_angles(view, feature, height)
+    return abs(abs(math.remainder(a - b, math.pi)) - math.pi / 2) <= SQUARE_SIDES
+
+
+def side_yaw(view: HeadModel, feature: Feature, height: float, guess: float) -> float:
+    """A cube's yaw from a found corner of its bottom (or top) face: the sides' image
+    directions put on the plane z = ``height``; the face direction nearest ``guess``."""
+    angles = _side_angles(view, feature, height)
     # both sides are face directions: fold each to the nearest multiple of 90 deg of guess
     folded = [guess + math.remainder(a - guess, math.pi / 2) for a in angles]
     return float(np.mean(folded))

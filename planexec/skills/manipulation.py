@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import logging
 import math
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -92,6 +93,14 @@ def transfer_height(world: WorldModel, hand: HandGeometry) -> float | None:
     else:
         below = hand.sensor_height
     return max(tops) + TRANSFER_MARGIN + below
+
+
+def _grip_gone(failure: RobotFailure, world: WorldModel) -> None:
+    """After a slip the cube is no longer firmly held (WM12 cleared, 5.1.6); WM1 stays: it
+    may still be between the fingers until it is found again."""
+    held = _cube_moves_with_hand(world)
+    if isinstance(failure, GripSlipped) and held is not None:
+        world.set_firmly_held(held, False)
 
 
 def _clear_supporter(world: WorldModel, name: str) -> None:
@@ -173,31 +182,94 @@ class LiftArgs(_Args):
     """How far to lift above the support (5.1.7: about 0.5 in)."""
 
 
+GRIP_OPENING_CHANGE = 0.3e-3
+"""A held cube's grip is lost when the opening between the touch sensors changes by more
+than this during a lift (m). Measured (STACK, bench seeds 1000-1011): a firm grip moves
+it by at most 0.18 mm; a cube that slipped and rests on its support between the fingers
+lets the cushions spring back by up to 0.6 mm, or the fingers close on nothing."""
+LIFT_DONE = 0.1e-3
+"""A lift resumed within this of its target height has nothing left to do (m)."""
+
+
+def _grip_reading(hand: Any) -> tuple[float, tuple[bool, bool]]:
+    """The hand's own signals of a grip: the opening and the touch sensors."""
+    return hand.opening(), tuple(hand.touch_sensors())  # type: ignore[return-value]
+
+
+def check_grip(ctx: SkillContext, held: str, before: tuple[float, tuple[bool, bool]],
+               during: str) -> None:
+    """Raise ``GripSlipped`` if the hand's signals say the held cube slipped out during
+    ``during`` (the hand protocol only, never where the cube truly is): the opening
+    changed by more than ``GRIP_OPENING_CHANGE`` (the fingers closed on nothing, or the
+    cushions sprang back off a cube left on its support), or every touch sensor that
+    pressed the cube has let go."""
+    opening, touch = _grip_reading(ctx.hand)
+    was_open, was_touching = before
+    let_go = any(was_touching) and not any(touch)
+    if abs(opening - was_open) <= GRIP_OPENING_CHANGE and not let_go:
+        return
+    raise GripSlipped(f"{held} slipped out of the hand during {during}: the opening went "
+                      f"from {was_open / INCH:.3f} to {opening / INCH:.3f} in, touch "
+                      f"{was_touching} -> {touch}", command=during, object=held,
+                      opening=opening, touch=list(touch))
+
+
 class LIFT(Skill):
     """Lift straight up (5.1.7 LIFT). Before: the held cube is unsupported (WM10),
     unstable (WM11) and its c.t.c. stale (WM7). After success: WM9 of the former support
-    cleared. Not idempotent (a second lift goes higher)."""
+    cleared. Not idempotent (a second lift goes higher), but it resumes after an arm
+    stop (5.1.6, a transient): the height it goes to is fixed when the step begins, so
+    a retry lifts from where the arm stopped to that height, never higher. With a cube
+    held it checks the grip after the lift (the opening and touch sensors,
+    :func:`check_grip`): a slip is ``hardware.grip_slipped`` here, not a surprise at the
+    next PUTDOWN."""
 
     name = "LIFT"
     Args = LiftArgs
     idempotent = False
+    resumes_after = (ArmStopped,)
     failure_codes = (ArmStopped, GripSlipped, IllegalCommand)
+
+    def __init__(self) -> None:
+        self._target: dict[str, float] = {}
+        """Step -> the arm model's height (h.t.c. z) its lift goes to, kept after an arm
+        stop for the retry that resumes it."""
 
     def before(self, args: LiftArgs, world: WorldModel, ctx: SkillContext) -> None:
         held = _cube_moves_with_hand(world)
         if held is not None:
             world.set_support(held, None)
             world.set_stable(held, False)
-            world.mark_ctc_stale(held)
+            if world.object(held).ctc_status != "unknown":  # carried away: stays unknown
+                world.mark_ctc_stale(held)
 
     def command(self, args: LiftArgs, ctx: SkillContext) -> None:
-        ctx.arm.lift(args.height)
+        z = ctx.arm.hand_pose().z
+        target = self._target.get(ctx.step) if ctx.attempt > 1 else None
+        if target is None:
+            target = z + args.height
+        self._target[ctx.step] = target
+        held = _cube_moves_with_hand(ctx.world) if ctx.world is not None else None
+        grip = _grip_reading(ctx.hand) if held is not None else None
+        if target - z > LIFT_DONE:
+            if target != z + args.height:
+                ctx.record("resume", what="lift", from_z=z, to_z=target)
+            ctx.arm.lift(target - z)
+        if held is not None and grip is not None:
+            check_grip(ctx, held, grip, "arm.lift")
 
     def after_success(self, args: LiftArgs, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
+        self._target.pop(ctx.step, None)
         held = _cube_moves_with_hand(world)
         if held is not None:
             _clear_supporter(world, held)
+
+    def after_failure(self, args: LiftArgs, failure: RobotFailure, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        if type(failure) not in self.resumes_after:
+            self._target.pop(ctx.step, None)
+        _grip_gone(failure, world)
 
 
 # ------------------------------------------------------------------------ PUTDOWN
@@ -349,6 +421,10 @@ class MOVETO(Skill):
         held = _cube_moves_with_hand(world)
         if held is not None:
             _clear_supporter(world, held)
+
+    def after_failure(self, args: MovetoArgs, failure: RobotFailure, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        _grip_gone(failure, world)
 
 
 # --------------------------------------------------------------------- CLOSE_TOUCH

@@ -12,6 +12,10 @@ steps:
   - id: clear                      # the closed fingers away from the table
     skill: LIFT
     args: {height: "2 in"}
+    on_failure:
+      # the grip is gone (why this plan runs): LIFT feels that too, once it is up
+      - match: {failure: hardware.grip_slipped}
+        action: answer
   - id: find
     skill: LOCATE_CUBE
     args: {object: "${cube}", dropped: true}

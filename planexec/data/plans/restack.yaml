@@ -31,50 +31,17 @@ steps:
   - id: correct                    # by the unobstructed measurement
     skill: CORRECT
     args: {dx: "${-free.dx}", dy: "${-free.dy}"}
+    on_failure:
+      # stopped part of the way (5.1.6): never repeated; the check measures again
+      - match: {failure: hardware.arm_stopped}
+        action: answer
   - id: down
     skill: PUTDOWN
     args: {onto: "${bottom}"}
   - id: check                      # rule II's visual check; the caller judges the result
-    loop:
-      until: "err.max_abs < threshold"
-      max: 3
-      steps:
-        - id: recheck
-          skill: LOCATE_CUBE
-          args: {object: "${bottom}"}
-        - id: look
-          skill: FIND_HAND
-        - id: measure
-          skill: PLACE_ERROR
-          args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
-                 threshold: "${threshold}"}
-          save: err
-          on_failure:
-            - match: {failure: perception.not_found}
-              action: retry
-              max: 2
-        - id: relift
-          skill: LIFT
-          when: "err.max_abs >= threshold"
-        - id: recorrect
-          skill: CORRECT
-          args: {dx: "${-err.dx}", dy: "${-err.dy}"}
-          when: "err.max_abs >= threshold"
-        - id: redown
-          skill: PUTDOWN
-          args: {onto: "${bottom}"}
-          when: "err.max_abs >= threshold"
-    on_failure:                    # no corner, or the loop ran out: does it stand?
-      - match: {failure: perception.not_found}
-        action: recover
-        plan: stand_check
-        args: {top: "${top}", bottom: "${bottom}"}
-        then: resume
-      - match: {failure: tolerance}
-        action: recover
-        plan: stand_check
-        args: {top: "${top}", bottom: "${bottom}"}
-        then: resume
+    plan: stack_check
+    args: {top: "${top}", bottom: "${bottom}", threshold: "${threshold}",
+           offset_x: "${offset_x}", offset_y: "${offset_y}"}
   - id: release
     skill: UNGRASP
     args: {opening: "2.4 in"}

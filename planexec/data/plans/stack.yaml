@@ -61,6 +61,12 @@ steps:
         plan: regrasp_dropped
         args: {cube: "${top}", threshold: "${threshold}"}
         then: retry
+      # a cube that slipped late lands on the bottom cube: the set-down presses on it
+      - match: {failure: hardware.arm_stopped.opposing_force, attempt: {max: 1}}
+        action: recover
+        plan: regrasp_dropped
+        args: {cube: "${top}", threshold: "${threshold}"}
+        then: retry
   - id: corrections                # 5.1.5 b: the hand-mark over the bottom cube (rule III)
     skill: FIND_HAND
     on_failure:
@@ -111,11 +117,29 @@ steps:
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}"}
           when: "err.max_abs >= threshold - margin / 2"
+          on_failure:
+            # stopped part of the way (5.1.6): put it down and measure again
+            - match: {failure: hardware.arm_stopped}
+              action: answer
         - id: redown
           skill: PUTDOWN
           args: {onto: "${bottom}"}
           when: "err.max_abs >= threshold - margin / 2"
     on_failure:
+      # the cube slipped out of the hand (LIFT felt it go, or PUTDOWN met no support):
+      # find it, grasp it again, put it back and check it, then release it
+      - match: {failure: hardware.grip_slipped}
+        action: recover
+        plan: reseat
+        args: &reseat {top: "${top}", bottom: "${bottom}", threshold: "${threshold}",
+                       offset_x: "${offset_x}", offset_y: "${offset_y}",
+                       clearance: "${clearance}"}
+        then: resume
+      - match: {failure: hardware.grip_failed, skill: PUTDOWN}
+        action: recover
+        plan: reseat
+        args: *reseat
+        then: resume
       # the corner not found, or the loop ran out: the hand says whether it stands (rule
       # II); the check with the hand away judges the stack
       - match: {failure: perception.not_found}

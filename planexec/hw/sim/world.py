@@ -313,5 +313,9 @@ def fold_yaw(a: float) -> float:
 
 
 def yaw_of(rotation: np.ndarray) -> float:
-    """Yaw of a cube (its x axis projected on the table), folded into [-pi/4, pi/4)."""
-    return fold_yaw(math.atan2(rotation[1, 0], rotation[0, 0]))
+    """Yaw of a cube's faces, folded into [-pi/4, pi/4): the direction of a body axis
+    that lies along the table (not the one nearest the vertical: a cube that rolled
+    over in a fall rests on another face, its x axis may stand up)."""
+    up = int(np.argmax(np.abs(rotation[2, :])))
+    k = 1 if up == 0 else 0
+    return fold_yaw(math.atan2(rotation[1, k], rotation[0, k]))

@@ -11,10 +11,11 @@ exercised. Each run is judged by the evaluator against the simulator's truth (th
 Prints, per kind, the count of each result kind (a)-(e) and of crashes, split into
 transient and lasting faults, and the root causes of every run not (a); then one JSON
 object on the last line: per kind ``runs``, ``fired`` (runs where the fault took
-effect), ``kinds``, ``transient`` / ``lasting`` (kinds of each class), ``unsafe``
-(runs that left a cube fallen or leaning), ``causes`` and ``seeds`` (per result kind);
-``targets`` (no (e); transient faults >= 95 % (a); lasting faults all (a), (b) or (d)
-with no unsafe release); the command line.
+effect) and ``fired_a`` (of those, how many reached (a)), ``kinds``, ``transient`` and
+``lasting`` (the kinds of each class), ``unsafe`` (runs that left a cube fallen or
+leaning) and ``unsafe_seeds``, ``causes`` and ``seeds`` (per result kind); ``targets``
+(no (e); transient faults >= 95 % (a); lasting faults all (a), (b) or (d) with no
+unsafe release); the command line.
 
 Transient faults end by themselves (an arm stop, a slip, a bump, failed window reads,
 a pot-noise burst, a touch sensor dead or stuck for a while); lasting ones do not (a
@@ -185,6 +186,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return {
         "runs": len(rows),
         "fired": sum(1 for r in rows if r.get("fired")),
+        "fired_a": sum(1 for r in rows if r.get("fired") and r["outcome"] == "a"),
         "kinds": _tally(rows),
         "transient": _tally([r for r in rows if not r["lasting"]]),
         "lasting": _tally([r for r in rows if r["lasting"]]),
@@ -192,6 +194,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "causes": dict(causes.most_common()),
         "seeds": {k: sorted(f"{r['trigger']}:{r['seed']}" for r in rows if r["outcome"] == k)
                   for k in OUTCOMES[1:] if any(r["outcome"] == k for r in rows)},
+        "unsafe_seeds": sorted(f"{r['trigger']}:{r['seed']}" for r in rows if r["unsafe"]),
     }
 
 
@@ -211,12 +214,12 @@ def targets(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def _print_table(out: dict[str, Any]) -> None:
-    print(f"{'kind':12s} {'runs':>4s} {'fired':>5s}  " + " ".join(f"{k:>5s}" for k in OUTCOMES)
-          + "  transient a/n  lasting a/b/d/n  unsafe")
+    print(f"{'kind':12s} {'runs':>4s} {'fired':>5s} {'a/fired':>7s}  "
+          + " ".join(f"{k:>5s}" for k in OUTCOMES) + "  transient a/n  lasting a/b/d/n  unsafe")
     for kind, fig in out["per_kind"].items():
         tr, la = fig["transient"], fig["lasting"]
         n_tr, n_la = sum(tr.values()), sum(la.values())
-        print(f"{kind:12s} {fig['runs']:4d} {fig['fired']:5d}  "
+        print(f"{kind:12s} {fig['runs']:4d} {fig['fired']:5d} {fig['fired_a']:7d}  "
               + " ".join(f"{fig['kinds'][k]:5d}" for k in OUTCOMES)
               + f"  {tr['a']:>5d}/{n_tr:<5d}     {la['a'] + la['b'] + la['d']:>5d}/{n_la:<5d}"
               f"  {fig['unsafe']:5d}")

@@ -228,3 +228,10 @@ class TaskRejected(RobotFailure):
     would not stand where it is to go): refused before the arm moves."""
 
     code = "rejected"
+
+
+class TouchStuck(TouchTripped):
+    """A touch sensor read a touch before the fingers moved (CLOSE_TOUCH): stuck, or
+    pressed by something where nothing should be; the touch says nothing of the cube."""
+
+    code = "hardware.touch.stuck"

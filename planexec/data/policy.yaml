@@ -29,6 +29,14 @@ on_failure:
     backoff: "0.25 s"
     growth: 2
     backoff_max: "2 s"
+  # A touch sensor that reads a touch before the fingers moved: stuck, perhaps for a
+  # while; wait (0.5 + 1 + 2 + 2 s) and close again, the fingers still open.
+  - match: {failure: hardware.touch.stuck}
+    action: retry
+    max: 4
+    backoff: "0.5 s"
+    growth: 2
+    backoff_max: "2 s"
   # A grip that slipped or found nothing may have moved the cube (5.1.6: WM1
   # stays set): the caller must look again, so it is not retried blindly.
   - match: {failure: hardware.grip_failed}

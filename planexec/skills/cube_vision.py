@@ -61,7 +61,7 @@ from planexec.perception.predict import (
 from planexec.skills.base import Skill, SkillContext
 from planexec.skills.grasp_geometry import grasp_offset
 from planexec.skills.services import services
-from planexec.units import INCH, Length
+from planexec.units import INCH, Angle, Length
 from planexec.world import TABLE, GuardSubject, ObjectState, Pose, WorldModel
 
 log = logging.getLogger(__name__)
@@ -260,6 +260,18 @@ def _record_feature(ctx: SkillContext, what: str, view: HeadModel, predicted: tu
 class LocateArgs(_Args):
     object: str
     """The cube to locate."""
+    measure_yaw: bool = False
+    """Take the yaw the found edges give whatever it is (a cube whose yaw is not known
+    well: one found again after it fell), not only when it is off by more than
+    :data:`YAW_MEASURED`."""
+    yaw_search: Angle = Field(0.0, ge=0.0, le=math.radians(20.0))
+    """If the edges are not found at the believed yaw, look for them at this much more
+    and less too (a cube held, or fallen, at a slight angle: the edge-finder allows
+    only 6 degrees in the image); a find there gives the yaw measured."""
+    filter: Literal["clear", "red", "green", "blue"] = "clear"
+    """Look through this filter of the camera's filter wheel (2.1.3), then turn back
+    to clear: a colour filter passes about half the light, so in a bright light where a
+    cube's faces all saturate the vidicon its edges show again."""
 
 
 class LocateTopEdges(Skill):
@@ -286,21 +298,42 @@ class LocateTopEdges(Skill):
 
     def command(self, args: BaseModel, ctx: SkillContext) -> CubeFound:
         assert isinstance(args, LocateArgs)
+        if args.filter == "clear":
+            return self._locate(args, ctx)
+        ctx.camera.set_filter(args.filter)
+        try:
+            return self._locate(args, ctx)
+        finally:
+            ctx.camera.set_filter("clear")
+
+    def _locate(self, args: LocateArgs, ctx: SkillContext) -> CubeFound:
         world = _world(ctx)
         obj = world.object(args.object)
         cube = believed_cube(obj)
         camera = services(ctx).camera
         view = camera.center((cube.x, cube.y, cube.bottom + cube.size))
-        try:
-            found = locate_cube_corner(ctx.camera, view, cube, "top")
-        except FeatureNotFound as exc:
-            _record_feature(ctx, f"top edges of {args.object}", view, (math.nan, math.nan),
-                            None, int(exc.details.get("windows_read", 0)))
-            raise
+        guesses = [cube.yaw]
+        if args.yaw_search:
+            guesses += [cube.yaw + args.yaw_search, cube.yaw - args.yaw_search]
+        found: CubeCornerFound | None = None
+        for k, guess in enumerate(guesses):
+            trial = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, guess)
+            try:
+                found = locate_cube_corner(ctx.camera, view, trial, "top")
+            except FeatureNotFound as exc:
+                _record_feature(ctx, f"top edges of {args.object}", view,
+                                (math.nan, math.nan), None,
+                                int(exc.details.get("windows_read", 0)))
+                if k == len(guesses) - 1:
+                    raise
+                continue
+            cube = trial
+            break
+        assert found is not None
         _record_feature(ctx, f"top edges of {args.object}", view, found.predicted_corner,
                         found.image_corner, found.windows_read)
         yaw = edges_yaw(view, found, cube.yaw)
-        turned = abs(yaw - cube.yaw) > YAW_MEASURED
+        turned = args.measure_yaw or k > 0 or abs(yaw - guesses[0]) > YAW_MEASURED
         if turned:  # the edges say the cube is turned: its corner-to-centre offset too
             ctx.record("measurement", what="yaw from top edges", believed=cube.yaw, found=yaw)
             cube = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, yaw)
@@ -410,6 +443,10 @@ support's plane, are square to within this: a cube that lies tilted (leaning on 
 on an edge) does not show a right angle there, and is not grasped as if it stood."""
 
 
+CONFIRM_OFF_PX = 2 * MAX_OFF_PX
+"""How far from its prediction the second vertex that confirms a fallen cube may be: it
+is predicted across the top face from the first, so the first's error (its yaw from
+the corner's sides) grows there."""
 OTHER_VERTEX_PX = 4.0
 """LOCATE_CUBE(dropped) sets aside a vertex this close (raster units) to where another
 known cube's vertex images: a cube fallen near another is not mistaken for it (the other
@@ -431,6 +468,93 @@ def _other_vertices(view: HeadModel, world: WorldModel, name: str
                 continue
             out.append((float(v[0]), float(v[1])))
     return tuple(out)
+
+
+def _placed(view: HeadModel, cube: CubePlacement, level: Level, which: Vertex,
+            feature: Feature) -> tuple[CubePlacement, np.ndarray]:
+    """The cube put where the found vertex says, its yaw from the corner's sides (a
+    fallen cube may have turned), and the vertex's point on its level's plane."""
+    height = cube.height(level)
+    at = view.back_project(*feature.vertex).intersect_z(height)  # type: ignore[attr-defined]
+    yaw = side_yaw(view, feature, height, cube.yaw)
+    turned = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, yaw)
+    x, y = centre_from_corner(turned, np.asarray(vertex_prediction(view, turned, level,
+                                                                    which).point), at)
+    return CubePlacement(x, y, cube.bottom, cube.size, yaw), np.asarray(at)
+
+
+def _stands(ctx: SkillContext, view: HeadModel, seen: CubePlacement, level: Level,
+            which: Vertex, feature: Feature,
+            others: tuple[tuple[float, float], ...]) -> tuple[bool, int]:
+    """Whether the cube found at ``seen`` stands on its support (rule II's worry: it
+    may lie tilted, leaning on another): the found corner's sides are square on its
+    plane, and another vertex is where a cube standing there has it (the far top
+    vertex, its top face's corner against what lies behind, or the near top vertex). A
+    shadow or another cube's corner taken for it fails the second look too.
+    Returns the answer and the windows read."""
+    if not sides_square(view, feature, seen.height(level)):
+        return False, 0
+    reads = 0
+    for second in (("top", "far"), ("top", "near")):
+        if second == (level, which):
+            continue
+        predicted = vertex_prediction(view, seen, *second)  # type: ignore[arg-type]
+        found, n = seek_vertex(ctx.camera, predicted, level="top", exclude=others,
+                               apart=OTHER_VERTEX_PX, search=RELOCATE_SEARCH,
+                               max_off=CONFIRM_OFF_PX)
+        reads += n
+        _record_feature(ctx, f"top {second[1]} corner of the fallen cube", view,
+                        predicted.vertex, None if found is None else found.vertex, n)
+        if found is not None:
+            return True, reads
+    return False, reads
+
+
+def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
+                 last: CubePlacement) -> CubeFound:
+    """LOCATE_CUBE(dropped): look for the fallen cube at each of
+    :func:`dropped_guesses` (on a cube: its top face's vertices, as PLACE_ERROR on a
+    stack; on the table: its near bottom vertex), setting aside other cubes' vertices,
+    and take the first find that stands (:func:`_stands`)."""
+    camera = services(ctx).camera
+    guesses = dropped_guesses(world, name, last, ctx.arm.hand_pose())
+    reads = 0
+    refused: list[list[float]] = []
+    for support, cube in guesses:
+        # on another cube its bottom edges hardly show (see STACK_TRIES)
+        tries = STACK_TRIES if support != TABLE else BOTTOM_TRY
+        corner3 = np.asarray(predict_cube_edges(camera.state, cube, tries[0][0]).corner)
+        view = camera.center(corner3)
+        others = _other_vertices(view, world, name)
+        for level, which in tries:
+            predicted = vertex_prediction(view, cube, level, which)
+            feature, n = seek_vertex(ctx.camera, predicted, level=level,
+                                     search=RELOCATE_SEARCH, max_off=RELOCATE_OFF_PX,
+                                     exclude=others, apart=OTHER_VERTEX_PX)
+            reads += n
+            _record_feature(ctx, f"{level} {which} corner of {name}", view,
+                            predicted.vertex, None if feature is None else feature.vertex, n)
+            if feature is None:
+                continue
+            seen, at = _placed(view, cube, level, which, feature)
+            ok, n = _stands(ctx, view, seen, level, which, feature, others)
+            reads += n
+            if not ok:
+                refused.append([seen.x, seen.y])
+                continue
+            height = cube.height(level)
+            at = to_table_frame(ctx, at, height)
+            x, y = centre_from_corner(seen, np.asarray(
+                vertex_prediction(view, seen, level, which).point), at)
+            return CubeFound(x=x, y=y, z=cube.bottom + cube.size / 2, corner_x=float(at[0]),
+                             corner_y=float(at[1]), moved=math.hypot(x - last.x, y - last.y),
+                             yaw=seen.yaw, on=support)
+    why = (f"; {len(refused)} corner(s) found did not belong to a cube standing there"
+           if refused else "")
+    raise FeatureNotFound(f"{name} was not found where it can have fallen{why}",
+                          reason="not_standing" if refused else "corner_not_found",
+                          object=name, windows_read=reads,
+                          looked_at=[[c.x, c.y] for _s, c in guesses], refused=refused)
 
 
 def dropped_guesses(world: WorldModel, name: str, last: CubePlacement,
@@ -495,60 +619,28 @@ class LocateCube(Skill):
             raise SkillError(f"{args.object} is in the hand; LOCATE_CUBE finds cubes at rest")
         last = believed_cube(obj)
         if args.dropped:
-            guesses = dropped_guesses(world, args.object, last, ctx.arm.hand_pose())
-        else:
-            bottom = support_height(world, obj.support) if obj.support else last.bottom
-            guesses = [(obj.support or TABLE,
-                        CubePlacement(last.x, last.y, bottom, last.size, last.yaw))]
+            return find_dropped(ctx, world, args.object, last)
+        bottom = support_height(world, obj.support) if obj.support else last.bottom
+        cube = CubePlacement(last.x, last.y, bottom, last.size, last.yaw)
         camera = services(ctx).camera
-        reads = 0
-        tilted: list[list[float]] = []
-        feature = None
-        for support, cube in guesses:
-            # on another cube its bottom edges hardly show (see STACK_TRIES): its top face
-            tries = STACK_TRIES if args.dropped and support != TABLE else BOTTOM_TRY
-            corner3 = np.asarray(predict_cube_edges(camera.state, cube, tries[0][0]).corner)
-            view = camera.center(corner3)
-            for level, which in tries:
-                predicted = vertex_prediction(view, cube, level, which)
-                # a wide search near another cube may find that cube's vertex instead
-                others = _other_vertices(view, world, args.object) if args.dropped else ()
-                feature, n_read = seek_vertex(ctx.camera, predicted, level=level,
-                                              search=RELOCATE_SEARCH, max_off=RELOCATE_OFF_PX,
-                                              exclude=others, apart=OTHER_VERTEX_PX)
-                reads += n_read
-                _record_feature(ctx, f"{level} {which} corner of {args.object}", view,
-                                predicted.vertex, None if feature is None else feature.vertex,
-                                n_read)
-                if feature is not None and args.dropped \
-                        and not sides_square(view, feature, cube.height(level)):
-                    tilted.append([cube.x, cube.y])  # 5.1.6 rule II: it may not stand
-                    feature = None
-                if feature is not None:
-                    break
-            if feature is not None:
-                on = support
-                break
+        corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
+        view = camera.center(corner3)
+        predicted = vertex_prediction(view, cube, "bottom")
+        feature, reads = seek_vertex(ctx.camera, predicted, search=RELOCATE_SEARCH,
+                                     max_off=RELOCATE_OFF_PX)
+        _record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
+                        None if feature is None else feature.vertex, reads)
         if feature is None:
-            why = (f"; a corner at {len(tilted)} place(s) was not square (the cube lies "
-                   "tilted)" if tilted else "")
             raise FeatureNotFound(f"the bottom corner of {args.object} was not found where "
-                                  f"it was believed to be{why}",
-                                  reason="not_standing" if tilted else "corner_not_found",
+                                  "it was believed to be", reason="corner_not_found",
                                   object=args.object, windows_read=reads,
-                                  looked_at=[[c.x, c.y] for _s, c in guesses], tilted=tilted)
-        bottom, height = cube.bottom, cube.height(level)
-        at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(height),
-                            height)
-        yaw = cube.yaw
-        if args.dropped:  # the fall may have turned it: the yaw of the corner's sides
-            yaw = side_yaw(view, feature, height, cube.yaw)
-            cube = CubePlacement(cube.x, cube.y, bottom, cube.size, yaw)
-            predicted = vertex_prediction(view, cube, level, which)
+                                  looked_at=[[cube.x, cube.y]])
+        at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(bottom),
+                            bottom)
         x, y = centre_from_corner(cube, np.asarray(predicted.point), at)
         return CubeFound(x=x, y=y, z=bottom + cube.size / 2, corner_x=float(at[0]),
                          corner_y=float(at[1]), moved=math.hypot(x - last.x, y - last.y),
-                         yaw=yaw, on=on if args.dropped else None)
+                         yaw=last.yaw)
 
     def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
@@ -567,8 +659,7 @@ class LocateCube(Skill):
                 world.set_supported(on, name)
             world.set_stable(name, on == TABLE)  # on a cube, rule II wants a visual check
             if world.object(name).htc_known:  # an old h.t.c. would send the arm astray
-                world.set_htc(name, Pose(x=result.x, y=result.y, z=result.z,
-                                         yaw=fold_yaw(result.yaw or 0.0)))
+                world.forget_htc(name)  # WM6 (this find, or its top edges) stands for it
         _store_found(args, result, world)
 
 

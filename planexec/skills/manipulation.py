@@ -33,6 +33,7 @@ from planexec.errors import (
     IllegalCommand,
     RobotFailure,
     SkillError,
+    TouchStuck,
     TouchTripped,
 )
 from planexec.hw.geometry import HandGeometry
@@ -282,18 +283,34 @@ class PutdownArgs(_Args):
     """Opposing force (N) that stops the downward move."""
     max_travel: Length = Field(1.0 * INCH, gt=0)
     """The longest way down before the move gives up."""
+    hole_depth: Length = Field(0.0, ge=0)
+    """The support has a hole this deep that the cube may go into (inserting): a stop up
+    to that much lower than the last one is the cube going in, not a cube lost."""
+
+
+PUTDOWN_TOO_LOW = 0.25 * INCH
+"""A force-stopped descent that ends this much lower than the last PUTDOWN of the same
+grip on the same support was not stopped by the held cube: it is no longer in the hand.
+Measured (bench/tasks.py seeds 1000-1011, STACK and PLACE; bench/faults.py grip_slip and
+touch_stuck seeds 0-9): with the cube held a redown stops 0.09 in higher to 0.11 in
+lower than the down before; with a cube that slipped down between the fingers during
+the LIFT before, 0.41-0.50 in lower."""
 
 
 class PUTDOWN(Skill):
     """Place the held cube on its support by force feedback (5.1.7 PUTDOWN). Before:
     WM9 of the cube placed upon := the held cube. After success: WM10 := the support,
     WM11 := stable if the support is the table (on a cube, stability needs the visual
-    check, rule II). Fails ``hardware.grip_failed`` if nothing stopped the descent.
+    check, rule II). Fails ``hardware.grip_failed`` if nothing stopped the descent, and
+    ``hardware.grip_slipped`` if, with a cube firmly held, the descent ended well below
+    where the last PUTDOWN of the same grip on the same support did
+    (:data:`PUTDOWN_TOO_LOW`): PUTDOWN justifies the support hypothesis (5.1.7), so a
+    stop the held cube cannot have made means it is not in the hand (WM12 cleared).
     Idempotent (a second force-stopped descent stops at once)."""
 
     name = "PUTDOWN"
     Args = PutdownArgs
-    failure_codes = (ArmStopped, GripFailed, IllegalCommand)
+    failure_codes = (ArmStopped, GripFailed, GripSlipped, IllegalCommand)
 
     def guard_subject(self, args: PutdownArgs, ctx: SkillContext) -> GuardSubject:
         pose = ctx.arm.hand_pose()
@@ -314,6 +331,19 @@ class PUTDOWN(Skill):
             raise GripFailed(f"PUTDOWN: nothing stopped the hand within "
                              f"{args.max_travel / INCH:.2f} in (no support felt)",
                              reason="no_support", travel=args.max_travel)
+        held = _cube_moves_with_hand(ctx.world) if ctx.world is not None else None
+        if held is None:
+            return
+        seated = services(ctx).seated
+        last = seated.get(held)
+        if last is not None and last[0] == args.onto \
+                and last[1] - res.pose.z > PUTDOWN_TOO_LOW + args.hole_depth:
+            low = last[1] - res.pose.z
+            raise GripSlipped(f"PUTDOWN: the hand stopped {low / INCH:.2f} in below where "
+                              f"it set {held} on {args.onto} before: {held} is not in the "
+                              "hand", command="arm.move_down_until_force", object=held,
+                              below=low)
+        seated[held] = (args.onto, res.pose.z)
 
     def after_success(self, args: PutdownArgs, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
@@ -322,6 +352,10 @@ class PUTDOWN(Skill):
             world.set_support(held, args.onto)
             if args.onto == TABLE:
                 world.set_stable(held, True)
+
+    def after_failure(self, args: PutdownArgs, failure: RobotFailure, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        _grip_gone(failure, world)
 
 
 # ------------------------------------------------------------------------- MOVETO
@@ -445,10 +479,17 @@ class TouchResultModel(BaseModel):
     """Distance between the touch-sensor tips when the motion stopped (m)."""
 
 
+TOUCH_AT_ONCE = 0.05 * INCH
+"""A touch reported before the fingers closed this far is not the cube's face: the hand
+opened to its full width stands well clear of the cube it is centred over (5.2 a)."""
+
+
 class CLOSE_TOUCH(Skill):
     """5.2 b: close slowly with the touch sensors enabled until a finger touches the
     cube's face (lightly: the cube does not move). Fails ``hardware.touch`` if the hand
-    closed without a touch (nothing between the fingers). Idempotent."""
+    closed without a touch (nothing between the fingers), ``hardware.touch.stuck`` if a
+    sensor read a touch before the fingers moved (a stuck sensor: a transient may pass,
+    so the policy waits and closes again). Idempotent."""
 
     name = "CLOSE_TOUCH"
     Args = CloseTouchArgs
@@ -456,12 +497,19 @@ class CLOSE_TOUCH(Skill):
     failure_codes = (TouchTripped, IllegalCommand)
 
     def command(self, args: CloseTouchArgs, ctx: SkillContext) -> TouchResultModel:
+        start = ctx.hand.opening()
         res = ctx.hand.close_until_touch(args.speed)
         svc = services(ctx)
         svc.last_touch = res
         if not res.touched:
             raise TouchTripped("CLOSE_TOUCH: the hand closed without touching anything",
                                reason="no_touch", opening=res.opening)
+        if start - res.opening < TOUCH_AT_ONCE:
+            svc.last_touch = None  # it says nothing of where the cube's face is
+            raise TouchStuck(f"CLOSE_TOUCH: touch sensors {res.sensors} read a touch before "
+                             f"the fingers moved (opening {res.opening / INCH:.2f} in): "
+                             "stuck", reason="stuck", opening=res.opening,
+                             sensors=list(res.sensors))
         return TouchResultModel(finger1=res.sensors[0], finger2=res.sensors[1],
                                 opening=res.opening)
 
@@ -511,6 +559,7 @@ class GRIP(Skill):
     def after_success(self, args: GripArgs, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
         world.set_firmly_held(args.object, True)
+        services(ctx).seated.pop(args.object, None)  # a new grip: PUTDOWN's height anew
         err = services(ctx).last_grasp_error.get(args.object)
         # the grip centres the cube along the closing axis (fig. 30); along the
         # hand-mark's horizontal edge the last measured error remains

@@ -51,6 +51,10 @@ class Services:
     the hand moved."""
     last_grasp_error: dict[str, Any] = field(default_factory=dict)
     """The last GRASP_ERROR per object (GRIP stores its remaining errors in WM4)."""
+    seated: dict[str, tuple[str, float]] = field(default_factory=dict)
+    """Per held cube, since its GRIP: the support of its last PUTDOWN and the hand's
+    height (h.t.c. z) where that stopped: a later PUTDOWN on the same support that
+    stops much lower cannot have been stopped by the cube (it slipped out)."""
 
     # --------------------------------------------------------------- camera
     @property

@@ -256,6 +256,11 @@ class WorldModel:
         pose = _pose(pose)
         self._obj_set("set_htc", name, {"object": name, "pose": pose}, htc=pose, htc_known=True)
 
+    def forget_htc(self, name: str) -> None:
+        """WM8 not known any more (a cube that fell out of the hand: where the hand put
+        it says nothing now); the next WM6 is copied in as a first guess."""
+        self._obj_set("forget_htc", name, {"object": name}, htc_known=False)
+
     def set_support(self, name: str, support: str | None) -> None:
         """WM10 := an object's name, ``"table"`` or None (unsupported)."""
         if support not in (None, TABLE):

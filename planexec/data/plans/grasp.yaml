@@ -32,13 +32,15 @@ steps:
     args: {object: "${cube}", above: "${clearance}"}
     guards: [I, IV, III]           # 5.1.6: c.t.c. known, supports nothing, corrections known
     on_failure:
-      # rule III: find the square's corrections with the hand high over the cube, retry
+      # rule III: find the square's corrections with the hand high over the cube, retry;
+      # over the point MOVETO goes to (its h.t.c. if known, else its c.t.c., 5.1.5 a),
+      # whose square the rule asks about
       - match: {failure: guard, rule: III}
         action: recover
         plan: find_corrections
         args:
-          x: "${world.objects[cube].ctc.x}"
-          y: "${world.objects[cube].ctc.y}"
+          x: "${world.objects[cube].htc.x if world.objects[cube].htc_known else world.objects[cube].ctc.x}"
+          y: "${world.objects[cube].htc.y if world.objects[cube].htc_known else world.objects[cube].ctc.y}"
         then: retry
       # the hand pressed on something (6.4, fig. 38 a): moving again would press again
       - match: {failure: hardware.arm_stopped.opposing_force}

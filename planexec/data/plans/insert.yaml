@@ -41,6 +41,12 @@ steps:
         plan: regrasp_dropped
         args: {cube: "${top}", threshold: "${threshold}"}
         then: retry
+      # a cube that slipped late lands on the block: the set-down presses on it
+      - match: {failure: hardware.arm_stopped.opposing_force, attempt: {max: 1}}
+        action: recover
+        plan: regrasp_dropped
+        args: {cube: "${top}", threshold: "${threshold}"}
+        then: retry
   - id: corrections                # the hand-mark over it (rule III)
     skill: FIND_HAND
     on_failure:
@@ -49,7 +55,8 @@ steps:
         max: 1
   - id: down
     skill: PUTDOWN
-    args: {onto: "${into}", max_travel: "${clearance + depth + 0.5 * world.objects[top].size}"}
+    args: {onto: "${into}", max_travel: "${clearance + depth + 0.5 * world.objects[top].size}",
+           hole_depth: "${depth}"}
     guards: [I, III, IV]
   - id: lowered                    # in the hole already?
     skill: LOWERED
@@ -84,9 +91,14 @@ steps:
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}"}
           when: "not low.inside"
+          on_failure:
+            # stopped part of the way (5.1.6): put it down and measure again
+            - match: {failure: hardware.arm_stopped}
+              action: answer
         - id: redown
           skill: PUTDOWN
-          args: {onto: "${into}", max_travel: "${depth + 0.5 * world.objects[top].size}"}
+          args: {onto: "${into}", max_travel: "${depth + 0.5 * world.objects[top].size}",
+                 hole_depth: "${depth}"}
           when: "not low.inside"
         - id: relowered
           skill: LOWERED

@@ -81,10 +81,28 @@ steps:
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}"}
           when: "err.max_abs >= threshold - margin"
+          on_failure:
+            # stopped part of the way (5.1.6): put it down and measure again
+            - match: {failure: hardware.arm_stopped}
+              action: answer
         - id: redown
           skill: PUTDOWN
           args: {onto: table}
           when: "err.max_abs >= threshold - margin"
+    on_failure:
+      # the cube slipped out of the hand (LIFT felt it go, or PUTDOWN met no support):
+      # find it, grasp it again, put it back at the place and measure; then release it
+      - match: {failure: hardware.grip_slipped}
+        action: recover
+        plan: replace
+        args: &replace {cube: "${cube}", x: "${x}", y: "${y}", threshold: "${threshold}",
+                        clearance: "${clearance}", margin: "${margin}"}
+        then: resume
+      - match: {failure: hardware.grip_failed, skill: PUTDOWN}
+        action: recover
+        plan: replace
+        args: *replace
+        then: resume
   - id: release                    # rule II: only a stable cube is released
     skill: UNGRASP
     args: {opening: "2.4 in"}

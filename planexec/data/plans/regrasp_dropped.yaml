@@ -1,10 +1,11 @@
 plan: REGRASP_DROPPED
 doc: >
   Recovery from a cube that slipped out of the hand during a carry
-  (hardware.grip_slipped): lift the empty hand out of the way, find the cube on the
-  table along the way it was carried (LOCATE_CUBE dropped: it is no longer held, it
-  rests on the table), open the hand and GRASP it again with visual feedback. The
-  caller then retries its carry.
+  (hardware.grip_slipped): lift the empty hand out of the way, find the cube where it
+  fell (LOCATE_CUBE dropped: where it was lifted, on a cube under the hand, on the
+  table along the way it was carried; it is no longer held), its top edges for a
+  better place and yaw, open the hand and GRASP it again with visual feedback. The
+  caller then retries its carry, or puts it back (RESEAT).
 params:
   cube:      {type: object}
   threshold: {type: length, default: "0.1 in"}
@@ -19,6 +20,13 @@ steps:
   - id: find
     skill: LOCATE_CUBE
     args: {object: "${cube}", dropped: true}
+  - id: edges                      # its top edges: a better place and yaw (5.4 b)
+    skill: LOCATE_TOP_EDGES
+    args: {object: "${cube}", measure_yaw: true, yaw_search: "5 deg"}
+    on_failure:
+      # not found (an edge hidden by a cube beside it): grasp by the corner found
+      - match: {failure: perception.not_found}
+        action: answer
   - id: regrasp
     plan: grasp
     args: {cube: "${cube}", threshold: "${threshold}"}

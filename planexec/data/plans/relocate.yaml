@@ -24,3 +24,9 @@ steps:
       - match: {failure: perception.not_found}
         action: retry
         max: 2
+      # the faces saturate in a bright light, or the yaw is off: look again
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: look_again
+        args: {cube: "${cube}"}
+        then: resume

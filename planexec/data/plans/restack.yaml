@@ -5,9 +5,9 @@ doc: >
   better measurement (no finger hides them), so: measure that error once more, GRASP
   the top cube where it stands on the bottom cube (5.2), LIFT it, CORRECT by the
   measured error, PUTDOWN again, make the visual check that marks it stable (rule II,
-  PLACE_ERROR; corrected only if it is out of the threshold itself), release it and
-  move the hand away, and locate the top cube's top edges again for the caller's
-  check, which is then retried.
+  PLACE_ERROR; corrected only if it is out of the threshold itself: SHIFT_ON; a slip
+  there is recovered by RESEAT), release it and move the hand away, and locate the top
+  cube's top edges again for the caller's check, which is then retried.
 params:
   top:       {type: object}
   bottom:    {type: object}
@@ -26,22 +26,24 @@ steps:
   - id: grasp                      # 5.2, the top cube on the bottom one
     plan: grasp
     args: {cube: "${top}", threshold: "${threshold}"}
-  - id: lift
-    skill: LIFT
-  - id: correct                    # by the unobstructed measurement
-    skill: CORRECT
-    args: {dx: "${-free.dx}", dy: "${-free.dy}"}
+  - id: shift                      # lift, correct by it, put down, check (rule II)
+    plan: shift_on
+    args: {top: "${top}", bottom: "${bottom}", dx: "${-free.dx}", dy: "${-free.dy}",
+           threshold: "${threshold}", offset_x: "${offset_x}", offset_y: "${offset_y}"}
     on_failure:
-      # stopped part of the way (5.1.6): never repeated; the check measures again
-      - match: {failure: hardware.arm_stopped}
-        action: answer
-  - id: down
-    skill: PUTDOWN
-    args: {onto: "${bottom}"}
-  - id: check                      # rule II's visual check; the caller judges the result
-    plan: stack_check
-    args: {top: "${top}", bottom: "${bottom}", threshold: "${threshold}",
-           offset_x: "${offset_x}", offset_y: "${offset_y}"}
+      # the cube slipped out of the hand (LIFT or PUTDOWN felt it): find it, grasp it
+      # again, put it back and check it; then release it
+      - match: {failure: hardware.grip_slipped}
+        action: recover
+        plan: reseat
+        args: &reseat {top: "${top}", bottom: "${bottom}", threshold: "${threshold}",
+                       offset_x: "${offset_x}", offset_y: "${offset_y}"}
+        then: resume
+      - match: {failure: hardware.grip_failed, skill: PUTDOWN}
+        action: recover
+        plan: reseat
+        args: *reseat
+        then: resume
   - id: release
     skill: UNGRASP
     args: {opening: "2.4 in"}
@@ -58,3 +60,9 @@ steps:
       - match: {failure: perception.not_found}
         action: retry
         max: 2
+      # the faces saturate in a bright light, or the yaw is off: look again
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: look_again
+        args: {cube: "${top}"}
+        then: resume

@@ -164,6 +164,17 @@ steps:
   - id: verify                     # the top cube's top edges, no finger hiding them now
     skill: LOCATE_TOP_EDGES
     args: {object: "${top}"}
+    on_failure:
+      # an edge not found (a lost window, noise): look again, it only looks
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 1
+      # still not: the faces saturate in a bright light, or the yaw is off: look again
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: look_again
+        args: {cube: "${top}"}
+        then: resume
   # the stack as it stands, from the free top edges (good to 0.013-0.017 in, max 0.05 in
   # against truth over 200 drifted scenes): a misjudged one is re-stacked, else it fails
   # knowingly. Measured (bench/tasks.py stack, seeds 1000-1199): at threshold - margin / 2

@@ -1,0 +1,57 @@
+plan: REPLACE
+doc: >
+  Recovery of PLACE's feedback loop when the cube slipped out of the hand (LIFT felt the
+  grip go, hardware.grip_slipped) or was no longer in it (PUTDOWN felt no support,
+  hardware.grip_failed): it fell at or near the place. Find it and grasp it again
+  (REGRASP_DROPPED), carry it back above the place, find the hand-mark there (rule
+  III), PUTDOWN and make PLACE's feedback loop again (5.3 c-f); the caller resumes with
+  the release.
+params:
+  cube:      {type: object}
+  x:         {type: length}
+  y:         {type: length}
+  threshold: {type: length, default: "0.1 in"}
+  clearance: {type: length, default: "0.5 in"}
+  margin:    {type: length, default: "0.03 in"}
+steps:
+  - id: regrasp
+    plan: regrasp_dropped
+    args: {cube: "${cube}", threshold: "${threshold}"}
+  - id: carry
+    skill: MOVETO
+    args: {x: "${x}", y: "${y}", z: "${0.75 * world.objects[cube].size + clearance}"}
+  - id: corrections
+    skill: FIND_HAND
+  - id: down
+    skill: PUTDOWN
+    args: {onto: table, max_travel: "${clearance + 0.5 * world.objects[cube].size}"}
+    guards: [III, V]
+  - id: feedback                   # as PLACE's (5.3 c-f)
+    loop:
+      until: "err.max_abs < threshold - margin"
+      max: 6
+      steps:
+        - id: look
+          skill: FIND_HAND
+        - id: measure
+          skill: PLACE_ERROR
+          args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${threshold - margin}"}
+          save: err
+          on_failure:
+            - match: {failure: perception.not_found}
+              action: retry
+              max: 2
+        - id: lift
+          skill: LIFT
+          when: "err.max_abs >= threshold - margin"
+        - id: correct              # the incremental move: never blindly repeated
+          skill: CORRECT
+          args: {dx: "${-err.dx}", dy: "${-err.dy}"}
+          when: "err.max_abs >= threshold - margin"
+          on_failure:
+            - match: {failure: hardware.arm_stopped}
+              action: answer
+        - id: redown
+          skill: PUTDOWN
+          args: {onto: table}
+          when: "err.max_abs >= threshold - margin"

@@ -471,12 +471,13 @@ def _other_vertices(view: HeadModel, world: WorldModel, name: str
 
 
 def _placed(view: HeadModel, cube: CubePlacement, level: Level, which: Vertex,
-            feature: Feature) -> tuple[CubePlacement, np.ndarray]:
+            feature: Feature, measured_yaw: bool = False) -> tuple[CubePlacement, np.ndarray]:
     """The cube put where the found vertex says, its yaw from the corner's sides (a
-    fallen cube may have turned), and the vertex's point on its level's plane."""
+    fallen cube may have turned; ``measured_yaw``: ``cube``'s yaw is measured better),
+    and the vertex's point on its level's plane."""
     height = cube.height(level)
     at = view.back_project(*feature.vertex).intersect_z(height)  # type: ignore[attr-defined]
-    yaw = side_yaw(view, feature, height, cube.yaw)
+    yaw = cube.yaw if measured_yaw else side_yaw(view, feature, height, cube.yaw)
     turned = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, yaw)
     x, y = centre_from_corner(turned, np.asarray(vertex_prediction(view, turned, level,
                                                                     which).point), at)
@@ -485,15 +486,16 @@ def _placed(view: HeadModel, cube: CubePlacement, level: Level, which: Vertex,
 
 def _stands(ctx: SkillContext, view: HeadModel, seen: CubePlacement, level: Level,
             which: Vertex, feature: Feature,
-            others: tuple[tuple[float, float], ...]) -> tuple[bool, int]:
+            others: tuple[tuple[float, float], ...]
+            ) -> tuple[bool, int, tuple[Vertex, Feature] | None]:
     """Whether the cube found at ``seen`` stands on its support (rule II's worry: it
     may lie tilted, leaning on another): the found corner's sides are square on its
     plane, and another vertex is where a cube standing there has it (the far top
     vertex, its top face's corner against what lies behind, or the near top vertex). A
     shadow or another cube's corner taken for it fails the second look too.
-    Returns the answer and the windows read."""
+    Returns the answer, the windows read and the second vertex found (which, feature)."""
     if not sides_square(view, feature, seen.height(level)):
-        return False, 0
+        return False, 0, None
     reads = 0
     for second in (("top", "far"), ("top", "near")):
         if second == (level, which):
@@ -506,8 +508,20 @@ def _stands(ctx: SkillContext, view: HeadModel, seen: CubePlacement, level: Leve
         _record_feature(ctx, f"top {second[1]} corner of the fallen cube", view,
                         predicted.vertex, None if found is None else found.vertex, n)
         if found is not None:
-            return True, reads
-    return False, reads
+            return True, reads, (second[1], found)  # type: ignore[return-value]
+    return False, reads, None
+
+
+def _edge_yaw(view: HeadModel, seen: CubePlacement, first: tuple[Level, Feature],
+              second: tuple[Level, Feature]) -> float:
+    """A cube's yaw from a near and a far vertex found (their points on their levels'
+    planes): the near vertex, or the one under it, and the far one end the SVVF's top
+    edge, a far longer baseline than a corner's sides."""
+    (l1, f1), (l2, f2) = first, second
+    p1 = view.back_project(*f1.vertex).intersect_z(seen.height(l1))  # type: ignore[attr-defined]
+    p2 = view.back_project(*f2.vertex).intersect_z(seen.height(l2))  # type: ignore[attr-defined]
+    a = math.atan2(p2[1] - p1[1], p2[0] - p1[0])
+    return seen.yaw + math.remainder(a - seen.yaw, math.pi / 2)
 
 
 def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
@@ -537,11 +551,16 @@ def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
             if feature is None:
                 continue
             seen, at = _placed(view, cube, level, which, feature)
-            ok, n = _stands(ctx, view, seen, level, which, feature, others)
+            ok, n, second = _stands(ctx, view, seen, level, which, feature, others)
             reads += n
             if not ok:
                 refused.append([seen.x, seen.y])
                 continue
+            if second is not None and second[0] != which:  # a near and a far vertex
+                yaw = _edge_yaw(view, seen, (level, feature), ("top", second[1]))
+                seen, at = _placed(view, CubePlacement(seen.x, seen.y, seen.bottom, seen.size,
+                                                       yaw), level, which, feature,
+                                   measured_yaw=True)
             height = cube.height(level)
             at = to_table_frame(ctx, at, height)
             x, y = centre_from_corner(seen, np.asarray(

@@ -202,11 +202,12 @@ def check_grip(ctx: SkillContext, held: str, before: tuple[float, tuple[bool, bo
     """Raise ``GripSlipped`` if the hand's signals say the held cube slipped out during
     ``during`` (the hand protocol only, never where the cube truly is): the opening
     changed by more than ``GRIP_OPENING_CHANGE`` (the fingers closed on nothing, or the
-    cushions sprang back off a cube left on its support), or every touch sensor that
-    pressed the cube has let go."""
+    cushions sprang back off a cube left on its support), or both touch sensors pressed
+    the cube before and neither does now (one sensor alone flickers off a firm grip, and
+    a dead one never reads)."""
     opening, touch = _grip_reading(ctx.hand)
     was_open, was_touching = before
-    let_go = any(was_touching) and not any(touch)
+    let_go = all(was_touching) and not any(touch)
     if abs(opening - was_open) <= GRIP_OPENING_CHANGE and not let_go:
         return
     raise GripSlipped(f"{held} slipped out of the hand during {during}: the opening went "

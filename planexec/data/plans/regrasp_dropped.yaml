@@ -20,6 +20,11 @@ steps:
   - id: find
     skill: LOCATE_CUBE
     args: {object: "${cube}", dropped: true}
+    on_failure:
+      # not where it can have fallen (or it never left the hand): nothing more to try
+      # here; stop safely (a cube not known to be stable is never released, rule II)
+      - match: {failure: perception.not_found}
+        action: abort
   - id: edges                      # its top edges: a better place and yaw (5.4 b)
     skill: LOCATE_TOP_EDGES
     args: {object: "${cube}", measure_yaw: true, yaw_search: "5 deg"}

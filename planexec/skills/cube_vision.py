@@ -1,9 +1,11 @@
 """Cube vision skills of the placing and stacking tasks (thesis 5.3, 5.4, 6.4, rule V).
 
 - LOCATE_TOP_EDGES (5.4 b): the two top edges of a cube standing free, located
-  as lines, intersected, and turned into the cube's c.t.c. with its known height.
+  as lines, intersected, and turned into the cube's c.t.c. with its known height
+  (their directions measure its yaw; through a colour filter in a bright light).
 - LOCATE_CUBE (6.4): a cube found again on its support (after a bump or a slip)
-  by its nearest bottom vertex, which stays in view when another cube sits on it.
+  by its nearest bottom vertex, which stays in view when another cube sits on it; a
+  cube that fell out of the hand, wherever it can have fallen.
 - PLACE_ERROR (5.3 c-f, 5.4 e-f): the held cube's corner located near its
   prediction from the hand transformation, WM4 and the cube size, corrected by
   FIND_HAND's image error (WM2 of the square), turned into c.t.c. with the
@@ -38,7 +40,6 @@ from planexec.errors import (
     ToleranceNotReached,
 )
 from planexec.hw.geometry import TABLE_HALF
-from planexec.hw.protocols import HandPose
 from planexec.hw.window import Window
 from planexec.perception.corner.types import Feature, FeatureQuery
 from planexec.perception.edges import (
@@ -435,179 +436,6 @@ class LocateCubeArgs(_Args):
     it was to under the hand."""
 
 
-DROP_STEP = 0.8 * INCH
-"""Spacing of the places LOCATE_CUBE(dropped) looks at along the carry."""
-SQUARE_SIDES = math.radians(10.0)
-"""A dropped cube stands when the two sides of its found bottom corner, put on its
-support's plane, are square to within this: a cube that lies tilted (leaning on another,
-on an edge) does not show a right angle there, and is not grasped as if it stood."""
-
-
-CONFIRM_OFF_PX = 2 * MAX_OFF_PX
-"""How far from its prediction the second vertex that confirms a fallen cube may be: it
-is predicted across the top face from the first, so the first's error (its yaw from
-the corner's sides) grows there."""
-OTHER_VERTEX_PX = 4.0
-"""LOCATE_CUBE(dropped) sets aside a vertex this close (raster units) to where another
-known cube's vertex images: a cube fallen near another is not mistaken for it (the other
-cube's c.t.c. is fresh to 1-2 units; the fallen cube's own vertices lie farther off)."""
-
-
-def _other_vertices(view: HeadModel, world: WorldModel, name: str
-                    ) -> tuple[tuple[float, float], ...]:
-    """Image points of the near bottom and both top vertices of every other known cube."""
-    out: list[tuple[float, float]] = []
-    for o in world.state.objects.values():
-        if o.name == name or o.ctc is None or not o.size:
-            continue
-        cube = believed_cube(o)
-        for level, which in (("bottom", "near"), ("top", "near"), ("top", "far")):
-            try:
-                v = vertex_prediction(view, cube, level, which).vertex  # type: ignore[arg-type]
-            except FeatureNotFound:  # one face visible: no vertex to mistake
-                continue
-            out.append((float(v[0]), float(v[1])))
-    return tuple(out)
-
-
-def _placed(view: HeadModel, cube: CubePlacement, level: Level, which: Vertex,
-            feature: Feature, measured_yaw: bool = False) -> tuple[CubePlacement, np.ndarray]:
-    """The cube put where the found vertex says, its yaw from the corner's sides (a
-    fallen cube may have turned; ``measured_yaw``: ``cube``'s yaw is measured better),
-    and the vertex's point on its level's plane."""
-    height = cube.height(level)
-    at = view.back_project(*feature.vertex).intersect_z(height)  # type: ignore[attr-defined]
-    yaw = cube.yaw if measured_yaw else side_yaw(view, feature, height, cube.yaw)
-    turned = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, yaw)
-    x, y = centre_from_corner(turned, np.asarray(vertex_prediction(view, turned, level,
-                                                                    which).point), at)
-    return CubePlacement(x, y, cube.bottom, cube.size, yaw), np.asarray(at)
-
-
-def _stands(ctx: SkillContext, view: HeadModel, seen: CubePlacement, level: Level,
-            which: Vertex, feature: Feature,
-            others: tuple[tuple[float, float], ...]
-            ) -> tuple[bool, int, tuple[Vertex, Feature] | None]:
-    """Whether the cube found at ``seen`` stands on its support (rule II's worry: it
-    may lie tilted, leaning on another): the found corner's sides are square on its
-    plane, and another vertex is where a cube standing there has it (the far top
-    vertex, its top face's corner against what lies behind, or the near top vertex). A
-    shadow or another cube's corner taken for it fails the second look too.
-    Returns the answer, the windows read and the second vertex found (which, feature)."""
-    if not sides_square(view, feature, seen.height(level)):
-        return False, 0, None
-    reads = 0
-    for second in (("top", "far"), ("top", "near")):
-        if second == (level, which):
-            continue
-        predicted = vertex_prediction(view, seen, *second)  # type: ignore[arg-type]
-        found, n = seek_vertex(ctx.camera, predicted, level="top", exclude=others,
-                               apart=OTHER_VERTEX_PX, search=RELOCATE_SEARCH,
-                               max_off=CONFIRM_OFF_PX)
-        reads += n
-        _record_feature(ctx, f"top {second[1]} corner of the fallen cube", view,
-                        predicted.vertex, None if found is None else found.vertex, n)
-        if found is not None:
-            return True, reads, (second[1], found)  # type: ignore[return-value]
-    return False, reads, None
-
-
-def _edge_yaw(view: HeadModel, seen: CubePlacement, first: tuple[Level, Feature],
-              second: tuple[Level, Feature]) -> float:
-    """A cube's yaw from a near and a far vertex found (their points on their levels'
-    planes): the near vertex, or the one under it, and the far one end the SVVF's top
-    edge, a far longer baseline than a corner's sides."""
-    (l1, f1), (l2, f2) = first, second
-    p1 = view.back_project(*f1.vertex).intersect_z(seen.height(l1))  # type: ignore[attr-defined]
-    p2 = view.back_project(*f2.vertex).intersect_z(seen.height(l2))  # type: ignore[attr-defined]
-    a = math.atan2(p2[1] - p1[1], p2[0] - p1[0])
-    return seen.yaw + math.remainder(a - seen.yaw, math.pi / 2)
-
-
-def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
-                 last: CubePlacement) -> CubeFound:
-    """LOCATE_CUBE(dropped): look for the fallen cube at each of
-    :func:`dropped_guesses` (on a cube: its top face's vertices, as PLACE_ERROR on a
-    stack; on the table: its near bottom vertex), setting aside other cubes' vertices,
-    and take the first find that stands (:func:`_stands`)."""
-    camera = services(ctx).camera
-    guesses = dropped_guesses(world, name, last, ctx.arm.hand_pose())
-    reads = 0
-    refused: list[list[float]] = []
-    for support, cube in guesses:
-        # on another cube its bottom edges hardly show (see STACK_TRIES)
-        tries = STACK_TRIES if support != TABLE else BOTTOM_TRY
-        corner3 = np.asarray(predict_cube_edges(camera.state, cube, tries[0][0]).corner)
-        view = camera.center(corner3)
-        others = _other_vertices(view, world, name)
-        for level, which in tries:
-            predicted = vertex_prediction(view, cube, level, which)
-            feature, n = seek_vertex(ctx.camera, predicted, level=level,
-                                     search=RELOCATE_SEARCH, max_off=RELOCATE_OFF_PX,
-                                     exclude=others, apart=OTHER_VERTEX_PX)
-            reads += n
-            _record_feature(ctx, f"{level} {which} corner of {name}", view,
-                            predicted.vertex, None if feature is None else feature.vertex, n)
-            if feature is None:
-                continue
-            seen, at = _placed(view, cube, level, which, feature)
-            ok, n, second = _stands(ctx, view, seen, level, which, feature, others)
-            reads += n
-            if not ok:
-                refused.append([seen.x, seen.y])
-                continue
-            if second is not None and second[0] != which:  # a near and a far vertex
-                yaw = _edge_yaw(view, seen, (level, feature), ("top", second[1]))
-                seen, at = _placed(view, CubePlacement(seen.x, seen.y, seen.bottom, seen.size,
-                                                       yaw), level, which, feature,
-                                   measured_yaw=True)
-            height = cube.height(level)
-            at = to_table_frame(ctx, at, height)
-            x, y = centre_from_corner(seen, np.asarray(
-                vertex_prediction(view, seen, level, which).point), at)
-            return CubeFound(x=x, y=y, z=cube.bottom + cube.size / 2, corner_x=float(at[0]),
-                             corner_y=float(at[1]), moved=math.hypot(x - last.x, y - last.y),
-                             yaw=seen.yaw, on=support)
-    why = (f"; {len(refused)} corner(s) found did not belong to a cube standing there"
-           if refused else "")
-    raise FeatureNotFound(f"{name} was not found where it can have fallen{why}",
-                          reason="not_standing" if refused else "corner_not_found",
-                          object=name, windows_read=reads,
-                          looked_at=[[c.x, c.y] for _s, c in guesses], refused=refused)
-
-
-def dropped_guesses(world: WorldModel, name: str, last: CubePlacement,
-                    hand: HandPose) -> list[tuple[str, CubePlacement]]:
-    """Where a cube that slipped out of the hand may rest, each with its support, in
-    the order LOCATE_CUBE(dropped) looks: where it was last seen if it was only lifted
-    since (its c.t.c. stale, not unknown: it fell back about there), under the hand, then
-    along the way from its last known place to under the hand. A point over another
-    known cube means resting on that cube (a slip as it lifted off it, or at the end of
-    a carry to it), else on the table. A held cube's faces are parallel to the fingers
-    (5.2), so under the hand its yaw is the hand's; along the way it turns towards the
-    yaw it had before."""
-    obj = world.object(name)
-    others = [o for o in world.state.objects.values()
-              if o.name != name and o.ctc is not None and o.size]
-    turn = math.remainder(last.yaw - hand.yaw, math.pi / 2)
-    span = math.hypot(hand.x - last.x, hand.y - last.y)
-    n = max(1, math.ceil(span / DROP_STEP))
-    points = [(last.x, last.y, last.yaw)] if obj.ctc_status == "stale" else []
-    points += [(hand.x + (last.x - hand.x) * k / n, hand.y + (last.y - hand.y) * k / n,
-                hand.yaw + turn * k / n) for k in range(n + 1)]
-    out: list[tuple[str, CubePlacement]] = []
-    for x, y, yaw in points:
-        below = next((o for o in others if math.hypot(x - o.ctc.x, y - o.ctc.y)  # type: ignore[union-attr]
-                      < (o.size + last.size) / 2), None)
-        if below is None:
-            out.append((TABLE, CubePlacement(x, y, 0.0, last.size, yaw)))
-        elif all(support != below.name for support, _c in out):
-            assert below.ctc is not None
-            out.append((below.name, CubePlacement(x, y, below.ctc.z + below.size / 2,
-                                                  last.size, yaw)))
-    return out
-
-
 class LocateCube(Skill):
     """LOCATE_CUBE(object, dropped=false) -> x, y, z, corner_x, corner_y, moved (6.4:
     "locate the bottom cube again each time after the top cube was placed on it").
@@ -615,13 +443,16 @@ class LocateCube(Skill):
     Finds the cube's near bottom vertex (the corner its MVVF and SVVF bottom edges
     make against its support) near the prediction from its last known position
     (WM6, even if stale, else WM8), searching wider than PLACE_ERROR, and puts it on
-    the support plane (support hypothesis). With ``dropped`` (a slip during a carry)
-    it looks on the table at points along the way from the cube's last position to
-    the hand, takes the cube's yaw from the corner's sides, and after success
-    records that the hand no longer holds it (WM12, WM4 and WM1 cleared, WM10 :=
-    table, WM11 := stable: it rests on the table). After success WM6 := the position
-    found (WM7 fresh). A cube not found fails with ``perception.not_found``: the
-    plan then knows it lost the cube. Idempotent (it only looks).
+    the support plane (support hypothesis). With ``dropped`` (the cube slipped out of
+    the hand) it looks where the cube can have fallen (:func:`find_dropped`: where it
+    was lifted, on a cube under the hand, on the table along the way carried), checks
+    that what it found stands (a second vertex where a standing cube has it), takes
+    the yaw from the two vertices (or the corner's sides), and after success records
+    that the hand no longer holds it (WM12, WM4 and WM1 cleared, WM8 forgotten, WM10 :=
+    the table or the cube it lies on, WM11 := stable on the table). After success WM6
+    := the position found (WM7 fresh). A cube not found fails with
+    ``perception.not_found``: the plan then knows it lost the cube. Idempotent (it
+    only looks).
     """
 
     name = "LOCATE_CUBE"
@@ -638,6 +469,8 @@ class LocateCube(Skill):
             raise SkillError(f"{args.object} is in the hand; LOCATE_CUBE finds cubes at rest")
         last = believed_cube(obj)
         if args.dropped:
+            from planexec.skills.fallen import find_dropped
+
             return find_dropped(ctx, world, args.object, last)
         bottom = support_height(world, obj.support) if obj.support else last.bottom
         cube = CubePlacement(last.x, last.y, bottom, last.size, last.yaw)
@@ -716,13 +549,6 @@ def edges_yaw(view: HeadModel, found: CubeCornerFound, guess: float) -> float:
         a = math.atan2(p1[1] - p0[1], p1[0] - p0[0])
         folded.append(guess + math.remainder(a - guess, math.pi / 2))
     return float(np.mean(folded))
-
-
-def sides_square(view: HeadModel, feature: Feature, height: float) -> bool:
-    """Whether a found bottom corner's sides make a right angle on the plane z =
-    ``height`` (within :data:`SQUARE_SIDES`): a cube standing on that plane."""
-    a, b = _side_angles(view, feature, height)
-    return abs(abs(math.remainder(a - b, math.pi)) - math.pi / 2) <= SQUARE_SIDES
 
 
 def side_yaw(view: HeadModel, feature: Feature, height: float, guess: float) -> float:

@@ -5,12 +5,15 @@ update-timing table): the *before* updates stay even if the command fails, the
 *after-success* ones only follow a command that succeeded.
 
 - UNGRASP(opening): rule II; WM12 := not firmly held; open; WM8 := h.t.c., WM1 cleared.
-- LIFT(height): held cube unsupported, unstable, c.t.c. stale; lift; support's WM9 cleared.
-- PUTDOWN(onto, force, max_travel): WM9 of ``onto`` := held; down until force;
-  WM10 := onto, WM11 := stable on the table.
+- LIFT(height): held cube unsupported, unstable, c.t.c. stale; lift (resumed to the same
+  height after an arm stop), the grip checked; support's WM9 cleared.
+- PUTDOWN(onto, force, max_travel, hole_depth): WM9 of ``onto`` := held; down until force
+  (a stop far below the last one of the grip: the cube is gone); WM10 := onto, WM11 :=
+  stable on the table.
 - MOVETO(object | x, y; z, above, yaw): held cube unstable, c.t.c. unknown, WM10
   cleared; planned move; the former support's WM9 cleared.
-- CLOSE_TOUCH(speed): 5.2 b, close with the touch sensors until one touches.
+- CLOSE_TOUCH(speed): 5.2 b, close with the touch sensors until one touches (a touch
+  before the fingers moved is a stuck sensor).
 - GRIP(object, force): 5.2 f, WM1 before the close-hand command (kept on failure);
   WM12 and WM4 after success.
 - CORRECT(dx, dy, dz): the incremental move of the "wait" segment: NOT idempotent.

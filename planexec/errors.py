@@ -236,3 +236,10 @@ class BudgetExceeded(RobotFailure):
     safely, never routed to a retry or recovery."""
 
     code = "budget"
+
+
+class TouchStuck(TouchTripped):
+    """A touch sensor read a touch before the fingers moved (CLOSE_TOUCH): stuck, or
+    pressed by something where nothing should be; the touch says nothing of the cube."""
+
+    code = "hardware.touch.stuck"

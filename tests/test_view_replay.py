@@ -11,8 +11,16 @@ import numpy as np
 import pytest
 from view_support import first, page_json, run_cli, stack_run
 
+from planexec.bundled import BUILTIN_PLANS
 from planexec.view.mcap_log import LOG_KINDS, TOPICS
 
+
+def _approach_route() -> int:
+    """The line of GRASP's approach route that recovers the square's corrections (rule III),
+    which decides the first failure of a STACK run on the default scene."""
+    lines = (BUILTIN_PLANS / "grasp.yaml").read_text(encoding="utf-8").splitlines()
+    return 1 + next(i for i, line in enumerate(lines)
+                    if "match: {failure: guard, rule: III}" in line)
 
 def test_the_run_writes_a_self_contained_page_of_its_whole_trace():
     run = stack_run()
@@ -31,7 +39,7 @@ def test_the_run_writes_a_self_contained_page_of_its_whole_trace():
     approach = next(c for c in grasp["children"] if c["id"] == "STACK/grasp/GRASP/approach")
     assert (approach["kind"], approach["label"], approach["src"]) == ("skill", "MOVETO",
                                                                       "grasp.yaml:30")
-    assert any(r["src"] == "grasp.yaml:36" and r["action"].startswith("recover")
+    assert any(r["src"] == f"grasp.yaml:{_approach_route()}" and r["action"].startswith("recover")
                for r in approach["routes"])
 
 
@@ -111,7 +119,7 @@ def test_the_mcap_log_reads_back_with_foxglove_schemas_in_simulated_time():
     assert [t for t, _ in trace_msgs] == [round(r["t"] * 1e9) for r in recs]
     decision = next(m for topic, _, m in messages if topic == "/log"
                     and m["message"].startswith("decision for STACK/grasp/GRASP/approach"))
-    assert decision["file"].endswith("grasp.yaml") and decision["line"] == 36
+    assert decision["file"].endswith("grasp.yaml") and decision["line"] == _approach_route()
     assert decision["level"] == 3
     image = next(m for topic, _, m in messages if topic == "/camera/image")
     assert image["format"] == "png" and image["data"].startswith("iVBOR")  # a PNG, base64

@@ -30,7 +30,8 @@ from typing import Any, Literal
 
 from planexec.errors import RobotFailure
 from planexec.exec.routing import Budgets, FailureView, Policy, describe_route, route_matches
-from planexec.plan.models import Route
+from planexec.plan.models import Route, SkillStep
+from planexec.skills.base import registry
 
 TOP = -1
 """Unit index meaning "the run itself": the failure fails the run."""
@@ -68,9 +69,12 @@ class Decision:
     skipped: tuple[dict[str, Any], ...] = ()
     owner: int = TOP
     """Index of the level whose step (or plan) wrote the route."""
+    """Routes that matched but could not apply, with why (for the trace)."""
     escalated_by: tuple[str, ...] = ()
     """Sources of the ``escalate`` routes the walk went through before deciding."""
-    """Routes that matched but could not apply, with why (for the trace)."""
+    wait: float = 0.0
+    """Seconds to wait before a retry: the route's backoff for this retry of the unit
+    (it grows with each retry by the same route, bounded)."""
 
     def to_json(self, levels: list[Level]) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -83,6 +87,8 @@ class Decision:
             out["skipped"] = list(self.skipped)
         if self.escalated_by:
             out["escalated_by"] = list(self.escalated_by)
+        if self.wait:
+            out["wait"] = round(self.wait, 6)
         return out
 
 
@@ -138,12 +144,16 @@ class FailureHandler:
                                     tuple(skipped), level, tuple(escalated))
                 continue
             why = self._refusal(route, levels[target],
-                                guard_only=target == origin and "guard" in codes)
+                                guard_only=target == origin and "guard" in codes,
+                                resumes=target == origin and _resumes(levels[target], codes))
             if why is not None:
                 skipped.append({"source": describe_route(route)["source"], "why": why})
                 continue
+            wait = 0.0
             if action in ("retry", "recover"):
                 self._count(route, levels[target], action)
+                if action == "retry":
+                    wait = route.wait_before(levels[target].uses[id(route)])
             if action == "recover" and route.then == "resume":
                 reason = f"recover with plan {route.plan}, then resume"
             elif action == "recover":
@@ -151,20 +161,23 @@ class FailureHandler:
             else:
                 reason = f"route says {action}"
             return Decision(action, target, route, reason, tuple(skipped), level,
-                            tuple(escalated))
+                            tuple(escalated), wait)
         why = "no further route matched" if escalated else "no route matched"
         return Decision("escalate", TOP, None, f"{why}: the run fails", tuple(skipped),
                         TOP, tuple(escalated))
 
-    def _refusal(self, route: Route, lv: Level, *, guard_only: bool) -> str | None:
+    def _refusal(self, route: Route, lv: Level, *, guard_only: bool,
+                 resumes: bool = False) -> str | None:
         """Why ``route`` cannot apply to ``lv`` now (None: it can).
 
         ``guard_only``: the unit failed its guards, so no command was sent and
-        repeating it repeats nothing, idempotent or not.
+        repeating it repeats nothing, idempotent or not. ``resumes``: the failed skill
+        resumes after this failure (an arm stop during LIFT), so a retry continues its
+        move instead of repeating it.
         """
         action = route.action
         retrying = action == "retry" or (action == "recover" and route.then != "resume")
-        if retrying and not lv.idempotent and not guard_only:
+        if retrying and not lv.idempotent and not guard_only and not resumes:
             return f"{lv.unit_name} is not idempotent: it is never blindly repeated (5.1.6)"
         if action not in ("retry", "recover"):
             return None
@@ -186,3 +199,10 @@ class FailureHandler:
         if action == "retry" or route.then != "resume":
             self.retries += 1
             self.retries_by_unit[lv.unit_name] = self.retries_by_unit.get(lv.unit_name, 0) + 1
+
+
+def _resumes(lv: Level, codes: tuple[str, ...]) -> bool:
+    """Whether the skill step ``lv`` resumes after a failure with these codes (the
+    failure's own code first): see ``Skill.resumes_after``."""
+    return isinstance(lv.step, SkillStep) and bool(codes) \
+        and registry.get(lv.step.skill).resumes(codes[0])

@@ -240,7 +240,7 @@ class Executor:
                     break
                 if decision.action == "recover" or decision.action == "retry":
                     if decision.action == "retry":
-                        self._backoff(decision.route, frame, path)
+                        self._backoff(decision, frame, path)
                     level.attempt += 1
                     continue
                 if decision.action == "answer":
@@ -462,11 +462,13 @@ class Executor:
 
     # ---------------------------------------------------------------- actions
 
-    def _backoff(self, route: Route | None, frame: Frame, path: str) -> None:
-        if route is not None and route.backoff:
-            self._charge(path, frame, steps=0, wait=route.backoff)
-            self.trace.emit("wait", seconds=route.backoff, why="retry backoff")
-            self.hardware.wait(route.backoff)
+    def _backoff(self, decision: Decision, frame: Frame, path: str) -> None:
+        """The retry's wait (the route's backoff, grown for a later retry), charged to the
+        run's budget before it is waited."""
+        if decision.wait > 0.0:
+            self._charge(path, frame, steps=0, wait=decision.wait)
+            self.trace.emit("wait", seconds=decision.wait, why="retry backoff")
+            self.hardware.wait(decision.wait)
 
     def _charge(self, path: str, frame: Frame, *, steps: int = 1, wait: float = 0.0) -> None:
         """Count a step (or a wait) against the run's budget; when it is used up, stop

@@ -106,8 +106,8 @@ def plan_json_schema(registry: Any = None, *, testing: bool = False) -> dict[str
         "anyOf": [{"enum": sorted(failure_codes())}, {"type": "null"}],
         "description": "a failure code; a parent code matches its children",
     }
-    for model, key in (("Route", "backoff"), ("Limits", "max_sim_time"),
-                       ("Limits", "max_wall_time")):
+    for model, key in (("Route", "backoff"), ("Route", "backoff_max"),
+                       ("Limits", "max_sim_time"), ("Limits", "max_wall_time")):
         desc = defs[model]["properties"][key].get("description")
         defs[model]["properties"][key] = {
             "anyOf": [quantity_schema("time"), {"type": "null"}],

@@ -137,6 +137,11 @@ class Skill:
     Result: ClassVar[type[BaseModel] | None] = None
     guards: ClassVar[tuple[str, ...]] = ()
     idempotent: ClassVar[bool] = True
+    resumes_after: ClassVar[tuple[type[RobotFailure], ...]] = ()
+    """Failures (exactly these classes, not their subclasses) after which a skill that is
+    not idempotent may still be retried: the retry resumes it, moving from where the arm
+    stopped to the target the skill computed when it began (LIFT after an arm stop,
+    5.1.6), instead of repeating the move."""
     failure_codes: ClassVar[tuple[type[RobotFailure], ...]] = ()
     testing: ClassVar[bool] = False
     """A test double (planexec.skills.testing), hidden from ``planexec skills`` by default."""
@@ -145,6 +150,12 @@ class Skill:
         super().__init_subclass__(**kwargs)
         if "name" in cls.__dict__:
             registry.register(cls)
+
+    @classmethod
+    def resumes(cls, code: str) -> bool:
+        """Whether a retry after a failure with this code resumes the skill (see
+        ``resumes_after``): repeating it is then safe though it is not idempotent."""
+        return cls.idempotent or any(f.code == code for f in cls.resumes_after)
 
     # -- the phases (defaults do nothing) -------------------------------------------
 
@@ -189,6 +200,7 @@ class Registry:
         self._skills: dict[str, type[Skill]] = {}
         self._package = package
         self._loaded = False
+        self._loading = False
 
     def register(self, cls: type[Skill]) -> None:
         name = cls.__dict__["name"]
@@ -211,13 +223,17 @@ class Registry:
 
     def load(self) -> None:
         """Import every skill module of the package once (registration side effect)."""
-        if self._loaded:
+        if self._loaded or self._loading:
             return
-        self._loaded = True
-        pkg = importlib.import_module(self._package)
-        for info in pkgutil.iter_modules(pkg.__path__):
-            if info.name != "base" and not info.name.startswith("_"):
-                importlib.import_module(f"{self._package}.{info.name}")
+        self._loading = True  # a module that looks a skill up while importing
+        try:
+            pkg = importlib.import_module(self._package)
+            for info in pkgutil.iter_modules(pkg.__path__):
+                if info.name != "base" and not info.name.startswith("_"):
+                    importlib.import_module(f"{self._package}.{info.name}")
+            self._loaded = True  # only once every module imported: a failed import is retried
+        finally:
+            self._loading = False
 
     def get(self, name: str) -> type[Skill]:
         """The skill class called ``name``; KeyError names the known skills."""

@@ -1,9 +1,11 @@
 """Cube vision skills of the placing and stacking tasks (thesis 5.3, 5.4, 6.4, rule V).
 
 - LOCATE_TOP_EDGES (5.4 b): the two top edges of a cube standing free, located
-  as lines, intersected, and turned into the cube's c.t.c. with its known height.
+  as lines, intersected, and turned into the cube's c.t.c. with its known height
+  (their directions measure its yaw; through a colour filter in a bright light).
 - LOCATE_CUBE (6.4): a cube found again on its support (after a bump or a slip)
-  by its nearest bottom vertex, which stays in view when another cube sits on it.
+  by its nearest bottom vertex, which stays in view when another cube sits on it; a
+  cube that fell out of the hand, wherever it can have fallen.
 - PLACE_ERROR (5.3 c-f, 5.4 e-f): the held cube's corner located near its
   prediction from the hand transformation, WM4 and the cube size, corrected by
   FIND_HAND's image error (WM2 of the square), turned into c.t.c. with the
@@ -60,7 +62,7 @@ from planexec.perception.predict import (
 from planexec.skills.base import Skill, SkillContext
 from planexec.skills.grasp_geometry import grasp_offset
 from planexec.skills.services import services
-from planexec.units import INCH, Length
+from planexec.units import INCH, Angle, Length
 from planexec.world import TABLE, GuardSubject, ObjectState, Pose, WorldModel
 
 log = logging.getLogger(__name__)
@@ -92,6 +94,15 @@ sought again over a wider search (as LOCATE_CUBE's): the held cube may sit farth
 than the grasp's remaining error after a carry (stack seeds 1062, 1084: 0.2-0.45 in).
 A vertex taken wrongly there is caught by the check after the release (STACK_ERROR)."""
 
+YAW_MEASURED = math.radians(3.0)
+"""LOCATE_TOP_EDGES takes the yaw its two found edges give (their directions as found)
+instead of the believed one when they differ by more than this: the free top edges are
+then the better measurement (the held cube's yaw is the hand's, never measured, so the
+check after the release must not share it). Measured (bench/tasks.py stack, seeds
+1000-1019, 44 top-edge locations): the found edges differ from the believed yaw by at
+most 1.6 degrees (median 0.35)."""
+BOTTOM_TRY: tuple[tuple[Level, Vertex], ...] = (("bottom", "near"),)
+"""The vertex LOCATE_CUBE seeks: the near bottom one, against its support."""
 MEASURES = 2
 """On a stack PLACE_ERROR takes two vertices when it can and combines them
 (:func:`combine`): one junction corner is good to 1-2 raster units only."""
@@ -131,7 +142,10 @@ class CubeFound(BaseModel):
     moved: float
     """Horizontal distance from the c.t.c. believed before (a bump shows here)."""
     yaw: float | None = None
-    """The yaw found (a dropped cube), else None: the believed yaw is kept."""
+    """The yaw found (a dropped cube, or top edges turned from the belief), else None:
+    the believed yaw is kept."""
+    on: str | None = None
+    """Where a dropped cube was found resting: ``table`` or a cube's name."""
 
 
 # ------------------------------------------------------------------ helpers
@@ -183,10 +197,11 @@ def vertex_prediction(view: HeadModel, cube: CubePlacement, level: str,
 def seek_vertex(source: object, predicted: PredictedCorner, *,
                 exclude: tuple[tuple[float, float], ...] = (),
                 level: Level = "bottom", search: int = CORNER_SEARCH,
-                max_off: float = MAX_OFF_PX) -> tuple[Feature | None, int]:
-    """The corner-finder on a predicted cube vertex. Candidates within
-    :data:`SAME_VERTEX_PX` of an ``exclude`` point (another cube's vertex, 5.4 e) are set
-    aside; the one nearest the prediction is taken. A top vertex is sought as the corner
+                max_off: float = MAX_OFF_PX, apart: float = SAME_VERTEX_PX
+                ) -> tuple[Feature | None, int]:
+    """The corner-finder on a predicted cube vertex. Candidates within ``apart`` raster
+    units of an ``exclude`` point (another cube's vertex, 5.4 e) are set aside; the one
+    nearest the prediction is taken. A top vertex is sought as the corner
     of the top face, the lightest region (3.3 BKGR ``high``): with the fingers hiding the
     middle of the MVVF, the three-region junction there otherwise gives only lines.
     Returns the feature (or None) and the windows read."""
@@ -205,7 +220,7 @@ def seek_vertex(source: object, predicted: PredictedCorner, *,
         reads += result.windows_read
         keep = [f for f in result.features if not f.is_line
                 and math.dist(f.vertex, predicted.vertex) < max_off
-                and all(math.dist(f.vertex, e) > SAME_VERTEX_PX for e in exclude)]
+                and all(math.dist(f.vertex, e) > apart for e in exclude)]
         if keep:
             return min(keep, key=lambda f: math.dist(f.vertex, predicted.vertex)), reads
     return None, reads
@@ -241,6 +256,18 @@ def _record_feature(ctx: SkillContext, what: str, view: HeadModel, predicted: tu
 class LocateArgs(_Args):
     object: str
     """The cube to locate."""
+    measure_yaw: bool = False
+    """Take the yaw the found edges give whatever it is (a cube whose yaw is not known
+    well: one found again after it fell), not only when it is off by more than
+    :data:`YAW_MEASURED`."""
+    yaw_search: Angle = Field(0.0, ge=0.0, le=math.radians(20.0))
+    """If the edges are not found at the believed yaw, look for them at this much more
+    and less too (a cube held, or fallen, at a slight angle: the edge-finder allows
+    only 6 degrees in the image); a find there gives the yaw measured."""
+    filter: Literal["clear", "red", "green", "blue"] = "clear"
+    """Look through this filter of the camera's filter wheel (2.1.3), then turn back
+    to clear: a colour filter passes about half the light, so in a bright light where a
+    cube's faces all saturate the vidicon its edges show again."""
 
 
 class LocateTopEdges(Skill):
@@ -267,19 +294,45 @@ class LocateTopEdges(Skill):
 
     def command(self, args: BaseModel, ctx: SkillContext) -> CubeFound:
         assert isinstance(args, LocateArgs)
+        if args.filter == "clear":
+            return self._locate(args, ctx)
+        ctx.camera.set_filter(args.filter)
+        try:
+            return self._locate(args, ctx)
+        finally:
+            ctx.camera.set_filter("clear")
+
+    def _locate(self, args: LocateArgs, ctx: SkillContext) -> CubeFound:
         world = _world(ctx)
         obj = world.object(args.object)
         cube = believed_cube(obj)
         camera = services(ctx).camera
         view = camera.center((cube.x, cube.y, cube.bottom + cube.size))
-        try:
-            found = locate_cube_corner(ctx.camera, view, cube, "top")
-        except FeatureNotFound as exc:
-            _record_feature(ctx, f"top edges of {args.object}", view, (math.nan, math.nan),
-                            None, int(exc.details.get("windows_read", 0)))
-            raise
+        guesses = [cube.yaw]
+        if args.yaw_search:
+            guesses += [cube.yaw + args.yaw_search, cube.yaw - args.yaw_search]
+        found: CubeCornerFound | None = None
+        for k, guess in enumerate(guesses):
+            trial = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, guess)
+            try:
+                found = locate_cube_corner(ctx.camera, view, trial, "top")
+            except FeatureNotFound as exc:
+                _record_feature(ctx, f"top edges of {args.object}", view,
+                                (math.nan, math.nan), None,
+                                int(exc.details.get("windows_read", 0)))
+                if k == len(guesses) - 1:
+                    raise
+                continue
+            cube = trial
+            break
+        assert found is not None
         _record_feature(ctx, f"top edges of {args.object}", view, found.predicted_corner,
                         found.image_corner, found.windows_read)
+        yaw = edges_yaw(view, found, cube.yaw)
+        turned = args.measure_yaw or k > 0 or abs(yaw - guesses[0]) > YAW_MEASURED
+        if turned:  # the edges say the cube is turned: its corner-to-centre offset too
+            ctx.record("measurement", what="yaw from top edges", believed=cube.yaw, found=yaw)
+            cube = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, yaw)
         predicted = np.asarray(predict_cube_edges(view, cube, "top").corner)
         if abs(cube.bottom) < 1e-6:
             corner = self._height_shift(ctx, view, cube, found)
@@ -288,7 +341,8 @@ class LocateTopEdges(Skill):
         x, y = centre_from_corner(cube, predicted, corner)
         return CubeFound(x=x, y=y, z=cube.bottom + cube.size / 2,
                          corner_x=float(corner[0]), corner_y=float(corner[1]),
-                         moved=math.hypot(x - cube.x, y - cube.y))
+                         moved=math.hypot(x - cube.x, y - cube.y),
+                         yaw=yaw if turned else None)
 
     def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
@@ -373,11 +427,8 @@ class LocateCubeArgs(_Args):
     """The cube to locate."""
     dropped: bool = False
     """The cube slipped out of the hand during a move (``hardware.grip_slipped``): look
-    for it on the table along the way from where it was to under the hand."""
-
-
-DROP_STEP = 0.8 * INCH
-"""Spacing of the places LOCATE_CUBE(dropped) looks at along the carry."""
+    for it on a known cube under the hand, then on the table along the way from where
+    it was to under the hand."""
 
 
 class LocateCube(Skill):
@@ -387,13 +438,16 @@ class LocateCube(Skill):
     Finds the cube's near bottom vertex (the corner its MVVF and SVVF bottom edges
     make against its support) near the prediction from its last known position
     (WM6, even if stale, else WM8), searching wider than PLACE_ERROR, and puts it on
-    the support plane (support hypothesis). With ``dropped`` (a slip during a carry)
-    it looks on the table at points along the way from the cube's last position to
-    the hand, takes the cube's yaw from the corner's sides, and after success
-    records that the hand no longer holds it (WM12, WM4 and WM1 cleared, WM10 :=
-    table, WM11 := stable: it rests on the table). After success WM6 := the position
-    found (WM7 fresh). A cube not found fails with ``perception.not_found``: the
-    plan then knows it lost the cube. Idempotent (it only looks).
+    the support plane (support hypothesis). With ``dropped`` (the cube slipped out of
+    the hand) it looks where the cube can have fallen (:func:`find_dropped`: where it
+    was lifted, on a cube under the hand, on the table along the way carried), checks
+    that what it found stands (a second vertex where a standing cube has it), takes
+    the yaw from the two vertices (or the corner's sides), and after success records
+    that the hand no longer holds it (WM12, WM4 and WM1 cleared, WM8 forgotten, WM10 :=
+    the table or the cube it lies on, WM11 := stable on the table). After success WM6
+    := the position found (WM7 fresh). A cube not found fails with
+    ``perception.not_found``: the plan then knows it lost the cube. Idempotent (it
+    only looks).
     """
 
     name = "LOCATE_CUBE"
@@ -410,62 +464,49 @@ class LocateCube(Skill):
             raise SkillError(f"{args.object} is in the hand; LOCATE_CUBE finds cubes at rest")
         last = believed_cube(obj)
         if args.dropped:
-            bottom = 0.0
-            hand = ctx.arm.hand_pose()
-            span = math.hypot(hand.x - last.x, hand.y - last.y)
-            n = max(1, math.ceil(span / DROP_STEP))
-            guesses = [CubePlacement(hand.x + (last.x - hand.x) * k / n,
-                                     hand.y + (last.y - hand.y) * k / n, 0.0, last.size,
-                                     last.yaw) for k in range(n + 1)]
-        else:
-            bottom = support_height(world, obj.support) if obj.support else last.bottom
-            guesses = [CubePlacement(last.x, last.y, bottom, last.size, last.yaw)]
+            from planexec.skills.fallen import find_dropped
+
+            return find_dropped(ctx, world, args.object, last)
+        bottom = support_height(world, obj.support) if obj.support else last.bottom
+        cube = CubePlacement(last.x, last.y, bottom, last.size, last.yaw)
         camera = services(ctx).camera
-        reads = 0
-        for cube in guesses:
-            corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
-            view = camera.center(corner3)
-            predicted = vertex_prediction(view, cube, "bottom")
-            feature, n_read = seek_vertex(ctx.camera, predicted, search=RELOCATE_SEARCH,
-                                          max_off=RELOCATE_OFF_PX)
-            reads += n_read
-            _record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
-                            None if feature is None else feature.vertex, n_read)
-            if feature is not None:
-                break
+        corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
+        view = camera.center(corner3)
+        predicted = vertex_prediction(view, cube, "bottom")
+        feature, reads = seek_vertex(ctx.camera, predicted, search=RELOCATE_SEARCH,
+                                     max_off=RELOCATE_OFF_PX)
+        _record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
+                        None if feature is None else feature.vertex, reads)
         if feature is None:
             raise FeatureNotFound(f"the bottom corner of {args.object} was not found where "
                                   "it was believed to be", reason="corner_not_found",
                                   object=args.object, windows_read=reads,
-                                  looked_at=[[c.x, c.y] for c in guesses])
+                                  looked_at=[[cube.x, cube.y]])
         at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(bottom),
                             bottom)
-        yaw = cube.yaw
-        if args.dropped:  # the fall may have turned it: the yaw of the corner's sides
-            yaw = side_yaw(view, feature, bottom, cube.yaw)
-            cube = CubePlacement(cube.x, cube.y, bottom, cube.size, yaw)
-            predicted = vertex_prediction(view, cube, "bottom")
         x, y = centre_from_corner(cube, np.asarray(predicted.point), at)
         return CubeFound(x=x, y=y, z=bottom + cube.size / 2, corner_x=float(at[0]),
                          corner_y=float(at[1]), moved=math.hypot(x - last.x, y - last.y),
-                         yaw=yaw)
+                         yaw=last.yaw)
 
     def after_success(self, args: BaseModel, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
         assert isinstance(args, LocateCubeArgs) and isinstance(result, CubeFound)
         name = args.object
         if args.dropped:
+            on = result.on or TABLE
             if world.object(name).firmly_held:
                 world.set_firmly_held(name, False)
             world.set_in_hand(name, None)
             if world.held == name:
                 world.clear_held()
             _clear_supporting(world, name)
-            world.set_support(name, TABLE)
-            world.set_stable(name, True)
+            world.set_support(name, on)
+            if on != TABLE:  # it fell back on a cube: WM9 of that cube points at it
+                world.set_supported(on, name)
+            world.set_stable(name, on == TABLE)  # on a cube, rule II wants a visual check
             if world.object(name).htc_known:  # an old h.t.c. would send the arm astray
-                world.set_htc(name, Pose(x=result.x, y=result.y, z=result.z,
-                                         yaw=fold_yaw(result.yaw or 0.0)))
+                world.forget_htc(name)  # WM6 (this find, or its top edges) stands for it
         _store_found(args, result, world)
 
 
@@ -476,16 +517,39 @@ def _clear_supporting(world: WorldModel, name: str) -> None:
             world.set_supported(other.name, None)
 
 
-def side_yaw(view: HeadModel, feature: Feature, height: float, guess: float) -> float:
-    """A cube's yaw from a found corner of its bottom (or top) face: the sides' image
-    directions put on the plane z = ``height``; the face direction nearest ``guess``."""
+def _side_angles(view: HeadModel, feature: Feature, height: float) -> list[float]:
+    """Directions (rad, t.c.s.) of a found corner's two sides put on the plane z =
+    ``height``."""
     v = np.asarray(feature.vertex)
     ray = view.back_project  # type: ignore[attr-defined]
     p0 = ray(*v).intersect_z(height)
-    angles = []
+    out = []
     for side in feature.sides:
         p1 = ray(*(v + 8.0 * np.asarray(side))).intersect_z(height)
-        angles.append(math.atan2(p1[1] - p0[1], p1[0] - p0[0]))
+        out.append(math.atan2(p1[1] - p0[1], p1[0] - p0[0]))
+    return out
+
+
+def edges_yaw(view: HeadModel, found: CubeCornerFound, guess: float) -> float:
+    """A cube's yaw from its two located edges (their directions as found, not blended
+    with the prediction) put on the plane of their level: the face direction of each
+    nearest ``guess``, averaged."""
+    ray = view.back_project  # type: ignore[attr-defined]
+    height = float(found.corner[2])
+    folded = []
+    for line in found.lines:
+        d = line.feature.sides[0] if line.feature is not None else line.direction
+        p0 = ray(*line.point).intersect_z(height)
+        p1 = ray(line.point[0] + 8.0 * d[0], line.point[1] + 8.0 * d[1]).intersect_z(height)
+        a = math.atan2(p1[1] - p0[1], p1[0] - p0[0])
+        folded.append(guess + math.remainder(a - guess, math.pi / 2))
+    return float(np.mean(folded))
+
+
+def side_yaw(view: HeadModel, feature: Feature, height: float, guess: float) -> float:
+    """A cube's yaw from a found corner of its bottom (or top) face: the sides' image
+    directions put on the plane z = ``height``; the face direction nearest ``guess``."""
+    angles = _side_angles(view, feature, height)
     # both sides are face directions: fold each to the nearest multiple of 90 deg of guess
     folded = [guess + math.remainder(a - guess, math.pi / 2) for a in angles]
     return float(np.mean(folded))

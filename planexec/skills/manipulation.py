@@ -5,12 +5,15 @@ update-timing table): the *before* updates stay even if the command fails, the
 *after-success* ones only follow a command that succeeded.
 
 - UNGRASP(opening): rule II; WM12 := not firmly held; open; WM8 := h.t.c., WM1 cleared.
-- LIFT(height): held cube unsupported, unstable, c.t.c. stale; lift; support's WM9 cleared.
-- PUTDOWN(onto, force, max_travel): WM9 of ``onto`` := held; down until force;
-  WM10 := onto, WM11 := stable on the table.
+- LIFT(height): held cube unsupported, unstable, c.t.c. stale; lift (resumed to the same
+  height after an arm stop), the grip checked; support's WM9 cleared.
+- PUTDOWN(onto, force, max_travel, hole_depth): WM9 of ``onto`` := held; down until force
+  (a stop far below the last one of the grip: the cube is gone); WM10 := onto, WM11 :=
+  stable on the table.
 - MOVETO(object | x, y; z, above, yaw): held cube unstable, c.t.c. unknown, WM10
   cleared; planned move; the former support's WM9 cleared.
-- CLOSE_TOUCH(speed): 5.2 b, close with the touch sensors until one touches.
+- CLOSE_TOUCH(speed): 5.2 b, close with the touch sensors until one touches (a touch
+  before the fingers moved is a stuck sensor).
 - GRIP(object, force): 5.2 f, WM1 before the close-hand command (kept on failure);
   WM12 and WM4 after success.
 - CORRECT(dx, dy, dz): the incremental move of the "wait" segment: NOT idempotent.
@@ -20,6 +23,7 @@ from __future__ import annotations
 
 import logging
 import math
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -32,6 +36,7 @@ from planexec.errors import (
     IllegalCommand,
     RobotFailure,
     SkillError,
+    TouchStuck,
     TouchTripped,
 )
 from planexec.geometry.frames import HandPose
@@ -92,6 +97,14 @@ def transfer_height(world: WorldModel, hand: HandGeometry) -> float | None:
     else:
         below = hand.sensor_height
     return max(tops) + TRANSFER_MARGIN + below
+
+
+def _grip_gone(failure: RobotFailure, world: WorldModel) -> None:
+    """After a slip the cube is no longer firmly held (WM12 cleared, 5.1.6); WM1 stays: it
+    may still be between the fingers until it is found again."""
+    held = _cube_moves_with_hand(world)
+    if isinstance(failure, GripSlipped) and held is not None:
+        world.set_firmly_held(held, False)
 
 
 def _clear_supporter(world: WorldModel, name: str) -> None:
@@ -173,31 +186,95 @@ class LiftArgs(_Args):
     """How far to lift above the support (5.1.7: about 0.5 in)."""
 
 
+GRIP_OPENING_CHANGE = 0.3e-3
+"""A held cube's grip is lost when the opening between the touch sensors changes by more
+than this during a lift (m). Measured (STACK, bench seeds 1000-1011): a firm grip moves
+it by at most 0.18 mm; a cube that slipped and rests on its support between the fingers
+lets the cushions spring back by up to 0.6 mm, or the fingers close on nothing."""
+LIFT_DONE = 0.1e-3
+"""A lift resumed within this of its target height has nothing left to do (m)."""
+
+
+def _grip_reading(hand: Any) -> tuple[float, tuple[bool, bool]]:
+    """The hand's own signals of a grip: the opening and the touch sensors."""
+    return hand.opening(), tuple(hand.touch_sensors())  # type: ignore[return-value]
+
+
+def check_grip(ctx: SkillContext, held: str, before: tuple[float, tuple[bool, bool]],
+               during: str) -> None:
+    """Raise ``GripSlipped`` if the hand's signals say the held cube slipped out during
+    ``during`` (the hand protocol only, never where the cube truly is): the opening
+    changed by more than ``GRIP_OPENING_CHANGE`` (the fingers closed on nothing, or the
+    cushions sprang back off a cube left on its support), or both touch sensors pressed
+    the cube before and neither does now (one sensor alone flickers off a firm grip, and
+    a dead one never reads)."""
+    opening, touch = _grip_reading(ctx.hand)
+    was_open, was_touching = before
+    let_go = all(was_touching) and not any(touch)
+    if abs(opening - was_open) <= GRIP_OPENING_CHANGE and not let_go:
+        return
+    raise GripSlipped(f"{held} slipped out of the hand during {during}: the opening went "
+                      f"from {was_open / INCH:.3f} to {opening / INCH:.3f} in, touch "
+                      f"{was_touching} -> {touch}", command=during, object=held,
+                      opening=opening, touch=list(touch))
+
+
 class LIFT(Skill):
     """Lift straight up (5.1.7 LIFT). Before: the held cube is unsupported (WM10),
     unstable (WM11) and its c.t.c. stale (WM7). After success: WM9 of the former support
-    cleared. Not idempotent (a second lift goes higher)."""
+    cleared. Not idempotent (a second lift goes higher), but it resumes after an arm
+    stop (5.1.6, a transient): the height it goes to is fixed when the step begins, so
+    a retry lifts from where the arm stopped to that height, never higher. With a cube
+    held it checks the grip after the lift (the opening and touch sensors,
+    :func:`check_grip`): a slip is ``hardware.grip_slipped`` here, not a surprise at the
+    next PUTDOWN."""
 
     name = "LIFT"
     Args = LiftArgs
     idempotent = False
+    resumes_after = (ArmStopped,)
     failure_codes = (ArmStopped, GripSlipped, IllegalCommand)
+
+    def __init__(self) -> None:
+        self._target: dict[str, float] = {}
+        """Step -> the arm model's height (h.t.c. z) its lift goes to, kept after an arm
+        stop for the retry that resumes it."""
 
     def before(self, args: LiftArgs, world: WorldModel, ctx: SkillContext) -> None:
         held = _cube_moves_with_hand(world)
         if held is not None:
             world.set_support(held, None)
             world.set_stable(held, False)
-            world.mark_ctc_stale(held)
+            if world.object(held).ctc_status != "unknown":  # carried away: stays unknown
+                world.mark_ctc_stale(held)
 
     def command(self, args: LiftArgs, ctx: SkillContext) -> None:
-        ctx.arm.lift(args.height)
+        z = ctx.arm.hand_pose().z
+        target = self._target.get(ctx.step) if ctx.attempt > 1 else None
+        if target is None:
+            target = z + args.height
+        self._target[ctx.step] = target
+        held = _cube_moves_with_hand(ctx.world) if ctx.world is not None else None
+        grip = _grip_reading(ctx.hand) if held is not None else None
+        if target - z > LIFT_DONE:
+            if target != z + args.height:
+                ctx.record("resume", what="lift", from_z=z, to_z=target)
+            ctx.arm.lift(target - z)
+        if held is not None and grip is not None:
+            check_grip(ctx, held, grip, "arm.lift")
 
     def after_success(self, args: LiftArgs, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
+        self._target.pop(ctx.step, None)
         held = _cube_moves_with_hand(world)
         if held is not None:
             _clear_supporter(world, held)
+
+    def after_failure(self, args: LiftArgs, failure: RobotFailure, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        if type(failure) not in self.resumes_after:
+            self._target.pop(ctx.step, None)
+        _grip_gone(failure, world)
 
 
 # ------------------------------------------------------------------------ PUTDOWN
@@ -210,18 +287,34 @@ class PutdownArgs(_Args):
     """Opposing force (N) that stops the downward move."""
     max_travel: Length = Field(1.0 * INCH, gt=0)
     """The longest way down before the move gives up."""
+    hole_depth: Length = Field(0.0, ge=0)
+    """The support has a hole this deep that the cube may go into (inserting): a stop up
+    to that much lower than the last one is the cube going in, not a cube lost."""
+
+
+PUTDOWN_TOO_LOW = 0.25 * INCH
+"""A force-stopped descent that ends this much lower than the last PUTDOWN of the same
+grip on the same support was not stopped by the held cube: it is no longer in the hand.
+Measured (bench/tasks.py seeds 1000-1011, STACK and PLACE; bench/faults.py grip_slip and
+touch_stuck seeds 0-9): with the cube held a redown stops 0.09 in higher to 0.11 in
+lower than the down before; with a cube that slipped down between the fingers during
+the LIFT before, 0.41-0.50 in lower."""
 
 
 class PUTDOWN(Skill):
     """Place the held cube on its support by force feedback (5.1.7 PUTDOWN). Before:
     WM9 of the cube placed upon := the held cube. After success: WM10 := the support,
     WM11 := stable if the support is the table (on a cube, stability needs the visual
-    check, rule II). Fails ``hardware.grip_failed`` if nothing stopped the descent.
+    check, rule II). Fails ``hardware.grip_failed`` if nothing stopped the descent, and
+    ``hardware.grip_slipped`` if, with a cube firmly held, the descent ended well below
+    where the last PUTDOWN of the same grip on the same support did
+    (:data:`PUTDOWN_TOO_LOW`): PUTDOWN justifies the support hypothesis (5.1.7), so a
+    stop the held cube cannot have made means it is not in the hand (WM12 cleared).
     Idempotent (a second force-stopped descent stops at once)."""
 
     name = "PUTDOWN"
     Args = PutdownArgs
-    failure_codes = (ArmStopped, GripFailed, IllegalCommand)
+    failure_codes = (ArmStopped, GripFailed, GripSlipped, IllegalCommand)
 
     def guard_subject(self, args: PutdownArgs, ctx: SkillContext) -> GuardSubject:
         pose = ctx.arm.hand_pose()
@@ -242,6 +335,19 @@ class PUTDOWN(Skill):
             raise GripFailed(f"PUTDOWN: nothing stopped the hand within "
                              f"{args.max_travel / INCH:.2f} in (no support felt)",
                              reason="no_support", travel=args.max_travel)
+        held = _cube_moves_with_hand(ctx.world) if ctx.world is not None else None
+        if held is None:
+            return
+        seated = services(ctx).seated
+        last = seated.get(held)
+        if last is not None and last[0] == args.onto \
+                and last[1] - res.pose.z > PUTDOWN_TOO_LOW + args.hole_depth:
+            low = last[1] - res.pose.z
+            raise GripSlipped(f"PUTDOWN: the hand stopped {low / INCH:.2f} in below where "
+                              f"it set {held} on {args.onto} before: {held} is not in the "
+                              "hand", command="arm.move_down_until_force", object=held,
+                              below=low)
+        seated[held] = (args.onto, res.pose.z)
 
     def after_success(self, args: PutdownArgs, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
@@ -250,6 +356,10 @@ class PUTDOWN(Skill):
             world.set_support(held, args.onto)
             if args.onto == TABLE:
                 world.set_stable(held, True)
+
+    def after_failure(self, args: PutdownArgs, failure: RobotFailure, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        _grip_gone(failure, world)
 
 
 # ------------------------------------------------------------------------- MOVETO
@@ -350,6 +460,10 @@ class MOVETO(Skill):
         if held is not None:
             _clear_supporter(world, held)
 
+    def after_failure(self, args: MovetoArgs, failure: RobotFailure, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        _grip_gone(failure, world)
+
 
 # --------------------------------------------------------------------- CLOSE_TOUCH
 
@@ -369,10 +483,17 @@ class TouchResultModel(BaseModel):
     """Distance between the touch-sensor tips when the motion stopped (m)."""
 
 
+TOUCH_AT_ONCE = 0.05 * INCH
+"""A touch reported before the fingers closed this far is not the cube's face: the hand
+opened to its full width stands well clear of the cube it is centred over (5.2 a)."""
+
+
 class CLOSE_TOUCH(Skill):
     """5.2 b: close slowly with the touch sensors enabled until a finger touches the
     cube's face (lightly: the cube does not move). Fails ``hardware.touch`` if the hand
-    closed without a touch (nothing between the fingers). Idempotent."""
+    closed without a touch (nothing between the fingers), ``hardware.touch.stuck`` if a
+    sensor read a touch before the fingers moved (a stuck sensor: a transient may pass,
+    so the policy waits and closes again). Idempotent."""
 
     name = "CLOSE_TOUCH"
     Args = CloseTouchArgs
@@ -380,12 +501,19 @@ class CLOSE_TOUCH(Skill):
     failure_codes = (TouchTripped, IllegalCommand)
 
     def command(self, args: CloseTouchArgs, ctx: SkillContext) -> TouchResultModel:
+        start = ctx.hand.opening()
         res = ctx.hand.close_until_touch(args.speed)
         svc = services(ctx)
         svc.last_touch = res
         if not res.touched:
             raise TouchTripped("CLOSE_TOUCH: the hand closed without touching anything",
                                reason="no_touch", opening=res.opening)
+        if start - res.opening < TOUCH_AT_ONCE:
+            svc.last_touch = None  # it says nothing of where the cube's face is
+            raise TouchStuck(f"CLOSE_TOUCH: touch sensors {res.sensors} read a touch before "
+                             f"the fingers moved (opening {res.opening / INCH:.2f} in): "
+                             "stuck", reason="stuck", opening=res.opening,
+                             sensors=list(res.sensors))
         return TouchResultModel(finger1=res.sensors[0], finger2=res.sensors[1],
                                 opening=res.opening)
 
@@ -435,6 +563,7 @@ class GRIP(Skill):
     def after_success(self, args: GripArgs, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:
         world.set_firmly_held(args.object, True)
+        services(ctx).seated.pop(args.object, None)  # a new grip: PUTDOWN's height anew
         err = services(ctx).last_grasp_error.get(args.object)
         # the grip centres the cube along the closing axis (fig. 30); along the
         # hand-mark's horizontal edge the last measured error remains

@@ -52,6 +52,10 @@ class Services:
     the hand moved."""
     last_grasp_error: dict[str, Any] = field(default_factory=dict)
     """The last GRASP_ERROR per object (GRIP stores its remaining errors in WM4)."""
+    seated: dict[str, tuple[str, float]] = field(default_factory=dict)
+    """Per held cube, since its GRIP: the support of its last PUTDOWN and the hand's
+    height (h.t.c. z) where that stopped: a later PUTDOWN on the same support that
+    stops much lower cannot have been stopped by the cube (it slipped out)."""
 
     # --------------------------------------------------------------- camera
     @property
@@ -64,6 +68,9 @@ class Services:
 
         Built (and CAM_UPDATE run once) on first use; calibration updating replaces
         its model with :meth:`CameraModule.set_params`, and every later skill sees it.
+        Kept only once its first CAM_UPDATE succeeded (construct, then publish): a
+        failed first pot reading (noise, A.1) leaves nothing cached, so the retry
+        builds it again instead of finding a module with no state.
         """
         if self._camera is None:
             from planexec.geometry.camera import TURRET_FOCAL_LENGTHS
@@ -71,10 +78,10 @@ class Services:
 
             params = self.believed_camera()
             lenses = tuple(getattr(self.ctx.believed, "lenses", None) or TURRET_FOCAL_LENGTHS)
-            self._camera = CameraModule(self.ctx.camera, params, lenses)
-            self._camera.update()
-            log.debug("camera module built over the believed model (lens %d)",
-                      self._camera.lens)
+            module = CameraModule(self.ctx.camera, params, lenses)
+            module.update()
+            self._camera = module
+            log.debug("camera module built over the believed model (lens %d)", module.lens)
         return self._camera
 
     def camera_position(self) -> Any:

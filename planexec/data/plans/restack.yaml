@@ -5,9 +5,9 @@ doc: >
   better measurement (no finger hides them), so: measure that error once more, GRASP
   the top cube where it stands on the bottom cube (5.2), LIFT it, CORRECT by the
   measured error, PUTDOWN again, make the visual check that marks it stable (rule II,
-  PLACE_ERROR; corrected only if it is out of the threshold itself), release it and
-  move the hand away, and locate the top cube's top edges again for the caller's
-  check, which is then retried.
+  PLACE_ERROR; corrected only if it is out of the threshold itself: SHIFT_ON; a slip
+  there is recovered by RESEAT), release it and move the hand away, and locate the top
+  cube's top edges again for the caller's check, which is then retried.
 params:
   top:       {type: object}
   bottom:    {type: object}
@@ -26,54 +26,23 @@ steps:
   - id: grasp                      # 5.2, the top cube on the bottom one
     plan: grasp
     args: {cube: "${top}", threshold: "${threshold}"}
-  - id: lift
-    skill: LIFT
-  - id: correct                    # by the unobstructed measurement
-    skill: CORRECT
-    args: {dx: "${-free.dx}", dy: "${-free.dy}"}
-  - id: down
-    skill: PUTDOWN
-    args: {onto: "${bottom}"}
-  - id: check                      # rule II's visual check; the caller judges the result
-    loop:
-      until: "err.max_abs < threshold"
-      max: 3
-      steps:
-        - id: recheck
-          skill: LOCATE_CUBE
-          args: {object: "${bottom}"}
-        - id: look
-          skill: FIND_HAND
-        - id: measure
-          skill: PLACE_ERROR
-          args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
-                 threshold: "${threshold}"}
-          save: err
-          on_failure:
-            - match: {failure: perception.not_found}
-              action: retry
-              max: 2
-        - id: relift
-          skill: LIFT
-          when: "err.max_abs >= threshold"
-        - id: recorrect
-          skill: CORRECT
-          args: {dx: "${-err.dx}", dy: "${-err.dy}"}
-          when: "err.max_abs >= threshold"
-        - id: redown
-          skill: PUTDOWN
-          args: {onto: "${bottom}"}
-          when: "err.max_abs >= threshold"
-    on_failure:                    # no corner, or the loop ran out: does it stand?
-      - match: {failure: perception.not_found}
+  - id: shift                      # lift, correct by it, put down, check (rule II)
+    plan: shift_on
+    args: {top: "${top}", bottom: "${bottom}", dx: "${-free.dx}", dy: "${-free.dy}",
+           threshold: "${threshold}", offset_x: "${offset_x}", offset_y: "${offset_y}"}
+    on_failure:
+      # the cube slipped out of the hand (LIFT or PUTDOWN felt it): find it, grasp it
+      # again, put it back and check it; then release it
+      - match: {failure: hardware.grip_slipped}
         action: recover
-        plan: stand_check
-        args: {top: "${top}", bottom: "${bottom}"}
+        plan: reseat
+        args: &reseat {top: "${top}", bottom: "${bottom}", threshold: "${threshold}",
+                       offset_x: "${offset_x}", offset_y: "${offset_y}"}
         then: resume
-      - match: {failure: tolerance}
+      - match: {failure: hardware.grip_failed, skill: PUTDOWN}
         action: recover
-        plan: stand_check
-        args: {top: "${top}", bottom: "${bottom}"}
+        plan: reseat
+        args: *reseat
         then: resume
   - id: release
     skill: UNGRASP
@@ -91,3 +60,9 @@ steps:
       - match: {failure: perception.not_found}
         action: retry
         max: 2
+      # the faces saturate in a bright light, or the yaw is off: look again
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: look_again
+        args: {cube: "${top}"}
+        then: resume

@@ -110,6 +110,14 @@ def test_rule_iv_an_object_that_supports_another_cannot_be_grasped() -> None:
     assert v is not None and v.rule == "IV"
 
 
+def test_rule_iv_lets_a_putdown_resumed_after_an_arm_stop_set_the_same_cube_down() -> None:
+    wm = world()
+    with wm.transaction("PUTDOWN", "before"):  # kept though the descent stopped (5.1.7)
+        wm.set_supported("B", "A")
+    assert check_rule("IV", wm, GuardSubject(object="A", target="B")) is None
+    assert check_rule("IV", wm, GuardSubject(object="B")) is not None  # B still can't go
+
+
 @pytest.mark.parametrize(("x", "clearance", "free"), [
     (0.2 - 3.0 * INCH, None, True),     # centres 3 in apart: > 2 half-diagonals + margin
     (0.2 - 2.0 * INCH, None, False),    # 2 in: the cubes could touch

@@ -127,7 +127,10 @@ def rule_iv(wm: WorldModel, s: GuardSubject) -> Violation | None:
     if isinstance(found, Violation):
         return found
     name, o = found
-    if o.supports is not None:
+    # the object it already supports set down on it again (a PUTDOWN resumed after an arm
+    # stop: its WM9 update was made before the command, 5.1.7) is no second object
+    again = s.target is not None and o.supports == s.object
+    if o.supports is not None and not again:
         return Violation("IV", f"{name} supports {o.supports}",
                          {f"objects.{name}.supports": o.supports})
     return None

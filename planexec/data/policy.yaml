@@ -39,5 +39,12 @@ on_failure:
     backoff_max: "2 s"
   # A grip that slipped or found nothing may have moved the cube (5.1.6: WM1
   # stays set): the caller must look again, so it is not retried blindly.
+  # 5.2 b: the hand closed without a touch: a sensor may be dead for a while (a
+  # transient, docs/faults.md): open the hand and close again, a bounded number of times
+  - match: {failure: hardware.touch, skill: CLOSE_TOUCH}
+    action: recover
+    plan: reopen_hand
+    then: retry
+    max: 3
   - match: {failure: hardware.grip_failed}
     action: escalate

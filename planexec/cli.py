@@ -333,9 +333,9 @@ def cmd_skills(opts: argparse.Namespace) -> int:
 
 
 def cmd_schema(opts: argparse.Namespace) -> int:
-    from planexec.plan import Plan
+    from planexec.plan import plan_json_schema
 
-    print(json.dumps(Plan.json_schema(), indent=2))
+    print(json.dumps(plan_json_schema(), indent=2))
     return EXIT_OK
 
 

@@ -10,7 +10,7 @@ from typing import Any
 from planexec.exec import Executor
 from planexec.exec.trace import MemorySink, Trace
 from planexec.hw.sim import Simulator
-from planexec.plan.loader import load_plan
+from planexec.plan import load_plan
 from planexec.session import rig_from_simulator
 from planexec.world import WorldModel
 

@@ -128,3 +128,17 @@ def test_geometry_imports_nothing_above_units_and_errors() -> None:
     assert {n for n in graph if _within(n, "planexec.geometry")} >= {
         "planexec.geometry.camera", "planexec.geometry.frames"}
     assert above == set()
+
+
+def test_the_plan_package_has_no_import_circle() -> None:
+    """plan/ is layered (expressions at the bottom, the library and the views of a plan
+    on top): no module of it reaches itself again through the others, lazy imports
+    included."""
+    graph = {name: {m for m in imported if _within(m, "planexec.plan")}
+             for name, imported in project_graph().items()
+             if _within(name, "planexec.plan") and name != "planexec.plan"}
+    assert len(graph) >= 10  # the scan sees the package
+    circles = {name: chain for name in graph
+               for nxt in sorted(graph[name])
+               if (chain := chain_to(graph, nxt, name)) is not None}
+    assert circles == {}

@@ -15,9 +15,9 @@ import pytest
 
 from planexec.errors import PlanError
 from planexec.plan import (
-    LoopStep,
-    PlanCallStep,
-    SkillStep,
+    CallNode,
+    LoopNode,
+    SkillNode,
     load_plan,
     plan_json_schema,
     plan_to_mermaid,
@@ -70,14 +70,14 @@ def test_good_plan_resolves_skills_subplans_and_ids() -> None:
     assert plan.name == "GRASP_LIKE"
     assert [s.id for s in plan.steps] == ["open", "correct", "helper_1", "helper_2"]
     loop = plan.steps[1]
-    assert isinstance(loop, LoopStep)
+    assert isinstance(loop, LoopNode)
     assert [s.id for s in loop.loop.steps] == ["look", "move_incremental_test_1"]
     call, by_path = plan.steps[2], plan.steps[3]
-    assert isinstance(call, PlanCallStep) and isinstance(by_path, PlanCallStep)
+    assert isinstance(call, CallNode) and isinstance(by_path, CallNode)
     assert call.target is by_path.target  # one file, loaded once
     assert call.target.name == "HELPER"
     assert plan.on_failure[1].recovery is call.target
-    assert isinstance(plan.steps[0], SkillStep) and plan.steps[0].skill_class is RELEASE_TEST
+    assert isinstance(plan.steps[0], SkillNode) and plan.steps[0].skill_class is RELEASE_TEST
 
 
 def test_steps_and_routes_carry_their_source_line() -> None:
@@ -132,7 +132,7 @@ def test_missing_required_param_names_it() -> None:
 def test_literal_args_are_validated_once_and_expressions_at_run_time() -> None:
     plan = load_plan(GOOD / "grasp_like.yaml")
     open_step = plan.steps[0]
-    assert isinstance(open_step, SkillStep)
+    assert isinstance(open_step, SkillNode)
     assert open_step.make_args() is open_step.make_args()
     assert open_step.make_args().opening == pytest.approx(2.4 * INCH)
     move = plan.steps[1].loop.steps[1]  # type: ignore[union-attr]
@@ -145,7 +145,7 @@ def test_expression_value_of_the_wrong_type_fails_naming_the_step(tmp_path: Path
     text = ("plan: T\nparams: {cube: {type: object}}\nsteps:\n"
             "  - {id: mv, skill: MOVE_INCREMENTAL_TEST, args: {dx: '${cube}'}}\n")
     step = load_plan(tmp_path / "t.yaml", text=text, overrides={"cube": "A"}).steps[0]
-    assert isinstance(step, SkillStep)
+    assert isinstance(step, SkillNode)
     with pytest.raises(PlanError,
                        match="t.yaml:4:5: step 'mv': argument dx of MOVE_INCREMENTAL_TEST"):
         step.make_args({"cube": "A"})

@@ -171,7 +171,7 @@ def plan_tolerance(plan: str, params: Mapping[str, Any], folder: Path) -> float 
     """The plan goal's tolerance in inches with ``params``, or None (no goal, a goal in
     raster units, or a plan that cannot be loaded here any more)."""
     from planexec.bundled import find_plan_file
-    from planexec.plan.loader import load_plan
+    from planexec.plan import load_plan
     from planexec.trial import goal_of
     from planexec.units import INCH
 

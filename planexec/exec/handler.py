@@ -30,8 +30,7 @@ from typing import Any, Literal
 
 from planexec.errors import RobotFailure
 from planexec.exec.routing import Budgets, FailureView, Policy, describe_route, route_matches
-from planexec.plan.models import Route, SkillStep
-from planexec.skills.base import registry
+from planexec.plan.compiled import CompiledRoute, Node, SkillNode
 
 TOP = -1
 """Unit index meaning "the run itself": the failure fails the run."""
@@ -41,11 +40,11 @@ TOP = -1
 class Level:
     """One active step of the run: what the handler may retry or answer for."""
 
-    step: Any
-    """The plan step (SkillStep, LoopStep or PlanCallStep)."""
+    step: Node
+    """The compiled plan step (a skill call, a plan call or a loop)."""
     path: str
     """Plan names and step ids joined by "/" (``STACK/grasp_1/GRASP/look``)."""
-    plan_routes: list[Route] | None
+    plan_routes: tuple[CompiledRoute, ...] | None
     """The plan's own routes when this is a top-level step of its plan, else None."""
     unit_name: str
     """What the per-skill retry budget counts: the skill name, ``plan:NAME`` or ``loop:ID``."""
@@ -64,7 +63,7 @@ class Decision:
     action: Literal["retry", "recover", "answer", "escalate", "abort", "resume"]
     unit: int
     """Index of the level the action applies to (TOP: the run fails)."""
-    route: Route | None
+    route: CompiledRoute | None
     reason: str
     skipped: tuple[dict[str, Any], ...] = ()
     owner: int = TOP
@@ -104,10 +103,10 @@ class FailureHandler:
         """Ids of recover routes whose recovery plan is running (no recursion)."""
 
     def candidates(self, levels: list[Level], origin: int,
-                   policy: bool) -> list[tuple[Route, int, bool]]:
+                   policy: bool) -> list[tuple[CompiledRoute, int, bool]]:
         """Routes in the order the handler tries them, each with its owner's level and
         whether it is that step's own route (True) or a plan's / the policy's."""
-        ordered: list[tuple[Route, int, bool]] = []
+        ordered: list[tuple[CompiledRoute, int, bool]] = []
         for j in range(origin, TOP, -1):
             lv = levels[j]
             ordered.extend((r, j, True) for r in lv.step.on_failure)
@@ -166,7 +165,7 @@ class FailureHandler:
         return Decision("escalate", TOP, None, f"{why}: the run fails", tuple(skipped),
                         TOP, tuple(escalated))
 
-    def _refusal(self, route: Route, lv: Level, *, guard_only: bool,
+    def _refusal(self, route: CompiledRoute, lv: Level, *, guard_only: bool,
                  resumes: bool = False) -> str | None:
         """Why ``route`` cannot apply to ``lv`` now (None: it can).
 
@@ -194,7 +193,7 @@ class FailureHandler:
                         "is used up")
         return None
 
-    def _count(self, route: Route, lv: Level, action: str) -> None:
+    def _count(self, route: CompiledRoute, lv: Level, action: str) -> None:
         lv.uses[id(route)] = lv.uses.get(id(route), 0) + 1
         if action == "retry" or route.then != "resume":
             self.retries += 1
@@ -204,5 +203,5 @@ class FailureHandler:
 def _resumes(lv: Level, codes: tuple[str, ...]) -> bool:
     """Whether the skill step ``lv`` resumes after a failure with these codes (the
     failure's own code first): see ``Skill.resumes_after``."""
-    return isinstance(lv.step, SkillStep) and bool(codes) \
-        and registry.get(lv.step.skill).resumes(codes[0])
+    return isinstance(lv.step, SkillNode) and bool(codes) \
+        and lv.step.skill_class.resumes(codes[0])

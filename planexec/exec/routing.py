@@ -23,8 +23,12 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from planexec.errors import PlanError, RobotFailure
+from planexec.plan.compiled import CompiledPlan, CompiledRoute, expand_route
+from planexec.plan.expressions import embedded
+from planexec.plan.link import failure_codes
 from planexec.plan.models import AttemptRange, Route, RouteMatch, Source
-from planexec.yamlio import load_yaml, validation_error
+from planexec.plan.resolve import PlanLibrary
+from planexec.yamlio import Marks, load_yaml, validation_error
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,9 +95,9 @@ def route_matches(match: RouteMatch, view: FailureView) -> bool:
     return match.stack is None or stack_matches(match.stack, view.stack)
 
 
-def route_source(route: Route) -> str:
+def route_source(route: CompiledRoute) -> str:
     """``file:line:column`` of a route, for traces and explanations."""
-    return str(route.source) if route.source is not None else "<unknown>"
+    return route.where
 
 
 # ------------------------------------------------------------------------ the policy
@@ -109,14 +113,30 @@ class Budgets(BaseModel):
     """Retries a route allows when it gives no ``max``."""
 
 
-class Policy(BaseModel):
-    """The default routing policy: routes tried after every plan's own."""
+class PolicyFile(BaseModel):
+    """A policy file as written."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", frozen=True)
     policy: str
     doc: str | None = None
     budgets: Budgets = Field(default_factory=Budgets)
-    on_failure: list[Route] = Field(default_factory=list)
+    on_failure: tuple[Route, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class Policy:
+    """The default routing policy, compiled: routes tried after every plan's own."""
+
+    spec: PolicyFile
+    on_failure: tuple[CompiledRoute, ...]
+
+    @property
+    def name(self) -> str:
+        return self.spec.policy
+
+    @property
+    def budgets(self) -> Budgets:
+        return self.spec.budgets
 
 
 DEFAULT_POLICY = "policy.yaml"
@@ -136,13 +156,10 @@ def _default_policy() -> Policy:
                         None)
 
 
-def _resolve_recovery(route: Route, marks: Any, at: tuple[str | int, ...],
-                      base: Path | None) -> None:
+def _recovery(route: Route, marks: Marks, at: tuple[str | int, ...],
+              base: Path | None) -> CompiledPlan:
     """A policy's recovery plan, looked up next to the policy and among the built-in
     plans (thesis 5.1.6: a missing rule III correction is found, then the step retried)."""
-    from planexec.plan.expressions import embedded
-    from planexec.plan.resolve import PlanLibrary
-
     if route.plan is None:
         raise marks.error(PlanError, "a recover route needs a 'plan'", at)
     for key, value in route.args.items():
@@ -150,7 +167,7 @@ def _resolve_recovery(route: Route, marks: Any, at: tuple[str | int, ...],
             raise marks.error(PlanError, "policy routes take literal recovery arguments "
                               "only (there is no plan scope to evaluate in)",
                               (*at, "args", key))
-    route._recovery = PlanLibrary().resolve_call(route.plan, base, marks, (*at, "plan"))
+    return PlanLibrary().resolve_call(route.plan, base, marks, (*at, "plan"))
 
 
 def _load_policy(name: str, text: str | None, base: Path | None) -> Policy:
@@ -158,33 +175,30 @@ def _load_policy(name: str, text: str | None, base: Path | None) -> Policy:
     if not isinstance(data, dict):
         raise marks.error(PlanError, "a policy file is a mapping with 'policy' and 'on_failure'")
     try:
-        policy = Policy.model_validate(data)
+        spec = PolicyFile.model_validate(data)
     except ValidationError as exc:
         raise validation_error(exc, marks, PlanError) from None
-    for i, route in enumerate(policy.on_failure):
-        pos = marks.find(("on_failure", i)) or (None, None)
-        route._source = Source(file=name, line=pos[0], column=pos[1])
-        if route.action == "recover":
-            _resolve_recovery(route, marks, ("on_failure", i), base)
+    known = failure_codes()
+    routes: list[CompiledRoute] = []
+    for i, route in enumerate(spec.on_failure):
+        at = ("on_failure", i)
+        pos = marks.find(at) or (None, None)
+        recovery = _recovery(route, marks, at, base) if route.action == "recover" else None
         code = route.match.failure
-        if code is not None and code not in _known_codes():
-            raise marks.error(PlanError, f"unknown failure code {code!r}; known: "
-                              f"{', '.join(sorted(_known_codes()))}",
-                              ("on_failure", i, "match", "failure"))
-    return policy
+        for j, c in enumerate((code,) if isinstance(code, str) else code or ()):
+            if c not in known:
+                where = (*at, "match", "failure", *(() if isinstance(code, str) else (j,)))
+                raise marks.error(PlanError, f"unknown failure code {c!r}; known: "
+                                  f"{', '.join(sorted(known))}", where)
+        if code == ():
+            raise marks.error(PlanError, "an empty failure list matches nothing",
+                              (*at, "match", "failure"))
+        routes.extend(expand_route(route, source=Source(file=name, line=pos[0],
+                                                        column=pos[1]), recovery=recovery))
+    return Policy(spec, tuple(routes))
 
 
-def _known_codes() -> set[str]:
-    out: set[str] = set()
-    todo: list[type[RobotFailure]] = [RobotFailure]
-    while todo:
-        cls = todo.pop()
-        out.add(cls.code)
-        todo.extend(cls.__subclasses__())
-    return out
-
-
-def describe_route(route: Route) -> dict[str, Any]:
+def describe_route(route: CompiledRoute) -> dict[str, Any]:
     """A route as JSON for the trace: what it matched on and what it said."""
     out: dict[str, Any] = {"action": route.action, "source": route_source(route),
                            "match": route.match.model_dump(exclude_none=True, mode="json")}

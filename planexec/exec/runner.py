@@ -1,5 +1,6 @@
-"""The executor: walks a loaded plan, runs each skill call through its phases, and
-sends every failure to the central handler (thesis 5.1.6-5.1.7, 7.2.5).
+"""The executor: walks a compiled plan (a visitor over its nodes), runs each skill call
+through its phases, and sends every failure to the central handler (thesis 5.1.6-5.1.7,
+7.2.5).
 
 Per skill call: guard rules -> ``before`` (one world transaction, committed before
 the command and kept if it fails) -> ``command`` -> ``after_success`` (one
@@ -32,8 +33,17 @@ from planexec.exec.report import RunReport, Status, failure_chain
 from planexec.exec.routing import Budgets, Policy, load_policy
 from planexec.exec.safety import safe_stop
 from planexec.exec.trace import Trace
-from planexec.plan.models import Limits, LoopStep, Plan, PlanCallStep, Route, SkillStep
-from planexec.skills.base import Hardware, Skill, SkillContext, registry
+from planexec.plan.compiled import (
+    CallNode,
+    CompiledPlan,
+    CompiledRoute,
+    LoopNode,
+    Node,
+    PlanVisitor,
+    SkillNode,
+)
+from planexec.plan.models import Limits
+from planexec.skills.base import Hardware, Skill, SkillContext
 from planexec.world import GuardSubject, WorldModel, check_rule
 
 log = logging.getLogger(__name__)
@@ -61,7 +71,7 @@ class _Escalation(Exception):
 class Frame:
     """One running plan: its names (parameters and saved results) and call stack."""
 
-    plan: Plan
+    plan: CompiledPlan
     names: dict[str, Any]
     stack: tuple[str, ...]
     path: str
@@ -81,23 +91,9 @@ def chained(failure: RobotFailure, message: str, **details: Any) -> RobotFailure
     return out
 
 
-def _idempotent(step: Any, seen: set[int] | None = None) -> bool:
-    """Whether repeating ``step`` is harmless: every skill inside it is idempotent."""
-    if isinstance(step, SkillStep):
-        return registry.get(step.skill).idempotent
-    if isinstance(step, LoopStep):
-        return all(_idempotent(s, seen) for s in step.loop.steps)
-    if isinstance(step, PlanCallStep):
-        seen = seen if seen is not None else set()
-        if id(step.target) in seen:
-            return True
-        seen.add(id(step.target))
-        return all(_idempotent(s, seen) for s in step.target.steps)
-    return False
-
-
-class Executor:
-    """Runs plans against one world model and one set of hardware.
+class Executor(PlanVisitor):
+    """Runs plans against one world model and one set of hardware: a visitor that runs
+    each step node it visits.
 
     ``seed`` seeds the numpy Generator skills get through their context; the same
     plan, world, hardware and seed give the same trace. ``limits`` (the command
@@ -121,8 +117,6 @@ class Executor:
                                 world=self.world, recorder=self._record, believed=believed)
         self.levels: list[Level] = []
         self._skills: dict[type[Skill], Skill] = {}
-        self._idem: dict[int, bool] = {}
-        self._srcs: dict[int, str | None] = {}
         self.steps_run = 0
         self.limits = limits
         self.budget = RunBudget.start(limits, lambda: hw.now)
@@ -130,7 +124,7 @@ class Executor:
 
     # ------------------------------------------------------------------ the run
 
-    def run(self, plan: Plan) -> RunReport:
+    def run(self, plan: CompiledPlan) -> RunReport:
         """Run ``plan`` (loaded by ``load_plan``) to success, failure or abort."""
         emit = self.trace.emit
         if self.lifecycle.state != "loaded":
@@ -170,43 +164,26 @@ class Executor:
 
     # ------------------------------------------------------------------ steps
 
-    def _run_steps(self, frame: Frame, steps: list[Any], path: str, top: bool = True) -> None:
+    def _run_steps(self, frame: Frame, steps: tuple[Node, ...], path: str,
+                   top: bool = True) -> None:
         for step in steps:
-            if step.when_expression is not None and not self._holds(frame, step):
-                self.trace.emit("step_skipped", step=f"{path}/{step.step_id}", when=step.when)
+            if step.when is not None and not self._holds(frame, step):
+                self.trace.emit("step_skipped", step=f"{path}/{step.id}", when=step.when.shown)
                 continue
-            self._run_step(frame, step, f"{path}/{step.step_id}", top)
+            self._run_step(frame, step, f"{path}/{step.id}", top)
 
-    def _holds(self, frame: Frame, step: Any) -> bool:
+    def _holds(self, frame: Frame, step: Node) -> bool:
+        assert step.when is not None
         try:
-            return bool(step.when_expression.evaluate(self._names(frame, 1)))
+            return bool(step.when.evaluate(self._names(frame, 1)))
         except PlanError as exc:
-            raise SkillError(f"step {step.step_id!r}: {exc}") from exc
+            raise SkillError(f"step {step.id!r}: {exc}") from exc
 
-    def _level(self, frame: Frame, step: Any, path: str, top: bool) -> Level:
-        key = id(step)
-        idem = self._idem.get(key)
-        if idem is None:
-            idem = self._idem[key] = _idempotent(step)
-        if isinstance(step, SkillStep):
-            unit = step.skill
-        elif isinstance(step, PlanCallStep):
-            unit = f"plan:{step.plan}"
-        else:
-            unit = f"loop:{step.step_id}"
-        return Level(step, path, frame.plan.on_failure if top else None, unit, idem, frame)
+    def _level(self, frame: Frame, step: Node, path: str, top: bool) -> Level:
+        return Level(step, path, frame.plan.on_failure if top else None, step.unit,
+                     step.idempotent, frame)
 
-    def _src(self, step: Any) -> str | None:
-        """``file:line:column`` of a step, for the trace (cached: str() is not free)."""
-        key = id(step)
-        try:
-            return self._srcs[key]
-        except KeyError:
-            src = step.source
-            out = self._srcs[key] = str(src) if src is not None else None
-            return out
-
-    def _run_step(self, frame: Frame, step: Any, path: str, top: bool) -> None:
+    def _run_step(self, frame: Frame, step: Node, path: str, top: bool) -> None:
         level = self._level(frame, step, path, top)
         levels = self.levels
         levels.append(level)
@@ -214,7 +191,7 @@ class Executor:
         try:
             while True:
                 try:
-                    self._body(frame, step, level)
+                    step.accept(self, frame, level)
                     return
                 except _Escalation as esc:
                     if esc.decision.unit != index:
@@ -250,9 +227,9 @@ class Executor:
         finally:
             levels.pop()
 
-    def _decide(self, frame: Frame, step: Any, level: Level, index: int,
+    def _decide(self, frame: Frame, step: Node, level: Level, index: int,
                 failure: RobotFailure) -> Decision:
-        skill = step.skill if isinstance(step, SkillStep) else None
+        skill = step.skill if isinstance(step, SkillNode) else None
         stack = frame.stack + ((skill,) if skill else ())
         decision = self.handler.decide(failure, self.levels, index, skill=skill, stack=stack)
         self.trace.emit("decision", step=level.path, attempt=level.attempt,
@@ -264,16 +241,6 @@ class Executor:
             raise _Escalation(failure, decision) from failure
         return decision
 
-    def _body(self, frame: Frame, step: Any, level: Level) -> None:
-        if isinstance(step, SkillStep):
-            self._call_skill(frame, step, level)
-        elif isinstance(step, LoopStep):
-            self._loop(frame, step, level)
-        elif isinstance(step, PlanCallStep):
-            self._call_plan(frame, step, level)
-        else:  # pragma: no cover - the plan models allow nothing else
-            raise TypeError(f"unknown step {step!r}")
-
     def _names(self, frame: Frame, attempt: int) -> dict[str, Any]:
         names = dict(frame.names)
         names["world"] = self.world.facts()
@@ -282,16 +249,17 @@ class Executor:
 
     # ------------------------------------------------------------ a skill call
 
-    def _args(self, frame: Frame, step: SkillStep, attempt: int) -> BaseModel:
-        if not step.expressions:  # literal arguments: the instance validated at load
-            return step.make_args()
+    def _args(self, frame: Frame, step: SkillNode, attempt: int) -> BaseModel:
+        if step.static_args is not None:  # literal arguments: the instance validated at load
+            return step.static_args
         try:
             return step.make_args(self._names(frame, attempt))
         except PlanError as exc:
-            raise SkillError(f"arguments of step {step.step_id!r}: {exc}") from exc
+            raise SkillError(f"arguments of step {step.id!r}: {exc}") from exc
 
-    def _call_skill(self, frame: Frame, step: SkillStep, level: Level) -> None:
-        cls = registry.get(step.skill)
+    def visit_skill(self, step: SkillNode, frame: Frame, level: Level) -> None:
+        """Run a skill call through its phases."""
+        cls = step.skill_class
         skill = self._skills.get(cls)
         if skill is None:
             skill = self._skills[cls] = cls()
@@ -314,7 +282,7 @@ class Executor:
                 args = self._args(frame, step, level.attempt)
             finally:
                 emit("step_start", step=path, skill=step.skill, attempt=level.attempt,
-                     args=args, src=self._src(step))
+                     args=args, src=step.where)
             rules = skill.guards + tuple(r for r in step.guards if r not in skill.guards)
             if rules:
                 self._check_guards(skill, args, rules, path)
@@ -401,11 +369,13 @@ class Executor:
 
     # ------------------------------------------------------------ loops, calls
 
-    def _loop(self, frame: Frame, step: LoopStep, level: Level) -> None:
+    def visit_loop(self, step: LoopNode, frame: Frame, level: Level) -> None:
+        """Run a feedback loop: its steps, then its condition, at most ``max`` times."""
         loop = step.loop
+        until = loop.condition.shown
         emit = self.trace.emit
-        emit("step_start", step=level.path, loop=loop.until, max=loop.max,
-             attempt=level.attempt, src=self._src(step))
+        emit("step_start", step=level.path, loop=until, max=loop.max,
+             attempt=level.attempt, src=step.where)
         for i in range(1, loop.max + 1):
             self._charge(level.path, frame)
             try:
@@ -416,20 +386,20 @@ class Executor:
             try:
                 done = bool(loop.condition.evaluate(self._names(frame, level.attempt)))
             except PlanError as exc:
-                raise SkillError(f"loop {step.step_id!r}: {exc}") from exc
-            emit("loop", step=level.path, iteration=i, until=loop.until, done=done)
+                raise SkillError(f"loop {step.id!r}: {exc}") from exc
+            emit("loop", step=level.path, iteration=i, until=until, done=done)
             if done:
                 emit("step_end", step=level.path, outcome="ok", iterations=i)
                 return
         failure = ToleranceNotReached(
-            f"loop {step.step_id!r} ran its max of {loop.max} iterations without "
-            f"reaching: {loop.until}", until=loop.until, max=loop.max)
+            f"loop {step.id!r} ran its max of {loop.max} iterations without "
+            f"reaching: {until}", until=until, max=loop.max)
         emit("failure", step=level.path, phase="loop", attempt=level.attempt,
              stack=list(frame.stack), failure=failure.to_json())
         emit("step_end", step=level.path, outcome="failed", iterations=loop.max)
         raise failure
 
-    def _sub_frame(self, frame: Frame, target: Plan, values: dict[str, Any],
+    def _sub_frame(self, frame: Frame, target: CompiledPlan, values: dict[str, Any],
                    path: str) -> Frame:
         try:
             names = target.bind(values)
@@ -437,10 +407,11 @@ class Executor:
             raise SkillError(str(exc)) from exc
         return Frame(target, dict(names), frame.stack + (target.name,), f"{path}/{target.name}")
 
-    def _call_plan(self, frame: Frame, step: PlanCallStep, level: Level) -> None:
+    def visit_call(self, step: CallNode, frame: Frame, level: Level) -> None:
+        """Run a called plan's steps in a frame of its own."""
         emit = self.trace.emit
         emit("step_start", step=level.path, plan=step.plan, attempt=level.attempt,
-             src=self._src(step))
+             src=step.where)
         values = dict(step.args)
         if step.expressions:
             names = self._names(frame, level.attempt)
@@ -448,14 +419,14 @@ class Executor:
                 for key, expr in step.expressions.items():
                     values[key] = expr.evaluate(names)
             except PlanError as exc:
-                raise SkillError(f"arguments of step {step.step_id!r}: {exc}") from exc
+                raise SkillError(f"arguments of step {step.id!r}: {exc}") from exc
         sub = self._sub_frame(frame, step.target, values, level.path)
         try:
             self._run_steps(sub, step.target.steps, sub.path)
         except _Escalation as esc:
             emit("step_end", step=level.path, outcome="failed")
             esc.failure = chained(esc.failure, f"plan {step.target.name} failed (step "
-                                  f"{step.step_id!r} of {frame.plan.name})",
+                                  f"{step.id!r} of {frame.plan.name})",
                                   escalated_from=sub.path)
             raise
         emit("step_end", step=level.path, outcome="ok")
@@ -485,14 +456,14 @@ class Executor:
             safe_stop(self.world, self.ctx, None, emit)
             raise AbortRun(failure, decision) from None
 
-    def _recover(self, frame: Frame, owner: Frame, level: Level, route: Route | None,
-                 failure: RobotFailure) -> None:
+    def _recover(self, frame: Frame, owner: Frame, level: Level,
+                 route: CompiledRoute | None, failure: RobotFailure) -> None:
         """Run the recovery plan of ``route`` (its arguments evaluated in the plan that
         wrote the route) as a sub-plan of the failed unit's plan."""
         assert route is not None
         target = route.recovery
         if target is None:
-            raise RuntimeError(f"recover route at {route.source} has no resolved plan")
+            raise RuntimeError(f"recover route at {route.where} has no resolved plan")
         values = dict(route.args)
         exprs = route.expressions
         if exprs:
@@ -503,7 +474,7 @@ class Executor:
             except PlanError as exc:
                 raise SkillError(f"arguments of the recovery plan {target.name}: {exc}") from exc
         self.trace.emit("recover", step=level.path, plan=target.name, args=values,
-                        source=str(route.source))
+                        source=route.where)
         sub = self._sub_frame(frame, target, values, level.path)
         self.handler.recovering.add(id(route))
         try:
@@ -516,10 +487,11 @@ class Executor:
         finally:
             self.handler.recovering.discard(id(route))
 
-    def _answer(self, frame: Frame, step: Any, path: str, route: Route | None) -> None:
+    def _answer(self, frame: Frame, step: Node, path: str,
+                route: CompiledRoute | None) -> None:
         value = route.value if route is not None else None
-        if isinstance(step, SkillStep) and step.save:
-            result_cls = registry.get(step.skill).Result
+        if isinstance(step, SkillNode) and step.save:
+            result_cls = step.skill_class.Result
             if result_cls is not None and isinstance(value, dict):
                 value = result_cls.model_validate(value)
             self._save(frame, step.save, value, path)
@@ -528,16 +500,16 @@ class Executor:
     def _abort(self) -> None:
         skill = None
         for lv in reversed(self.levels):
-            if isinstance(lv.step, SkillStep):
-                skill = self._skills.get(registry.get(lv.step.skill))
+            if isinstance(lv.step, SkillNode):
+                skill = self._skills.get(lv.step.skill_class)
                 break
         safe_stop(self.world, self.ctx, skill, self.trace.emit)
 
 
-def run_plan(plan: Plan, *, hardware: Hardware | None = None, world: WorldModel | None = None,
-             seed: int = 0, trace: Trace | None = None, policy: Policy | None = None,
-             budgets: Budgets | None = None, believed: Any = None,
-             limits: Limits | None = None) -> RunReport:
+def run_plan(plan: CompiledPlan, *, hardware: Hardware | None = None,
+             world: WorldModel | None = None, seed: int = 0, trace: Trace | None = None,
+             policy: Policy | None = None, budgets: Budgets | None = None,
+             believed: Any = None, limits: Limits | None = None) -> RunReport:
     """Run ``plan`` once; see :class:`Executor`."""
     ex = Executor(hardware=hardware, world=world, seed=seed, trace=trace, policy=policy,
                   budgets=budgets, believed=believed, limits=limits)

@@ -4,8 +4,8 @@ An expression is parsed once at load time and checked against an AST whitelist:
 names, constants, attribute access (no ``_`` names), subscripts, arithmetic,
 comparisons, ``and``/``or``/``not``, ``x if c else y``, tuples/lists, and calls
 of ``abs``, ``max``, ``min``, ``len`` only. Names it uses must be defined in the
-plan's scope (parameters, saved results, ``world``, ``attempt``): an undefined
-name is a load error. Attribute names are checked against the pydantic model a
+plan's scope (parameters, saved results, ``world``, ``attempt``, the plan's lets):
+an undefined name is a load error. Attribute names are checked against the pydantic model a
 name stands for when it is known (a skill's ``Result``, the world state).
 Evaluation uses simpleeval on the pre-parsed tree (no ``eval``).
 
@@ -14,11 +14,20 @@ Cost is bounded before anything is computed: an expression is at most
 ``+`` refuse a result above :data:`MAX_INT_BITS` bits or :data:`MAX_ITEMS` items (and
 ``%`` on strings, formatting, is refused). Constant parts are folded at load, so
 ``4000000**4000000`` is a load error; with names it fails when evaluated.
+
+A *let* (:class:`Let`, the plan's ``let:`` section) is a named expression. A name
+that is a let is replaced by the let's expression (its own lets replaced in turn)
+when the expression is compiled, and the whole is checked where it is used: the
+names the let reads must be defined there, and the bounds hold for the expression
+with its lets written out (at most :data:`MAX_NODES` parts), so a chain of lets that
+doubles at each step is refused at load. A let is thus worked out again at each
+use, with the names bound where it is used.
 """
 
 from __future__ import annotations
 
 import ast
+import copy
 import difflib
 import math
 import operator
@@ -54,6 +63,9 @@ MAX_INT_BITS = 4_096
 MAX_ITEMS = 10_000
 """Characters of a string, or items (nested ones counted) of a list or tuple, an
 operator may build."""
+MAX_NODES = 10_000
+"""Parts (syntax-tree nodes) of an expression with its lets written out; a written
+expression of :data:`MAX_LENGTH` characters has at most about 3,000."""
 
 Scope = Mapping[str, type[BaseModel] | None]
 """Names an expression may use -> the pydantic model each stands for (None: unchecked)."""
@@ -197,12 +209,79 @@ def _field_model(annotation: Any, subscript: bool) -> type[BaseModel] | None:
     return None
 
 
-class _Checker:
-    """Walks the tree: whitelist, defined names, known attribute names."""
+@dataclass(frozen=True, slots=True)
+class Let:
+    """A named expression of a plan's ``let:`` section, parsed (checked where used)."""
 
-    def __init__(self, scope: Scope) -> None:
+    name: str
+    text: str
+    tree: ast.AST
+
+
+def _parse(src: str) -> ast.Expression:
+    try:
+        return ast.parse(src, mode="eval")
+    except SyntaxError as exc:
+        raise ExpressionSyntaxError(f"invalid expression {src!r}: {exc.msg}",
+                                    exc.offset) from None
+    except (RecursionError, MemoryError):
+        raise ExpressionSyntaxError(f"expression nested more than {MAX_DEPTH} deep") from None
+
+
+def _stripped(text: str) -> str:
+    if not isinstance(text, str) or not text.strip():
+        raise ExpressionSyntaxError("an expression must be a non-empty string")
+    src = text.strip()
+    if len(src) > MAX_LENGTH:
+        raise ExpressionSyntaxError(f"an expression of {len(src)} characters; at most "
+                                    f"{MAX_LENGTH} are allowed")
+    return src
+
+
+def parse_let(name: str, text: str) -> Let:
+    """A let's expression, parsed (its names are checked where it is used)."""
+    src = _stripped(text)
+    return Let(name, src, _parse(src).body)
+
+
+def let_cycle(lets: Mapping[str, Let]) -> list[str] | None:
+    """The first chain of lets that refers back to itself (``[a, b, a]``), or None."""
+    refs = {n: [m.id for m in ast.walk(let.tree) if isinstance(m, ast.Name) and m.id in lets]
+            for n, let in lets.items()}
+    state: dict[str, bool] = {}
+    """A let's name -> True while on the path searched, False once done."""
+    for root in lets:
+        if root in state:
+            continue
+        path, todo = [root], [iter(refs[root])]
+        state[root] = True
+        while path:  # depth first, without recursion (a file may hold many lets)
+            ref = next(todo[-1], None)
+            if ref is None:
+                state[path.pop()] = False
+                todo.pop()
+            elif state.get(ref):
+                return [*path[path.index(ref):], ref]
+            elif ref not in state:
+                state[ref] = True
+                path.append(ref)
+                todo.append(iter(refs[ref]))
+    return None
+
+
+class _Checker:
+    """Walks the tree, lets written out: whitelist, defined names, known attribute
+    names, depth and size."""
+
+    def __init__(self, scope: Scope, lets: Mapping[str, Let]) -> None:
         self.scope = scope
+        self.lets = lets
         self.names: set[str] = set()
+        self.used: list[str] = []
+        """The lets the expression uses (directly or through others)."""
+        self._active: list[str] = []
+        """The lets being written out, outermost first (a cycle check)."""
+        self.nodes = 0
 
     def fail(self, node: ast.AST, message: str) -> ExpressionSyntaxError:
         col = getattr(node, "col_offset", None)
@@ -212,15 +291,23 @@ class _Checker:
         """Check ``node`` (``depth`` levels down); return the model its value is known to
         be (or None)."""
         if depth > MAX_DEPTH:
-            raise self.fail(node, f"expression nested more than {MAX_DEPTH} deep")
+            lets = " (with its lets written out)" if self.used else ""
+            raise self.fail(node, f"expression nested more than {MAX_DEPTH} deep{lets}")
+        self.nodes += 1
+        if self.nodes > MAX_NODES:
+            raise self.fail(node, f"the expression with its lets written out has more than "
+                            f"{MAX_NODES} parts")
         depth += 1
         if not isinstance(node, _ALLOWED):
             raise self.fail(node, f"{_not_allowed(node)} are not allowed in expressions")
         if isinstance(node, ast.Name):
+            if node.id in self.lets and node.id not in self.scope:
+                return self._let(node, depth)
             if node.id not in self.scope:
-                close = difflib.get_close_matches(node.id, list(self.scope), n=1)
+                defined = [*self.scope, *self.lets]
+                close = difflib.get_close_matches(node.id, defined, n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
-                known = ", ".join(sorted(self.scope)) or "none"
+                known = ", ".join(sorted(defined)) or "none"
                 err = self.fail(node, f"undefined name {node.id!r}{hint}; defined: {known}")
                 err.name = node.id
                 raise err
@@ -256,6 +343,24 @@ class _Checker:
             self.check(child, depth)
         return None
 
+    def _let(self, node: ast.Name, depth: int) -> type[BaseModel] | None:
+        """Check the let ``node`` names where it is used, as if written out there."""
+        name = node.id
+        if name in self._active:
+            chain = " -> ".join([*self._active[self._active.index(name):], name])
+            raise self.fail(node, f"let {name!r} refers to itself ({chain})")
+        self.used.append(name)
+        self._active.append(name)
+        try:
+            return self.check(self.lets[name].tree, depth)
+        except ExpressionSyntaxError as exc:
+            if len(self._active) > 1:
+                raise
+            col = node.col_offset + 1
+            raise ExpressionSyntaxError(f"in let {name!r}: {exc}", col, exc.name) from None
+        finally:
+            self._active.pop()
+
     def _subscript_model(self, value: ast.AST) -> type[BaseModel] | None:
         # world.objects["A"] -> ObjectState: look at the annotation of the subscripted field
         if isinstance(value, ast.Attribute):
@@ -266,6 +371,13 @@ class _Checker:
 
     def _static(self, node: ast.AST) -> type[BaseModel] | None:
         if isinstance(node, ast.Name):
+            if node.id in self.lets and node.id not in self.scope \
+                    and node.id not in self._active:
+                self._active.append(node.id)
+                try:
+                    return self._static(self.lets[node.id].tree)
+                finally:
+                    self._active.pop()
             return self.scope.get(node.id)
         if isinstance(node, ast.Attribute):
             parent = self._static(node.value)
@@ -284,11 +396,20 @@ class Expression:
     """A checked expression, ready to evaluate against a mapping of names."""
 
     text: str
+    """As written."""
     tree: ast.AST
+    """The syntax tree evaluated: lets written out."""
     names: frozenset[str]
-    """The plan-scope names it reads."""
+    """The plan-scope names it reads (through its lets too)."""
     where: str = ""
     """``file:line:column`` of the expression, for run-time errors."""
+    shown: str = ""
+    """The expression with its lets written out, for traces and messages (the text
+    itself when it uses none)."""
+
+    def __post_init__(self) -> None:
+        if not self.shown:
+            object.__setattr__(self, "shown", self.text)
 
     def evaluate(self, names: Mapping[str, Any]) -> Any:
         """The value with ``names`` bound. A failure raises PlanError naming the expression."""
@@ -310,29 +431,38 @@ class Expression:
         return self.text
 
 
-def compile_expression(text: str, scope: Scope, where: str = "") -> Expression:
-    """Parse and check ``text``; raise :class:`ExpressionSyntaxError` with a column."""
-    if not isinstance(text, str) or not text.strip():
-        raise ExpressionSyntaxError("an expression must be a non-empty string")
-    src = text.strip()
-    if len(src) > MAX_LENGTH:
-        raise ExpressionSyntaxError(f"an expression of {len(src)} characters; at most "
-                                    f"{MAX_LENGTH} are allowed")
-    try:
-        module = ast.parse(src, mode="eval")
-    except SyntaxError as exc:
-        raise ExpressionSyntaxError(f"invalid expression {src!r}: {exc.msg}",
-                                    exc.offset) from None
-    except (RecursionError, MemoryError):
-        raise ExpressionSyntaxError(f"expression nested more than {MAX_DEPTH} deep") from None
-    checker = _Checker(scope)
+class _WriteOut(ast.NodeTransformer):
+    """A copy of a tree with every let's name replaced by its expression."""
+
+    def __init__(self, lets: Mapping[str, Let]) -> None:
+        self.lets = lets
+
+    def visit_Name(self, node: ast.Name) -> ast.AST:
+        let = self.lets.get(node.id)
+        return node if let is None else self.visit(copy.deepcopy(let.tree))
+
+
+def compile_expression(text: str, scope: Scope, where: str = "",
+                       lets: Mapping[str, Let] | None = None) -> Expression:
+    """Parse and check ``text`` (with ``lets`` written out where it names them); raise
+    :class:`ExpressionSyntaxError` with a column."""
+    src = _stripped(text)
+    module = _parse(src)
+    lets = lets or {}
+    checker = _Checker(scope, lets)
     checker.check(module)  # also bounds the depth, before _fold and simpleeval recurse
+    tree = module.body
+    shown = src
+    if checker.used:
+        used = {n: lets[n] for n in checker.used}
+        tree = _WriteOut(used).visit(copy.deepcopy(tree))
+        shown = ast.unparse(tree)
     try:
-        if "*" in src or "+" in src:  # only **, * and + can be too costly
-            _fold(module.body)
+        if "*" in shown or "+" in shown:  # only **, * and + can be too costly
+            _fold(tree)
     except ExpressionTooCostly as exc:
         raise ExpressionSyntaxError(f"{src!r} would be too costly to evaluate: {exc}") from None
-    return Expression(src, module.body, frozenset(checker.names), where)
+    return Expression(src, tree, frozenset(checker.names), where, shown)
 
 
 def embedded(value: Any) -> str | None:

@@ -9,6 +9,7 @@ parameters, checked at load and evaluated with the run's parameter values:
            offset: ["${offset_1}", "${offset_2}"], tolerance: "${threshold}"}
 
 Lengths are SI after evaluation (a ``length`` parameter, or a literal like "0.1 in").
+The linker compiles the expressions (``planexec.plan.compiled.CompiledGoal``).
 """
 
 from __future__ import annotations
@@ -17,9 +18,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from planexec.plan.expressions import embedded
+from planexec.plan.expressions import Expression, embedded
 from planexec.units import INCH, parse_quantity
 
 GoalKind = Literal["grasped", "placed", "stacked", "inserted", "calibrated"]
@@ -46,7 +47,7 @@ units of prediction error for calibration (6.3.1)."""
 class Goal(BaseModel):
     """A plan's goal as written (``"${expr}"`` values unevaluated)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
     kind: GoalKind
     object: str | None = None
@@ -56,16 +57,14 @@ class Goal(BaseModel):
     mapped back by the loader)."""
     into: str | None = None
     """inserted: the object with the square hole."""
-    at: list[Any] | None = Field(None, min_length=2, max_length=2)
+    at: tuple[Any, ...] | None = Field(None, min_length=2, max_length=2)
     """placed: table point (x, y) of the cube's centre."""
-    offset: list[Any] | None = Field(None, min_length=2, max_length=2)
+    offset: tuple[Any, ...] | None = Field(None, min_length=2, max_length=2)
     """stacked: offsets of the top cube's near bottom corner from the bottom cube's near
     top corner, along the inward normals of the bottom cube's MVVF and SVVF (5.4)."""
     tolerance: Any = None
     """Largest true error in each horizontal direction (length); for ``calibrated``,
     raster units. Default 0.1 in (4 raster units for calibrated)."""
-
-    _exprs: dict[str, Any] = PrivateAttr(default_factory=dict)
 
     @model_validator(mode="after")
     def _fields_fit_kind(self) -> Goal:
@@ -101,12 +100,13 @@ class Goal(BaseModel):
                 out.extend((f"{name}.{i}", v) for i, v in enumerate(seq))
         return out
 
-    def resolve(self, names: Mapping[str, Any]) -> GoalSpec:
-        """The goal with expressions evaluated against ``names`` (the run's parameter
-        values) and lengths in metres. Raises ValueError for a value of the wrong kind."""
+    def resolve(self, exprs: Mapping[str, Expression], names: Mapping[str, Any]) -> GoalSpec:
+        """The goal with its compiled expressions ``exprs`` (field path -> Expression)
+        evaluated against ``names`` (the run's parameter values), lengths in metres.
+        Raises ValueError for a value of the wrong kind."""
         vals: dict[str, Any] = {}
         for key, raw in self._values():
-            expr = self._exprs.get(key)
+            expr = exprs.get(key)
             vals[key] = expr.evaluate(names) if expr is not None else raw
         return GoalSpec(kind=self.kind, object=_name(vals.get("object"), "object"),
                         on=_name(vals.get("on"), "on"), into=_name(vals.get("into"), "into"),

@@ -1,10 +1,13 @@
-"""Load-time checks of a parsed plan that need the registry and other plans.
+"""The linker: compiles a parsed plan into its runnable form, with the load-time checks
+that need the registry and other plans.
 
-Fills the private parts of the models (sources, default ids, compiled
-expressions, resolved skills and plans) and rejects, with file:line:column:
-unknown skills, arguments of the wrong type, undefined names in expressions,
-``save:`` on a skill without a Result, unknown failure codes, unknown or cyclic
-plans, and retry routes that could repeat a non-idempotent skill (5.1.6).
+From the frozen models of :mod:`planexec.plan.models` it builds the nodes of
+:mod:`planexec.plan.compiled` (sources, default ids, lets, compiled expressions,
+resolved skills and plans, failure routes one per code) and rejects, with
+file:line:column: unknown skills, arguments of the wrong type, undefined names in
+expressions and lets, let cycles, ``save:`` on a skill without a Result, unknown
+failure codes, unknown or cyclic plans, and retry routes that could repeat a
+non-idempotent skill (5.1.6).
 """
 
 from __future__ import annotations
@@ -17,10 +20,31 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from planexec.errors import PlanError, RobotFailure
-from planexec.plan.expressions import ExpressionSyntaxError, compile_expression, embedded
+from planexec.plan.compiled import (
+    EMPTY,
+    CallNode,
+    CompiledGoal,
+    CompiledPlan,
+    CompiledRoute,
+    LoopBody,
+    LoopNode,
+    Node,
+    SkillNode,
+    expand_route,
+    walk_steps,
+)
+from planexec.plan.expressions import (
+    FUNCTIONS,
+    Expression,
+    ExpressionSyntaxError,
+    Let,
+    compile_expression,
+    embedded,
+    let_cycle,
+    parse_let,
+)
 from planexec.plan.models import LoopStep, Plan, PlanCallStep, Route, SkillStep, Source
 from planexec.plan.params import bind, coerce
-from planexec.plan.resolve import MAX_NESTING
 from planexec.world.state import WorldState
 from planexec.yamlio import Marks
 
@@ -28,7 +52,12 @@ PathKey = tuple[str | int, ...]
 Scope = dict[str, type[BaseModel] | None]
 
 RESERVED = ("world", "attempt")
-"""Names every expression may use besides parameters and saved results."""
+"""Names every expression may use besides parameters, lets and saved results."""
+
+MAX_NESTING = 32
+"""How deep plan calls (recovery plans included) and loops may nest, counted over all
+the plans a run goes through. The bundled STACK nests 5 deep; the limit keeps plans
+readable and the executor's (and loader's) stack far from Python's recursion limit."""
 
 
 def failure_codes() -> dict[str, type[RobotFailure]]:
@@ -47,23 +76,8 @@ def _suggest(name: str, options: list[str]) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
-def _skills_under(steps: list[Any], seen: set[int] | None = None) -> list[SkillStep]:
-    """Skill steps reachable from ``steps`` (loops and called plans included)."""
-    seen = set() if seen is None else seen
-    out: list[SkillStep] = []
-    for s in steps:
-        if isinstance(s, SkillStep):
-            out.append(s)
-        elif isinstance(s, LoopStep):
-            out.extend(_skills_under(s.loop.steps, seen))
-        elif isinstance(s, PlanCallStep) and s._target is not None and id(s._target) not in seen:
-            seen.add(id(s._target))
-            out.extend(_skills_under(s._target.steps, seen))
-    return out
-
-
-def _skill_steps(steps: list[Any]) -> list[SkillStep]:
-    """The plan's own skill steps (loops included, called plans not)."""
+def _skill_steps(steps: tuple[Any, ...]) -> list[SkillStep]:
+    """The plan's own skill steps as written (loops included, called plans not)."""
     out: list[SkillStep] = []
     for s in steps:
         if isinstance(s, SkillStep):
@@ -84,7 +98,11 @@ class _Linker:
         self.codes = failure_codes()
         self.ids: set[str] = set()
         self.counters: dict[str, int] = {}
-        self.saves: set[str] = set()
+        self.saves: Scope = {}
+        """Every name the plan's steps save -> the Result it stands for."""
+        self.lets: dict[str, Let] = {}
+        self.depth = 0
+        """How deep loops and plan calls nest inside the plan."""
         self.base = library.level
         """The nesting level this plan is linked at (0 for the plan run)."""
         self.loops = 0
@@ -106,7 +124,7 @@ class _Linker:
                            f"({chain}{' -> ...' if extra > 1 else ''}); flatten the plans "
                            "(the limit keeps plans readable and the run's stack bounded)",
                            path)
-        self.plan._depth = max(self.plan._depth, depth)
+        self.depth = max(self.depth, depth)
         return self.base + depth
 
     def source(self, path: PathKey) -> Source:
@@ -114,15 +132,17 @@ class _Linker:
         return Source(file=self.marks.file, line=pos[0] if pos else None,
                       column=pos[1] if pos else None)
 
-    def expr(self, text: str, scope: Scope, path: PathKey) -> Any:
+    def expr(self, text: str, scope: Scope, path: PathKey, *, what: str = "",
+             lets: dict[str, Let] | None = None) -> Expression:
         try:
-            return compile_expression(text, scope, str(self.source(path)))
+            return compile_expression(text, scope, str(self.source(path)),
+                                      self.lets if lets is None else lets)
         except ExpressionSyntaxError as exc:
             at = (f" (at character {exc.column} of the expression)"
                   if exc.column and exc.column > 1 else "")
             if exc.name is not None and exc.name in self.saves:
                 at += f"; {exc.name!r} is saved by a later step"
-            raise self.err(f"{exc}{at}", path) from None
+            raise self.err(f"{what}{exc}{at}", path) from None
 
     def skill(self, name: str, path: PathKey) -> Any:
         try:
@@ -134,11 +154,10 @@ class _Linker:
 
     # -- the plan ---------------------------------------------------------------------
 
-    def run(self) -> None:
+    def run(self) -> CompiledPlan:
         plan, marks = self.plan, self.marks
-        plan._source = self.source(())
-        plan._param_lines = {n: marks.find(("params", n), key=True) or (0, 0)
-                             for n in plan.params}
+        source = self.source(())
+        param_lines = {n: marks.find(("params", n), key=True) or (0, 0) for n in plan.params}
         for name, spec in plan.params.items():
             if name in RESERVED:
                 raise self.err(f"parameter name {name!r} is reserved", ("params", name),
@@ -150,36 +169,83 @@ class _Linker:
                     raise self.err(f"default of parameter {name!r}: {exc}",
                                    ("params", name, "default")) from None
         self.collect_ids(plan.steps, ("steps",))
-        self.saves = {s.save for s in _skill_steps(plan.steps) if s.save}
+        self.saves = {s.save: self.result_of(s.skill) for s in _skill_steps(plan.steps)
+                      if s.save}
         scope: Scope = {n: None for n in plan.params}
         scope.update({"world": WorldState, "attempt": None})
-        saved = self.steps(plan.steps, ("steps",), scope)
+        self.lets = self.compile_lets(scope)
+        steps, saved = self.steps(plan.steps, ("steps",), scope)
         route_scope = {**scope, **saved}
-        self.routes(plan.on_failure, ("on_failure",), route_scope, plan.steps, "the plan")
+        routes = self.routes(plan.on_failure, ("on_failure",), route_scope, steps, "the plan")
+        values: dict[str, Any] = {}
         if all(spec.default is not None for spec in plan.params.values()):
-            plan._values = bind(plan.params, {})
-        if plan.goal is not None:
-            self.goal(plan)
+            values = bind(plan.params, {})
+        goal = self.goal(values) if plan.goal is not None else None
+        return CompiledPlan(spec=plan, source=source, steps=steps, on_failure=routes,
+                            goal=goal, lets=self.lets, depth=self.depth, param_values=values,
+                            param_lines=param_lines)
 
-    def goal(self, plan: Plan) -> None:
+    def result_of(self, skill: str) -> type[BaseModel] | None:
+        """The Result of a registered skill (None: unknown here, reported at its step)."""
+        try:
+            return self.registry.get(skill).Result
+        except KeyError:
+            return None
+
+    def compile_lets(self, scope: Scope) -> dict[str, Let]:
+        """The plan's lets, each checked where it is defined: over the parameters, every
+        name the plan saves, ``world``, ``attempt`` and the other lets (a use checks it
+        again with the names bound there)."""
+        lets: dict[str, Let] = {}
+        for name, text in self.plan.let.items():
+            at = ("let", name)
+            clash = ("is reserved" if name in RESERVED else
+                     "is a function's name" if name in FUNCTIONS else
+                     "is already a parameter" if name in self.plan.params else
+                     "is already a name a step saves" if name in self.saves else None)
+            if not name.isidentifier():
+                raise self.err(f"let name {name!r} must be an identifier", at, key=True)
+            if clash is not None:
+                raise self.err(f"let name {name!r} {clash}; give the expression a name of "
+                               "its own", at, key=True)
+            try:
+                lets[name] = parse_let(name, text)
+            except ExpressionSyntaxError as exc:
+                hint = (" (a let is an expression written without ${...})"
+                        if text.strip().startswith("${") else "")
+                raise self.err(f"let {name!r}: {exc}{hint}", at) from None
+        cycle = let_cycle(lets)
+        if cycle is not None:
+            raise self.err(f"let {cycle[0]!r} refers to itself ({' -> '.join(cycle)})",
+                           ("let", cycle[0]))
+        every = {**scope, **self.saves}
+        for name, let in lets.items():
+            self.expr(let.text, every, ("let", name), what=f"let {name!r}: ", lets=lets)
+        return lets
+
+    def goal(self, values: dict[str, Any]) -> CompiledGoal:
         """Compile the goal's expressions over the parameters alone (the goal is judged
         after the run, on parameter values) and check it at the defaults."""
+        plan = self.plan
         goal = plan.goal
         assert goal is not None
         scope: Scope = {n: None for n in plan.params}
+        exprs: dict[str, Expression] = {}
         for key, text in goal.expression_texts().items():
             path = ("goal", *(int(k) if k.isdigit() else k for k in key.split(".")))
-            goal._exprs[key] = self.expr(text, scope, path)
+            exprs[key] = self.expr(text, scope, path)
+        compiled = CompiledGoal(spec=goal, expressions=exprs)
         if all(spec.default is not None for spec in plan.params.values()):
             try:
-                spec = goal.resolve(plan._values)
+                spec = compiled.resolve(values)
             except (ValueError, PlanError) as exc:
                 raise self.err(str(exc), ("goal",)) from None
             if spec.object is not None and spec.object in (spec.on, spec.into):
                 raise self.err(f"goal: {spec.object} cannot be {goal.kind} on itself",
                                ("goal",))
+        return compiled
 
-    def collect_ids(self, steps: list[Any], path: PathKey) -> None:
+    def collect_ids(self, steps: tuple[Any, ...], path: PathKey) -> None:
         for i, s in enumerate(steps):
             if s.id is not None:
                 if s.id in self.ids:
@@ -208,37 +274,49 @@ class _Linker:
 
     # -- steps --------------------------------------------------------------------
 
-    def steps(self, steps: list[Any], path: PathKey, scope: Scope) -> Scope:
-        """Link ``steps`` in order; returns the names they save (visible afterwards)."""
+    def steps(self, steps: tuple[Any, ...], path: PathKey, scope: Scope
+              ) -> tuple[tuple[Node, ...], Scope]:
+        """Compile ``steps`` in order; also returns the names they save (visible
+        afterwards)."""
         saved: Scope = {}
+        out: list[Node] = []
         for i, step in enumerate(steps):
             p = (*path, i)
-            step._source = self.source(p)
-            if step.id is None:
-                step.id = self.default_id(step)
+            common: dict[str, Any] = {"spec": step, "source": self.source(p),
+                                      "id": step.id if step.id is not None
+                                      else self.default_id(step)}
             here = {**scope, **saved}
             if step.when is not None:
-                step._when = self.expr(step.when, here, (*p, "when"))
+                common["when"] = self.expr(step.when, here, (*p, "when"))
+            node: Node
             if isinstance(step, SkillStep):
-                saved.update(self.skill_step(step, p, here))
+                node, names = self.skill_step(step, p, here, common)
+                saved.update(names)
             elif isinstance(step, PlanCallStep):
-                self.call_step(step, p, here)
+                node = self.call_step(step, p, here, common)
             else:
-                self.nest(1, p, "this loop")
-                self.loops += 1
-                try:
-                    inner = self.steps(step.loop.steps, (*p, "loop", "steps"), here)
-                finally:
-                    self.loops -= 1
-                step.loop._until = self.expr(step.loop.until, {**here, **inner},
-                                             (*p, "loop", "until"))
+                node, inner = self.loop_step(step, p, here, common)
                 saved.update(inner)
-            self.routes(step.on_failure, (*p, "on_failure"), here, [step], f"step {step.id!r}")
-        return saved
+            routes = self.routes(step.on_failure, (*p, "on_failure"), here, [node],
+                                 f"step {node.id!r}")
+            out.append(node.with_routes(routes) if routes else node)
+        return tuple(out), saved
 
-    def skill_step(self, step: SkillStep, p: PathKey, scope: Scope) -> Scope:
+    def loop_step(self, step: LoopStep, p: PathKey, scope: Scope, common: dict[str, Any]
+                  ) -> tuple[LoopNode, Scope]:
+        self.nest(1, p, "this loop")
+        self.loops += 1
+        try:
+            inner, saved = self.steps(step.loop.steps, (*p, "loop", "steps"), scope)
+        finally:
+            self.loops -= 1
+        until = self.expr(step.loop.until, {**scope, **saved}, (*p, "loop", "until"))
+        body = LoopBody(spec=step.loop, condition=until, steps=inner)
+        return LoopNode(**common, loop=body), saved
+
+    def skill_step(self, step: SkillStep, p: PathKey, scope: Scope, common: dict[str, Any]
+                   ) -> tuple[SkillNode, Scope]:
         cls = self.skill(step.skill, (*p, "skill"))
-        step._skill = cls
         fields = cls.Args.model_fields
         literals: dict[str, Any] = {}
         exprs: dict[str, Any] = {}
@@ -255,12 +333,10 @@ class _Linker:
         samples = self.param_samples(exprs)
         checked = self.validate_args(cls, step.skill, literals, set(exprs), (*p, "args"),
                                      samples)
-        if exprs:
-            step._exprs = exprs
-        else:
-            step._static_args = checked
+        node = SkillNode(**common, skill_class=cls, expressions=exprs or EMPTY,
+                         static_args=None if exprs else checked)
         if step.save is None:
-            return {}
+            return node, {}
         if not step.save.isidentifier():
             raise self.err(f"save name {step.save!r} must be an identifier", (*p, "save"))
         if step.save in RESERVED or step.save in self.plan.params:
@@ -269,7 +345,7 @@ class _Linker:
         if cls.Result is None:
             raise self.err(f"{step.skill} returns no result, so there is nothing to save",
                            (*p, "save"))
-        return {step.save: cls.Result}
+        return node, {step.save: cls.Result}
 
     def param_samples(self, exprs: dict[str, Any]) -> dict[str, tuple[Any, str]]:
         """For ``"${name}"`` arguments naming a parameter with a default: that value, so
@@ -310,27 +386,27 @@ class _Linker:
                 raise self.err(f"argument {sub!r} of {skill}: {msg}", where) from None
         return None
 
-    def call_step(self, step: PlanCallStep, p: PathKey, scope: Scope) -> None:
+    def call_step(self, step: PlanCallStep, p: PathKey, scope: Scope,
+                  common: dict[str, Any]) -> CallNode:
         target = self.call(step.plan, (*p, "plan"))
-        step._target = target
         exprs = self.call_args(target, step.args, (*p, "args"), scope)
-        if exprs:
-            step._exprs = exprs
+        return CallNode(**common, target=target, expressions=exprs or EMPTY)
 
-    def call(self, ref: str, at: PathKey) -> Plan:
+    def call(self, ref: str, at: PathKey) -> CompiledPlan:
         """The plan ``ref`` names (a call or a recovery), within the nesting limit."""
         level = self.nest(1, at, f"calling {ref!r}")
-        target = self.library.resolve_call(ref, self.folder, self.marks, at, level)
-        self.nest(1 + target._depth, at, f"calling {ref!r}")
+        target: CompiledPlan = self.library.resolve_call(ref, self.folder, self.marks, at,
+                                                         level)
+        self.nest(1 + target.depth, at, f"calling {ref!r}")
         return target
 
-    def call_args(self, target: Plan, args: dict[str, Any], path: PathKey,
+    def call_args(self, target: CompiledPlan, args: dict[str, Any], path: PathKey,
                   scope: Scope) -> dict[str, Any]:
         exprs: dict[str, Any] = {}
         for key, value in args.items():
             if key not in target.params:
                 names = list(target.params)
-                raise self.err(f"plan {target.plan!r} has no parameter {key!r}"
+                raise self.err(f"plan {target.name!r} has no parameter {key!r}"
                                f"{_suggest(key, names)}; its parameters: "
                                f"{', '.join(names) or 'none'}", (*path, key), key=True)
             text = embedded(value)
@@ -340,50 +416,70 @@ class _Linker:
             try:
                 coerce(value, target.params[key].type)
             except ValueError as exc:
-                raise self.err(f"parameter {key!r} of plan {target.plan!r}: {exc}",
+                raise self.err(f"parameter {key!r} of plan {target.name!r}: {exc}",
                                (*path, key)) from None
         missing = [n for n, s in target.params.items() if s.default is None and n not in args]
         if missing:
-            raise self.err(f"plan {target.plan!r} needs parameter {missing[0]!r}", path)
+            raise self.err(f"plan {target.name!r} needs parameter {missing[0]!r}", path)
         return exprs
 
     # -- routes ---------------------------------------------------------------------
 
-    def routes(self, routes: list[Route], path: PathKey, scope: Scope, covered: list[Any],
-               owner: str) -> None:
+    def routes(self, routes: tuple[Route, ...], path: PathKey, scope: Scope,
+               covered: list[Node] | tuple[Node, ...], owner: str
+               ) -> tuple[CompiledRoute, ...]:
+        out: list[CompiledRoute] = []
         for i, r in enumerate(routes):
             p = (*path, i)
-            r._source = self.source(p)
             m = r.match
-            if m.failure is not None and m.failure not in self.codes:
-                codes = sorted(self.codes)
-                raise self.err(f"unknown failure code {m.failure!r}{_suggest(m.failure, codes)};"
-                               f" codes: {', '.join(codes)}", (*p, "match", "failure"))
-            if m.failure == "budget":
-                raise self.err("a budget failure is never routed: the run stops safely when "
-                               "its budget is used up (raise it with limits: or --max-steps)",
-                               (*p, "match", "failure"))
+            codes = self.route_codes(m.failure, (*p, "match", "failure"))
             if m.skill is not None:
                 self.skill(m.skill, (*p, "match", "skill"))
-            if m.rule is not None and m.failure not in (None, "guard"):
+            if m.rule is not None and any(c not in (None, "guard") for c in codes):
                 raise self.err("`rule:` matches guard violations; use failure: guard",
                                (*p, "match", "rule"))
-            if r.action == "retry":
-                self.check_retry(r, p, covered, owner)
-            if r.action == "answer":
-                self.check_answer(r, p, covered)
+            recovery, exprs = None, {}
             if r.action == "recover":
                 assert r.plan is not None
-                rec = self.call(r.plan, (*p, "plan"))
-                r._recovery = rec
-                exprs = self.call_args(rec, r.args, (*p, "args"), scope)
-                if exprs:
-                    r._exprs = exprs
+                recovery = self.call(r.plan, (*p, "plan"))
+                exprs = self.call_args(recovery, r.args, (*p, "args"), scope)
+            compiled = expand_route(r, source=self.source(p), recovery=recovery,
+                                    expressions=exprs or EMPTY)
+            for route in compiled:
+                if r.action == "retry":
+                    self.check_retry(route, p, covered, owner)
+                if r.action == "answer":
+                    self.check_answer(route, p, covered)
+            out.extend(compiled)
+        return tuple(out)
 
-    def check_answer(self, r: Route, p: PathKey, covered: list[Any]) -> None:
+    def route_codes(self, failure: str | tuple[str, ...] | None, at: PathKey
+                      ) -> tuple[str | None, ...]:
+        """The codes a route's ``failure`` names (a list: each checked at its line)."""
+        if failure is None:
+            return (None,)
+        codes = (failure,) if isinstance(failure, str) else failure
+        if not codes:
+            raise self.err("an empty failure list matches nothing: name at least one failure "
+                           "code (leave out `failure:` to match any failure)", at)
+        for j, code in enumerate(codes):
+            where = at if isinstance(failure, str) else (*at, j)
+            if code not in self.codes:
+                known = sorted(self.codes)
+                raise self.err(f"unknown failure code {code!r}{_suggest(code, known)}; codes: "
+                               f"{', '.join(known)}", where)
+            if code == "budget":
+                raise self.err("a budget failure is never routed: the run stops safely when "
+                               "its budget is used up (raise it with limits: or --max-steps)",
+                               where)
+            if code in codes[:j]:
+                raise self.err(f"failure code {code!r} is listed twice", where)
+        return codes
+
+    def check_answer(self, r: CompiledRoute, p: PathKey, covered: Any) -> None:
         """An answer's value must be a valid Result of the skill it answers for (7.2.5)."""
         name = r.match.skill
-        if name is None and len(covered) == 1 and isinstance(covered[0], SkillStep):
+        if name is None and len(covered) == 1 and isinstance(covered[0], SkillNode):
             name = covered[0].skill
         if name is None or not isinstance(r.value, dict):
             return
@@ -398,25 +494,24 @@ class _Linker:
             raise self.err(f"the answer is not a valid {result.__name__} of {name}: "
                            f"{loc}: {e.get('msg')}", (*p, "value")) from None
 
-    def check_retry(self, r: Route, p: PathKey, covered: list[Any], owner: str) -> None:
+    def check_retry(self, r: CompiledRoute, p: PathKey, covered: Any, owner: str) -> None:
         """A retry may repeat any unit the route can apply to: a skill step, or (after an
         escalation) a loop or plan call with all it contains. Each such unit the route
         can match must repeat only idempotent skills (5.1.6)."""
-        fam = r.match.failure
+        fam = r.failure
         guard_only = fam is not None and (fam == "guard" or fam.startswith("guard."))
-        for unit in _units(covered):
-            inside = _skills_under([unit])
-            names = {s.skill for s in inside}
+        for unit in walk_steps(covered):
+            names = unit.skills
             if r.match.skill is not None and r.match.skill not in names:
                 continue
-            if guard_only and isinstance(unit, SkillStep):
+            if guard_only and isinstance(unit, SkillNode):
                 continue  # a guard fails before the command: repeating it repeats nothing
             for name in sorted(names):
                 skill = self.registry.get(name)
-                if skill.idempotent or (isinstance(unit, SkillStep) and fam is not None
+                if skill.idempotent or (isinstance(unit, SkillNode) and fam is not None
                                         and skill.resumes(fam)):
                     continue  # a retry of this very step after that failure resumes it
-                what = ("" if isinstance(unit, SkillStep) else
+                what = ("" if isinstance(unit, SkillNode) else
                         f" (inside step {unit.id!r}, which a retry would run again)")
                 how = ("; narrow the route with match.skill, or use "
                        "action: recover" if len(covered) > 1 or what else "")
@@ -425,16 +520,6 @@ class _Linker:
                                f"blindly, thesis 5.1.6){how}", (*p, "action"))
 
 
-def _units(steps: list[Any]) -> list[Any]:
-    """Every step a route over ``steps`` may act on: the steps and, in loops, theirs."""
-    out: list[Any] = []
-    for s in steps:
-        out.append(s)
-        if isinstance(s, LoopStep):
-            out.extend(_units(s.loop.steps))
-    return out
-
-
-def link(plan: Plan, marks: Marks, path: Path, library: Any) -> None:
-    """Check ``plan`` (parsed from ``path``) and fill its resolved parts in place."""
-    _Linker(plan, marks, path, library).run()
+def link(plan: Plan, marks: Marks, path: Path, library: Any) -> CompiledPlan:
+    """Check ``plan`` (parsed from ``path``) and compile it into its runnable form."""
+    return _Linker(plan, marks, path, library).run()

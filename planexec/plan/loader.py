@@ -1,15 +1,17 @@
 """Reading one plan file: YAML with positions, key checks, pydantic validation.
 
-Semantic checks that need the skill registry or other plans (skills, arguments,
-names, sub-plans, routes) are in :mod:`planexec.plan.link`; finding and caching
-plan files in :mod:`planexec.plan.resolve`. Every error is a PlanError naming
-file, line and column, and what was expected.
+The result is the frozen models of :mod:`planexec.plan.models`. Semantic checks that
+need the skill registry or other plans (skills, arguments, names, lets, sub-plans,
+routes) are the linker's, which compiles the models into the runnable form
+(:mod:`planexec.plan.link`); finding, loading and caching plan files is the library's
+(:mod:`planexec.plan.resolve`, ``load_plan``). Every error is a PlanError naming file,
+line and column, and what was expected.
 """
 
 from __future__ import annotations
 
 import difflib
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -154,36 +156,3 @@ class _Untagged:
         tags = set(STEP_TAGS.values())
         return [{**e, "loc": tuple(p for p in e.get("loc", ()) if p not in tags)}
                 for e in self._exc.errors()]
-
-
-def load_plan(path: str | Path, library_dirs: Sequence[str | Path] = (),
-              overrides: Mapping[str, Any] | None = None, *, text: str | None = None,
-              registry: Any = None, require_params: bool = True) -> Plan:
-    """Load, check and resolve a plan file and every plan it calls.
-
-    ``library_dirs``: where plan names are looked up (after the plan's own folder;
-    the built-in plans come last). ``overrides``: parameter values, strings as typed
-    on the command line (``-p name=value``) or typed values. ``text``: the file's
-    contents when they do not come from disk. ``require_params=False`` (for
-    ``validate``) accepts parameters without a value; ``param_values`` then holds only
-    those that have one. Raises PlanError.
-    """
-    from planexec.plan.resolve import PlanLibrary
-
-    library = PlanLibrary(library_dirs, registry=registry)
-    return library.load_top(path, overrides or {}, text=text, require_params=require_params)
-
-
-def build_args(step: SkillStep, names: Mapping[str, Any]) -> BaseModel:
-    """Run-time arguments of a skill step with ``"${expr}"`` values evaluated."""
-    values = dict(step.args)
-    for key, expr in step.expressions.items():
-        values[key] = expr.evaluate(names)
-    try:
-        return step.skill_class.Args.model_validate(values)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = ".".join(str(p) for p in err.get("loc", ()))
-        where = f"{step.source}: " if step.source else ""
-        raise PlanError(f"{where}step {step.id!r}: argument {loc} of {step.skill}: "
-                        f"{err.get('msg')} (got {err.get('input')!r})") from None

@@ -1,11 +1,23 @@
 """A Mermaid flowchart of a plan: steps in order, loops with their condition and
-bound, called plans, and the failure routes (dotted edges) - ``planexec graph``."""
+bound, called plans, and the failure routes (dotted edges) - ``planexec graph``.
+
+Drawn by a :class:`~planexec.plan.compiled.PlanVisitor` over the compiled plan; the
+labels of routes are shared with the replay page (``route_label``, ``action_label``).
+"""
 
 from __future__ import annotations
 
 from typing import Any
 
-from planexec.plan.models import LoopStep, Plan, PlanCallStep, Route, SkillStep
+from planexec.plan.compiled import (
+    CallNode,
+    CompiledPlan,
+    CompiledRoute,
+    LoopNode,
+    Node,
+    PlanVisitor,
+    SkillNode,
+)
 
 
 def _esc(text: str) -> str:
@@ -13,7 +25,8 @@ def _esc(text: str) -> str:
             .replace(">", "#gt;").replace("\n", " "))
 
 
-def _route_label(r: Route) -> str:
+def route_label(r: CompiledRoute) -> str:
+    """What a route matches, for a person (``hardware.arm_stopped, skill MOVETO``)."""
     m = r.match
     parts = [p for p in (m.failure, m.skill and f"skill {m.skill}",
                          m.stack and f"stack {m.stack}", m.rule and f"rule {m.rule}",
@@ -27,7 +40,8 @@ def _attempt(a: Any) -> str:
     return f"{a.min}..{a.max}" if a.max is not None else f">= {a.min}"
 
 
-def _action_label(r: Route) -> str:
+def action_label(r: CompiledRoute) -> str:
+    """What a route does, for a person (``retry (max 2, backoff 0.5 s)``)."""
     if r.action == "retry":
         extra = [f"max {r.max}"] if r.max else []
         if r.backoff:
@@ -42,7 +56,9 @@ def _action_label(r: Route) -> str:
     return r.action
 
 
-class _Graph:
+class _Graph(PlanVisitor):
+    """The flowchart's lines; ``visit_*`` of a step return its (first, last) node."""
+
     def __init__(self) -> None:
         self.lines: list[str] = ["flowchart TD"]
         self.n = 0
@@ -64,37 +80,48 @@ class _Graph:
             arrow = f' -->|"{_esc(label)}"| ' if label else " --> "
         self.lines.append(f"{pad}{a}{arrow}{b}")
 
-    def routes(self, src: str, routes: list[Route], indent: int = 1) -> None:
+    def routes(self, src: str, routes: tuple[CompiledRoute, ...], indent: int = 1) -> None:
         for r in routes:
-            dst = self.node(_action_label(r), "route", indent)
-            self.edge(src, dst, _route_label(r), dotted=True, indent=indent)
+            r.accept(self, src, indent)
 
-    def steps(self, steps: list[Any], indent: int = 1) -> tuple[str, str]:
+    def steps(self, steps: tuple[Node, ...], indent: int = 1) -> tuple[str, str]:
         """Render ``steps``; return (first node, last node)."""
         first = last = ""
         after_loop = False
         for s in steps:
-            head, tail = self.step(s, indent)
+            head, tail = s.accept(self, indent)
             if last:
                 self.edge(last, head, "yes" if after_loop else None, indent=indent)
             first = first or head
             last = tail
-            after_loop = isinstance(s, LoopStep)
+            after_loop = isinstance(s, LoopNode)
         return first, last
 
-    def step(self, s: Any, indent: int) -> tuple[str, str]:
-        guards = f" / guards {', '.join(s.guards)}" if s.guards else ""
-        if isinstance(s, SkillStep):
-            save = f" / save {s.save}" if s.save else ""
-            nid = self.node(f"{s.id}: {s.skill}{guards}{save}", "box", indent)
-            self.routes(nid, s.on_failure, indent)
-            return nid, nid
-        if isinstance(s, PlanCallStep):
-            nid = self.node(f"{s.id}: plan {s.plan}{guards}", "sub", indent)
-            self.routes(nid, s.on_failure, indent)
-            return nid, nid
-        assert isinstance(s, LoopStep)
-        self.lines.append(f"{'  ' * indent}subgraph sg{self.n + 1}[\"{_esc(s.id or 'loop')}"
+    def visit_plan(self, plan: CompiledPlan, *args: Any) -> None:
+        start = self.node(f"plan {plan.name}", "term")
+        self.routes(start, plan.on_failure)
+        first, last = self.steps(plan.steps)
+        self.lines.append(f"  {start} --> {first}")
+        done = self.node("done", "term")
+        self.edge(last, done, "yes" if isinstance(plan.steps[-1], LoopNode) else None)
+
+    def visit_route(self, route: CompiledRoute, src: str, indent: int = 1) -> None:
+        dst = self.node(action_label(route), "route", indent)
+        self.edge(src, dst, route_label(route), dotted=True, indent=indent)
+
+    def visit_skill(self, s: SkillNode, indent: int = 1) -> tuple[str, str]:
+        save = f" / save {s.save}" if s.save else ""
+        nid = self.node(f"{s.id}: {s.skill}{_guards(s)}{save}", "box", indent)
+        self.routes(nid, s.on_failure, indent)
+        return nid, nid
+
+    def visit_call(self, s: CallNode, indent: int = 1) -> tuple[str, str]:
+        nid = self.node(f"{s.id}: plan {s.plan}{_guards(s)}", "sub", indent)
+        self.routes(nid, s.on_failure, indent)
+        return nid, nid
+
+    def visit_loop(self, s: LoopNode, indent: int = 1) -> tuple[str, str]:
+        self.lines.append(f"{'  ' * indent}subgraph sg{self.n + 1}[\"{_esc(s.id)}"
                           f" (max {s.loop.max})\"]")
         self.n += 1
         first, last = self.steps(s.loop.steps, indent + 1)
@@ -106,13 +133,12 @@ class _Graph:
         return first, cond
 
 
-def plan_to_mermaid(plan: Plan) -> str:
+def _guards(s: Node) -> str:
+    return f" / guards {', '.join(s.guards)}" if s.guards else ""
+
+
+def plan_to_mermaid(plan: CompiledPlan) -> str:
     """The Mermaid ``flowchart`` source of ``plan`` (called plans as subroutine nodes)."""
     g = _Graph()
-    start = g.node(f"plan {plan.plan}", "term")
-    g.routes(start, plan.on_failure)
-    first, last = g.steps(plan.steps)
-    g.lines.append(f"  {start} --> {first}")
-    done = g.node("done", "term")
-    g.edge(last, done, "yes" if isinstance(plan.steps[-1], LoopStep) else None)
+    plan.accept(g)
     return "\n".join(g.lines) + "\n"

@@ -4,22 +4,23 @@ A plan file is a YAML mapping validated by :class:`Plan`. Steps are one of three
 kinds, told apart by the key they carry (``skill:``, ``plan:`` or ``loop:``): a
 discriminated union, so a bad step is reported against the kind it claims to be.
 
-The models hold what the user wrote. The loader (``planexec.plan.loader``) adds,
-as private attributes, what it worked out: source positions, compiled
-expressions, the resolved sub-plans and recovery plans, and the default ids.
+The models hold what the user wrote, frozen: the loader (``planexec.plan.loader``)
+parses a file into them, and the linker (``planexec.plan.link``) compiles them into
+the separate runnable form of ``planexec.plan.compiled`` (source positions, default
+ids, compiled expressions, resolved skills, sub-plans and recovery plans), never
+changing them.
 """
 
 from __future__ import annotations
 
-from types import MappingProxyType
 from typing import Annotated, Any, Literal
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
     ConfigDict,
     Discriminator,
     Field,
-    PrivateAttr,
     Tag,
     field_validator,
     model_validator,
@@ -38,18 +39,22 @@ Action = Literal["retry", "recover", "answer", "escalate", "abort"]
 """What the failure handler does when a route matches (thesis 7.2.5)."""
 
 
-_NO_EXPRS: Any = MappingProxyType({})
-"""Shared read-only default of the compiled-expression maps (no per-step factory call)."""
-
-
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+
+
+def _some_steps(steps: tuple[Any, ...]) -> tuple[Any, ...]:
+    """One step at least (checked after the steps themselves, so that a bad step is the
+    one error reported)."""
+    if not steps:
+        raise ValueError("at least one step is needed")
+    return steps
+
 
 
 class Source(_Model):
     """Where a plan element was written: for errors and traces."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     file: str
     line: int | None = None
     column: int | None = None
@@ -79,14 +84,16 @@ class RouteMatch(_Model):
     """Which failures a route applies to; every given key must match.
 
     ``failure`` is a failure code; a parent code matches its children
-    (``hardware`` matches ``hardware.arm_stopped``). ``skill`` is the failing
-    skill's name. ``stack`` is a glob (``*`` any one element, ``**`` any run of
-    elements) over the call stack joined with "/" (plan names, then the skill).
+    (``hardware`` matches ``hardware.arm_stopped``); a list of codes is short for the
+    same route written once per code, in the order given (each with its own ``max``).
+    ``skill`` is the failing skill's name. ``stack`` is a glob (``*`` any one element,
+    ``**`` any run of elements) over the call stack joined with "/" (plan names, then the
+    skill).
     ``attempt: N`` matches attempt N and later; ``attempt: {min, max}`` a range.
     ``rule`` matches the guard rule of a guard violation.
     """
 
-    failure: str | None = None
+    failure: str | tuple[str, ...] | None = None
     skill: str | None = None
     stack: str | None = None
     attempt: int | AttemptRange | None = None
@@ -127,11 +134,15 @@ class Route(_Model):
     plan: str | None = None
     args: dict[str, Any] = Field(default_factory=dict)
     then: Literal["retry", "resume"] | None = None
+    """A recover route's next move; ``retry`` when not written."""
     value: Any = None
 
-    _source: Source | None = PrivateAttr(None)
-    _recovery: Plan | None = PrivateAttr(None)
-    _exprs: dict[str, Any] | None = PrivateAttr(None)
+    @model_validator(mode="before")
+    @classmethod
+    def _then_retry(cls, data: Any) -> Any:
+        if isinstance(data, dict) and data.get("action") == "recover" and "then" not in data:
+            return {**data, "then": "retry"}
+        return data
 
     @model_validator(mode="after")
     def _fields_fit_action(self) -> Route:
@@ -147,8 +158,6 @@ class Route(_Model):
                  if k in self.model_fields_set and not ok]
         if wrong:
             raise ValueError(f"`{wrong[0]}:` does not apply to a {a} route")
-        if a == "recover" and self.then is None:
-            self.then = "retry"
         self._check_backoff()
         return self
 
@@ -165,76 +174,21 @@ class Route(_Model):
             raise ValueError(f"`backoff_max:` ({self.backoff_max:g} s) is shorter than "
                              f"`backoff:` ({self.backoff:g} s)")
 
-    def wait_before(self, retry: int) -> float:
-        """Seconds to wait before this route's ``retry``-th retry of a step (1: the
-        first): ``backoff`` times ``growth`` to the power ``retry - 1``, at most
-        ``backoff_max``."""
-        if not self.backoff:
-            return 0.0
-        growth = self.growth or 1.0
-        wait = self.backoff * growth ** min(max(retry - 1, 0), 64)
-        return min(wait, self.backoff_max) if self.backoff_max is not None else wait
-
-    @property
-    def expressions(self) -> dict[str, Any]:
-        """Recovery-plan argument name -> compiled Expression."""
-        return self._exprs if self._exprs is not None else _NO_EXPRS
-
-    @property
-    def source(self) -> Source | None:
-        """Where the route was written."""
-        return self._source
-
-    @property
-    def recovery(self) -> Plan | None:
-        """The resolved recovery plan of a ``recover`` route (set by the loader)."""
-        return self._recovery
-
 
 class _StepBase(_Model):
     id: str | None = None
-    """Unique in the plan; default ``<skill-or-plan-lowercase>_<n>`` (loader fills it)."""
+    """Unique in the plan; default ``<skill-or-plan-lowercase>_<n>`` (the linker's)."""
     doc: str | None = None
-    guards: list[RuleName] = Field(default_factory=list)
+    guards: tuple[RuleName, ...] = ()
     """Guard rules checked before this step, added to the skill's own."""
-    on_failure: list[Route] = Field(default_factory=list)
+    on_failure: tuple[Route, ...] = ()
     """Step-level routes, tried before the plan's."""
     when: str | None = None
     """A condition: the step runs only when it holds, else it is skipped (a feedback
     loop's correction runs only while the error is above the threshold, 5.2 e)."""
 
-    _source: Source | None = PrivateAttr(None)
-    _when: Any = PrivateAttr(None)
 
-    @property
-    def when_expression(self) -> Any:
-        """The compiled ``when`` expression, or None when the step always runs."""
-        return self._when
-
-    @property
-    def source(self) -> Source | None:
-        """Where the step was written (file, line, column)."""
-        return self._source
-
-    @property
-    def step_id(self) -> str:
-        """The step's id (given or defaulted by the loader)."""
-        if self.id is None:
-            raise RuntimeError("step id is set by the loader")
-        return self.id
-
-
-class _WithExpressions(_StepBase):
-    _exprs: dict[str, Any] | None = PrivateAttr(None)
-
-    @property
-    def expressions(self) -> dict[str, Any]:
-        """Argument name -> compiled :class:`~planexec.plan.expressions.Expression`
-        for the ``"${expr}"`` arguments (empty when all are literal)."""
-        return self._exprs if self._exprs is not None else _NO_EXPRS
-
-
-class SkillStep(_WithExpressions):
+class SkillStep(_StepBase):
     """Call a skill with arguments; ``save`` binds its Result for later conditions."""
 
     skill: str
@@ -242,42 +196,13 @@ class SkillStep(_WithExpressions):
     """Literal values (validated at load) or ``"${expr}"`` strings (evaluated at run)."""
     save: str | None = None
 
-    _skill: Any = PrivateAttr(None)
-    _static_args: Any = PrivateAttr(None)
 
-    @property
-    def skill_class(self) -> Any:
-        """The registered Skill class (set by the loader)."""
-        if self._skill is None:
-            raise RuntimeError(f"skill {self.skill!r} is not resolved; load with load_plan()")
-        return self._skill
-
-    def make_args(self, names: dict[str, Any] | None = None) -> BaseModel:
-        """The skill's validated Args: literal values, with ``"${expr}"`` ones evaluated
-        against ``names``. Without expressions the same (load-time) instance is returned.
-        A value of the wrong type raises PlanError naming the step."""
-        if self._static_args is not None:
-            return self._static_args
-        from planexec.plan.loader import build_args
-
-        return build_args(self, names or {})
-
-
-class PlanCallStep(_WithExpressions):
+class PlanCallStep(_StepBase):
     """Call another plan, by name (plans folders) or relative path (``./x.yaml``)."""
 
     plan: str
     args: dict[str, Any] = Field(default_factory=dict)
     """Values for the called plan's params; ``"${expr}"`` allowed."""
-
-    _target: Plan | None = PrivateAttr(None)
-
-    @property
-    def target(self) -> Plan:
-        """The resolved called plan (set by the loader)."""
-        if self._target is None:
-            raise RuntimeError(f"plan {self.plan!r} is not resolved; load with load_plan()")
-        return self._target
 
 
 class Loop(_Model):
@@ -286,14 +211,8 @@ class Loop(_Model):
 
     until: str
     max: int = Field(ge=1)
-    steps: list[Step] = Field(min_length=1)
-
-    _until: Any = PrivateAttr(None)
-
-    @property
-    def condition(self) -> Any:
-        """The compiled ``until`` :class:`~planexec.plan.expressions.Expression`."""
-        return self._until
+    steps: Annotated[tuple[Step, ...], AfterValidator(_some_steps)] = Field(
+        json_schema_extra={"minItems": 1})
 
 
 class LoopStep(_StepBase):
@@ -346,65 +265,27 @@ class Limits(_Model):
 
 
 class Plan(_Model):
-    """A task plan: typed parameters, steps and plan-level failure routes."""
+    """A task plan: typed parameters, named expressions, steps and plan-level routes."""
 
     plan: str
     """The plan's name (shown in the call stack)."""
     doc: str | None = None
     params: dict[str, ParamSpec] = Field(default_factory=dict)
-    steps: list[Step] = Field(min_length=1)
-    on_failure: list[Route] = Field(default_factory=list)
+    let: dict[str, str] = Field(default_factory=dict)
+    """Named expressions: a name here stands for its expression wherever the plan's
+    expressions use it (worked out at each use, with the names bound there)."""
+    steps: Annotated[tuple[Step, ...], AfterValidator(_some_steps)] = Field(
+        json_schema_extra={"minItems": 1})
+    on_failure: tuple[Route, ...] = ()
     goal: Goal | None = None
     """What the plan claims to achieve, for the evaluator (planexec.plan.goal); the
     robot never reads it."""
     limits: Limits = Field(default_factory=Limits)
     """The run's budget when this plan is the one run."""
 
-    _source: Source | None = PrivateAttr(None)
-    _depth: int = PrivateAttr(0)
-    """How deep loops and plan calls nest inside it (set by the loader)."""
-    _values: dict[str, Any] = PrivateAttr(default_factory=dict)
-    _param_lines: dict[str, tuple[int, int]] = PrivateAttr(default_factory=dict)
-
-    @property
-    def name(self) -> str:
-        return self.plan
-
-    @property
-    def source(self) -> Source | None:
-        """The plan file (line/column of the document start)."""
-        return self._source
-
-    @property
-    def param_values(self) -> dict[str, Any]:
-        """Parameter values (defaults, then overrides) converted to SI, set by the loader.
-        Empty for a plan with a parameter that has no default (called plans: use bind)."""
-        return self._values
-
-    def bind(self, args: dict[str, Any]) -> dict[str, Any]:
-        """Parameter values for a call with ``args`` (already evaluated), over the
-        defaults. Raises PlanError for an unknown, missing or ill-typed argument."""
-        from planexec.errors import PlanError
-        from planexec.plan.params import bind
-
-        try:
-            return bind(self.params, args)
-        except (KeyError, ValueError) as exc:
-            msg = exc.args[0] if exc.args else str(exc)
-            where = f"{self._source}: " if self._source else ""
-            raise PlanError(f"{where}calling plan {self.plan!r}: {msg}") from None
-
-    @classmethod
-    def json_schema(cls) -> dict[str, Any]:
-        """JSON Schema of plan files, for editors (``planexec schema``)."""
-        from planexec.plan.schema import plan_json_schema
-
-        return plan_json_schema()
-
 
 Loop.model_rebuild()
 SkillStep.model_rebuild()
 PlanCallStep.model_rebuild()
 LoopStep.model_rebuild()
-Route.model_rebuild()
 Plan.model_rebuild()

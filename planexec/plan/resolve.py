@@ -1,4 +1,5 @@
-"""Finding plan files by name or relative path, caching them, and the cycle check.
+"""The plan library: finding plan files by name or relative path, loading (parse, then
+link) and caching them, and the cycle check; :func:`load_plan` is the way in.
 
 A plan named in a ``plan:`` step (or a recovery route) is looked up as
 ``<name>.yaml`` (or ``.yml``) in the calling plan's folder, then in the library
@@ -16,15 +17,15 @@ from typing import Any
 
 from planexec.bundled import BUILTIN_PLANS
 from planexec.errors import PlanError
-from planexec.plan.models import Plan
+from planexec.plan.compiled import CompiledPlan
+from planexec.plan.link import MAX_NESTING, link
+from planexec.plan.loader import parse_plan
+from planexec.plan.params import bind
 from planexec.yamlio import Marks
 
 log = logging.getLogger(__name__)
 
-MAX_NESTING = 32
-"""How deep plan calls (recovery plans included) and loops may nest, counted over all
-the plans a run goes through. The bundled STACK nests 5 deep; the limit keeps plans
-readable and the executor's (and loader's) stack far from Python's recursion limit."""
+__all__ = ["MAX_NESTING", "PlanCycle", "PlanLibrary", "is_path_ref", "load_plan"]
 
 
 class PlanCycle(Exception):
@@ -53,7 +54,7 @@ class PlanLibrary:
 
             registry = default_registry
         self.registry = registry
-        self._cache: dict[Path, Plan] = {}
+        self._cache: dict[Path, CompiledPlan] = {}
         self._loading: list[Path] = []
         self._levels: list[int] = []
         """The nesting level each plan in ``_loading`` is linked at (the top plan: 0)."""
@@ -96,8 +97,8 @@ class PlanLibrary:
             names = [*names[:3], "...", *names[-3:]]
         return " -> ".join(names)
 
-    def load(self, path: Path, *, text: str | None = None, level: int = 0) -> Plan:
-        """The linked plan in ``path`` (cached), linked at nesting ``level``; raises
+    def load(self, path: Path, *, text: str | None = None, level: int = 0) -> CompiledPlan:
+        """The compiled plan in ``path`` (cached), linked at nesting ``level``; raises
         PlanCycle for a cycle."""
         key = path.resolve() if text is None else path
         if key in self._loading:
@@ -106,23 +107,20 @@ class PlanLibrary:
         cached = self._cache.get(key)
         if cached is not None:
             return cached
-        from planexec.plan.link import link
-        from planexec.plan.loader import parse_plan
-
         self._loading.append(key)
         self._levels.append(level)
         try:
-            plan, marks = parse_plan(path, text=text)
-            link(plan, marks, key, self)
+            parsed, marks = parse_plan(path, text=text)
+            plan = link(parsed, marks, key, self)
         finally:
             self._loading.pop()
             self._levels.pop()
         self._cache[key] = plan
-        log.debug("loaded plan %s from %s", plan.plan, path)
+        log.debug("loaded plan %s from %s", plan.name, path)
         return plan
 
     def resolve_call(self, ref: str, base: Path | None, marks: Marks,
-                     at: tuple[str | int, ...], level: int = 1) -> Plan:
+                     at: tuple[str | int, ...], level: int = 1) -> CompiledPlan:
         """The plan a reference names, linked at nesting ``level``, with errors located
         at the reference."""
         target = self.find(ref, base)
@@ -143,10 +141,8 @@ class PlanLibrary:
             raise marks.error(PlanError, f"plan cycle: {cyc}", at) from None
 
     def load_top(self, path: str | Path, overrides: Mapping[str, Any], *,
-                 text: str | None = None, require_params: bool = True) -> Plan:
+                 text: str | None = None, require_params: bool = True) -> CompiledPlan:
         """The plan a user runs, with its parameter values (overrides over defaults)."""
-        from planexec.plan.params import bind
-
         p = Path(path)
         if text is None and not p.is_file():
             raise PlanError("plan file not found" if not p.exists() else "not a file",
@@ -167,10 +163,25 @@ class PlanLibrary:
             src = plan.source
             line = src.line if src else None
             col = src.column if src else None
-            if name is not None and name in plan._param_lines:
-                line, col = plan._param_lines[name]
+            if name is not None and name in plan.param_lines:
+                line, col = plan.param_lines[name]
             hint = (f" (given as -p {name}=...)" if name in overrides
                     else " (set it with -p name=value)")
             raise PlanError(f"{msg}{hint}", file=str(path), line=line, column=col) from None
-        plan._values = values
-        return plan
+        return plan.with_values(values)
+
+
+def load_plan(path: str | Path, library_dirs: Sequence[str | Path] = (),
+              overrides: Mapping[str, Any] | None = None, *, text: str | None = None,
+              registry: Any = None, require_params: bool = True) -> CompiledPlan:
+    """Load, check and compile a plan file and every plan it calls.
+
+    ``library_dirs``: where plan names are looked up (after the plan's own folder;
+    the built-in plans come last). ``overrides``: parameter values, strings as typed
+    on the command line (``-p name=value``) or typed values. ``text``: the file's
+    contents when they do not come from disk. ``require_params=False`` (for
+    ``validate``) accepts parameters without a value; ``param_values`` then holds only
+    those that have one. Raises PlanError.
+    """
+    library = PlanLibrary(library_dirs, registry=registry)
+    return library.load_top(path, overrides or {}, text=text, require_params=require_params)

@@ -1,9 +1,10 @@
 """JSON Schema of plan files, for editors (``planexec schema``).
 
 The pydantic schema of :class:`~planexec.plan.models.Plan`, sharpened with what
-the loader knows: the registered skill names, each skill's own argument schema
-(an ``if skill == X then args`` clause), the failure codes routes can match,
-quantities written as strings (``"0.1 in"``) and ``"${expr}"`` arguments.
+the linker knows: the registered skill names, each skill's own argument schema
+(an ``if skill == X then args`` clause), the failure codes routes can match (one, or
+a list), the names a ``let:`` may have, quantities written as strings (``"0.1 in"``)
+and ``"${expr}"`` arguments.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from typing import Any
 from pydantic import BaseModel
 
 from planexec import units
+from planexec.plan.link import failure_codes
+from planexec.plan.models import Plan
 from planexec.units import DIMENSIONS
 
 SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
@@ -83,9 +86,6 @@ def _skill_clauses(registry: Any, testing: bool
 
 def plan_json_schema(registry: Any = None, *, testing: bool = False) -> dict[str, Any]:
     """The JSON Schema (2020-12) of plan files; ``testing`` adds the test-double skills."""
-    from planexec.plan.link import failure_codes
-    from planexec.plan.models import Plan
-
     if registry is None:
         from planexec.skills.base import registry as default_registry
 
@@ -102,10 +102,16 @@ def plan_json_schema(registry: Any = None, *, testing: bool = False) -> dict[str
     }
     if clauses:
         skill_step["allOf"] = clauses
+    codes = {"enum": sorted(failure_codes())}
     defs["RouteMatch"]["properties"]["failure"] = {
-        "anyOf": [{"enum": sorted(failure_codes())}, {"type": "null"}],
-        "description": "a failure code; a parent code matches its children",
+        "anyOf": [codes, {"type": "array", "items": codes, "minItems": 1, "uniqueItems": True},
+                  {"type": "null"}],
+        "description": "a failure code, or a list of them (the route once per code); a "
+                       "parent code matches its children",
     }
+    schema["properties"]["let"].update(
+        propertyNames={"pattern": r"^[A-Za-z_][A-Za-z0-9_]*$"},
+        additionalProperties={"type": "string", "description": "an expression"})
     for model, key in (("Route", "backoff"), ("Route", "backoff_max"),
                        ("Limits", "max_sim_time"), ("Limits", "max_wall_time")):
         desc = defs[model]["properties"][key].get("description")

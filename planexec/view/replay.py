@@ -17,6 +17,16 @@ from pathlib import Path
 from typing import Any
 
 from planexec.errors import InputError
+from planexec.plan.compiled import (
+    CallNode,
+    CompiledPlan,
+    CompiledRoute,
+    LoopNode,
+    Node,
+    PlanVisitor,
+    SkillNode,
+)
+from planexec.plan.mermaid import action_label, route_label
 
 log = logging.getLogger(__name__)
 
@@ -30,49 +40,63 @@ def _src(element: Any) -> dict[str, Any]:
     return {"src": short, "where": str(src)}
 
 
-def _routes(routes: Sequence[Any]) -> list[dict[str, Any]]:
-    from planexec.plan.mermaid import _action_label, _route_label
-
-    return [{"match": _route_label(r), "action": _action_label(r), **_src(r)} for r in routes]
-
-
-def _step_node(step: Any, path: str) -> dict[str, Any]:
-    from planexec.plan.models import LoopStep, PlanCallStep, SkillStep
-
-    node: dict[str, Any] = {"id": path, "name": step.step_id, **_src(step)}
-    if step.on_failure:
-        node["routes"] = _routes(step.on_failure)
-    if step.when:
-        node["when"] = step.when
-    if isinstance(step, SkillStep):
-        node.update(kind="skill", label=step.skill)
-    elif isinstance(step, LoopStep):
-        node.update(kind="loop", label=f"until {step.loop.until} (max {step.loop.max})",
-                    children=[_step_node(s, f"{path}/{s.step_id}") for s in step.loop.steps])
-    elif isinstance(step, PlanCallStep):
-        target = step.target
-        node.update(kind="call", label=f"plan {target.name}", file=_file(target),
-                    children=[_step_node(s, f"{path}/{target.name}/{s.step_id}")
-                              for s in target.steps])
-        if target.on_failure:
-            node["plan_routes"] = _routes(target.on_failure)
-    return node
-
-
 def _file(plan: Any) -> str | None:
     return Path(plan.source.file).name if plan.source is not None else None
 
 
-def plan_tree(plan: Any) -> dict[str, Any]:
+class _TreeBuilder(PlanVisitor):
+    """The page's tree of a compiled plan: nodes whose ids are the trace's step paths;
+    called plans are entered."""
+
+    def routes(self, routes: Sequence[CompiledRoute]) -> list[dict[str, Any]]:
+        return [r.accept(self) for r in routes]
+
+    def visit_route(self, route: CompiledRoute, *args: Any) -> dict[str, Any]:
+        return {"match": route_label(route), "action": action_label(route), **_src(route)}
+
+    def step(self, step: Node, path: str, **fields: Any) -> dict[str, Any]:
+        node: dict[str, Any] = {"id": path, "name": step.id, **_src(step)}
+        if step.on_failure:
+            node["routes"] = self.routes(step.on_failure)
+        if step.when is not None:
+            node["when"] = step.when.text
+        node.update(fields)
+        return node
+
+    def children(self, steps: Sequence[Node], path: str) -> list[dict[str, Any]]:
+        return [s.accept(self, f"{path}/{s.id}") for s in steps]
+
+    def visit_skill(self, step: SkillNode, path: str) -> dict[str, Any]:
+        return self.step(step, path, kind="skill", label=step.skill)
+
+    def visit_loop(self, step: LoopNode, path: str) -> dict[str, Any]:
+        loop = step.loop
+        return self.step(step, path, kind="loop", label=f"until {loop.until} (max {loop.max})",
+                         children=self.children(loop.steps, path))
+
+    def visit_call(self, step: CallNode, path: str) -> dict[str, Any]:
+        target = step.target
+        node = self.step(step, path, kind="call", label=f"plan {target.name}",
+                         file=_file(target),
+                         children=self.children(target.steps, f"{path}/{target.name}"))
+        if target.on_failure:
+            node["plan_routes"] = self.routes(target.on_failure)
+        return node
+
+    def visit_plan(self, plan: CompiledPlan, *args: Any) -> dict[str, Any]:
+        node: dict[str, Any] = {"id": plan.name, "name": plan.name, "kind": "plan",
+                                "label": plan.doc.split(".")[0].strip() if plan.doc else "",
+                                "file": _file(plan), **_src(plan),
+                                "children": self.children(plan.steps, plan.name)}
+        if plan.on_failure:
+            node["routes"] = self.routes(plan.on_failure)
+        return node
+
+
+def plan_tree(plan: CompiledPlan) -> dict[str, Any]:
     """The loaded ``plan`` as a tree of nodes whose ids are the trace's step paths."""
-    node: dict[str, Any] = {"id": plan.name, "name": plan.name, "kind": "plan",
-                            "label": plan.doc.split(".")[0].strip() if plan.doc else "",
-                            "file": _file(plan), **_src(plan),
-                            "children": [_step_node(s, f"{plan.name}/{s.step_id}")
-                                         for s in plan.steps]}
-    if plan.on_failure:
-        node["routes"] = _routes(plan.on_failure)
-    return node
+    tree: dict[str, Any] = plan.accept(_TreeBuilder())
+    return tree
 
 
 def run_start(records: Sequence[dict[str, Any]]) -> dict[str, Any]:

@@ -24,7 +24,7 @@ import dataclasses
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, ValidationError
 
@@ -32,6 +32,7 @@ from planexec.errors import PlanError
 from planexec.plan.expressions import Expression, Let
 from planexec.plan.goal import Goal, GoalSpec
 from planexec.plan.models import (
+    Action,
     Limits,
     Loop,
     LoopStep,
@@ -83,7 +84,7 @@ class CompiledRoute:
         return code if isinstance(code, str) else None
 
     @property
-    def action(self) -> str:
+    def action(self) -> Action:
         return self.spec.action
 
     @property
@@ -111,7 +112,7 @@ class CompiledRoute:
         return self.spec.args
 
     @property
-    def then(self) -> str | None:
+    def then(self) -> Literal["retry", "resume"] | None:
         return self.spec.then
 
     @property

@@ -5,8 +5,8 @@ names, constants, attribute access (no ``_`` names), subscripts, arithmetic,
 comparisons, ``and``/``or``/``not``, ``x if c else y``, tuples/lists, and calls
 of ``abs``, ``max``, ``min``, ``len`` only. Names it uses must be defined in the
 plan's scope (parameters, saved results, ``world``, ``attempt``, the plan's lets):
-an undefined name is a load error. Attribute names are checked against the pydantic model a
-name stands for when it is known (a skill's ``Result``, the world state).
+an undefined name is a load error. Attribute names are checked against the pydantic
+model a name stands for when it is known (a skill's ``Result``, the world state).
 Evaluation uses simpleeval on the pre-parsed tree (no ``eval``).
 
 Cost is bounded before anything is computed: an expression is at most
@@ -277,7 +277,7 @@ class _Checker:
         self.scope = scope
         self.lets = lets
         self.names: set[str] = set()
-        self.used: list[str] = []
+        self.used: set[str] = set()
         """The lets the expression uses (directly or through others)."""
         self._active: list[str] = []
         """The lets being written out, outermost first (a cycle check)."""
@@ -349,7 +349,7 @@ class _Checker:
         if name in self._active:
             chain = " -> ".join([*self._active[self._active.index(name):], name])
             raise self.fail(node, f"let {name!r} refers to itself ({chain})")
-        self.used.append(name)
+        self.used.add(name)
         self._active.append(name)
         try:
             return self.check(self.lets[name].tree, depth)

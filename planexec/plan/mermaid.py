@@ -28,7 +28,7 @@ def _esc(text: str) -> str:
 def route_label(r: CompiledRoute) -> str:
     """What a route matches, for a person (``hardware.arm_stopped, skill MOVETO``)."""
     m = r.match
-    parts = [p for p in (m.failure, m.skill and f"skill {m.skill}",
+    parts = [p for p in (r.failure, m.skill and f"skill {m.skill}",
                          m.stack and f"stack {m.stack}", m.rule and f"rule {m.rule}",
                          m.attempt is not None and f"attempt {_attempt(m.attempt)}") if p]
     return ", ".join(parts) or "any failure"

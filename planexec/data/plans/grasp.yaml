@@ -10,10 +10,10 @@ params:
   cube:      {type: object, default: A}
   threshold: {type: length, default: "0.1 in"}
   clearance: {type: length, default: "1.5 in"}   # the fingertips pass over the cube
-  # aim inside the threshold by the measurement's own uncertainty (the c.t.c. and the
-  # arm's repeatability), so the TRUE error ends under the threshold, not just the measured
-  margin: {type: number, default: 0.7}
+  margin: {type: number, default: 0.7}           # the loop's aim, a share of the threshold
   centring: {type: length, default: "0.2 in"}    # fingers over the cube well enough to lower
+let:  # aim inside the threshold by the measurement's uncertainty (c.t.c., arm repeatability)
+  aim: "threshold * margin"        # so the TRUE error ends under it, not just the measured
 steps:
   - id: open                       # (a) fingers fully opened
     skill: UNGRASP
@@ -75,7 +75,7 @@ steps:
     args: {object: "${cube}", here: true}
   - id: feedback                   # (b)-(e)
     loop:
-      until: "err.max_abs < threshold * margin"
+      until: "err.max_abs < aim"
       max: 6
       steps:
         - id: touch                # (b) close with the touch sensors enabled
@@ -89,11 +89,11 @@ steps:
         - id: reopen               # (e) open before correcting
           skill: UNGRASP
           args: {opening: "2.4 in"}
-          when: "err.max_abs >= threshold * margin"
+          when: "err.max_abs >= aim"
         - id: correct              # (e) the incremental move: never blindly repeated
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}", dz: "${-err.dz}"}
-          when: "err.max_abs >= threshold * margin"
+          when: "err.max_abs >= aim"
           on_failure:
             # the hand stopped part of the way: resume the loop, which measures again
             - match: {failure: hardware.arm_stopped}

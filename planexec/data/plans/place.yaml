@@ -13,7 +13,12 @@ params:
   y:         {type: length, default: "-1.0 in"}
   threshold: {type: length, default: "0.1 in"}
   clearance: {type: length, default: "0.5 in"}
-  margin:    {type: length, default: "0.03 in"}   # the measurement's uncertainty (see below)
+  margin:    {type: length, default: "0.03 in"}   # the measurement's uncertainty (see aim)
+let:
+  # the feedback loop stops `margin` inside the threshold: the corner measurement is good
+  # to about 0.02 in and every correcting move adds the arm's repeatability (0.03-0.05
+  # in), so a measured 0.099 in may truly be over 0.1 in
+  aim: "threshold - margin"
 goal: {kind: placed, object: "${cube}", at: ["${x}", "${y}"], tolerance: "${threshold}"}
 steps:
   - id: task                       # an unknown cube or a place off the table: refused
@@ -57,17 +62,14 @@ steps:
     guards: [III, V]
   - id: feedback                   # (c)-(f)
     loop:
-      # stop only when the measured error is `margin` inside the threshold: the corner
-      # measurement is good to about 0.02 in and every correcting move adds the arm's
-      # repeatability (0.03-0.05 in), so a measured 0.099 in may truly be over 0.1 in
-      until: "err.max_abs < threshold - margin"
+      until: "err.max_abs < aim"
       max: 6
       steps:
         - id: look                 # (c) the hand-mark: the prediction's image correction
           skill: FIND_HAND
         - id: measure              # (d)-(f) the bottom corner on the table plane
           skill: PLACE_ERROR
-          args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${threshold - margin}"}
+          args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${aim}"}
           save: err
           on_failure:
             # the corner-finder missed the corner: look again (it only looks)
@@ -76,11 +78,11 @@ steps:
               max: 2
         - id: lift
           skill: LIFT
-          when: "err.max_abs >= threshold - margin"
+          when: "err.max_abs >= aim"
         - id: correct              # the incremental move: never blindly repeated
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}"}
-          when: "err.max_abs >= threshold - margin"
+          when: "err.max_abs >= aim"
           on_failure:
             # stopped part of the way (5.1.6): put it down and measure again
             - match: {failure: hardware.arm_stopped}
@@ -88,7 +90,7 @@ steps:
         - id: redown
           skill: PUTDOWN
           args: {onto: table}
-          when: "err.max_abs >= threshold - margin"
+          when: "err.max_abs >= aim"
     on_failure:
       # the cube slipped out of the hand (LIFT felt it go, or PUTDOWN met no support):
       # find it, grasp it again, put it back at the place and measure; then release it

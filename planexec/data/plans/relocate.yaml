@@ -1,8 +1,8 @@
 plan: RELOCATE
 doc: >
   The bottom cube's top edges were not found with the top cube just grasped: the arm
-  reaching over it from behind hides it when the top cube stands in front of it
-  (stack seeds 1034, 1091). Lift the held cube, take it to the park position out of
+  reaching over it from behind hides it when the top cube stands in front of it (2 of
+  100 stacks). Lift the held cube, take it to the park position out of
   the camera's way, and locate the cube's top edges again (5.4 b). The caller resumes
   after the failed look, and its carry starts from the park position.
 params:

@@ -13,6 +13,8 @@ params:
   threshold: {type: length, default: "0.1 in"}
   clearance: {type: length, default: "0.5 in"}
   margin:    {type: length, default: "0.03 in"}
+let:
+  aim: "threshold - margin"        # as PLACE's
 steps:
   - id: regrasp
     plan: regrasp_dropped
@@ -28,14 +30,14 @@ steps:
     guards: [III, V]
   - id: feedback                   # as PLACE's (5.3 c-f)
     loop:
-      until: "err.max_abs < threshold - margin"
+      until: "err.max_abs < aim"
       max: 6
       steps:
         - id: look
           skill: FIND_HAND
         - id: measure
           skill: PLACE_ERROR
-          args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${threshold - margin}"}
+          args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${aim}"}
           save: err
           on_failure:
             - match: {failure: perception.not_found}
@@ -43,15 +45,15 @@ steps:
               max: 2
         - id: lift
           skill: LIFT
-          when: "err.max_abs >= threshold - margin"
+          when: "err.max_abs >= aim"
         - id: correct              # the incremental move: never blindly repeated
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}"}
-          when: "err.max_abs >= threshold - margin"
+          when: "err.max_abs >= aim"
           on_failure:
             - match: {failure: hardware.arm_stopped}
               action: answer
         - id: redown
           skill: PUTDOWN
           args: {onto: table}
-          when: "err.max_abs >= threshold - margin"
+          when: "err.max_abs >= aim"

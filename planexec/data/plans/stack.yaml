@@ -20,16 +20,20 @@ params:
   offset_x:  {type: length, default: "0.125 in"}   # inward from the bottom cube's MVVF
   offset_y:  {type: length, default: "0.125 in"}   # inward from the bottom cube's SVVF
   clearance: {type: length, default: "0.5 in"}
-  margin:    {type: length, default: "0.045 in"}  # the measurement's uncertainty (see below)
+  margin:    {type: length, default: "0.045 in"}  # the corner's uncertainty + arm repeatability
   park_x:    {type: length, default: "0 in"}      # where the hand waits: the arm's rest
   park_y:    {type: length, default: "14 in"}
   park_z:    {type: length, default: "8 in"}
+let:
+  # the loop stops half the margin inside the threshold (a whole margin: 3 of 100 ran out)
+  aim: "threshold - margin / 2"
+  offset: "[offset_x, offset_y]"  # the required corner, inward from B's MVVF and SVVF
 goal: {kind: stacked, object: "${top}", on: "${bottom}", offset: ["${offset_x}", "${offset_y}"],
        tolerance: "${threshold}"}
 steps:
   - id: check                      # unknown cubes or an offset it would not stand at
     skill: CHECK_TASK
-    args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}"}
+    args: {object: "${top}", onto: "${bottom}", offset: "${offset}"}
   - id: grasp                      # (a)
     plan: grasp
     args: {cube: "${top}", threshold: "${threshold}"}
@@ -73,7 +77,7 @@ steps:
       - match: {failure: perception.not_found}
         action: retry
         max: 1
-      # still not found (stack seeds 1037, 1132, 1135): look from 1 in higher
+      # still not found (3 of 200 stacks: its corners among B's edges): look 1 in higher
       - match: {failure: perception.not_found}
         action: recover
         plan: look_higher
@@ -86,13 +90,9 @@ steps:
     guards: [I, III, IV]
   - id: feedback                   # (e)-(f)
     loop:
-      # stop when the measured error is half the margin inside the threshold (the corners
-      # are good to 1-2 raster units, every correcting move adds the arm's repeatability);
-      # the held cube's corner is half hidden, so the check after the release (`final`,
-      # free top edges) is the judge and a misjudged stack is re-stacked there. Measured
-      # (bench/tasks.py stack, seeds 1000-1099): aiming at threshold - margin, 3 loops ran
-      # out on stacks that were truly within; at threshold - margin / 2, one
-      until: "err.max_abs < threshold - margin / 2"
+      # the held cube's corner is half hidden: the check after the release (`final`, free
+      # top edges) is the judge, and a misjudged stack is re-stacked there
+      until: "err.max_abs < aim"
       max: 6
       steps:
         - id: recheck              # 6.4: locate the bottom cube again after placing on it
@@ -102,8 +102,8 @@ steps:
           skill: FIND_HAND
         - id: measure              # (e)-(f) the BFTC corner against the required corner
           skill: PLACE_ERROR
-          args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
-                 threshold: "${threshold - margin / 2}"}
+          args: {object: "${top}", onto: "${bottom}", offset: "${offset}",
+                 threshold: "${aim}"}
           save: err
           on_failure:
             # the corner-finder missed the corner: look again (it only looks)
@@ -112,11 +112,11 @@ steps:
               max: 2
         - id: lift
           skill: LIFT
-          when: "err.max_abs >= threshold - margin / 2"
+          when: "err.max_abs >= aim"
         - id: correct              # the incremental move: never blindly repeated
           skill: CORRECT
           args: {dx: "${-err.dx}", dy: "${-err.dy}"}
-          when: "err.max_abs >= threshold - margin / 2"
+          when: "err.max_abs >= aim"
           on_failure:
             # stopped part of the way (5.1.6): put it down and measure again
             - match: {failure: hardware.arm_stopped}
@@ -124,7 +124,7 @@ steps:
         - id: redown
           skill: PUTDOWN
           args: {onto: "${bottom}"}
-          when: "err.max_abs >= threshold - margin / 2"
+          when: "err.max_abs >= aim"
     on_failure:
       # the cube slipped out of the hand (LIFT felt it go, or PUTDOWN met no support):
       # find it, grasp it again, put it back and check it, then release it
@@ -142,12 +142,7 @@ steps:
         then: resume
       # the corner not found, or the loop ran out: the hand says whether it stands (rule
       # II); the check with the hand away judges the stack
-      - match: {failure: perception.not_found}
-        action: recover
-        plan: stand_check
-        args: {top: "${top}", bottom: "${bottom}"}
-        then: resume
-      - match: {failure: tolerance}
+      - match: {failure: [perception.not_found, tolerance]}
         action: recover
         plan: stand_check
         args: {top: "${top}", bottom: "${bottom}"}
@@ -175,14 +170,11 @@ steps:
         plan: look_again
         args: {cube: "${top}"}
         then: resume
-  # the stack as it stands, from the free top edges (good to 0.013-0.017 in, max 0.05 in
-  # against truth over 200 drifted scenes): a misjudged one is re-stacked, else it fails
-  # knowingly. Measured (bench/tasks.py stack, seeds 1000-1199): at threshold - margin / 2
-  # one stack 0.112 in off passed (e); at threshold - margin 6 failed after two restacks;
-  # at threshold - 0.75 margin with three, 196 (a), no (e)
+  # the stack as it stands, from the free top edges: a misjudged one is re-stacked, else
+  # it fails knowingly; 3/4 of the margin inside (no (e), fewest failures of 200 stacks)
   - id: final
     skill: STACK_ERROR
-    args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
+    args: {object: "${top}", onto: "${bottom}", offset: "${offset}",
            threshold: "${threshold - 0.75 * margin}"}
     save: final
     on_failure:

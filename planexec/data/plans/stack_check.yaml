@@ -49,12 +49,7 @@ steps:
           args: {onto: "${bottom}"}
           when: "err.max_abs >= threshold"
     on_failure:                    # no corner, or the loop ran out: does it stand?
-      - match: {failure: perception.not_found}
-        action: recover
-        plan: stand_check
-        args: {top: "${top}", bottom: "${bottom}"}
-        then: resume
-      - match: {failure: tolerance}
+      - match: {failure: [perception.not_found, tolerance]}
         action: recover
         plan: stand_check
         args: {top: "${top}", bottom: "${bottom}"}

@@ -13,7 +13,7 @@ import yaml
 from exec_support import kinds, load, run
 
 from planexec.bundled import BUILTIN_PLANS
-from planexec.plan import load_plan, plan_json_schema
+from planexec.plan import load_plan, plan_json_schema, plan_to_mermaid
 
 WITH_LETS = """
 plan: FEEDBACK
@@ -78,6 +78,12 @@ def test_a_plan_with_lets_runs_as_the_plan_written_out(tmp_path: Path) -> None:
     assert records == plain_records
     assert kinds(records, "loop")[0]["until"] == "not err.max_abs >= threshold - margin / 2"
     assert plan.goal.resolve(plan.param_values) == plain.goal.resolve(plain.param_values)
+
+
+def test_the_graph_shows_the_lets_the_conditions_use(tmp_path: Path) -> None:
+    text = plan_to_mermaid(load(tmp_path, WITH_LETS, helper=HELPER))
+    assert '>"let aim = threshold - margin / 2; far = err.max_abs #gt;= aim"]' in text
+    assert 'until not far"' in text
 
 
 LIST_ROUTE = "      - match: {failure: [perception.not_found, perception.focus]}\n"

@@ -1,5 +1,5 @@
-"""A Mermaid flowchart of a plan: steps in order, loops with their condition and
-bound, called plans, and the failure routes (dotted edges) - ``planexec graph``.
+"""A Mermaid flowchart of a plan: its lets, steps in order, loops with their condition
+and bound, called plans, and the failure routes (dotted edges) - ``planexec graph``.
 
 Drawn by a :class:`~planexec.plan.compiled.PlanVisitor` over the compiled plan; the
 labels of routes are shared with the replay page (``route_label``, ``action_label``).
@@ -67,7 +67,7 @@ class _Graph(PlanVisitor):
         self.n += 1
         nid = f"n{self.n}"
         open_, close = {"box": ("[", "]"), "sub": ("[[", "]]"), "cond": ("{{", "}}"),
-                        "term": ("([", "])"), "route": ("[/", "/]")}[shape]
+                        "term": ("([", "])"), "route": ("[/", "/]"), "note": (">", "]")}[shape]
         self.lines.append(f"{'  ' * indent}{nid}{open_}\"{_esc(label)}\"{close}")
         return nid
 
@@ -99,6 +99,10 @@ class _Graph(PlanVisitor):
 
     def visit_plan(self, plan: CompiledPlan, *args: Any) -> None:
         start = self.node(f"plan {plan.name}", "term")
+        if plan.lets:  # the names the conditions below use, with what they stand for
+            lets = self.node("let " + "; ".join(f"{let.name} = {let.text}"
+                                                for let in plan.lets.values()), "note")
+            self.lines.append(f"  {start} -.- {lets}")
         self.routes(start, plan.on_failure)
         first, last = self.steps(plan.steps)
         self.lines.append(f"  {start} --> {first}")

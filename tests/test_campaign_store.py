@@ -54,3 +54,11 @@ def test_a_committed_row_survives_a_killed_writer(tmp_path):
 def test_reading_a_folder_with_no_store_is_a_clear_error(tmp_path):
     with pytest.raises(CampaignError, match="no campaign results here"):
         Store.open(tmp_path)
+
+
+def test_a_reader_of_a_store_whose_writer_has_made_no_table_yet_sees_it_empty(tmp_path):
+    import sqlite3
+
+    sqlite3.connect(tmp_path / "results.sqlite").close()  # the file, no table yet
+    with Store.open(tmp_path) as r:
+        assert (r.meta(), r.count(), r.trials(), r.keys()) == (None, 0, [], set())

@@ -139,7 +139,8 @@ class Store:
              meta.version, meta.total))
 
     def meta(self) -> CampaignMeta | None:
-        row = self._conn.execute("SELECT * FROM campaign LIMIT 1").fetchone()
+        rows = self._read("SELECT * FROM campaign LIMIT 1")
+        row = rows[0] if rows else None
         if row is None:
             return None
         return CampaignMeta(row["id"], json.loads(row["spec"]), row["created"],
@@ -160,15 +161,26 @@ class Store:
 
     def keys(self) -> set[str]:
         """Keys of the trials already finished (what ``resume`` skips)."""
-        return {r[0] for r in self._conn.execute("SELECT key FROM trials")}
+        return {r[0] for r in self._read("SELECT key FROM trials")}
 
     def trials(self) -> list[dict[str, Any]]:
         """Every finished trial as a dict, in campaign order (JSON columns decoded)."""
-        rows = self._conn.execute("SELECT * FROM trials ORDER BY idx").fetchall()
+        rows = self._read("SELECT * FROM trials ORDER BY idx")
         return [_decode(r) for r in rows]
 
     def count(self) -> int:
-        return int(self._conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0])
+        rows = self._read("SELECT COUNT(*) FROM trials")
+        return int(rows[0][0]) if rows else 0
+
+    def _read(self, sql: str) -> list[sqlite3.Row]:
+        """Rows of a query; none while a writer that just created the file has not made
+        its tables yet (a reader polling a campaign that is starting)."""
+        try:
+            return self._conn.execute(sql).fetchall()
+        except sqlite3.OperationalError as exc:
+            if "no such table" in str(exc):
+                return []
+            raise
 
 
 def _decode(row: sqlite3.Row) -> dict[str, Any]:

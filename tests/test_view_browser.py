@@ -76,7 +76,11 @@ def test_the_replay_page_shows_the_tree_a_failure_its_route_and_that_moments_wor
     assert abs(float(page.input_value("#scrub")) - failure["t"]) < 1e-6
     box = page.locator("#failures .failure.current")
     assert "guard" in box.inner_text() and "STACK/grasp/GRASP/approach" in box.inner_text()
-    assert box.locator(".route-src").inner_text() == decision["route"]["source"]
+    # the route is shown as file:line (no machine-specific folder), the full path on hover
+    source = decision["route"]["source"]
+    file_line = ":".join(Path(source).name.split(":")[:2])
+    assert box.locator(".route-src").inner_text() == file_line
+    assert box.locator(".route-src").get_attribute("title") == source
     assert box.locator(".action").inner_text() == "recover"
     assert _status(page, "STACK/grasp/GRASP/approach") == "failed"
     assert _status(page, "STACK/grasp/GRASP/locate") == "ok"

@@ -334,7 +334,8 @@ function paintFailures(s) {
       '</span> (phase ' + esc(f.rec.phase) + ', attempt ' + f.rec.attempt + ', t ' + f.rec.t.toFixed(2) + ' s)</div>' +
       '<div>' + esc(f.rec.failure.message) + '</div>' +
       (dec ? '<div>decided: <b class="action">' + esc(dec.action) + '</b> — ' + esc(dec.reason) + '</div>' +
-        '<div>route: <code class="route-src">' + esc(route ? route.source : "no route matched") + '</code>' +
+        '<div>route: <code class="route-src" title="' + esc(route ? route.source : "") + '">' +
+      esc(route ? shortSrc(route.source) : "no route matched") + '</code>' +
         (route && route.match ? ' match <code>' + esc(fmt(route.match)) + '</code>' : '') + '</div>'
         : '<div class="muted">not decided yet</div>');
     d.addEventListener("click", () => go(f.at));

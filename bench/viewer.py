@@ -70,14 +70,14 @@ def one_run(plan: Any, seed: int, folder: Path, live: bool) -> dict[str, Any]:
         reader = threading.Thread(target=_reader, args=(view.port, got), daemon=True)
         reader.start()
         time.sleep(0.05)  # connected before the run starts
-    wall = time.perf_counter()
+    wall, cpu = time.perf_counter(), time.thread_time()
     run = run_judged(plan, rig, seed=seed, sinks=sinks, watchers=[observer])
-    wall = time.perf_counter() - wall
+    wall, cpu = time.perf_counter() - wall, time.thread_time() - cpu
     if view is not None:
         assert reader is not None
         reader.join(60)
         view.stop()
-    return {"wall_s": wall, "steps": run.report.steps, "trace": trace,
+    return {"wall_s": wall, "cpu_s": cpu, "steps": run.report.steps, "trace": trace,
             "streamed": len(got), "outcome": run.verdict.outcome.value}
 
 
@@ -129,7 +129,14 @@ def main() -> None:
         "wall_s": {"plain": [round(r["wall_s"], 3) for r in plain],
                    "live": [round(r["wall_s"], 3) for r in live]},
         "live_overhead": round(live_s / plain_s - 1.0, 3),
-        "note": "provisional: a shared machine; the ratio is of runs alternated in one process",
+        # the run's own thread: what the live sink costs the run, whatever else the
+        # machine (or the stand-in browser thread) does; the least of the repeats
+        "run_thread_cpu_s": {"plain": round(min(r["cpu_s"] for r in plain), 3),
+                             "live": round(min(r["cpu_s"] for r in live), 3)},
+        "live_overhead_cpu": round(min(r["cpu_s"] for r in live)
+                                   / min(r["cpu_s"] for r in plain) - 1.0, 3),
+        "note": "wall figures are provisional on a shared machine; the ratios are of runs "
+                "alternated in one process",
     }))
 
 

@@ -46,7 +46,6 @@ from planexec.hw.sim import Simulator
 from planexec.perception.calibration import model_disagreement
 from planexec.plan import load_plan
 from planexec.session import rig_from_simulator
-from planexec.skills.calibration import learned_camera
 from planexec.units import INCH
 
 DATA = Path(__file__).resolve().parents[1] / "planexec" / "data"
@@ -90,7 +89,7 @@ def plan_case(field: bool, seeds: int, scale: float = 1.0,
         report, ex, records = run(CALIBRATE, sim, seed, focus="false")
         wall = time.perf_counter() - t0
         cals = [r for r in records if r["kind"] == "calibration"]
-        learned = learned_camera(ex.ctx.shared) or sim.believed.camera
+        learned = ex.ctx.run.camera or sim.believed.camera
         rows.append({"model_before": model_disagreement(sim.believed.camera, true),
                      "model_after": model_disagreement(learned, true),
                      "fitted": cals[-1]["fitted"] if cals else float("nan"),

@@ -156,14 +156,15 @@ def make_rig(kind: str, *, scene: str | dict[str, Any] | None = None,
     return build_rig(scene, faults=faults, seed=seed, world_state=world_state, hardware=kind)
 
 
-def save_memory(world_state: str, rig: Any, shared: dict[str, Any]) -> None:
+def save_memory(world_state: str, rig: Any, run_state: Any) -> None:
     """Save what this run knows for the next (``--world-state FILE``): the world model,
     merged under the file's lock with what other runs saved meanwhile, and the camera
-    model if calibration made one in this run (planexec.memory.save)."""
+    model if calibration made one in this run and the height shift
+    (planexec.memory.save)."""
     from planexec import memory
-    from planexec.skills.calibration import learned_camera
 
-    memory.save(world_state, rig.world, learned_camera(shared))
+    memory.save(world_state, rig.world, run_state.camera,
+                height_shift=run_state.height_shift)
 
 
 def _missing_for_run(opts: argparse.Namespace) -> None:
@@ -271,7 +272,7 @@ def cmd_run(opts: argparse.Namespace) -> int:
     recorder = recorders[0] if recorders else None
     try:
         if opts.world_state:
-            save_memory(opts.world_state, rig, run.shared)
+            save_memory(opts.world_state, rig, run.run_state)
     finally:  # the report is written even if the world state could not be saved
         if opts.report:
             _write_atomic(opts.report, json.dumps(run.data, indent=1) + "\n")

@@ -9,7 +9,10 @@ camera hardware" in between (5.1.5):
   it) positions the arm by them rather than by the c.t.c., if the object is still
   where it was;
 - the camera model calibration updating left (chapter 4), in ``FILE.camera.json``
-  beside the world model, and the robot's initial c.t.c. restated with it.
+  beside the world model, and the robot's initial c.t.c. restated with it;
+- the height shift LOCATE_TOP_EDGES measured (planexec.skills.run_state.HeightShift),
+  in ``FILE.height_shift.json``: the next run's measurements at a height start in
+  the table's frame before it measures its own.
 
 The CLI uses it at the start and end of ``planexec run`` (the robot side never
 reads files); tests/test_memory.py and bench/memory.py show the second run needing
@@ -28,20 +31,23 @@ import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from planexec.errors import WorldStateError
 from planexec.fileio import locked, write_atomic
 from planexec.geometry.camera import CameraParams
 from planexec.hw.protocols import PotReading
 from planexec.skills.restate import restate_point
+from planexec.skills.run_state import HeightShift, RunState
 from planexec.units import INCH
 from planexec.world import TABLE, WorldModel, WorldState
 from planexec.world.state import ObjectState, SquareCorrection
 
 log = logging.getLogger(__name__)
+
+M = TypeVar("M", bound=BaseModel)
 
 SAME_PLACE = 0.5 * INCH
 """An object whose c.t.c. now and then agree within this is where it was (the same
@@ -60,6 +66,13 @@ class Memory:
     world: WorldModel
     camera: CameraParams | None = None
     """The calibrated camera model, when calibration updating ran."""
+    height_shift: HeightShift | None = None
+    """The last height shift measured, when one was."""
+
+    def run_state(self) -> RunState:
+        """The run state a run starts from: the saved height shift (the saved camera
+        model goes into the believed models instead, :func:`with_camera`)."""
+        return RunState(height_shift=self.height_shift)
 
 
 def camera_path(world_state: str | Path) -> Path:
@@ -68,22 +81,38 @@ def camera_path(world_state: str | Path) -> Path:
     return p.with_name(p.name + ".camera.json")
 
 
+def height_shift_path(world_state: str | Path) -> Path:
+    """Where ``--world-state FILE`` keeps the height shift: FILE.height_shift.json."""
+    p = Path(world_state)
+    return p.with_name(p.name + ".height_shift.json")
+
+
 def save_camera(path: str | Path, params: CameraParams) -> None:
     """Write a camera model as JSON, atomically (planexec.fileio.write_atomic)."""
     write_atomic(path, params.model_dump_json(indent=1) + "\n")
 
 
-def load_camera(path: str | Path) -> CameraParams | None:
-    """The camera model saved at ``path``; None if there is none; a bad file is a
-    :class:`WorldStateError` naming it."""
+def _load_model(path: str | Path, model: type[M], what: str) -> M | None:
     p = Path(path)
     if not p.exists():
         return None
     try:
-        return CameraParams.model_validate_json(p.read_text(encoding="utf-8"))
+        return model.model_validate_json(p.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, ValidationError) as exc:
-        raise WorldStateError(f"not a camera model: {str(exc).splitlines()[0]}",
+        raise WorldStateError(f"not {what}: {str(exc).splitlines()[0]}",
                               file=str(p)) from None
+
+
+def load_camera(path: str | Path) -> CameraParams | None:
+    """The camera model saved at ``path``; None if there is none; a bad file is a
+    :class:`WorldStateError` naming it."""
+    return _load_model(path, CameraParams, "a camera model")
+
+
+def load_height_shift(path: str | Path) -> HeightShift | None:
+    """The height shift saved at ``path``; None if there is none; a bad file is a
+    :class:`WorldStateError` naming it."""
+    return _load_model(path, HeightShift, "a height shift")
 
 
 def _lock(world_state: str | Path, wait: float | None, required: bool = True) -> Any:
@@ -97,22 +126,26 @@ def load(world_state: str | Path | None, *, wait: float | None = None) -> Memory
     if world_state is None or not Path(world_state).exists():
         return None
     with _lock(world_state, wait, required=False):
-        return Memory(WorldModel.load(world_state), load_camera(camera_path(world_state)))
+        return Memory(WorldModel.load(world_state), load_camera(camera_path(world_state)),
+                      load_height_shift(height_shift_path(world_state)))
 
 
 def save(world_state: str | Path, world: WorldModel, camera: CameraParams | None, *,
-         wait: float | None = None) -> list[str]:
+         height_shift: HeightShift | None = None, wait: float | None = None) -> list[str]:
     """Save what this run knows for the next: under the file's lock, re-read FILE and
     merge this run's world model into it (:func:`merge`, against ``world.base``, what
-    the run started from), then write it; the camera model beside it when this run
-    made one (None leaves the file there as it is). Returns what the merge kept of
-    other runs' saves (empty when nobody else saved meanwhile)."""
+    the run started from), then write it; the camera model and the height shift beside
+    it when this run has them (None leaves the file there as it is). Returns what the
+    merge kept of other runs' saves (empty when nobody else saved meanwhile)."""
     with _lock(world_state, wait):
         now = WorldModel.load(world_state).state if Path(world_state).exists() else None
         merged, kept = merge(now, world.state, world.base or WorldState())
         WorldModel(merged).save(world_state)
         if camera is not None:
             save_camera(camera_path(world_state), camera)
+        if height_shift is not None:
+            write_atomic(height_shift_path(world_state),
+                         height_shift.model_dump_json(indent=1) + "\n")
     world.base = merged.model_copy(deep=True)
     if kept:
         log.info("%s changed since this run loaded it (another run saved): kept its %s",
@@ -234,5 +267,6 @@ def with_camera(believed: Any, camera: CameraParams, pots: PotReading) -> Any:
     return dataclasses.replace(believed, camera=new, objects=objects)
 
 
-__all__ = ["COORDINATION", "LOCK_WAIT", "SAME_PLACE", "Memory", "adopt", "camera_path", "load",
-           "load_camera", "merge", "restate_estimates", "save", "save_camera", "with_camera"]
+__all__ = ["COORDINATION", "LOCK_WAIT", "SAME_PLACE", "Memory", "adopt", "camera_path",
+           "height_shift_path", "load", "load_camera", "load_height_shift", "merge",
+           "restate_estimates", "save", "save_camera", "with_camera"]

@@ -80,9 +80,11 @@ def build_rig(scene: SceneRef | None = None, *, faults: str | Path | Mapping[str
             raise MissingComponentError("--scene and --faults need the simulator "
                                         "(--hardware sim)")
         from planexec.exec.hardware import Rig
+        from planexec.skills.run_state import RunState
         from planexec.skills.testing import fake_hardware
 
-        return Rig(fake_hardware(), mem.world if mem is not None else WorldModel.empty())
+        return Rig(fake_hardware(), mem.world if mem is not None else WorldModel.empty(),
+                   run_state=mem.run_state() if mem is not None else RunState())
     if isinstance(scene, str | Path):
         scene = find_scene_file(scene)
     if isinstance(faults, str | Path):
@@ -98,7 +100,7 @@ def build_rig(scene: SceneRef | None = None, *, faults: str | Path | Mapping[str
             taken = memory.adopt(rig.world, mem.world)
         log.info("adopted from %s: square corrections and the h.t.c. of %s", world_state,
                  ", ".join(taken) or "no object")
-    rig.memory = mem  # type: ignore[attr-defined]
+        rig.run_state = mem.run_state()
     return rig
 
 
@@ -109,7 +111,7 @@ class TrialRun:
     data: dict[str, Any]
     """The run's report (what ``planexec run --report`` writes)."""
     judged: Any
-    """planexec.trial.JudgedRun: the executor's report, the verdict, ``shared``."""
+    """planexec.trial.JudgedRun: the executor's report, the verdict, the run state."""
     rig: Any
     """The rig it ran on (its ``simulator`` holds the truth the evaluator read)."""
     plan: Any

@@ -18,6 +18,7 @@ from typing import Any
 
 from planexec.errors import PlanError
 from planexec.progress import ProgressSink, build_report
+from planexec.skills.run_state import RunState
 
 
 @dataclass
@@ -26,8 +27,9 @@ class JudgedRun:
 
     report: Any
     """planexec.exec.RunReport"""
-    shared: dict[str, Any]
-    """The run's ``ctx.shared`` (what skills left for after the run: a learned camera)."""
+    run_state: RunState
+    """What the run's skills learned (planexec.skills.run_state: a calibrated camera
+    model, the height shift), for ``--world-state``."""
     verdict: Any
     """planexec.evaluator.Verdict, or None without a simulator."""
     data: dict[str, Any]
@@ -98,7 +100,6 @@ def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
     one with a ``tap(hardware)`` method also wraps the hardware the robot gets.
     """
     from planexec.exec import Executor
-    from planexec.skills.calibration import learned_camera
 
     judge = None
     if rig.simulator is not None:
@@ -120,7 +121,8 @@ def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
     wall = time.perf_counter()
     try:
         ex = Executor(hardware=hardware, world=rig.world, seed=seed, trace=trace,
-                      policy=policy, believed=rig.believed, limits=limits)
+                      policy=policy, believed=rig.believed, limits=limits,
+                      run_state=rig.run_state)
         report = ex.run(plan)
     finally:
         wall = time.perf_counter() - wall
@@ -128,14 +130,14 @@ def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
             rig.simulator.expire_faults()  # a transient over during the last command
             stop_listening()
         trace.close()
-    shared = ex.ctx.shared
-    camera = learned_camera(shared) or getattr(rig.believed, "camera", None)
+    run_state = ex.ctx.run
+    camera = run_state.camera or getattr(rig.believed, "camera", None)
     verdict = (judge.finish(str(report.status), report.chain, camera,
                             failed_step=progress.facts.failed_step)
                if judge is not None else None)
     data = build_report(report.to_json(), progress.facts, verdict, wall_s=wall,
                         params=plan.param_values, scene=scene)
-    return JudgedRun(report, shared, verdict, data)
+    return JudgedRun(report, run_state, verdict, data)
 
 
 __all__ = ["FAULT_FIELDS", "JudgedRun", "fault_record", "goal_of", "run_judged"]

@@ -18,7 +18,6 @@ from pydantic import BaseModel, ConfigDict
 from planexec import fileio
 from planexec.geometry.camera import CameraParams
 from planexec.skills.base import Skill, SkillContext
-from planexec.skills.calibration import LEARNED_KEY
 from planexec.world import WorldModel
 
 
@@ -56,7 +55,7 @@ class LEARN_TEST(Skill):
 
     def command(self, args: LearnArgs, ctx: SkillContext) -> None:
         if args.camera_kx is not None:
-            ctx.shared[LEARNED_KEY] = camera(args.camera_kx)
+            ctx.run.learn_camera(camera(args.camera_kx), ctx.record)
 
     def after_success(self, args: LearnArgs, result: BaseModel | None, world: WorldModel,
                       ctx: SkillContext) -> None:

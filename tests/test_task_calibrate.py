@@ -29,7 +29,6 @@ from planexec.session import rig_from_simulator
 from planexec.skills.calibration import (
     CLEARANCE,
     clear_positions,
-    learned_camera,
     safe_height,
 )
 from planexec.skills.restate import rebase_correction
@@ -111,7 +110,7 @@ def test_one_run_brings_twenty_raster_units_under_one(calibrated: Run) -> None:
     true = calibrated.sim.truth.camera_params()
     assert calibrated.report.ok, calibrated.report.summary()
     assert model_disagreement(calibrated.sim.believed.camera, true) > 15
-    learned = learned_camera(calibrated.executor.ctx.shared)
+    learned = calibrated.executor.ctx.run.camera
     assert learned is not None
     assert model_disagreement(learned, true) < 1.0
     cal = calibrated.report.saved["cal"]
@@ -121,9 +120,9 @@ def test_one_run_brings_twenty_raster_units_under_one(calibrated: Run) -> None:
 
 def test_later_skills_predict_with_the_calibrated_model(calibrated: Run) -> None:
     ctx = calibrated.executor.ctx
-    assert services(ctx).camera.params == learned_camera(ctx.shared)
+    assert services(ctx).camera.params == ctx.run.camera
     record = calibrated.records("calibration")[-1]
-    assert CameraParams(**record["model"]) == learned_camera(ctx.shared)
+    assert CameraParams(**record["model"]) == ctx.run.camera
 
 
 def test_positions_near_the_cubes_are_skipped(calibrated: Run) -> None:
@@ -158,7 +157,7 @@ def test_a_stored_correction_is_restated_for_the_new_model(calibrated: Run) -> N
     (rebased,) = [c for c in calibrated.report.saved["cal"].corrections
                   if c.source == "rebased"]
     assert rebased.square == (i, j) and sq.known
-    learned = learned_camera(calibrated.executor.ctx.shared)
+    learned = calibrated.executor.ctx.run.camera
     assert learned is not None
     now = true_error(learned, calibrated.sim, corner)
     assert math.hypot(sq.dx - now[0], sq.dy - now[1]) < 1.0
@@ -215,7 +214,7 @@ def test_focus_updating_removes_a_focus_pot_drift(tmp_path: Path) -> None:
     plan = write_plan(tmp_path, "plan: F\nsteps:\n  - {skill: CALIBRATE_FOCUS, save: f}\n")
     run = Run(plan, sim)
     assert run.report.ok, run.report.summary()
-    learned = learned_camera(run.executor.ctx.shared)
+    learned = run.executor.ctx.run.camera
     assert learned is not None
     before = focus_disagreement(sim.believed.camera, true)
     assert before > 0.3 * INCH
@@ -309,7 +308,7 @@ def test_too_few_corners_found_fails_and_keeps_the_model(tmp_path: Path) -> None
     assert run.report.failure is not None
     assert run.report.failure["code"] == "perception.not_found"
     assert run.report.failure["details"]["reason"] == "too_few_corners"
-    assert learned_camera(run.executor.ctx.shared) is None
+    assert run.executor.ctx.run.camera is None
     assert services(run.executor.ctx).camera.params == sim.believed.camera
     assert not any(sq.known for sq in run.world.state.squares.values())
 
@@ -331,7 +330,7 @@ def test_a_large_focus_drift_brings_pan_tilt_round_once_more() -> None:
     run = Run(CALIBRATE, sim)
     assert run.report.ok, run.report.summary()
     assert [r["what"] for r in run.records("calibration")] == ["pan_tilt", "focus", "pan_tilt"]
-    learned = learned_camera(run.executor.ctx.shared)
+    learned = run.executor.ctx.run.camera
     assert learned is not None
     assert focus_disagreement(sim.believed.camera, true) > 4 * INCH
     assert focus_disagreement(learned, true) < 0.5 * INCH

@@ -9,10 +9,11 @@ supports it) into the world model WM5-WM11 (thesis 5.1.6).
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from planexec.skills.base import Hardware
+from planexec.skills.run_state import RunState
 from planexec.world import TABLE, ObjectState, Pose, WorldModel
 
 
@@ -26,6 +27,9 @@ class Rig:
     """Robot-side models (believed camera parameters, hand geometry); never truth."""
     simulator: Any = None
     """The simulator, kept for the evaluator only; the executor never sees it."""
+    run_state: RunState = field(default_factory=RunState)
+    """The run's typed state, starting with what ``--world-state`` brought (the height
+    shift); the run's skills add to it (planexec.skills.run_state)."""
 
 
 def world_from_believed(estimates: Iterable[Any]) -> WorldModel:

@@ -44,6 +44,7 @@ from planexec.plan.compiled import (
 )
 from planexec.plan.models import Limits
 from planexec.skills.base import Hardware, Skill, SkillContext
+from planexec.skills.run_state import RunState
 from planexec.world import GuardSubject, WorldModel, check_rule
 
 log = logging.getLogger(__name__)
@@ -104,7 +105,7 @@ class Executor(PlanVisitor):
     def __init__(self, *, hardware: Hardware | None = None, world: WorldModel | None = None,
                  seed: int = 0, trace: Trace | None = None, policy: Policy | None = None,
                  budgets: Budgets | None = None, believed: Any = None,
-                 limits: Limits | None = None) -> None:
+                 limits: Limits | None = None, run_state: RunState | None = None) -> None:
         self.world = world if world is not None else WorldModel.empty()
         self.seed = seed
         hw = hardware or Hardware()
@@ -114,7 +115,8 @@ class Executor(PlanVisitor):
         self.policy = policy or load_policy()
         self.handler = FailureHandler(self.policy, budgets)
         self.ctx = SkillContext(hardware=self.hardware, rng=np.random.default_rng(seed),
-                                world=self.world, recorder=self._record, believed=believed)
+                                world=self.world, recorder=self._record, believed=believed,
+                                run=run_state if run_state is not None else RunState())
         self.levels: list[Level] = []
         self._skills: dict[type[Skill], Skill] = {}
         self.steps_run = 0

@@ -25,6 +25,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from planexec.errors import RobotFailure
+from planexec.skills.run_state import RunState
 
 if TYPE_CHECKING:
     from planexec.hw.protocols import Arm, Camera, Clock, Hand
@@ -94,9 +95,9 @@ class SkillContext:
     recorder: Callable[..., None] = _no_record
     believed: Any = None
     """The robot's believed models (camera parameters, hand geometry: never truth)."""
-    shared: dict[str, Any] = field(default_factory=dict)
-    """Run-scoped objects skills share (e.g. one camera module whose believed model
-    calibration updating refines); fresh for every run."""
+    run: RunState = field(default_factory=RunState)
+    """What the run's skills learned and share (the camera model calibration updating
+    left, the height shift, the services): typed fields, traced when they change."""
 
     @property
     def arm(self) -> Arm:

@@ -37,7 +37,6 @@ from planexec.errors import (
     IllegalCommand,
 )
 from planexec.geometry import camera as cm
-from planexec.geometry.camera import CameraParams
 from planexec.hw.window import ImageSource, Window
 from planexec.perception.autofocus import AUTO_CUT_FRACTION, ModuleFocusDrive, autofocus
 from planexec.perception.calibration import (
@@ -70,8 +69,6 @@ FINGER_MARGIN = 0.75 * INCH
 """How far the fingertips stay above the highest known object while calibrating."""
 MIN_FOUND = 3
 """Fewest corners a pan/tilt fit is made from (two line fits with a residual)."""
-LEARNED_KEY = "planexec.skills.calibration.model"
-"""``ctx.shared`` key of the camera model a calibration skill left in the run."""
 
 
 class _Args(BaseModel):
@@ -80,20 +77,6 @@ class _Args(BaseModel):
 
 class _Result(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-# ------------------------------------------- the model the run leaves (planexec.memory)
-
-
-def learned_camera(shared: dict[str, Any]) -> CameraParams | None:
-    """The camera model calibration updating left in a run (its ``ctx.shared``), or None
-    if no calibration skill changed it."""
-    params = shared.get(LEARNED_KEY)
-    return params if isinstance(params, CameraParams) else None
-
-
-def _learned(ctx: SkillContext, params: CameraParams) -> None:
-    ctx.shared[LEARNED_KEY] = params
 
 
 # ------------------------------------------------------------------ helpers
@@ -250,7 +233,7 @@ class CALIBRATE_PAN_TILT(Skill):
             update = dataclasses.replace(update, params=update.old, fitted=update.before)
         p = update.params
         if accepted:
-            _learned(ctx, p)
+            ctx.run.learn_camera(p, ctx.record)
         result = PanTiltResult(
             positions=len(positions), skipped=skipped, found=update.found,
             before=update.before, fitted=update.fitted, accepted=accepted,
@@ -331,7 +314,7 @@ class CALIBRATE_FOCUS(Skill):
                               "positions focused (needs 2)", reason="too_few_points",
                               failures=update.failures)
         p = update.params
-        _learned(ctx, p)
+        ctx.run.learn_camera(p, ctx.record)
         ctx.record("calibration", what="focus", **update.report(), model=p.model_dump())
         return FocusResult(points=len(update.pots), failures=update.failures,
                            focus_offset=p.focus_offset, focus_scale=p.focus_scale,

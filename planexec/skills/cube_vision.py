@@ -61,6 +61,7 @@ from planexec.perception.predict import (
 )
 from planexec.skills.base import Skill, SkillContext
 from planexec.skills.grasp_geometry import grasp_offset
+from planexec.skills.run_state import HeightShift
 from planexec.skills.services import services
 from planexec.units import INCH, Angle, Length
 from planexec.world import TABLE, GuardSubject, ObjectState, Pose, WorldModel
@@ -109,8 +110,6 @@ MEASURES = 2
 AGREE = 0.06 * INCH
 """Two vertex measurements closer than this are averaged; otherwise the first (the
 more reliable vertex, in the order tried) is kept."""
-HEIGHT_KEY = "planexec.skills.cube_vision.height_shift"
-"""``ctx.shared`` key of the run's c.t.c. shift per metre of height (x, y)."""
 MAX_HEIGHT_SHIFT = 0.05 * INCH
 """A larger top-to-bottom shift over one cube is taken for a finder's mistake and ignored
 (measured: the helpful shifts were 0.03-0.05 in; one of 0.068 in turned a good stack into
@@ -375,7 +374,7 @@ class LocateTopEdges(Skill):
             log.info("top and bottom corners %.3f in apart: not one edge; no height shift",
                      float(np.hypot(*k)) * height / INCH)
             return top
-        ctx.shared[HEIGHT_KEY] = (float(k[0]), float(k[1]))
+        ctx.run.learn_height_shift(HeightShift(x=float(k[0]), y=float(k[1])), ctx.record)
         ctx.record("measurement", what="height_shift", per_m=[float(k[0]), float(k[1])],
                    over_cube_in=[float(k[0] * height / INCH), float(k[1] * height / INCH)])
         return np.array([bottom[0], bottom[1], 0.0])
@@ -401,11 +400,11 @@ def to_table_frame(ctx: SkillContext, point: np.ndarray, height: float) -> np.nd
     """A c.t.c. measured on the plane z = ``height`` expressed as the camera would give
     it on the table (minus the run's height shift, see LOCATE_TOP_EDGES), so measurements
     at different heights compare (5.4 f: top cube against bottom cube)."""
-    k = ctx.shared.get(HEIGHT_KEY)
+    k = ctx.run.height_shift
     out = np.asarray(point, dtype=np.float64).copy()
     if k is not None:
-        out[0] -= k[0] * height
-        out[1] -= k[1] * height
+        out[0] -= k.x * height
+        out[1] -= k.y * height
     return out
 
 

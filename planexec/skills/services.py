@@ -1,4 +1,4 @@
-"""Per-run robot-side services the skills share (one object per run, in ``ctx.shared``).
+"""Per-run robot-side services the skills share (one object per run, ``ctx.run.services``).
 
 The 1972 program kept one camera model (CAMERA_MODEL, A.1) that every routine
 read and calibration updating refined (chapter 4); here that is one
@@ -34,10 +34,6 @@ if TYPE_CHECKING:
     from planexec.world import WorldModel
 
 log = logging.getLogger(__name__)
-
-SHARED_KEY = "planexec.skills.services"
-"""The key of the run's :class:`Services` in ``ctx.shared``."""
-
 
 @dataclass
 class Services:
@@ -119,11 +115,11 @@ class Services:
 
 
 def services(ctx: SkillContext) -> Services:
-    """The run's :class:`Services`, created on first use and cached in ``ctx.shared``."""
-    svc: Any = ctx.shared.get(SHARED_KEY)
+    """The run's :class:`Services`, created on first use and kept in ``ctx.run``."""
+    svc = ctx.run.services
     if svc is None or svc.ctx is not ctx:
         svc = Services(ctx)
-        ctx.shared[SHARED_KEY] = svc
+        ctx.run.services = svc
     return svc
 
 

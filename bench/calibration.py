@@ -31,13 +31,9 @@ from __future__ import annotations
 import json
 import sys
 import time
-from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-
-from eye_doubles import calibration_scene  # noqa: E402
-
+from planexec.harness.scenes import calibration_scene
 from planexec.hw.sim import Simulator  # noqa: E402
 from planexec.perception.calibration import (  # noqa: E402
     HandMarkRig,

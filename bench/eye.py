@@ -17,17 +17,12 @@ from __future__ import annotations
 import json
 import math
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-
-from camera_rig import cube, head_config, make_params, sim_camera  # noqa: E402
-
 from planexec.geometry import camera as cm  # noqa: E402
+from planexec.harness.camera_alone import cube, head_config, make_params, sim_camera
 from planexec.hw.sim.render import RenderBox, polygon_coverage, render_frame  # noqa: E402
 from planexec.hw.window import Clips, Window  # noqa: E402
 from planexec.units import INCH  # noqa: E402

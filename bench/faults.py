@@ -120,9 +120,9 @@ def lasting(fault: dict[str, Any]) -> bool:
 def make_trial_rig(seed: int, fault: dict[str, Any]) -> Any:
     """The rig of one run: the default scene, this seed, this one fault (the one place
     this bench assembles a rig, as ``planexec run`` does)."""
-    from planexec.cli import make_rig
+    from planexec.session import build_rig
 
-    return make_rig("sim", seed=seed, faults={"faults": [fault]})  # type: ignore[arg-type]
+    return build_rig(seed=seed, faults={"faults": [fault]})
 
 
 def run_trial(job: tuple[str, str, int]) -> dict[str, Any]:

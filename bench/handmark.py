@@ -32,17 +32,14 @@ import json
 import math
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-
-from eye_doubles import DEFAULT_SCENE, sim_cube_views  # noqa: E402
-
+from planexec.bundled import DEFAULT_SCENE
 from planexec.errors import FeatureNotFound  # noqa: E402
 from planexec.geometry import camera as cm  # noqa: E402
 from planexec.geometry.frames import HandPose  # noqa: E402
+from planexec.harness.views import sim_cube_views
 from planexec.hw.sim import Simulator  # noqa: E402
 from planexec.hw.window import Window  # noqa: E402
 from planexec.perception.autofocus import ModuleFocusDrive, autofocus  # noqa: E402

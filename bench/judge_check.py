@@ -23,9 +23,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from tasks import PLANS, draw_scene  # noqa: E402
+PLANS = Path(__file__).resolve().parents[1] / "planexec" / "data" / "plans"
 
 VARIANTS: dict[str, list[dict[str, Any]]] = {
     "arm_stop": [
@@ -108,16 +106,17 @@ def old_classify(status: str, chain: Sequence[Mapping[str, Any]], goal: Any, che
 def run_one(job: tuple[str, int, int, dict[str, Any]]) -> dict[str, Any]:
     """One judged STACK run under one fault; both judges' kinds."""
     kind, variant, seed, spec = job
-    from planexec.cli import make_rig
     from planexec.evaluator import root_link
+    from planexec.families import load_family
     from planexec.plan import load_plan
+    from planexec.session import build_rig
     from planexec.trial import run_judged
 
     fault = {"kind": kind, **spec}
     t0 = time.perf_counter()
     try:
-        rig = make_rig("sim", scene=draw_scene(seed), seed=seed,  # type: ignore[arg-type]
-                       faults={"faults": [fault]})  # type: ignore[arg-type]
+        rig = build_rig(load_family("default").draw(seed).scene, seed=seed,
+                        faults={"faults": [fault]})
         run = run_judged(load_plan(PLANS / "stack.yaml"), rig, seed=seed)
     except Exception as exc:  # a crash of the harness is a finding too: keep the campaign
         return {"kind": kind, "variant": variant, "seed": seed, "old": "crash",

@@ -36,9 +36,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-
-from memory_support import RunStats, stack_runs, two_runs  # noqa: E402
+from planexec.harness.memory_runs import RunStats, stack_runs, two_runs
 
 
 def summary(runs: list[RunStats], walls: list[float]) -> dict[str, Any]:

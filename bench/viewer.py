@@ -18,7 +18,6 @@ import argparse
 import http.client
 import json
 import statistics
-import sys
 import tempfile
 import threading
 import time
@@ -31,14 +30,9 @@ FAULTS = DATA / "faults" / "stacking_trouble.yaml"
 
 
 def _rig(seed: int) -> Any:
-    from planexec.exec.hardware import Rig, world_from_believed
-    from planexec.hw.sim import Simulator
-    from planexec.skills.base import Hardware
+    from planexec.session import build_rig
 
-    sim = Simulator.from_scene(DATA / "scenes" / "default.yaml", seed=seed, faults=str(FAULTS))
-    hw = Hardware(arm=sim.arm, hand=sim.hand, camera=sim.camera, clock=sim.clock,
-                  hold=sim.step)
-    return Rig(hw, world_from_believed(sim.believed.objects), sim.believed, sim)
+    return build_rig(DATA / "scenes" / "default.yaml", seed=seed, faults=FAULTS)
 
 
 def _reader(port: int, got: list[int]) -> None:
@@ -86,7 +80,6 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--seed", type=int, default=2)
     a = p.parse_args()
-    sys.path.insert(0, str(ROOT))
     from planexec.exec.trace import read_trace
     from planexec.plan import load_plan
     from planexec.view.mcap_log import write_mcap

@@ -7,12 +7,9 @@ without the DART simulator. Every random thing takes a seed.
 
 from __future__ import annotations
 
-import copy
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
 
 import cv2
 import numpy as np
@@ -43,25 +40,6 @@ TRUE_CAMERA = CameraParams(
     swing=0.01,
 )
 """A camera off the -y edge of the table, 2 in lens, about 40 in from the centre."""
-
-DEFAULT_SCENE = (Path(__file__).resolve().parents[1] / "planexec" / "data" / "scenes"
-                 / "default.yaml")
-"""The packaged default scene (the simulator tests' starting point)."""
-
-
-def calibration_scene(field: bool = False) -> dict[str, Any]:
-    """The default scene with the table cleared (4.4: nothing else on the table),
-    the pot constants drifted by 12 and -10 mrad (about 20 raster units), the
-    arm's repeatability as built and, unless ``field``, no coordination error field."""
-    import yaml
-
-    data = copy.deepcopy(yaml.safe_load(DEFAULT_SCENE.read_text(encoding="utf-8")))
-    data["objects"] = []
-    data["camera"]["drift"] = {"pan_pot_offset": "12 mrad", "tilt_pot_offset": "-10 mrad"}
-    if not field:
-        data["arm"]["error_field"] = {"max": 0.0, "z_max": 0.0}
-    return data
-
 
 SUPERSAMPLE = 8
 
@@ -236,26 +214,3 @@ class HandEye(_Vidicon):
             blur = 0.4 + blur_diameter(self.true, foc, depth) / 4
             self._frame = render_polygons(polys, TABLE_VOLTS, blur_sigma=blur)
         return self._frame
-
-
-# ------------------------------------------------------- simulator scoring
-
-
-def sim_cube_views(sim: Any, name: str) -> tuple[Any, Any, Any, Any]:
-    """For cube ``name`` of a simulator: the believed placement (robot side), the
-    camera module's state centred on its top, and -- for scoring only -- the true
-    placement and the true view (true camera at the true head state)."""
-    from planexec.perception.camera_module import CameraModule
-    from planexec.perception.edges import CubePlacement
-    from planexec.perception.predict import View
-
-    module = CameraModule(sim.camera, sim.believed.camera)
-    est = sim.believed.object(name)
-    cube = CubePlacement(est.x, est.y, est.z - est.size / 2, est.size, est.yaw)
-    state = module.center((cube.x, cube.y, cube.bottom + cube.size))
-    pan, tilt, foc = sim.truth.camera_head()
-    true_view = View(sim.truth.camera_params(), pan, tilt, foc)
-    p = sim.truth.cube_poses()[name]
-    true = CubePlacement(p.centre[0], p.centre[1], p.centre[2] - est.size / 2, est.size, p.yaw)
-    return cube, state, true, true_view
-

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from eye_doubles import DEFAULT_SCENE, TRUE_CAMERA, FocusCamera
+from eye_doubles import TRUE_CAMERA, FocusCamera
 
+from planexec.bundled import DEFAULT_SCENE
 from planexec.errors import FocusFailed
 from planexec.geometry.camera import depth_of_field
 from planexec.hw.window import Clips, Window

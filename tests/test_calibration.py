@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from eye_doubles import TRUE_CAMERA, HandEye, calibration_scene
+from eye_doubles import TRUE_CAMERA, HandEye
 
 from planexec.geometry.camera import (
     CameraParams,
@@ -15,6 +15,7 @@ from planexec.geometry.camera import (
     project,
     range_for_focus_pot,
 )
+from planexec.harness.scenes import calibration_scene
 from planexec.perception.calibration import (
     HandMarkRig,
     calibration_positions,

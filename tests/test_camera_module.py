@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from camera_rig import cube, head_config, make_params, sim_camera
 
 from planexec.errors import IllegalCommand, PotNoise
 from planexec.geometry import camera as cm
+from planexec.harness.camera_alone import cube, head_config, make_params, sim_camera
 from planexec.hw.protocols import PotReading
 from planexec.perception.camera_module import CameraModule
 from planexec.units import INCH

@@ -160,8 +160,8 @@ def test_without_the_bottom_cubes_lines_the_wrong_edges_are_taken() -> None:
 @pytest.mark.parametrize("seed", [0, 1])
 def test_cube_corners_on_the_simulator_match_the_true_image(seed: int) -> None:
     """5.4 b on the DART scene: the believed model predicts, truth only scores."""
-    from eye_doubles import DEFAULT_SCENE, sim_cube_views
-
+    from planexec.bundled import DEFAULT_SCENE
+    from planexec.harness.views import sim_cube_views
     from planexec.hw.sim import Simulator
 
     sim = Simulator.from_scene(DEFAULT_SCENE, seed=seed)

@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from eye_doubles import DEFAULT_SCENE, TABLE_VOLTS, TRUE_CAMERA, hand_polygons, render_polygons
+from eye_doubles import TABLE_VOLTS, TRUE_CAMERA, hand_polygons, render_polygons
 
+from planexec.bundled import DEFAULT_SCENE
 from planexec.errors import FeatureNotFound
 from planexec.geometry.camera import centre_angles, foc_for_range
 from planexec.geometry.frames import HandPose, hand_to_table

@@ -8,9 +8,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-from camera_rig import CUBE_VOLTS, cube, make_params
 
 from planexec.geometry import camera as cm
+from planexec.harness.camera_alone import CUBE_VOLTS, cube, make_params
 from planexec.hw.sim.render import RenderBox, polygon_coverage, render_frame, save_frame_png
 from planexec.units import INCH
 

@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 import pytest
-from camera_rig import cube, head_config, make_params, sim_camera
 from pydantic import ValidationError
 
 from planexec.errors import IllegalCommand, PotNoise, WindowReadError
 from planexec.geometry import camera as cm
+from planexec.harness.camera_alone import cube, head_config, make_params, sim_camera
 from planexec.hw.protocols import Camera
 from planexec.hw.window import Clips, Window
 from planexec.units import INCH

@@ -23,7 +23,7 @@ from planexec.errors import ArmBlocked, ArmStopped, GripSlipped, IllegalCommand,
 from planexec.geometry.frames import HandPose
 from planexec.hw.protocols import MoveResult
 from planexec.hw.sim import trajectory as tr
-from planexec.hw.sim.core import Hardware
+from planexec.hw.sim.core import SimMachine
 from planexec.hw.sim.kinematics import forward
 from planexec.units import INCH
 
@@ -55,7 +55,7 @@ class SimArm:
 
     __slots__ = ("_hw",)
 
-    def __init__(self, hw: Hardware) -> None:
+    def __init__(self, hw: SimMachine) -> None:
         self._hw = hw
 
     # ------------------------------------------------------------- protocol
@@ -242,7 +242,7 @@ class _MoveFaults:
     before (a force, a touch, the stop itself) is given back to wait for a later call;
     one that happened is recorded, and raises once the arm has settled."""
 
-    def __init__(self, hw: Hardware, command: str, faults: list[Any], n: int,
+    def __init__(self, hw: SimMachine, command: str, faults: list[Any], n: int,
                  done: np.ndarray | None = None) -> None:
         self.hw = hw
         self.command = command
@@ -307,7 +307,7 @@ class _Bumper:
     """Acts out the cube_bump fault: when the held cube first touches another cube,
     that cube is kicked sideways so it slides about the fault's distance (6.4)."""
 
-    def __init__(self, hw: Hardware, fault: Any) -> None:
+    def __init__(self, hw: SimMachine, fault: Any) -> None:
         self.hw = hw
         self.fault = fault
         self.done = False

@@ -15,7 +15,7 @@ import numpy as np
 from planexec.hw.sim.faults import FaultInjector
 from planexec.hw.sim.field import CoordinationField
 from planexec.hw.sim.kinematics import ArmGeometry, forward
-from planexec.hw.sim.rig import Rig
+from planexec.hw.sim.rig import PhysicsLoop
 
 log = logging.getLogger(__name__)
 
@@ -24,10 +24,10 @@ GLOBAL_KINDS = ("touch_dead", "touch_stuck", "lighting", "pot_drift", "window_fa
 """Faults applied as soon as they fire, whatever the command."""
 
 
-class Hardware:
+class SimMachine:
     """The simulated machine behind the protocol objects."""
 
-    def __init__(self, rig: Rig, geometry: ArmGeometry, field: CoordinationField,
+    def __init__(self, rig: PhysicsLoop, geometry: ArmGeometry, field: CoordinationField,
                  repeatability: float, rng: np.random.Generator,
                  injector: FaultInjector) -> None:
         self.rig = rig

@@ -17,7 +17,7 @@ import logging
 from planexec.errors import IllegalCommand, SimulationError
 from planexec.geometry.hand import HAND
 from planexec.hw.protocols import GripResult, TouchResult
-from planexec.hw.sim.core import Hardware
+from planexec.hw.sim.core import SimMachine
 from planexec.units import INCH
 
 log = logging.getLogger(__name__)
@@ -38,7 +38,7 @@ class SimHand:
 
     max_opening: float = HAND.max_opening
 
-    def __init__(self, hw: Hardware) -> None:
+    def __init__(self, hw: SimMachine) -> None:
         self._hw = hw
 
     def opening(self) -> float:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from planexec.errors import WindowReadError
 from planexec.hw.protocols import PotReading
-from planexec.hw.sim.core import Hardware
+from planexec.hw.sim.core import SimMachine
 from planexec.hw.window import Clips, Intensities, Window
 
 
@@ -18,7 +18,7 @@ class CameraPort:
 
     __slots__ = ("_cam", "_hw")
 
-    def __init__(self, camera: object, hw: Hardware) -> None:
+    def __init__(self, camera: object, hw: SimMachine) -> None:
         self._cam = camera
         self._hw = hw
 

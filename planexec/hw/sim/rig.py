@@ -36,7 +36,7 @@ SENSOR_REACH = 1.0e-3
 """How far the rubber gives: a face within this distance of the sensor presses it."""
 
 
-class Rig:
+class PhysicsLoop:
     """The stepping loop, the finger servo and the contact sensing of one world."""
 
     def __init__(self, handles: Handles, clock: SimClock) -> None:

@@ -20,14 +20,14 @@ from planexec.geometry.table import fold_yaw
 from planexec.hw.clock import SimClock
 from planexec.hw.sim.arm import SimArm
 from planexec.hw.sim.boxes import scene_boxes
-from planexec.hw.sim.core import Hardware
+from planexec.hw.sim.core import SimMachine
 from planexec.hw.sim.faults import FaultInjector, load_faults
 from planexec.hw.sim.field import CoordinationField
 from planexec.hw.sim.hand import SimHand
 from planexec.hw.sim.kinematics import ArmGeometry, inverse
 from planexec.hw.sim.port import CameraPort
 from planexec.hw.sim.render import RenderBox
-from planexec.hw.sim.rig import Rig
+from planexec.hw.sim.rig import PhysicsLoop
 from planexec.hw.sim.scene import Scene, load_scene
 from planexec.hw.sim.truth import BelievedModels, ObjectEstimate, Truth
 from planexec.hw.sim.world import CubeSpec, PhysicsSpec, build
@@ -72,8 +72,8 @@ class Simulator:
 
             raise SceneError(f"arm.start is out of reach: {exc}", file=scene.source) from None
         self._handles = build(physics, cubes, q0, HAND.max_opening)
-        rig = Rig(self._handles, self.clock)
-        self._hw = Hardware(rig, geometry, field, spec.arm.repeatability, arm_rng, injector)
+        rig = PhysicsLoop(self._handles, self.clock)
+        self._hw = SimMachine(rig, geometry, field, spec.arm.repeatability, arm_rng, injector)
         self._hw.offset = hw_offset
         self._camera = SimCamera(scene.camera_true, self.clock, cam_rng, self.render_boxes,
                                  lambda: rig.version)

@@ -1,4 +1,5 @@
-"""Shared builders for the eye tests (h4): a thesis-like camera and cubes as RenderBoxes."""
+"""A simulated camera on its own (no arm, no physics): a thesis-like camera model and
+cubes as RenderBoxes, for the eye tests and bench/eye.py."""
 
 from __future__ import annotations
 

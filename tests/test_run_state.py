@@ -10,7 +10,7 @@ from planexec import memory
 from planexec.errors import WorldStateError
 from planexec.session import build_rig
 from planexec.skills.base import SkillContext
-from planexec.skills.cube_vision import to_table_frame
+from planexec.skills.locate import to_table_frame
 from planexec.skills.run_state import HeightShift, RunState
 from planexec.units import INCH
 from planexec.world import WorldModel

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field
 
-from planexec.skills.base import NoArgs, Registry, Skill, registry
+from planexec.skills.base import NoArgs, Registry, Skill, SkillArgs, registry
 
 
 def test_subclasses_register_by_name_and_abstract_bases_are_skipped():
@@ -79,3 +79,30 @@ def test_default_args_forbid_unknown_keys():
         assert registry.get("ARGS_REGISTRY_TEST").Args is _Args
     finally:
         registry.unregister("ARGS_REGISTRY_TEST")
+
+
+def test_a_skills_args_and_result_come_from_its_parameters_and_must_agree():
+    class _Args(SkillArgs):
+        object: str = Field(description="The cube.")
+
+    class _Found(BaseModel):
+        model_config = ConfigDict(extra="forbid")
+        x: float
+
+    class _Typed(Skill[_Args, _Found]):
+        name = "TYPED_REGISTRY_TEST"
+
+    try:
+        assert (_Typed.Args, _Typed.Result) == (_Args, _Found)
+        with pytest.raises(TypeError, match="Args is not"):
+            class _Mismatched(Skill[_Args, None]):
+                Args = NoArgs
+    finally:
+        registry.unregister("TYPED_REGISTRY_TEST")
+
+
+def test_every_argument_of_every_skill_is_described_for_planexec_skills():
+    undescribed = [f"{name}.{field}" for name in registry.names()
+                   for field, info in registry.get(name).Args.model_fields.items()
+                   if not (info.description or "").strip()]
+    assert undescribed == []

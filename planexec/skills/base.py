@@ -7,6 +7,10 @@ codes it may raise, and its world-model updates split by phase so the executor
 can apply them at the thesis' times: *before* the hardware command (kept even if
 the command fails), *after success*, and *after failure*.
 
+A skill class is ``Skill[ArgsModel, ResultModel]`` (``None`` for no result): its
+``Args`` and ``Result`` come from those parameters, and its phases receive the
+arguments already typed, so no skill checks their types itself.
+
 Subclasses register themselves by their ``name`` class attribute; classes
 without a ``name`` of their own (abstract bases) are skipped, and a name used by
 two different classes is refused.
@@ -19,7 +23,7 @@ import logging
 import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, Generic, TypeVar, get_args, get_origin
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict
@@ -33,11 +37,20 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
+A = TypeVar("A", bound=BaseModel)
+"""A skill's arguments (a pydantic model)."""
+R = TypeVar("R", bound=BaseModel | None)
+"""A skill's result (a pydantic model, or None)."""
 
-class NoArgs(BaseModel):
-    """Arguments of a skill that takes none."""
+
+class SkillArgs(BaseModel):
+    """Base of a skill's arguments: unknown keys refused, values frozen."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class NoArgs(SkillArgs):
+    """Arguments of a skill that takes none."""
 
 
 @dataclass
@@ -111,6 +124,14 @@ class SkillContext:
     def camera(self) -> Camera:
         return self._need("camera")
 
+    def need_world(self) -> WorldModel:
+        """The world model, or SkillError naming the step that needs it."""
+        if self.world is None:
+            from planexec.errors import SkillError
+
+            raise SkillError(f"the skill at {self.step!r} needs the world model")
+        return self.world
+
     def _need(self, part: str) -> Any:
         value = getattr(self.hardware, part)
         if value is None:
@@ -124,8 +145,19 @@ class SkillContext:
         self.recorder(kind, **data)
 
 
-class Skill:
-    """Base of every skill. Subclasses set ``name`` and ``Args`` and override phases.
+def _parameters(cls: type) -> tuple[Any, Any] | None:
+    """The (Args, Result) a class gives ``Skill[...]`` among its bases, if it does."""
+    for base in getattr(cls, "__orig_bases__", ()):
+        if get_origin(base) is Skill:
+            args, result = get_args(base)
+            return args, (None if result is type(None) else result)
+    return None
+
+
+class Skill(Generic[A, R]):
+    """Base of every skill: ``class NAME(Skill[NameArgs, NameResult])`` sets ``name``
+    and overrides phases (``Args`` and ``Result`` follow from the parameters; a plain
+    ``Skill`` subclass may set them itself).
 
     The executor calls, per step: the guard rules (``guards`` plus the step's),
     ``before`` inside one world transaction, ``command``, then ``after_success``
@@ -149,6 +181,15 @@ class Skill:
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
+        params = _parameters(cls)
+        if params is not None:
+            for attr, given in zip(("Args", "Result"), params, strict=True):
+                if isinstance(given, TypeVar):
+                    continue
+                if attr in cls.__dict__ and cls.__dict__[attr] is not given:
+                    raise TypeError(f"{cls.__qualname__}.{attr} is not the {given!r} of "
+                                    "its Skill[...] parameters")
+                setattr(cls, attr, given)
         if "name" in cls.__dict__:
             registry.register(cls)
 
@@ -160,7 +201,7 @@ class Skill:
 
     # -- the phases (defaults do nothing) -------------------------------------------
 
-    def guard_subject(self, args: BaseModel, ctx: SkillContext) -> GuardSubject:
+    def guard_subject(self, args: A, ctx: SkillContext) -> GuardSubject:
         """What the guard rules look at: by default the ``object``/``target`` args."""
         from planexec.world import GuardSubject
 
@@ -168,18 +209,18 @@ class Skill:
                             target=getattr(args, "target", None),
                             position=getattr(args, "position", None))
 
-    def before(self, args: BaseModel, world: WorldModel, ctx: SkillContext) -> None:
+    def before(self, args: A, world: WorldModel, ctx: SkillContext) -> None:
         """World-model updates made before the hardware command (kept on failure)."""
 
-    def command(self, args: BaseModel, ctx: SkillContext) -> BaseModel | None:
-        """The hardware command; returns a ``Result`` or raises a RobotFailure."""
+    def command(self, args: A, ctx: SkillContext) -> R | None:
+        """The hardware command; returns a ``Result`` or raises a RobotFailure (the
+        executor checks that a skill with a ``Result`` returned one)."""
         return None
 
-    def after_success(self, args: BaseModel, result: BaseModel | None,
-                      world: WorldModel, ctx: SkillContext) -> None:
-        """World-model updates once the command succeeded."""
+    def after_success(self, args: A, result: R, world: WorldModel, ctx: SkillContext) -> None:
+        """World-model updates once the command succeeded (``result``: the command's)."""
 
-    def after_failure(self, args: BaseModel, failure: RobotFailure,
+    def after_failure(self, args: A, failure: RobotFailure,
                       world: WorldModel, ctx: SkillContext) -> None:
         """World-model updates once the command failed (before the handler decides)."""
 

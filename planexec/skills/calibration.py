@@ -161,19 +161,19 @@ def _positions(ctx: SkillContext, count: int, height: float, clearance: float,
 
 
 class PanTiltArgs(_Args):
-    positions: int = Field(POSITIONS, ge=MIN_FOUND, le=40)
-    """Arm positions of the run (13 in the thesis, 6.3.1)."""
-    height: Length = HAND_HEIGHT
-    """Height of the hand's reference point over the table (raised if the fingertips
-    would pass less than 0.75 in over a known object)."""
-    solver: Literal["exact", "approximate"] = "exact"
-    """A.4's approximate pan/tilt solution, or Newton's method with SWING."""
-    search: int = Field(CALIBRATION_SEARCH, ge=0, le=8)
-    """Spiral search space of the corner-finder (the table is empty: search wide)."""
-    adapt: bool = True
-    """Instant adaptation (4.4 c): add the last error to the next prediction."""
-    clearance: Length = CLEARANCE
-    """Skip positions this close to a known object."""
+    positions: int = Field(POSITIONS, ge=MIN_FOUND, le=40, description=(
+        "Arm positions of the run (13 in the thesis, 6.3.1)."))
+    height: Length = Field(HAND_HEIGHT, description=(
+        "Height of the hand's reference point over the table (raised if the fingertips would "
+        "pass less than 0.75 in over a known object) (a length, e.g. \"1.5 in\")."))
+    solver: Literal["exact", "approximate"] = Field("exact", description=(
+        "A.4's approximate pan/tilt solution, or Newton's method with SWING."))
+    search: int = Field(CALIBRATION_SEARCH, ge=0, le=8, description=(
+        "Spiral search space of the corner-finder (the table is empty: search wide)."))
+    adapt: bool = Field(True, description=(
+        "Instant adaptation (4.4 c): add the last error to the next prediction."))
+    clearance: Length = Field(CLEARANCE, description=(
+        "Skip positions this close to a known object (a length, e.g. \"1.5 in\")."))
 
 
 class PanTiltResult(_Result):
@@ -198,7 +198,7 @@ class PanTiltResult(_Result):
     """The c.t.c. (WM6) restated for the new model after success."""
 
 
-class CALIBRATE_PAN_TILT(Skill):
+class CALIBRATE_PAN_TILT(Skill[PanTiltArgs, PanTiltResult]):
     """Pan/tilt calibration updating from the hand-mark (4.4): refits the pot constants.
 
     Replaces the run's camera model; WM2/WM3 := the measured corrections (stored ones
@@ -212,8 +212,6 @@ class CALIBRATE_PAN_TILT(Skill):
     """
 
     name = "CALIBRATE_PAN_TILT"
-    Args = PanTiltArgs
-    Result = PanTiltResult
     failure_codes = (GuardViolation, FeatureNotFound, HardwareFault)
 
     def command(self, args: PanTiltArgs, ctx: SkillContext) -> PanTiltResult:
@@ -248,9 +246,8 @@ class CALIBRATE_PAN_TILT(Skill):
                  "" if accepted else " (model kept)")
         return result
 
-    def after_success(self, args: PanTiltArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: PanTiltArgs, result: PanTiltResult, world: WorldModel,
                       ctx: SkillContext) -> None:
-        assert isinstance(result, PanTiltResult)
         for c in result.corrections:
             world.set_square_correction(c.square[0], c.square[1], c.dx, c.dy)
         for o in result.objects:
@@ -265,16 +262,22 @@ class CALIBRATE_PAN_TILT(Skill):
 
 
 class FocusArgs(_Args):
-    positions: int = Field(8, ge=2, le=40)
-    """Arm positions (8 ranges in the thesis, 6.3.2)."""
-    height: Length = HAND_HEIGHT
-    fit: Literal["line", "offset"] = "line"
-    """``line``: FOCLEN0 and FOCLEN; ``offset``: FOCLEN0 only, keeping the believed
-    slope (the thesis' way for short lenses, 4.5)."""
-    interval: Length = FOCUS_INTERVAL
-    """AUTOFOC's initial range interval."""
-    search: int = Field(CALIBRATION_SEARCH, ge=0, le=8)
-    clearance: Length = CLEARANCE
+    positions: int = Field(8, ge=2, le=40, description=(
+        "Arm positions (8 ranges in the thesis, 6.3.2)."))
+    height: Length = Field(HAND_HEIGHT, description=(
+        "Height of the hand-mark above the table while the focus is measured (a length, e.g. "
+        "\"1.5 in\")."))
+    fit: Literal["line", "offset"] = Field("line", description=(
+        "Line: FOCLEN0 and FOCLEN; offset: FOCLEN0 only, keeping the believed slope (the "
+        "thesis' way for short lenses, 4.5)."))
+    interval: Length = Field(FOCUS_INTERVAL, description=(
+        "AUTOFOC's initial range interval (a length, e.g. \"1.5 in\")."))
+    search: int = Field(CALIBRATION_SEARCH, ge=0, le=8, description=(
+        "Spiral search space of the corner-finder around each predicted hand-mark corner "
+        "(windows)."))
+    clearance: Length = Field(CLEARANCE, description=(
+        "Calibration positions closer than this to a known object are skipped (a length, e.g. "
+        "\"1.5 in\")."))
 
 
 class FocusResult(_Result):
@@ -289,7 +292,7 @@ class FocusResult(_Result):
     """Mean change of the range in focus (old vs new model) over 16-40 in, m."""
 
 
-class CALIBRATE_FOCUS(Skill):
+class CALIBRATE_FOCUS(Skill[FocusArgs, FocusResult]):
     """Focus calibration updating (4.5): refits the focus pot constants by auto-focus.
 
     Auto-focuses on the hand-mark corner at varied ranges and fits the focus pot
@@ -299,8 +302,6 @@ class CALIBRATE_FOCUS(Skill):
     """
 
     name = "CALIBRATE_FOCUS"
-    Args = FocusArgs
-    Result = FocusResult
     failure_codes = (GuardViolation, FocusFailed, HardwareFault)
 
     def command(self, args: FocusArgs, ctx: SkillContext) -> FocusResult:
@@ -325,10 +326,10 @@ class CALIBRATE_FOCUS(Skill):
 
 
 class AutofocusArgs(_Args):
-    interval: Length = FOCUS_INTERVAL
-    """RANGINVAL: the initial range interval."""
-    ncut: float = -AUTO_CUT_FRACTION
-    """NCUT: > 0 is CUT itself, <= 0 an automatic CUT (a fraction of the largest G)."""
+    interval: Length = Field(FOCUS_INTERVAL, description=(
+        "RANGINVAL: the initial range interval (a length, e.g. \"1.5 in\")."))
+    ncut: float = Field(-AUTO_CUT_FRACTION, description=(
+        "NCUT: > 0 is CUT itself, <= 0 an automatic CUT (a fraction of the largest G)."))
 
 
 class AutofocusResult(_Result):
@@ -340,7 +341,7 @@ class AutofocusResult(_Result):
     """MEASURE passes made."""
 
 
-class AUTOFOCUS(Skill):
+class AUTOFOCUS(Skill[AutofocusArgs, AutofocusResult]):
     """AUTOFOC (appendix B) on the hand-mark corner facing the camera: leaves it focused.
 
     The corner is found with the corner-finder first (4.5 b); focusing goes through the
@@ -350,8 +351,6 @@ class AUTOFOCUS(Skill):
     """
 
     name = "AUTOFOCUS"
-    Args = AutofocusArgs
-    Result = AutofocusResult
     failure_codes = (FocusFailed, FeatureNotFound, CameraFault, IllegalCommand)
 
     def command(self, args: AutofocusArgs, ctx: SkillContext) -> AutofocusResult:

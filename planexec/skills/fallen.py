@@ -20,24 +20,24 @@ from planexec.perception.corner.types import Feature
 from planexec.perception.edges import CubePlacement, predict_cube_edges
 from planexec.perception.predict import HeadModel
 from planexec.skills.base import SkillContext
-from planexec.skills.cube_vision import (
+from planexec.skills.locate import (
     BOTTOM_TRY,
     MAX_OFF_PX,
     RELOCATE_OFF_PX,
     RELOCATE_SEARCH,
-    STACK_TRIES,
     CubeFound,
     Level,
     Vertex,
-    _record_feature,
-    _side_angles,
     believed_cube,
     centre_from_corner,
+    record_feature,
     seek_vertex,
+    side_angles,
     side_yaw,
     to_table_frame,
     vertex_prediction,
 )
+from planexec.skills.placement import STACK_TRIES
 from planexec.skills.services import services
 from planexec.units import INCH
 from planexec.world import TABLE, WorldModel
@@ -112,7 +112,7 @@ def _stands(ctx: SkillContext, view: HeadModel, seen: CubePlacement, level: Leve
                                apart=OTHER_VERTEX_PX, search=RELOCATE_SEARCH,
                                max_off=CONFIRM_OFF_PX)
         reads += n
-        _record_feature(ctx, f"top {second[1]} corner of the fallen cube", view,
+        record_feature(ctx, f"top {second[1]} corner of the fallen cube", view,
                         predicted.vertex, None if found is None else found.vertex, n)
         if found is not None:
             return True, reads, (second[1], found)  # type: ignore[return-value]
@@ -153,7 +153,7 @@ def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
                                      search=RELOCATE_SEARCH, max_off=RELOCATE_OFF_PX,
                                      exclude=others, apart=OTHER_VERTEX_PX)
             reads += n
-            _record_feature(ctx, f"{level} {which} corner of {name}", view,
+            record_feature(ctx, f"{level} {which} corner of {name}", view,
                             predicted.vertex, None if feature is None else feature.vertex, n)
             if feature is None:
                 continue
@@ -218,5 +218,5 @@ def dropped_guesses(world: WorldModel, name: str, last: CubePlacement,
 def sides_square(view: HeadModel, feature: Feature, height: float) -> bool:
     """Whether a found bottom corner's sides make a right angle on the plane z =
     ``height`` (within :data:`SQUARE_SIDES`): a cube standing on that plane."""
-    a, b = _side_angles(view, feature, height)
+    a, b = side_angles(view, feature, height)
     return abs(abs(math.remainder(a - b, math.pi)) - math.pi / 2) <= SQUARE_SIDES

@@ -11,7 +11,7 @@ import logging
 from dataclasses import dataclass
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field
 
 from planexec.errors import (
     CameraFault,
@@ -70,19 +70,19 @@ class HandSighting:
 
 
 class CenterArgs(_Model):
-    on: str = "hand"
-    """``hand`` (its hand-mark facing the camera), ``point``, or an object's name."""
-    point: tuple[Length, Length, Length] | None = None
-    """The t.c.s. point to centre on when ``on`` is ``point``."""
+    on: str = Field("hand", description=(
+        "Hand (its hand-mark facing the camera), point, or an object's name."))
+    point: tuple[Length, Length, Length] | None = Field(None, description=(
+        "The t.c.s. point to centre on when on is point (two lengths, e.g. [\"0.1 in\", \"0.1 "
+        "in\"])."))
 
 
-class CENTER_CAMERA(Skill):
+class CENTER_CAMERA(Skill[CenterArgs, None]):
     """CAM_CENTER (A.1) on the hand-mark, a table point or an object (its best known
     position: fresh c.t.c., else h.t.c.). Idempotent. In YAML quote the key
     (``{"on": A}``): a bare ``on`` is YAML 1.1 for true."""
 
     name = "CENTER_CAMERA"
-    Args = CenterArgs
     failure_codes = (IllegalCommand, CameraFault)
 
     def guard_subject(self, args: CenterArgs, ctx: SkillContext) -> GuardSubject:
@@ -112,8 +112,8 @@ class CENTER_CAMERA(Skill):
 
 
 class FindHandArgs(_Model):
-    finger: int | None = None
-    """The finger whose hand-mark to find; default the one facing the camera."""
+    finger: int | None = Field(None, description=(
+        "The finger whose hand-mark to find; default the one facing the camera."))
 
 
 class FindHandResult(_Model):
@@ -128,7 +128,7 @@ class FindHandResult(_Model):
     windows_read: int
 
 
-class FIND_HAND(Skill):
+class FIND_HAND(Skill[FindHandArgs, FindHandResult]):
     """5.1.7 FIND_HAND: centre the camera on the hand-mark; predict both lower corners
     with the arm and camera models, corrected by the square's WM2 if WM3; seek the
     right corner first and the left corrected by the right's error (left first if the
@@ -138,8 +138,6 @@ class FIND_HAND(Skill):
     full search is tried before giving up. Fails ``perception.not_found``. Idempotent."""
 
     name = "FIND_HAND"
-    Args = FindHandArgs
-    Result = FindHandResult
     failure_codes = (FeatureNotFound, WindowReadError, CameraFault, IllegalCommand)
 
     def guard_subject(self, args: FindHandArgs, ctx: SkillContext) -> GuardSubject:
@@ -179,9 +177,8 @@ class FIND_HAND(Skill):
         return FindHandResult(dx=dx, dy=dy, i=i, j=j, corrected=corr is not None,
                               windows_read=reads + found.windows_read)
 
-    def after_success(self, args: FindHandArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: FindHandArgs, result: FindHandResult, world: WorldModel,
                       ctx: SkillContext) -> None:
-        assert isinstance(result, FindHandResult)
         world.set_square_correction(result.i, result.j, result.dx, result.dy)
 
 
@@ -189,8 +186,8 @@ class FIND_HAND(Skill):
 
 
 class HandOffsetArgs(_Model):
-    object: str
-    """The cube the hand is over (its c.t.c., WM6, is the reference)."""
+    object: str = Field(description=(
+        "The cube the hand is over (its c.t.c., WM6, is the reference)."))
 
 
 class HandOffsetResult(_Model):
@@ -200,7 +197,7 @@ class HandOffsetResult(_Model):
     max_abs: float
 
 
-class HAND_OFFSET(Skill):
+class HAND_OFFSET(Skill[HandOffsetArgs, HandOffsetResult]):
     """Where the hand, high over a cube, is relative to the cube's c.t.c. (5.1.5 b: the
     hand-mark found over the object before grasping), so the fingers can be centred
     before they come down and do not press on the cube from above (6.4, fig. 38 a).
@@ -211,8 +208,6 @@ class HAND_OFFSET(Skill):
     Needs FIND_HAND at the current hand pose. Idempotent."""
 
     name = "HAND_OFFSET"
-    Args = HandOffsetArgs
-    Result = HandOffsetResult
     failure_codes = (PerceptionFailure,)
 
     def command(self, args: HandOffsetArgs, ctx: SkillContext) -> HandOffsetResult:
@@ -252,8 +247,7 @@ def _known_ctc(skill: str, world: WorldModel, name: str) -> ObjectState:
 
 
 class GraspErrorArgs(_Model):
-    object: str
-    """The cube being grasped (its c.t.c., WM6, is the reference)."""
+    object: str = Field(description="The cube being grasped (its c.t.c., WM6, is the reference).")
 
 
 class GraspErrorResult(_Model):
@@ -269,7 +263,7 @@ class GraspErrorResult(_Model):
     """The error along h.c.s. x (closing axis) and y (the hand-mark's horizontal edge)."""
 
 
-class GRASP_ERROR(Skill):
+class GRASP_ERROR(Skill[GraspErrorArgs, GraspErrorResult]):
     """5.2 c-e: the plane of the camera-side hand-mark from the touched face (fingers
     parallel to it), the touch-sensor opening and the finger thickness; the rays of the
     two lower corners FIND_HAND found, cut with that plane; their heights and distance
@@ -278,8 +272,6 @@ class GRASP_ERROR(Skill):
     Needs CLOSE_TOUCH and FIND_HAND at the current hand pose first. Idempotent."""
 
     name = "GRASP_ERROR"
-    Args = GraspErrorArgs
-    Result = GraspErrorResult
     failure_codes = (PerceptionFailure,)
 
     def command(self, args: GraspErrorArgs, ctx: SkillContext) -> GraspErrorResult:

@@ -118,11 +118,12 @@ def _clear_supporter(world: WorldModel, name: str) -> None:
 
 
 class UngraspArgs(_Args):
-    opening: Length = Field(FULL_OPENING, gt=0)
-    """Distance between the touch-sensor tips to open to (at most 2.4 in)."""
+    opening: Length = Field(FULL_OPENING, gt=0, description=(
+        "Distance between the touch-sensor tips to open to (at most 2.4 in) (a length, e.g. "
+        "\"1.5 in\")."))
 
 
-class UNGRASP(Skill):
+class UNGRASP(Skill[UngraspArgs, None]):
     """Open the hand (5.1.7 UNGRASP). Rule II first: an unstable cube is never released.
     Before: WM12 of the held cube := not firmly gripped. After success: WM8 := its h.t.c.
     (the arm model's hand pose minus the grasp offset and WM4: the cube's centre) if the
@@ -130,7 +131,6 @@ class UNGRASP(Skill):
     (the cube may still be held). Idempotent (opening to a distance twice is harmless)."""
 
     name = "UNGRASP"
-    Args = UngraspArgs
     guards = ("II",)
     failure_codes = (HardwareFault,)
 
@@ -155,7 +155,7 @@ class UNGRASP(Skill):
                                  opening=args.opening)
         ctx.hand.open_to(args.opening)
 
-    def after_success(self, args: UngraspArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: UngraspArgs, result: None, world: WorldModel,
                       ctx: SkillContext) -> None:
         held = world.held
         if held is None:
@@ -182,8 +182,8 @@ class UNGRASP(Skill):
 
 
 class LiftArgs(_Args):
-    height: Length = Field(0.5 * INCH, gt=0)
-    """How far to lift above the support (5.1.7: about 0.5 in)."""
+    height: Length = Field(0.5 * INCH, gt=0, description=(
+        "How far to lift above the support (5.1.7: about 0.5 in) (a length, e.g. \"1.5 in\")."))
 
 
 GRIP_OPENING_CHANGE = 0.3e-3
@@ -219,7 +219,7 @@ def check_grip(ctx: SkillContext, held: str, before: tuple[float, tuple[bool, bo
                       opening=opening, touch=list(touch))
 
 
-class LIFT(Skill):
+class LIFT(Skill[LiftArgs, None]):
     """Lift straight up (5.1.7 LIFT). Before: the held cube is unsupported (WM10),
     unstable (WM11) and its c.t.c. stale (WM7). After success: WM9 of the former support
     cleared. Not idempotent (a second lift goes higher), but it resumes after an arm
@@ -230,7 +230,6 @@ class LIFT(Skill):
     next PUTDOWN."""
 
     name = "LIFT"
-    Args = LiftArgs
     idempotent = False
     resumes_after = (ArmStopped,)
     failure_codes = (ArmStopped, GripSlipped, IllegalCommand)
@@ -263,7 +262,7 @@ class LIFT(Skill):
         if held is not None and grip is not None:
             check_grip(ctx, held, grip, "arm.lift")
 
-    def after_success(self, args: LiftArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: LiftArgs, result: None, world: WorldModel,
                       ctx: SkillContext) -> None:
         self._target.pop(ctx.step, None)
         held = _cube_moves_with_hand(world)
@@ -281,15 +280,15 @@ class LIFT(Skill):
 
 
 class PutdownArgs(_Args):
-    onto: str = TABLE
-    """The support: ``table`` or the name of the cube placed upon."""
-    force: Force = Field(PUTDOWN_FORCE, gt=0)
-    """Opposing force (N) that stops the downward move."""
-    max_travel: Length = Field(1.0 * INCH, gt=0)
-    """The longest way down before the move gives up."""
-    hole_depth: Length = Field(0.0, ge=0)
-    """The support has a hole this deep that the cube may go into (inserting): a stop up
-    to that much lower than the last one is the cube going in, not a cube lost."""
+    onto: str = Field(TABLE, description="The support: table or the name of the cube placed upon.")
+    force: Force = Field(PUTDOWN_FORCE, gt=0, description=(
+        "Opposing force (N) that stops the downward move."))
+    max_travel: Length = Field(1.0 * INCH, gt=0, description=(
+        "The longest way down before the move gives up (a length, e.g. \"1.5 in\")."))
+    hole_depth: Length = Field(0.0, ge=0, description=(
+        "The support has a hole this deep that the cube may go into (inserting): a stop up to "
+        "that much lower than the last one is the cube going in, not a cube lost (a length, "
+        "e.g. \"1.5 in\")."))
 
 
 PUTDOWN_TOO_LOW = 0.25 * INCH
@@ -301,7 +300,7 @@ lower than the down before; with a cube that slipped down between the fingers du
 the LIFT before, 0.41-0.50 in lower."""
 
 
-class PUTDOWN(Skill):
+class PUTDOWN(Skill[PutdownArgs, None]):
     """Place the held cube on its support by force feedback (5.1.7 PUTDOWN). Before:
     WM9 of the cube placed upon := the held cube. After success: WM10 := the support,
     WM11 := stable if the support is the table (on a cube, stability needs the visual
@@ -313,7 +312,6 @@ class PUTDOWN(Skill):
     Idempotent (a second force-stopped descent stops at once)."""
 
     name = "PUTDOWN"
-    Args = PutdownArgs
     failure_codes = (ArmStopped, GripFailed, GripSlipped, IllegalCommand)
 
     def guard_subject(self, args: PutdownArgs, ctx: SkillContext) -> GuardSubject:
@@ -349,7 +347,7 @@ class PUTDOWN(Skill):
                               below=low)
         seated[held] = (args.onto, res.pose.z)
 
-    def after_success(self, args: PutdownArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: PutdownArgs, result: None, world: WorldModel,
                       ctx: SkillContext) -> None:
         held = world.held
         if held is not None:
@@ -366,32 +364,36 @@ class PUTDOWN(Skill):
 
 
 class MovetoArgs(_Args):
-    object: str | None = None
-    """Move over this object (its WM8 h.t.c. if known, else its WM6 c.t.c., 5.1.5 a)."""
-    x: Length | None = None
-    y: Length | None = None
-    """...or to this table point."""
-    z: Length | None = None
-    """Height of the reference point; default: the grasp height over ``object``
-    (half way above its centre, 5.2), else the current height."""
-    above: Length = 0.0
-    """Extra height above that (FIND_HAND over a cube looks from high enough, 5.1.5 b)."""
-    yaw: Angle | None = None
-    """Hand yaw; default: fingers parallel to the object's MVVF (5.2 a), else unchanged."""
-    here: bool = False
-    """With ``object``: stay over the hand's current point (centred by vision) and only
-    go to the grasp height over the object (+ ``above``): a vertical, absolute move."""
-    face_camera: bool = False
-    """Over a table point: turn finger 2's hand-mark straight to the camera (fig. 28 a)."""
+    object: str | None = Field(None, description=(
+        "Move over this object (its WM8 h.t.c. if known, else its WM6 c.t.c., 5.1.5 a)."))
+    x: Length | None = Field(None, description=(
+        "Table x of the hand reference point's target (omitted: stay at the current x) (a "
+        "length, e.g. \"1.5 in\")."))
+    y: Length | None = Field(None, description=(
+        "Table y of the hand reference point's target (omitted: stay at the current y) (a "
+        "length, e.g. \"1.5 in\")."))
+    z: Length | None = Field(None, description=(
+        "Height of the reference point; default: the grasp height over object (half way above "
+        "its centre, 5.2), else the current height (a length, e.g. \"1.5 in\")."))
+    above: Length = Field(0.0, description=(
+        "Extra height above that (FIND_HAND over a cube looks from high enough, 5.1.5 b) (a "
+        "length, e.g. \"1.5 in\")."))
+    yaw: Angle | None = Field(None, description=(
+        "Hand yaw; default: fingers parallel to the object's MVVF (5.2 a), else unchanged (an "
+        "angle, e.g. \"5 deg\")."))
+    here: bool = Field(False, description=(
+        "With object: stay over the hand's current point (centred by vision) and only go to the "
+        "grasp height over the object (+ above): a vertical, absolute move."))
+    face_camera: bool = Field(False, description=(
+        "Over a table point: turn finger 2's hand-mark straight to the camera (fig. 28 a)."))
 
 
-class MOVETO(Skill):
+class MOVETO(Skill[MovetoArgs, None]):
     """A planned move (5.1.7 MOVETO), vertical at both ends. Before: the cube in the hand
     (WM1 and firmly held) := unstable, c.t.c. unknown, unsupported. After success: WM9
     of the cube that supported it cleared. Idempotent (an absolute target)."""
 
     name = "MOVETO"
-    Args = MovetoArgs
     failure_codes = (ArmStopped, ArmBlocked, GripSlipped, IllegalCommand)
 
     def target(self, args: MovetoArgs, ctx: SkillContext) -> HandPose:
@@ -454,7 +456,7 @@ class MOVETO(Skill):
         ctx.record("moveto", x=pose.x, y=pose.y, z=pose.z, yaw=pose.yaw, clear_height=clear)
         ctx.arm.move_to(pose, clear_height=clear)
 
-    def after_success(self, args: MovetoArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: MovetoArgs, result: None, world: WorldModel,
                       ctx: SkillContext) -> None:
         held = _cube_moves_with_hand(world)
         if held is not None:
@@ -469,8 +471,9 @@ class MOVETO(Skill):
 
 
 class CloseTouchArgs(_Args):
-    speed: Length = Field(TOUCH_SPEED, gt=0)
-    """Closing speed: this much opening per second (5.2 b: about 1 in/s)."""
+    speed: Length = Field(TOUCH_SPEED, gt=0, description=(
+        "Closing speed, as opening per second (5.2 b: about 1 in/s; a length per second, e.g. "
+        "\"1 in\")."))
 
 
 class TouchResultModel(BaseModel):
@@ -488,7 +491,7 @@ TOUCH_AT_ONCE = 0.05 * INCH
 opened to its full width stands well clear of the cube it is centred over (5.2 a)."""
 
 
-class CLOSE_TOUCH(Skill):
+class CLOSE_TOUCH(Skill[CloseTouchArgs, TouchResultModel]):
     """5.2 b: close slowly with the touch sensors enabled until a finger touches the
     cube's face (lightly: the cube does not move). Fails ``hardware.touch`` if the hand
     closed without a touch (nothing between the fingers), ``hardware.touch.stuck`` if a
@@ -496,8 +499,6 @@ class CLOSE_TOUCH(Skill):
     so the policy waits and closes again). Idempotent."""
 
     name = "CLOSE_TOUCH"
-    Args = CloseTouchArgs
-    Result = TouchResultModel
     failure_codes = (TouchTripped, IllegalCommand)
 
     def command(self, args: CloseTouchArgs, ctx: SkillContext) -> TouchResultModel:
@@ -522,13 +523,11 @@ class CLOSE_TOUCH(Skill):
 
 
 class GripArgs(_Args):
-    object: str
-    """The cube gripped."""
-    force: Force = Field(GRIP_FORCE, gt=0)
-    """Opposing force (N) that makes a firm grip."""
+    object: str = Field(description="The cube gripped.")
+    force: Force = Field(GRIP_FORCE, gt=0, description="Opposing force (N) that makes a firm grip.")
 
 
-class GRIP(Skill):
+class GRIP(Skill[GripArgs, None]):
     """5.2 f: WM1 := the cube before the close-hand command (kept if the grip fails: it
     may have moved the cube); after success WM12 := firmly gripped and WM4 := the
     remaining errors along the hand-mark's edges (from the last GRASP_ERROR). Rules I
@@ -538,7 +537,6 @@ class GRIP(Skill):
     (nothing gripped). Idempotent (closing to force again holds)."""
 
     name = "GRIP"
-    Args = GripArgs
     guards = ("I", "IV")  # 5.1.6: c.t.c. known; a cube supporting another is not grasped
     failure_codes = (GripFailed, IllegalCommand)
 
@@ -560,7 +558,7 @@ class GRIP(Skill):
                              object=args.object, opening=res.opening,
                              force_reached=res.force_reached)
 
-    def after_success(self, args: GripArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: GripArgs, result: None, world: WorldModel,
                       ctx: SkillContext) -> None:
         world.set_firmly_held(args.object, True)
         services(ctx).seated.pop(args.object, None)  # a new grip: PUTDOWN's height anew
@@ -575,19 +573,21 @@ class GRIP(Skill):
 
 
 class CorrectArgs(_Args):
-    dx: Length = 0.0
-    dy: Length = 0.0
-    dz: Length = 0.0
-    """The correcting move in t.c.s. (the negated measured error)."""
+    dx: Length = Field(0.0, description=(
+        "Move of the hand along the table x axis (a length, e.g. \"1.5 in\")."))
+    dy: Length = Field(0.0, description=(
+        "Move of the hand along the table y axis (a length, e.g. \"1.5 in\")."))
+    dz: Length = Field(0.0, description=(
+        "The correcting move in t.c.s. (the negated measured error) (a length, e.g. \"1.5 "
+        "in\")."))
 
 
-class CORRECT(Skill):
+class CORRECT(Skill[CorrectArgs, None]):
     """The correcting move of a feedback loop (5.2 e, 2.1.4 "wait" segment): an
     incremental move, NOT idempotent (repeating it moves the hand again), so a failed
     CORRECT is never blindly retried: the loop measures again."""
 
     name = "CORRECT"
-    Args = CorrectArgs
     idempotent = False
     failure_codes = (ArmStopped, ArmBlocked, IllegalCommand)
 

@@ -24,7 +24,7 @@ from planexec.errors import (
 from planexec.geometry.frames import HandPose
 from planexec.hw.clock import SimClock
 from planexec.hw.protocols import GripResult, MoveResult, TouchResult
-from planexec.skills.base import Hardware, Skill, SkillContext
+from planexec.skills.base import Hardware, NoArgs, Skill, SkillContext
 from planexec.units import INCH, Length
 from planexec.world import GuardSubject, InHand, WorldModel
 
@@ -127,7 +127,7 @@ def fake_hardware() -> Hardware:
 # ------------------------------------------------------------------------- skills
 
 
-class NOOP(Skill):
+class NOOP(Skill[NoArgs, None]):
     """Does nothing (benchmarks, plan skeletons)."""
 
     name = "NOOP"
@@ -135,19 +135,18 @@ class NOOP(Skill):
 
 
 class FailArgs(_Args):
-    code: str = "hardware.arm_stopped"
-    """The failure code to raise (``skill_error`` raises a plain Python error instead)."""
-    times: int | None = Field(1, ge=0)
-    """Fail on the first ``times`` calls of this step in a run (None: always)."""
-    message: str = ""
+    code: str = Field("hardware.arm_stopped", description=(
+        "The failure code to raise (skill_error raises a plain Python error instead)."))
+    times: int | None = Field(1, ge=0, description=(
+        "Fail on the first times calls of this step in a run (None: always)."))
+    message: str = Field("", description="The message of the failure raised.")
 
 
-class FAIL(Skill):
+class FAIL(Skill[FailArgs, None]):
     """Raises the failure ``code`` the first ``times`` calls of a step, then succeeds."""
 
     name = "FAIL"
     testing = True
-    Args = FailArgs
     failure_codes = (RobotFailure,)
 
     def __init__(self) -> None:
@@ -164,18 +163,19 @@ class FAIL(Skill):
 
 
 class MoveArgs(_Args):
-    dx: Length = 0.0
-    dy: Length = 0.0
-    fail: str | None = None
-    """A failure code to raise after the move started (it may have moved)."""
+    dx: Length = Field(0.0, description=(
+        "Move of the hand along the table x axis (a length, e.g. \"1.5 in\")."))
+    dy: Length = Field(0.0, description=(
+        "Move of the hand along the table y axis (a length, e.g. \"1.5 in\")."))
+    fail: str | None = Field(None, description=(
+        "A failure code to raise after the move started (it may have moved)."))
 
 
-class MOVE_INCREMENTAL_TEST(Skill):
+class MOVE_INCREMENTAL_TEST(Skill[MoveArgs, None]):
     """A small correcting move (2.1.4): not idempotent, so never blindly retried."""
 
     name = "MOVE_INCREMENTAL_TEST"
     testing = True
-    Args = MoveArgs
     idempotent = False
     failure_codes = (ArmStopped,)
 
@@ -186,17 +186,16 @@ class MOVE_INCREMENTAL_TEST(Skill):
 
 
 class MoveToArgs(_Args):
-    x: Length = 0.0
-    y: Length = 0.0
-    z: Length = 0.1
+    x: Length = Field(0.0, description="Table x of the hand's target (a length, e.g. \"1.5 in\").")
+    y: Length = Field(0.0, description="Table y of the hand's target (a length, e.g. \"1.5 in\").")
+    z: Length = Field(0.1, description="Height of the hand's target (a length, e.g. \"1.5 in\").")
 
 
-class MOVETO_TEST(Skill):
+class MOVETO_TEST(Skill[MoveToArgs, None]):
     """MOVETO (5.1.7) with the thesis' updates, on the hardware doubles."""
 
     name = "MOVETO_TEST"
     testing = True
-    Args = MoveToArgs
     failure_codes = (ArmStopped,)
 
     def __init__(self) -> None:
@@ -213,7 +212,7 @@ class MOVETO_TEST(Skill):
     def command(self, args: MoveToArgs, ctx: SkillContext) -> None:
         ctx.arm.move_to(HandPose(args.x, args.y, args.z))
 
-    def after_success(self, args: MoveToArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: MoveToArgs, result: None, world: WorldModel,
                       ctx: SkillContext) -> None:
         former = self.former_support.pop(ctx.step, None)
         if former not in (None, "table") and world.has_object(former):
@@ -221,17 +220,16 @@ class MOVETO_TEST(Skill):
 
 
 class ObjectArgs(_Args):
-    object: str
-    fail: bool = False
-    """Make the command fail (the test double's fault injection)."""
+    object: str = Field(description="The cube grasped.")
+    fail: bool = Field(False, description=(
+        "Make the command fail (the test double's fault injection)."))
 
 
-class GRIP_TEST(Skill):
+class GRIP_TEST(Skill[ObjectArgs, None]):
     """The grip of GRASP (5.1.6): WM1 before the close-hand command, WM12 after success."""
 
     name = "GRIP_TEST"
     testing = True
-    Args = ObjectArgs
     failure_codes = (GripFailed,)
 
     def before(self, args: ObjectArgs, world: WorldModel, ctx: SkillContext) -> None:
@@ -242,23 +240,23 @@ class GRIP_TEST(Skill):
         if args.fail:
             raise GripFailed(f"no grip on {args.object}", object=args.object)
 
-    def after_success(self, args: ObjectArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: ObjectArgs, result: None, world: WorldModel,
                       ctx: SkillContext) -> None:
         world.set_firmly_held(args.object, True)
         world.set_in_hand(args.object, InHand())
 
 
 class ReleaseArgs(_Args):
-    opening: Length = 2.4 * INCH
-    fail: bool = False
+    opening: Length = Field(2.4 * INCH, description=(
+        "Finger opening after the release (a length, e.g. \"1.5 in\")."))
+    fail: bool = Field(False, description="Fail the release instead (to test recovery).")
 
 
-class RELEASE_TEST(Skill):
+class RELEASE_TEST(Skill[ReleaseArgs, None]):
     """UNGRASP (5.1.7): rule II first; WM12 cleared before opening, WM1 after success."""
 
     name = "RELEASE_TEST"
     testing = True
-    Args = ReleaseArgs
     guards = ("II",)
     failure_codes = (HardwareFault,)
 
@@ -275,7 +273,7 @@ class RELEASE_TEST(Skill):
         if args.fail:
             raise HardwareFault("the hand did not open")
 
-    def after_success(self, args: ReleaseArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: ReleaseArgs, result: None, world: WorldModel,
                       ctx: SkillContext) -> None:
         held = world.held
         if held is not None:
@@ -283,36 +281,34 @@ class RELEASE_TEST(Skill):
             world.clear_held()
 
 
-class LIFT_TEST(Skill):
+class LIFT_TEST(Skill[NoArgs, None]):
     """LIFT (5.1.7): the held cube becomes unsupported and unstable before the lift."""
 
     name = "LIFT_TEST"
     testing = True
     failure_codes = (ArmStopped,)
 
-    def before(self, args: BaseModel, world: WorldModel, ctx: SkillContext) -> None:
+    def before(self, args: NoArgs, world: WorldModel, ctx: SkillContext) -> None:
         held = world.held
         if held is not None:
             world.set_support(held, None)
             world.set_stable(held, False)
             world.mark_ctc_stale(held)
 
-    def command(self, args: BaseModel, ctx: SkillContext) -> None:
+    def command(self, args: NoArgs, ctx: SkillContext) -> None:
         ctx.arm.lift(0.5 * INCH)
 
 
 class PutdownArgs(_Args):
-    onto: str = "table"
-    """The support: ``table`` or the cube placed upon."""
+    onto: str = Field("table", description="The support: table or the cube placed upon.")
 
 
-class PUTDOWN_TEST(Skill):
+class PUTDOWN_TEST(Skill[PutdownArgs, None]):
     """PUTDOWN (5.1.7): WM9 of the cube placed upon before the move down; WM10 and,
     on the table, WM11 after it succeeded."""
 
     name = "PUTDOWN_TEST"
     testing = True
-    Args = PutdownArgs
     failure_codes = (ArmStopped,)
 
     def before(self, args: PutdownArgs, world: WorldModel, ctx: SkillContext) -> None:
@@ -322,7 +318,7 @@ class PUTDOWN_TEST(Skill):
     def command(self, args: PutdownArgs, ctx: SkillContext) -> None:
         ctx.arm.move_down_until_force(5.0, 1.0 * INCH)
 
-    def after_success(self, args: PutdownArgs, result: BaseModel | None, world: WorldModel,
+    def after_success(self, args: PutdownArgs, result: None, world: WorldModel,
                       ctx: SkillContext) -> None:
         held = world.held
         if held is not None:
@@ -338,18 +334,15 @@ class EmptyResult(BaseModel):
 
 
 class CheckArgs(_Args):
-    feature: bool = False
-    """Whether the (pretend) window holds a feature."""
+    feature: bool = Field(False, description="Whether the (pretend) window holds a feature.")
 
 
-class CHECK_EMPTY_TEST(Skill):
+class CHECK_EMPTY_TEST(Skill[CheckArgs, EmptyResult]):
     """Looks for any feature in a space; finding none raises FeatureNotFound, which a
     caller may route as the answer "empty" (thesis 7.2.5)."""
 
     name = "CHECK_EMPTY_TEST"
     testing = True
-    Args = CheckArgs
-    Result = EmptyResult
     failure_codes = (FeatureNotFound,)
 
     def command(self, args: CheckArgs, ctx: SkillContext) -> EmptyResult:
@@ -367,21 +360,20 @@ class ErrorResult(BaseModel):
 
 
 class MeasureArgs(_Args):
-    start: Length = 0.5 * INCH
-    """The error of the first measurement."""
-    factor: float = Field(0.3, ge=0.0)
-    """Each measurement's error is the previous one's times this (a converging loop)."""
-    noise: Length = 0.0
-    """Standard deviation of seeded noise added to each measurement."""
+    start: Length = Field(0.5 * INCH, description=(
+        "The error of the first measurement (a length, e.g. \"1.5 in\")."))
+    factor: float = Field(0.3, ge=0.0, description=(
+        "Each measurement's error is the previous one's times this (a converging loop)."))
+    noise: Length = Field(0.0, description=(
+        "Standard deviation of seeded noise added to each measurement (a length, e.g. \"1.5 "
+        "in\")."))
 
 
-class MEASURE_TEST(Skill):
+class MEASURE_TEST(Skill[MeasureArgs, ErrorResult]):
     """A feedback measurement whose error shrinks by ``factor`` each call (5.2 loops)."""
 
     name = "MEASURE_TEST"
     testing = True
-    Args = MeasureArgs
-    Result = ErrorResult
     failure_codes = (PerceptionFailure,)
 
     def __init__(self) -> None:

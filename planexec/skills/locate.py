@@ -1,0 +1,489 @@
+"""Locating cubes (thesis 5.4 b, 6.4): a cube's vertices predicted from the world model
+and sought with the corner-finder, turned into c.t.c. on their support plane.
+
+- LOCATE_TOP_EDGES (5.4 b): the two top edges of a cube standing free, located
+  as lines, intersected, and turned into the cube's c.t.c. with its known height
+  (their directions measure its yaw; through a colour filter in a bright light).
+- LOCATE_CUBE (6.4): a cube found again on its support (after a bump or a slip)
+  by its nearest bottom vertex, which stays in view when another cube sits on it; a
+  cube that fell out of the hand, wherever it can have fallen (planexec.skills.fallen).
+
+The helpers here (a vertex's prediction, the search for it, the table frame of a
+measurement at a height) serve the placement measurements and hand checks too.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from planexec.errors import (
+    FeatureNotFound,
+    SkillError,
+)
+from planexec.geometry.table import fold_yaw
+from planexec.perception.corner.types import Feature, FeatureQuery
+from planexec.perception.edges import (
+    CubeCornerFound,
+    CubePlacement,
+    Level,
+    locate_cube_corner,
+    predict_cube_edges,
+)
+from planexec.perception.handmark import WINDOW, default_finder, window_at
+from planexec.perception.predict import (
+    HeadModel,
+    PredictedCorner,
+    camera_position,
+    predict_corner,
+)
+from planexec.skills.base import Skill, SkillArgs, SkillContext
+from planexec.skills.run_state import HeightShift
+from planexec.skills.services import services
+from planexec.units import INCH, Angle
+from planexec.world import TABLE, ObjectState, Pose, WorldModel
+
+log = logging.getLogger(__name__)
+
+CORNER_TOLERANCE = 1 - math.cos(math.radians(20.0))
+"""TOLER for a cube's vertex: the form is predicted from the believed yaw."""
+CORNER_SEARCH = 1
+"""Spiral search space around the (corrected) predicted vertex."""
+CANDIDATES = 3
+"""Corners asked of the first window, so a neighbour's vertex can be set aside (5.4 e)."""
+MAX_OFF_PX = 8.0
+"""A vertex farther than this from the corrected prediction is not the held cube's: the
+hand-mark correction leaves only the grasp's remaining error (under 0.1 in, ~4 units)."""
+YAW_MEASURED = math.radians(3.0)
+"""LOCATE_TOP_EDGES takes the yaw its two found edges give (their directions as found)
+instead of the believed one when they differ by more than this: the free top edges are
+then the better measurement (the held cube's yaw is the hand's, never measured, so the
+check after the release must not share it). Measured (bench/tasks.py stack, seeds
+1000-1019, 44 top-edge locations): the found edges differ from the believed yaw by at
+most 1.6 degrees (median 0.35)."""
+BOTTOM_TRY: tuple[tuple[Level, Vertex], ...] = (("bottom", "near"),)
+"""The vertex LOCATE_CUBE seeks: the near bottom one, against its support."""
+MAX_HEIGHT_SHIFT = 0.05 * INCH
+"""A larger top-to-bottom shift over one cube is taken for a finder's mistake and ignored
+(measured: the helpful shifts were 0.03-0.05 in; one of 0.068 in turned a good stack into
+a claimed success 0.138 in off)."""
+RELOCATE_SEARCH = 2
+RELOCATE_OFF_PX = 3 * WINDOW
+"""LOCATE_CUBE looks wider: a bumped cube may have slid (6.4: about 0.15 in, more)."""
+SAME_VERTEX_PX = 2.0
+"""A found vertex this close to another cube's predicted vertex is that cube's."""
+
+class CubeFound(BaseModel):
+    """Where a cube was found (c.t.c., metres): its centre, its corner, how far it moved."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    x: float
+    y: float
+    z: float
+    """Height of the cube's centre."""
+    corner_x: float
+    corner_y: float
+    moved: float
+    """Horizontal distance from the c.t.c. believed before (a bump shows here)."""
+    yaw: float | None = None
+    """The yaw found (a dropped cube, or top edges turned from the belief), else None:
+    the believed yaw is kept."""
+    on: str | None = None
+    """Where a dropped cube was found resting: ``table`` or a cube's name."""
+
+
+# ------------------------------------------------------------------ helpers
+
+
+def believed_cube(obj: ObjectState) -> CubePlacement:
+    """The cube as the world model places it (WM6 if current, else WM8)."""
+    pose = obj.best_pose() or obj.ctc or obj.htc
+    if pose is None:
+        raise SkillError(f"the world model has no position for {obj.name}")
+    return CubePlacement(pose.x, pose.y, pose.z - obj.size / 2, obj.size, pose.yaw)
+
+
+def support_height(world: WorldModel, support: str | None) -> float:
+    """Height of the plane the support hypothesis puts a cube's bottom on (5.1.4)."""
+    if support is None:
+        raise SkillError("the cube is not resting on anything (WM10): the support "
+                         "hypothesis needs a support; PUTDOWN first")
+    if support == TABLE:
+        return 0.0
+    below = world.object(support)
+    pose = below.best_pose() or below.ctc
+    if pose is None:
+        raise SkillError(f"the height of {support}'s top is unknown")
+    return pose.z + below.size / 2
+
+
+Vertex = Literal["near", "far"]
+"""Which vertex of a level: ``near``, shared by the MVVF and SVVF edges; ``far``, the
+other end of the SVVF's edge (for the top face: a corner against the table behind)."""
+
+
+def vertex_prediction(view: HeadModel, cube: CubePlacement, level: str,
+                      which: Vertex = "near") -> PredictedCorner:
+    """The image of a vertex of the cube's face at ``level`` (see :data:`Vertex`), with
+    the form of the face's corner there."""
+    edges = predict_cube_edges(view, cube, level)  # type: ignore[arg-type]
+    if edges.corner is None:
+        raise FeatureNotFound("only one vertical face of the cube is visible: no corner",
+                              reason="one_face_visible")
+    v = np.asarray(edges.corner)
+    (m_end,), (s_end,) = ([p for p in cube.face_edge(k, level)  # type: ignore[arg-type]
+                           if np.linalg.norm(p - v) > 1e-9] for k in edges.faces)
+    if which == "near":
+        return predict_corner(view, v, m_end, s_end)
+    return predict_corner(view, s_end, v, s_end + (m_end - v))
+
+
+def seek_vertex(source: object, predicted: PredictedCorner, *,
+                exclude: tuple[tuple[float, float], ...] = (),
+                level: Level = "bottom", search: int = CORNER_SEARCH,
+                max_off: float = MAX_OFF_PX, apart: float = SAME_VERTEX_PX
+                ) -> tuple[Feature | None, int]:
+    """The corner-finder on a predicted cube vertex. Candidates within ``apart`` raster
+    units of an ``exclude`` point (another cube's vertex, 5.4 e) are set aside; the one
+    nearest the prediction is taken. A top vertex is sought as the corner
+    of the top face, the lightest region (3.3 BKGR ``high``): with the fingers hiding the
+    middle of the MVVF, the three-region junction there otherwise gives only lines.
+    Returns the feature (or None) and the windows read."""
+    find = default_finder()
+    window = window_at(*predicted.vertex, size=WINDOW,
+                       frame_shape=source.frame_shape)  # type: ignore[attr-defined]
+    insides: tuple[Literal["light"] | None, ...] = ("light", None) if level == "top" \
+        else (None,)
+    searches = (-CANDIDATES, search) if exclude else (search,)
+    queries = [FeatureQuery(kind="corner", search=s, tolerance=CORNER_TOLERANCE,
+                            form=predicted.form, match="both", inside=inside)
+               for inside in insides for s in searches]
+    reads = 0
+    for q in queries:
+        result = find(source, window, q)  # type: ignore[arg-type]
+        reads += result.windows_read
+        keep = [f for f in result.features if not f.is_line
+                and math.dist(f.vertex, predicted.vertex) < max_off
+                and all(math.dist(f.vertex, e) > apart for e in exclude)]
+        if keep:
+            return min(keep, key=lambda f: math.dist(f.vertex, predicted.vertex)), reads
+    return None, reads
+
+
+def centre_from_corner(cube: CubePlacement, predicted_corner: np.ndarray,
+                       found_corner: np.ndarray) -> tuple[float, float]:
+    """The cube's centre from its located corner: the predicted corner-to-centre offset
+    (the yaw's error is neglected, 5.1.4) applied to the found corner."""
+    return (float(found_corner[0] - (predicted_corner[0] - cube.x)),
+            float(found_corner[1] - (predicted_corner[1] - cube.y)))
+
+
+def record_feature(ctx: SkillContext, what: str, view: HeadModel, predicted: tuple[float, float],
+                    found: tuple[float, float] | None, reads: int) -> None:
+    ctx.record("measurement", what=what, predicted=[float(v) for v in predicted],
+               found=None if found is None else [float(v) for v in found], windows_read=reads,
+               head=[float(view.pan), float(view.tilt), float(view.foc)])
+
+
+
+# ------------------------------------------------------------ LOCATE_TOP_EDGES
+
+
+class LocateArgs(SkillArgs):
+    object: str = Field(description="The cube to locate.")
+    measure_yaw: bool = Field(False, description=(
+        "Take the yaw the found edges give whatever it is (a cube whose yaw is not known well: "
+        "one found again after it fell), not only when it is off by more than YAW_MEASURED."))
+    yaw_search: Angle = Field(0.0, ge=0.0, le=math.radians(20.0), description=(
+        "If the edges are not found at the believed yaw, look for them at this much more and "
+        "less too (a cube held, or fallen, at a slight angle: the edge-finder allows only 6 "
+        "degrees in the image); a find there gives the yaw measured (an angle, e.g. \"5 deg\")."))
+    filter: Literal["clear", "red", "green", "blue"] = Field("clear", description=(
+        "Look through this filter of the camera's filter wheel (2.1.3), then turn back to "
+        "clear: a colour filter passes about half the light, so in a bright light where a "
+        "cube's faces all saturate the vidicon its edges show again."))
+
+
+class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
+    """LOCATE_TOP_EDGES(object) -> x, y, z, corner_x, corner_y, moved (5.4 b).
+
+    Centres the camera on the cube's top face, predicts the top edges of its MVVF
+    and SVVF from the world model (WM6, WM5), locates them as lines with the
+    corner-finder, intersects them and, with the cube's known height, gets the
+    c.t.c. of the corner and hence of the cube. For a cube on the table it also
+    finds the bottom end of the same vertical edge in the same view: the difference
+    is the run's c.t.c. shift per height, which puts every later measurement at
+    another height in the table's frame (see ``_height_shift``). After success
+    WM6 := that position (WM7 fresh). Needs rule I (a current c.t.c. to predict
+    from). Idempotent: it only looks. Fails with ``perception.not_found`` when an
+    edge is not found.
+    """
+
+    name = "LOCATE_TOP_EDGES"
+    guards = ("I",)
+    idempotent = True
+    failure_codes = (FeatureNotFound,)
+
+    def command(self, args: LocateArgs, ctx: SkillContext) -> CubeFound:
+        if args.filter == "clear":
+            return self._locate(args, ctx)
+        ctx.camera.set_filter(args.filter)
+        try:
+            return self._locate(args, ctx)
+        finally:
+            ctx.camera.set_filter("clear")
+
+    def _locate(self, args: LocateArgs, ctx: SkillContext) -> CubeFound:
+        world = ctx.need_world()
+        obj = world.object(args.object)
+        cube = believed_cube(obj)
+        camera = services(ctx).camera
+        view = camera.center((cube.x, cube.y, cube.bottom + cube.size))
+        guesses = [cube.yaw]
+        if args.yaw_search:
+            guesses += [cube.yaw + args.yaw_search, cube.yaw - args.yaw_search]
+        found, k = self._find_top(args, ctx, view, cube, guesses)
+        cube = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, guesses[k])
+        record_feature(ctx, f"top edges of {args.object}", view, found.predicted_corner,
+                        found.image_corner, found.windows_read)
+        yaw = edges_yaw(view, found, cube.yaw)
+        turned = args.measure_yaw or k > 0 or abs(yaw - guesses[0]) > YAW_MEASURED
+        if turned:  # the edges say the cube is turned: its corner-to-centre offset too
+            ctx.record("measurement", what="yaw from top edges", believed=cube.yaw, found=yaw)
+            cube = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, yaw)
+        predicted = np.asarray(predict_cube_edges(view, cube, "top").corner)
+        if abs(cube.bottom) < 1e-6:
+            corner = self._height_shift(ctx, view, cube, found)
+        else:
+            corner = to_table_frame(ctx, found.corner, cube.bottom + cube.size)
+        x, y = centre_from_corner(cube, predicted, corner)
+        return CubeFound(x=x, y=y, z=cube.bottom + cube.size / 2,
+                         corner_x=float(corner[0]), corner_y=float(corner[1]),
+                         moved=math.hypot(x - cube.x, y - cube.y),
+                         yaw=yaw if turned else None)
+
+    @staticmethod
+    def _find_top(args: LocateArgs, ctx: SkillContext, view: HeadModel, cube: CubePlacement,
+                  guesses: list[float]) -> tuple[CubeCornerFound, int]:
+        """The top edges found at the first yaw guess that shows them, and its index."""
+        for k, guess in enumerate(guesses):
+            trial = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, guess)
+            try:
+                return locate_cube_corner(ctx.camera, view, trial, "top"), k
+            except FeatureNotFound as exc:
+                record_feature(ctx, f"top edges of {args.object}", view,
+                               (math.nan, math.nan), None,
+                               int(exc.details.get("windows_read", 0)))
+                if k == len(guesses) - 1:
+                    raise
+        raise FeatureNotFound("no yaw to look for the top edges at", reason="no_guess")
+
+    def after_success(self, args: LocateArgs, result: CubeFound, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        store_found(args.object, result, world)
+
+    @staticmethod
+    def _height_shift(ctx: SkillContext, view: HeadModel, cube: CubePlacement,
+                      found: CubeCornerFound) -> np.ndarray:
+        """The same vertical edge's bottom end, sought in the same view: its c.t.c. on the
+        table and the top's on the top plane should coincide; what separates them is the
+        camera model's error, which changes with height (a pot offset turns every ray),
+        and the two finders' biases. Measured on drifted scenes (bench/tasks.py, up to 20
+        raster units): 0.03-0.05 in over a 1.5 in cube; without this shift 3 of 30 drifted
+        stacks claimed success 0.10-0.17 in off, with it none. The shift per height is
+        kept for the run (:func:`to_table_frame`); returns the corner in the table frame
+        (the bottom one, or the top one if the bottom is not found)."""
+        shift = (found.image_corner[0] - found.predicted_corner[0],
+                 found.image_corner[1] - found.predicted_corner[1])
+        predicted = vertex_prediction(view, cube, "bottom").shifted(*shift)
+        feature, reads = seek_vertex(ctx.camera, predicted)
+        record_feature(ctx, "bottom corner under the top one", view, predicted.vertex,
+                        None if feature is None else feature.vertex, reads)
+        top = np.asarray(found.corner, dtype=np.float64)
+        height = float(top[2])
+        if feature is None or height <= 0.0:
+            return top
+        bottom = view.back_project(*feature.vertex).intersect_z(0.0)  # type: ignore[attr-defined]
+        k = line_of_sight((top[:2] - bottom[:2]) / height, view, top)
+        if float(np.hypot(*k)) * height > MAX_HEIGHT_SHIFT:
+            log.info("top and bottom corners %.3f in apart: not one edge; no height shift",
+                     float(np.hypot(*k)) * height / INCH)
+            return top
+        ctx.run.learn_height_shift(HeightShift(x=float(k[0]), y=float(k[1])), ctx.record)
+        ctx.record("measurement", what="height_shift", per_m=[float(k[0]), float(k[1])],
+                   over_cube_in=[float(k[0] * height / INCH), float(k[1] * height / INCH)])
+        return np.array([bottom[0], bottom[1], 0.0])
+
+
+def line_of_sight(k: np.ndarray, view: HeadModel, at: np.ndarray) -> np.ndarray:
+    """The part of a height shift along the camera's horizontal line of sight to ``at``: a
+    tilt (or range) error moves c.t.c. along it in proportion to the height, while the
+    lateral part over one cube is mostly the two finders' noise. Measured (bench/tasks.py
+    stack, seeds 1000-1099, the final check against truth): the full shift left the lateral
+    error's spread at 0.018 in, none at 0.013 in; along the line of sight the shift helps
+    (0.016 in with it, 0.027 in without)."""
+    cam = np.asarray(camera_position(view), dtype=np.float64)[:2]
+    u = np.asarray(at, dtype=np.float64)[:2] - cam
+    norm = float(np.hypot(*u))
+    if norm < 1e-9:
+        return np.asarray(k, dtype=np.float64)
+    u /= norm
+    return u * float(u @ np.asarray(k, dtype=np.float64))
+
+
+def to_table_frame(ctx: SkillContext, point: np.ndarray, height: float) -> np.ndarray:
+    """A c.t.c. measured on the plane z = ``height`` expressed as the camera would give
+    it on the table (minus the run's height shift, see LOCATE_TOP_EDGES), so measurements
+    at different heights compare (5.4 f: top cube against bottom cube)."""
+    k = ctx.run.height_shift
+    out = np.asarray(point, dtype=np.float64).copy()
+    if k is not None:
+        out[0] -= k.x * height
+        out[1] -= k.y * height
+    return out
+
+
+def store_found(name: str, result: CubeFound, world: WorldModel) -> None:
+    """WM6 := the position found (fresh), with the yaw found if it was measured."""
+    obj = world.object(name)
+    yaw = obj.ctc.yaw if obj.ctc is not None else (obj.htc.yaw if obj.htc else 0.0)
+    if result.yaw is not None:
+        yaw = fold_yaw(result.yaw)
+    world.set_ctc(name, Pose(x=result.x, y=result.y, z=result.z, yaw=yaw))
+
+
+# ----------------------------------------------------------------- LOCATE_CUBE
+
+
+class LocateCubeArgs(SkillArgs):
+    object: str = Field(description="The cube to locate.")
+    dropped: bool = Field(False, description=(
+        "The cube slipped out of the hand during a move (hardware.grip_slipped): look for it on "
+        "a known cube under the hand, then on the table along the way from where it was to "
+        "under the hand."))
+
+
+class LOCATE_CUBE(Skill[LocateCubeArgs, CubeFound]):
+    """LOCATE_CUBE(object, dropped=false) -> x, y, z, corner_x, corner_y, moved (6.4:
+    "locate the bottom cube again each time after the top cube was placed on it").
+
+    Finds the cube's near bottom vertex (the corner its MVVF and SVVF bottom edges
+    make against its support) near the prediction from its last known position
+    (WM6, even if stale, else WM8), searching wider than PLACE_ERROR, and puts it on
+    the support plane (support hypothesis). With ``dropped`` (the cube slipped out of
+    the hand) it looks where the cube can have fallen (:func:`find_dropped`: where it
+    was lifted, on a cube under the hand, on the table along the way carried), checks
+    that what it found stands (a second vertex where a standing cube has it), takes
+    the yaw from the two vertices (or the corner's sides), and after success records
+    that the hand no longer holds it (WM12, WM4 and WM1 cleared, WM8 forgotten, WM10 :=
+    the table or the cube it lies on, WM11 := stable on the table). After success WM6
+    := the position found (WM7 fresh). A cube not found fails with
+    ``perception.not_found``: the plan then knows it lost the cube. Idempotent (it
+    only looks).
+    """
+
+    name = "LOCATE_CUBE"
+    idempotent = True
+    failure_codes = (FeatureNotFound,)
+
+    def command(self, args: LocateCubeArgs, ctx: SkillContext) -> CubeFound:
+        world = ctx.need_world()
+        obj = world.object(args.object)
+        if world.held == args.object and obj.firmly_held and not args.dropped:
+            raise SkillError(f"{args.object} is in the hand; LOCATE_CUBE finds cubes at rest")
+        last = believed_cube(obj)
+        if args.dropped:
+            from planexec.skills.fallen import find_dropped
+
+            return find_dropped(ctx, world, args.object, last)
+        bottom = support_height(world, obj.support) if obj.support else last.bottom
+        cube = CubePlacement(last.x, last.y, bottom, last.size, last.yaw)
+        camera = services(ctx).camera
+        corner3 = np.asarray(predict_cube_edges(camera.state, cube, "bottom").corner)
+        view = camera.center(corner3)
+        predicted = vertex_prediction(view, cube, "bottom")
+        feature, reads = seek_vertex(ctx.camera, predicted, search=RELOCATE_SEARCH,
+                                     max_off=RELOCATE_OFF_PX)
+        record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
+                        None if feature is None else feature.vertex, reads)
+        if feature is None:
+            raise FeatureNotFound(f"the bottom corner of {args.object} was not found where "
+                                  "it was believed to be", reason="corner_not_found",
+                                  object=args.object, windows_read=reads,
+                                  looked_at=[[cube.x, cube.y]])
+        at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(bottom),
+                            bottom)
+        x, y = centre_from_corner(cube, np.asarray(predicted.point), at)
+        return CubeFound(x=x, y=y, z=bottom + cube.size / 2, corner_x=float(at[0]),
+                         corner_y=float(at[1]), moved=math.hypot(x - last.x, y - last.y),
+                         yaw=last.yaw)
+
+    def after_success(self, args: LocateCubeArgs, result: CubeFound, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        name = args.object
+        if args.dropped:
+            on = result.on or TABLE
+            if world.object(name).firmly_held:
+                world.set_firmly_held(name, False)
+            world.set_in_hand(name, None)
+            if world.held == name:
+                world.clear_held()
+            clear_supporting(world, name)
+            world.set_support(name, on)
+            if on != TABLE:  # it fell back on a cube: WM9 of that cube points at it
+                world.set_supported(on, name)
+            world.set_stable(name, on == TABLE)  # on a cube, rule II wants a visual check
+            if world.object(name).htc_known:  # an old h.t.c. would send the arm astray
+                world.forget_htc(name)  # WM6 (this find, or its top edges) stands for it
+        store_found(name, result, world)
+
+
+def clear_supporting(world: WorldModel, name: str) -> None:
+    """WM9 of whatever still points at ``name`` cleared (it fell off)."""
+    for other in list(world.state.objects.values()):
+        if other.supports == name:
+            world.set_supported(other.name, None)
+
+
+def side_angles(view: HeadModel, feature: Feature, height: float) -> list[float]:
+    """Directions (rad, t.c.s.) of a found corner's two sides put on the plane z =
+    ``height``."""
+    v = np.asarray(feature.vertex)
+    ray = view.back_project  # type: ignore[attr-defined]
+    p0 = ray(*v).intersect_z(height)
+    out = []
+    for side in feature.sides:
+        p1 = ray(*(v + 8.0 * np.asarray(side))).intersect_z(height)
+        out.append(math.atan2(p1[1] - p0[1], p1[0] - p0[0]))
+    return out
+
+
+def edges_yaw(view: HeadModel, found: CubeCornerFound, guess: float) -> float:
+    """A cube's yaw from its two located edges (their directions as found, not blended
+    with the prediction) put on the plane of their level: the face direction of each
+    nearest ``guess``, averaged."""
+    ray = view.back_project  # type: ignore[attr-defined]
+    height = float(found.corner[2])
+    folded = []
+    for line in found.lines:
+        d = line.feature.sides[0] if line.feature is not None else line.direction
+        p0 = ray(*line.point).intersect_z(height)
+        p1 = ray(line.point[0] + 8.0 * d[0], line.point[1] + 8.0 * d[1]).intersect_z(height)
+        a = math.atan2(p1[1] - p0[1], p1[0] - p0[0])
+        folded.append(guess + math.remainder(a - guess, math.pi / 2))
+    return float(np.mean(folded))
+
+
+def side_yaw(view: HeadModel, feature: Feature, height: float, guess: float) -> float:
+    """A cube's yaw from a found corner of its bottom (or top) face: the sides' image
+    directions put on the plane z = ``height``; the face direction nearest ``guess``."""
+    angles = side_angles(view, feature, height)
+    # both sides are face directions: fold each to the nearest multiple of 90 deg of guess
+    folded = [guess + math.remainder(a - guess, math.pi / 2) for a in angles]
+    return float(np.mean(folded))
+
+

@@ -1,0 +1,361 @@
+"""Measuring placements (thesis 5.3 c-f, 5.4 e-f): where the held cube stands against
+where it should.
+
+- PLACE_ERROR: the held cube's corner located near its prediction from the hand
+  transformation, WM4 and the cube size, corrected by FIND_HAND's image error (WM2
+  of the square), turned into c.t.c. with the support hypothesis and compared with
+  the required position.
+- STACK_ERROR: the stack checked once more after the release, from the world model.
+
+The held cube's corner is sought as one corner feature at the bottom vertex
+shared by the MVVF and SVVF edges (the corner-finder's CORNFIT fits the two edge
+lines and intersects them, which is step 5.3 f). Measured on the simulator: the
+finger in front of the MVVF hides the middle of its bottom edge, so windows on
+the edge's midpoint see the finger; a window on the vertex sees the visible ends
+of both edges (0.03-0.7 raster units from the true image corner over 12 poses).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from planexec.errors import (
+    FeatureNotFound,
+    GuardViolation,
+    SkillError,
+    ToleranceNotReached,
+)
+from planexec.geometry.table import fold_yaw
+from planexec.perception.edges import (
+    CubePlacement,
+    Level,
+    held_cube,
+    predict_cube_edges,
+    visible_faces,
+)
+from planexec.perception.predict import (
+    HeadModel,
+    camera_position,
+)
+from planexec.skills.base import Skill, SkillArgs, SkillContext
+from planexec.skills.locate import (
+    CORNER_SEARCH,
+    MAX_OFF_PX,
+    RELOCATE_OFF_PX,
+    RELOCATE_SEARCH,
+    Vertex,
+    believed_cube,
+    centre_from_corner,
+    record_feature,
+    seek_vertex,
+    support_height,
+    to_table_frame,
+    vertex_prediction,
+)
+from planexec.skills.services import services
+from planexec.units import INCH, Length
+from planexec.world import TABLE, GuardSubject, Pose, WorldModel
+
+log = logging.getLogger(__name__)
+
+PLACE_TRIES: tuple[tuple[Level, Vertex], ...] = (("bottom", "near"), ("top", "far"),
+                                                 ("top", "near"))
+"""Vertices PLACE_ERROR seeks, in order, for a cube on the table: the near bottom vertex
+is a corner against the dark table (0.03-0.7 raster units from the true image)."""
+STACK_TRIES: tuple[tuple[Level, Vertex], ...] = (("top", "far"), ("top", "near"),
+                                                 ("bottom", "near"))
+"""...and on another cube: its bottom edges lie 3 raster units from the bottom cube's top
+edges at 0.08 V contrast, and the near top vertex is a three-region junction half hidden
+by the finger (its corner comes 1.3-2.2 raster units from the true image: the plans'
+margin covers it; holding it to 3 units of the prediction failed 13 of 30 drifted
+stacks); the far top vertex is the top face's corner against the table behind, when the
+back finger leaves it clear (measured: often it does not)."""
+WIDE_TRIES: tuple[tuple[Level, Vertex], ...] = (("top", "far"), ("top", "near"))
+"""On a stack, when no vertex is found near its prediction, the top face's vertices are
+sought again over a wider search (as LOCATE_CUBE's): the held cube may sit farther off
+than the grasp's remaining error after a carry (stack seeds 1062, 1084: 0.2-0.45 in).
+A vertex taken wrongly there is caught by the check after the release (STACK_ERROR)."""
+
+MEASURES = 2
+"""On a stack PLACE_ERROR takes two vertices when it can and combines them
+(:func:`combine`): one junction corner is good to 1-2 raster units only."""
+AGREE = 0.06 * INCH
+"""Two vertex measurements closer than this are averaged; otherwise the first (the
+more reliable vertex, in the order tried) is kept."""
+
+def combine(centres: list[tuple[float, float]]) -> tuple[float, float]:
+    """One centre from the vertices measured: their mean if they agree within
+    :data:`AGREE`, else the first (the vertices are tried most reliable first)."""
+    if len(centres) > 1 and math.dist(centres[0], centres[1]) < AGREE:
+        return (float(np.mean([c[0] for c in centres])),
+                float(np.mean([c[1] for c in centres])))
+    return centres[0]
+
+
+
+# ----------------------------------------------------------------- PLACE_ERROR
+
+
+class PlaceErrorArgs(SkillArgs):
+    object: str = Field(description="The cube in the hand, resting on its support (after PUTDOWN).")
+    onto: str = Field(TABLE, description="Table (placing, 5.3) or the cube stacked upon (5.4).")
+    x: Length | None = Field(None, description=(
+        "Placing: the required x of the cube's centre (t.c.s.) (a length, e.g. \"1.5 in\")."))
+    y: Length | None = Field(None, description=(
+        "Placing: the required y of the cube's centre (t.c.s.) (a length, e.g. \"1.5 in\")."))
+    offset: tuple[Length, Length] = Field((0.0, 0.0), description=(
+        "Stacking (5.4): where the top cube's near bottom corner (shared by its MVVF and SVVF) "
+        "goes: the bottom cube's near top corner moved this far along the inward normals of the "
+        "bottom cube's MVVF and SVVF (the distances \"perpendicular to the MVVF and SVVF\") "
+        "(two lengths, e.g. [\"0.1 in\", \"0.1 in\"])."))
+    """(0, 0) puts the two corners together; centring a 1.25 in cube on a 1.50 in one is (0.125 in,
+    0.125 in)."""
+    threshold: Length = Field(default=0.1 * INCH, gt=0.0, description=(
+        "Within this in every direction, a cube on another cube is stable (rule II) (a length, "
+        "e.g. \"1.5 in\")."))
+
+    @model_validator(mode="after")
+    def _target(self) -> PlaceErrorArgs:
+        if self.onto == TABLE and (self.x is None or self.y is None):
+            raise ValueError("placing on the table needs the target point x and y")
+        if self.onto != TABLE and (self.x is not None or self.y is not None):
+            raise ValueError("stacking takes its target from the bottom cube and the "
+                             "offset, not x/y")
+        return self
+
+
+class PlaceError(BaseModel):
+    """The placed cube's error (metres): measured minus required centre (placing) or
+    near bottom corner (stacking)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    dx: float
+    """Along the table x axis (correct by CORRECT(dx = -dx))."""
+    dy: float
+    along_1: float
+    """Along the inward normal of the MVVF (the bottom cube's when stacking, else the
+    held cube's)."""
+    along_2: float
+    """Along the inward normal of the SVVF."""
+    max_abs: float
+    """The largest of |dx|, |dy|, |along_1|, |along_2|: under the threshold means
+    within it in both the table's and the faces' directions."""
+    x: float
+    """The measured c.t.c. of the cube's centre."""
+    y: float
+    corner_x: float
+    """The measured c.t.c. of its near bottom corner (MVVF and SVVF edges)."""
+    corner_y: float
+
+
+@dataclass(frozen=True, slots=True)
+class _Target:
+    """The required point (centre or corner, t.c.s.) and the inward face normals (rows)."""
+
+    point: tuple[float, float]
+    inward: np.ndarray
+    corner: bool
+    """Whether ``point`` is for the held cube's near bottom corner (else its centre)."""
+
+
+def near_faces(cube: CubePlacement, view: HeadModel) -> np.ndarray:
+    """Inward normals (rows, x-y) of the cube's MVVF and SVVF as seen from ``view``."""
+    faces = visible_faces(cube, camera_position(view))
+    if len(faces) < 2:
+        raise FeatureNotFound("only one vertical face of the cube is visible: no corner",
+                              reason="one_face_visible")
+    return np.array([-cube.face_normal(k)[:2] for k in faces[:2]])
+
+
+class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
+    """PLACE_ERROR(object, onto=table, x, y | offset, threshold)
+    -> dx, dy, along_1, along_2, max_abs, x, y, corner_x, corner_y (5.3 d-f, 5.4 e-f).
+
+    Run after PUTDOWN and FIND_HAND (which stored the hand-mark's image error for
+    the square, WM2). Predicts the held cube's vertices from the arm model's hand
+    pose, WM4 (the grasp's remaining error along the hand-mark) and the cube size
+    (WM5), corrects them by WM2 (5.3 e), centres the camera (5.3 d) and finds one
+    with the corner-finder (5.3 f): on the table the near bottom vertex first
+    (:data:`PLACE_TRIES`), on a cube the far and near top vertices first
+    (:data:`STACK_TRIES`; the near bottom one last, setting aside the bottom cube's
+    top vertex, 5.4 e). The vertex goes on its plane by the support hypothesis
+    (WM10's height, plus the cube's size for a top vertex), in the run's table
+    frame (:func:`to_table_frame`).
+    Placing compares the cube's centre with the table point (x, y); stacking
+    compares the corner with the bottom cube's near top corner moved by ``offset``
+    (5.4 b). After success WM6 := the measured position (fresh), and a cube on
+    another cube within ``threshold`` is marked stable (WM11: the visual check that
+    lets rule II release it). Idempotent: it only looks.
+    """
+
+    name = "PLACE_ERROR"
+    idempotent = True
+    failure_codes = (FeatureNotFound, GuardViolation)
+
+    def guard_subject(self, args: PlaceErrorArgs, ctx: SkillContext) -> GuardSubject:
+        target = None if args.onto == TABLE else args.onto
+        position = (args.x, args.y) if args.x is not None and args.y is not None else None
+        return GuardSubject(object=args.object, target=target, position=position)
+
+    def command(self, args: PlaceErrorArgs, ctx: SkillContext) -> PlaceError:
+        world = ctx.need_world()
+        if world.held != args.object:
+            raise SkillError(f"PLACE_ERROR measures the held cube, and {args.object} is not "
+                             f"held (WM1 = {world.held})")
+        obj = world.object(args.object)
+        bottom = support_height(world, obj.support)
+        pose = ctx.arm.hand_pose()
+        along = obj.in_hand.along_y if obj.in_hand is not None else 0.0
+        cube = held_cube(pose, obj.size, bottom, along)
+        svc = services(ctx)
+        correction = svc.correction(world, pose.x, pose.y) or (0.0, 0.0)
+        camera = svc.camera
+        tries: tuple[tuple[Level, Vertex], ...] = PLACE_TRIES if args.onto == TABLE \
+            else STACK_TRIES
+        levels = [t[0] for t in tries]
+        corner3 = np.asarray(predict_cube_edges(camera.state, cube, levels[0]).corner)
+        view = camera.center(corner3)                                    # 5.3 d
+        target = self._target(args, world, cube, view)
+        exclude: tuple[tuple[float, float], ...] = ()
+        if args.onto != TABLE:                                           # 5.4 e
+            below = believed_cube(world.object(args.onto))
+            exclude = (vertex_prediction(view, below, "top").vertex,)
+        reads = 0
+        centres: list[tuple[float, float]] = []
+        passes = [(t, CORNER_SEARCH, MAX_OFF_PX) for t in tries]
+        if args.onto != TABLE:  # then wider, on the top face only (see WIDE_TRIES)
+            passes += [(t, RELOCATE_SEARCH, RELOCATE_OFF_PX) for t in WIDE_TRIES]
+        for (level, which), search, max_off in passes:
+            if centres and search != CORNER_SEARCH:
+                break
+            raw = vertex_prediction(view, cube, level, which)            # 5.3 e
+            predicted = raw.shifted(*correction)
+            feature, n = seek_vertex(ctx.camera, predicted,
+                                     exclude=exclude if level == "bottom" else (),
+                                     level=level, search=search, max_off=max_off)
+            reads += n
+            record_feature(ctx, f"{level} {which} corner of {args.object}", view,
+                            predicted.vertex,
+                            None if feature is None else feature.vertex, n)
+            if feature is None:
+                continue
+            # 5.3 f: the support hypothesis (a top vertex: the known cube size above it)
+            at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(
+                cube.height(level)), cube.height(level))
+            centres.append(centre_from_corner(cube, np.asarray(raw.point), at))
+            if args.onto == TABLE or len(centres) == MEASURES:
+                break
+        if not centres:
+            raise FeatureNotFound(f"no corner of the held {args.object} was found",
+                                  reason="corner_not_found", object=args.object,
+                                  windows_read=reads, predicted=list(predicted.vertex))
+        x, y = combine(centres)
+        near = np.asarray(predict_cube_edges(view, cube, "bottom").corner)[:2]
+        corner = near + np.array([x - cube.x, y - cube.y])
+        result = error_of(corner, (x, y), target)
+        log.debug("%s placed %.3f, %.3f in off", args.object, result.dx / INCH,
+                  result.dy / INCH)
+        return result
+
+    @staticmethod
+    def _target(args: PlaceErrorArgs, world: WorldModel, held: CubePlacement,
+                view: HeadModel) -> _Target:
+        if args.x is not None and args.y is not None:  # on the table (the args' check)
+            return _Target((args.x, args.y), near_faces(held, view), corner=False)
+        return PLACE_ERROR.target_of(args.onto, args.offset, world, view)
+
+    @staticmethod
+    def target_of(onto: str, offset: tuple[float, float], world: WorldModel,
+                  view: HeadModel) -> _Target:
+        """The required near bottom corner on ``onto`` (5.4 b) from its c.t.c."""
+        below = world.object(onto)
+        if below.ctc is None or below.ctc_status != "fresh":
+            raise GuardViolation(f"the c.t.c. of {onto} are not known for its current "
+                                 "location", rule="I",
+                                 facts={f"objects.{onto}.ctc_status": below.ctc_status})
+        cube = believed_cube(below)
+        inward = near_faces(cube, view)
+        corner = np.asarray(predict_cube_edges(view, cube, "top").corner)[:2]
+        point = corner + inward.T @ np.asarray(offset, dtype=np.float64)
+        return _Target((float(point[0]), float(point[1])), inward, corner=True)
+
+    def after_success(self, args: PlaceErrorArgs, result: PlaceError, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        obj = world.object(args.object)
+        bottom = support_height(world, obj.support)
+        yaw = fold_yaw(ctx.arm.hand_pose().yaw)
+        world.set_ctc(args.object, Pose(x=result.x, y=result.y, z=bottom + obj.size / 2,
+                                        yaw=yaw))
+        if obj.support not in (None, TABLE) and result.max_abs < args.threshold:
+            world.set_stable(args.object, True)
+
+
+# ------------------------------------------------------------------- STACK_ERROR
+
+
+class StackErrorArgs(SkillArgs):
+    object: str = Field(description="The top cube, released on onto.")
+    onto: str = Field(description="The bottom cube the top cube was released on.")
+    offset: tuple[Length, Length] = Field((0.0, 0.0), description=(
+        "As PLACE_ERROR's (two lengths, e.g. [\"0.1 in\", \"0.1 in\"])."))
+    threshold: Length = Field(default=0.1 * INCH, gt=0.0, description=(
+        "The stack is good when its error is under this in every direction (a length, e.g. "
+        "\"1.5 in\")."))
+
+
+class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
+    """STACK_ERROR(object, onto, offset, threshold) -> dx, dy, along_1, along_2, max_abs,
+    x, y, corner_x, corner_y: the stack checked once more after the release, from the
+    world model only (WM6 of both cubes, e.g. the top cube's c.t.c. found again by
+    LOCATE_TOP_EDGES once the hand is out of the way: then no finger hides its top
+    edges). Fails ``tolerance`` when the error is not under ``threshold``, so a stack
+    the feedback loop misjudged ends as a known failure, never as a claimed success.
+    Measured on drifted scenes (bench/tasks.py seeds 1024, 1049): the held cube's
+    corner, half hidden by the fingers, was 0.07 in off where its free top edges were
+    0.01 in off -- but on another scene the free edges too were 0.06 in off, so this
+    check narrows misjudged stacks, it does not end them. Idempotent: it only reads
+    the world model and the camera's position."""
+
+    name = "STACK_ERROR"
+    idempotent = True
+    failure_codes = (ToleranceNotReached, GuardViolation)
+
+    def command(self, args: StackErrorArgs, ctx: SkillContext) -> PlaceError:
+        world = ctx.need_world()
+        view = services(ctx).camera.state
+        top = world.object(args.object)
+        if top.ctc is None or top.ctc_status != "fresh":
+            raise GuardViolation(f"the c.t.c. of {args.object} are not known for its "
+                                 "current location", rule="I",
+                                 facts={f"objects.{args.object}.ctc_status": top.ctc_status})
+        cube = believed_cube(top)
+        target = PLACE_ERROR.target_of(args.onto, args.offset, world, view)
+        corner = np.asarray(predict_cube_edges(view, cube, "bottom").corner)[:2]
+        result = error_of(corner, (cube.x, cube.y), target)
+        ctx.record("measurement", what=f"stack error of {args.object}",
+                   error=[result.dx, result.dy], max_abs=result.max_abs)
+        if result.max_abs >= args.threshold:
+            raise ToleranceNotReached(
+                f"{args.object} rests {result.max_abs / INCH:.3f} in from where it should "
+                f"on {args.onto} (threshold {args.threshold / INCH:.3f} in)",
+                dx=result.dx, dy=result.dy, max_abs=result.max_abs)
+        return result
+
+
+def error_of(corner: np.ndarray, centre: tuple[float, float], target: _Target) -> PlaceError:
+    """PLACE_ERROR's result for a cube measured at ``corner`` (near bottom) and
+    ``centre`` against ``target``."""
+    measured = (float(corner[0]), float(corner[1])) if target.corner else centre
+    err = np.subtract(measured, target.point)
+    a1, a2 = (float(v) for v in target.inward @ err)
+    dx, dy = float(err[0]), float(err[1])
+    return PlaceError(dx=dx, dy=dy, along_1=a1, along_2=a2,
+                      max_abs=max(abs(dx), abs(dy), abs(a1), abs(a2)), x=centre[0],
+                      y=centre[1], corner_x=float(corner[0]), corner_y=float(corner[1]))
+
+

@@ -62,9 +62,8 @@ YAW_MEASURED = math.radians(3.0)
 """LOCATE_TOP_EDGES takes the yaw its two found edges give (their directions as found)
 instead of the believed one when they differ by more than this: the free top edges are
 then the better measurement (the held cube's yaw is the hand's, never measured, so the
-check after the release must not share it). Measured (bench/tasks.py stack, seeds
-1000-1019, 44 top-edge locations): the found edges differ from the believed yaw by at
-most 1.6 degrees (median 0.35)."""
+check after the release must not share it). The found edges of cubes not turned differ
+from the believed yaw by at most 1.6 degrees (docs/tuning.md, "Cube vision")."""
 BOTTOM_TRY: tuple[tuple[Level, Vertex], ...] = (("bottom", "near"),)
 """The vertex LOCATE_CUBE seeks: the near bottom one, against its support."""
 MAX_HEIGHT_SHIFT = 0.05 * INCH
@@ -292,9 +291,9 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
         """The same vertical edge's bottom end, sought in the same view: its c.t.c. on the
         table and the top's on the top plane should coincide; what separates them is the
         camera model's error, which changes with height (a pot offset turns every ray),
-        and the two finders' biases. Measured on drifted scenes (bench/tasks.py, up to 20
-        raster units): 0.03-0.05 in over a 1.5 in cube; without this shift 3 of 30 drifted
-        stacks claimed success 0.10-0.17 in off, with it none. The shift per height is
+        and the two finders' biases: 0.03-0.05 in over a 1.5 in cube on drifted scenes,
+        enough for stacks to claim success 0.17 in off without it (docs/tuning.md, "Cube
+        vision"). The shift per height is
         kept for the run (:func:`to_table_frame`); returns the corner in the table frame
         (the bottom one, or the top one if the bottom is not found)."""
         shift = (found.image_corner[0] - found.predicted_corner[0],
@@ -322,10 +321,8 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
 def line_of_sight(k: np.ndarray, view: HeadModel, at: np.ndarray) -> np.ndarray:
     """The part of a height shift along the camera's horizontal line of sight to ``at``: a
     tilt (or range) error moves c.t.c. along it in proportion to the height, while the
-    lateral part over one cube is mostly the two finders' noise. Measured (bench/tasks.py
-    stack, seeds 1000-1099, the final check against truth): the full shift left the lateral
-    error's spread at 0.018 in, none at 0.013 in; along the line of sight the shift helps
-    (0.016 in with it, 0.027 in without)."""
+    lateral part over one cube is mostly the two finders' noise: only the part along the line
+    of sight narrows the final error (docs/tuning.md, "Cube vision")."""
     cam = np.asarray(camera_position(view), dtype=np.float64)[:2]
     u = np.asarray(at, dtype=np.float64)[:2] - cam
     norm = float(np.hypot(*u))

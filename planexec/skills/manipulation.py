@@ -188,9 +188,8 @@ class LiftArgs(_Args):
 
 GRIP_OPENING_CHANGE = 0.3e-3
 """A held cube's grip is lost when the opening between the touch sensors changes by more
-than this during a lift (m). Measured (STACK, bench seeds 1000-1011): a firm grip moves
-it by at most 0.18 mm; a cube that slipped and rests on its support between the fingers
-lets the cushions spring back by up to 0.6 mm, or the fingers close on nothing."""
+than this during a lift (m): a firm grip moves it by at most 0.18 mm, a cube that slipped
+lets the cushions spring back by up to 0.6 mm (docs/tuning.md, "Grip checks")."""
 LIFT_DONE = 0.1e-3
 """A lift resumed within this of its target height has nothing left to do (m)."""
 
@@ -294,10 +293,8 @@ class PutdownArgs(_Args):
 PUTDOWN_TOO_LOW = 0.25 * INCH
 """A force-stopped descent that ends this much lower than the last PUTDOWN of the same
 grip on the same support was not stopped by the held cube: it is no longer in the hand.
-Measured (bench/tasks.py seeds 1000-1011, STACK and PLACE; bench/faults.py grip_slip and
-touch_stuck seeds 0-9): with the cube held a redown stops 0.09 in higher to 0.11 in
-lower than the down before; with a cube that slipped down between the fingers during
-the LIFT before, 0.41-0.50 in lower."""
+A redown with the cube held stops at most 0.11 in lower than the down before, one after a
+slip 0.41-0.50 in lower (docs/tuning.md, "Grip checks")."""
 
 
 class PUTDOWN(Skill[PutdownArgs, None]):

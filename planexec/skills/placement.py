@@ -72,13 +72,13 @@ STACK_TRIES: tuple[tuple[Level, Vertex], ...] = (("top", "far"), ("top", "near")
 """...and on another cube: its bottom edges lie 3 raster units from the bottom cube's top
 edges at 0.08 V contrast, and the near top vertex is a three-region junction half hidden
 by the finger (its corner comes 1.3-2.2 raster units from the true image: the plans'
-margin covers it; holding it to 3 units of the prediction failed 13 of 30 drifted
-stacks); the far top vertex is the top face's corner against the table behind, when the
+margin covers it, and it must not be held to the prediction, docs/tuning.md); the far top
+vertex is the top face's corner against the table behind, when the
 back finger leaves it clear (measured: often it does not)."""
 WIDE_TRIES: tuple[tuple[Level, Vertex], ...] = (("top", "far"), ("top", "near"))
 """On a stack, when no vertex is found near its prediction, the top face's vertices are
 sought again over a wider search (as LOCATE_CUBE's): the held cube may sit farther off
-than the grasp's remaining error after a carry (stack seeds 1062, 1084: 0.2-0.45 in).
+than the grasp's remaining error after a carry (up to 0.45 in, docs/tuning.md).
 A vertex taken wrongly there is caught by the check after the release (STACK_ERROR)."""
 
 MEASURES = 2
@@ -314,12 +314,11 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
     world model only (WM6 of both cubes, e.g. the top cube's c.t.c. found again by
     LOCATE_TOP_EDGES once the hand is out of the way: then no finger hides its top
     edges). Fails ``tolerance`` when the error is not under ``threshold``, so a stack
-    the feedback loop misjudged ends as a known failure, never as a claimed success.
-    Measured on drifted scenes (bench/tasks.py seeds 1024, 1049): the held cube's
-    corner, half hidden by the fingers, was 0.07 in off where its free top edges were
-    0.01 in off -- but on another scene the free edges too were 0.06 in off, so this
-    check narrows misjudged stacks, it does not end them. Idempotent: it only reads
-    the world model and the camera's position."""
+    the feedback loop misjudged ends as a known failure, never as a claimed success. The
+    free top edges are the better measurement (0.01 in off where the half-hidden held
+    corner was 0.07 in off), though not always good (docs/tuning.md, "Cube vision"): this
+    check narrows misjudged stacks, it does not end them. Idempotent: it only reads the
+    world model and the camera's position."""
 
     name = "STACK_ERROR"
     idempotent = True

@@ -25,7 +25,7 @@ def make_params(swing: str = "1.5 deg", **changes: object) -> cm.CameraParams:
         tilt_pot_scale="0.4 mrad", focus_offset="1.9 in", focus_scale="0.001 in",
         kx="600 / in", ky="590 / in", focal_length="2 in")
     fields.update(changes)
-    return cm.CameraParams(**fields)
+    return cm.CameraParams.model_validate(fields)
 
 
 def cube(name: str, x: float, y: float, size: float = 1.5 * INCH, z0: float = 0.0,
@@ -42,7 +42,7 @@ def head_config(params: cm.CameraParams | None = None, aim: tuple = (0.0, 0.0, 0
     pan, tilt, rng = cm.centre_angles(params.with_lens(2 * INCH), aim)
     fields: dict[str, object] = dict(model=params, pan=pan, tilt=tilt, focus_range=rng, lens=1)
     fields.update(changes)
-    return CameraHeadConfig(**fields)
+    return CameraHeadConfig.model_validate(fields)
 
 
 class Scene:

@@ -107,7 +107,7 @@ def _stands(ctx: SkillContext, view: HeadModel, seen: CubePlacement, level: Leve
     for second in (("top", "far"), ("top", "near")):
         if second == (level, which):
             continue
-        predicted = vertex_prediction(view, seen, *second)  # type: ignore[arg-type]
+        predicted = vertex_prediction(view, seen, *second)
         found, n = seek_vertex(ctx.camera, predicted, level="top", exclude=others,
                                apart=OTHER_VERTEX_PX, search=RELOCATE_SEARCH,
                                max_off=CONFIRM_OFF_PX)
@@ -115,7 +115,7 @@ def _stands(ctx: SkillContext, view: HeadModel, seen: CubePlacement, level: Leve
         record_feature(ctx, f"top {second[1]} corner of the fallen cube", view,
                         predicted.vertex, None if found is None else found.vertex, n)
         if found is not None:
-            return True, reads, (second[1], found)  # type: ignore[return-value]
+            return True, reads, (second[1], found)
     return False, reads, None
 
 

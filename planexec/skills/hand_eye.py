@@ -32,7 +32,7 @@ from planexec.skills.grasp_geometry import (
 )
 from planexec.skills.services import services
 from planexec.units import INCH, Length
-from planexec.world import GuardSubject, ObjectState, WorldModel
+from planexec.world import GuardSubject, ObjectState, Pose, WorldModel
 
 log = logging.getLogger(__name__)
 
@@ -212,12 +212,12 @@ class HAND_OFFSET(Skill[HandOffsetArgs, HandOffsetResult]):
 
     def command(self, args: HandOffsetArgs, ctx: SkillContext) -> HandOffsetResult:
         world, pose, _, sight = _sighted(self.name, ctx)
-        obj = _known_ctc(self.name, world, args.object)
+        _, ctc = _known_ctc(self.name, world, args.object)
         pred = sight.found.prediction.corners
-        found = tuple(ray.intersect_z(c[2]) for ray, c in zip(sight.found.rays, pred[:2],
-                                                              strict=True))
+        ray0, ray1 = sight.found.rays  # the hand-mark's two lower corners
+        found = (ray0.intersect_z(pred[0][2]), ray1.intersect_z(pred[1][2]))
         err = hand_error(found, (pred[0], pred[1]), (pose.x, pose.y, pose.z), pose.yaw,
-                         (obj.ctc.x, obj.ctc.y, pose.z))
+                         (ctc.x, ctc.y, pose.z))
         ctx.record("hand_offset", object=args.object, error=[err.dx, err.dy])
         return HandOffsetResult(dx=err.dx, dy=err.dy, max_abs=max(abs(err.dx), abs(err.dy)))
 
@@ -235,12 +235,12 @@ def _sighted(skill: str,
     return ctx.world, pose, opening, sight
 
 
-def _known_ctc(skill: str, world: WorldModel, name: str) -> ObjectState:
-    """The cube the hand is measured against, whose c.t.c. (WM6) must be known."""
+def _known_ctc(skill: str, world: WorldModel, name: str) -> tuple[ObjectState, Pose]:
+    """The cube the hand is measured against and its c.t.c. (WM6), which must be known."""
     obj = world.object(name)
     if obj.ctc is None:
         raise SkillError(f"{skill}: the c.t.c. of {name} are not known")
-    return obj
+    return obj, obj.ctc
 
 
 # -------------------------------------------------------------------- GRASP_ERROR
@@ -280,8 +280,8 @@ class GRASP_ERROR(Skill[GraspErrorArgs, GraspErrorResult]):
         touch = svc.last_touch
         if touch is None or abs(touch.opening - opening) > 1e-4:
             raise SkillError("GRASP_ERROR needs CLOSE_TOUCH at the current opening first")
-        obj = _known_ctc(self.name, world, args.object)
-        centre = (obj.ctc.x, obj.ctc.y, obj.ctc.z)
+        obj, ctc = _known_ctc(self.name, world, args.object)
+        centre = (ctc.x, ctc.y, ctc.z)
         found = sight.found
         n, d = mark_plane(centre, obj.size, pose.yaw, opening, found.prediction.finger,
                           touched_finger(touch.sensors), svc.hand)

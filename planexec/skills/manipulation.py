@@ -167,7 +167,7 @@ class UNGRASP(Skill[UngraspArgs, None]):
             world.clear_held()
             return
         pose = ctx.arm.hand_pose()
-        along = obj.in_hand or InHand()
+        along = obj.in_hand or InHand(along_x=0.0, along_y=0.0)
         # the cube's centre in h.c.s. is -WM4 along x, y and the grasp offset below
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
         x = pose.x - c * along.along_x + s * along.along_y
@@ -196,7 +196,7 @@ LIFT_DONE = 0.1e-3
 
 def _grip_reading(hand: Any) -> tuple[float, tuple[bool, bool]]:
     """The hand's own signals of a grip: the opening and the touch sensors."""
-    return hand.opening(), tuple(hand.touch_sensors())  # type: ignore[return-value]
+    return hand.opening(), tuple(hand.touch_sensors())
 
 
 def check_grip(ctx: SkillContext, held: str, before: tuple[float, tuple[bool, bool]],
@@ -432,8 +432,8 @@ class MOVETO(Skill[MovetoArgs, None]):
         if args.object is not None and ctx.world is not None \
                 and ctx.world.has_object(args.object):
             obj = ctx.world.object(args.object)
-            pose = obj.htc if obj.htc_known and obj.htc is not None else obj.ctc
-            position = (pose.x, pose.y) if pose is not None else None
+            known = obj.htc if obj.htc_known and obj.htc is not None else obj.ctc
+            position = (known.x, known.y) if known is not None else None
         elif args.x is not None and args.y is not None:
             position = (args.x, args.y)
         else:

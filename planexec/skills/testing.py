@@ -243,7 +243,7 @@ class GRIP_TEST(Skill[ObjectArgs, None]):
     def after_success(self, args: ObjectArgs, result: None, world: WorldModel,
                       ctx: SkillContext) -> None:
         world.set_firmly_held(args.object, True)
-        world.set_in_hand(args.object, InHand())
+        world.set_in_hand(args.object, InHand(along_x=0.0, along_y=0.0))
 
 
 class ReleaseArgs(_Args):

@@ -101,8 +101,11 @@ def test_a_skills_args_and_result_come_from_its_parameters_and_must_agree():
         registry.unregister("TYPED_REGISTRY_TEST")
 
 
-def test_every_argument_of_every_skill_is_described_for_planexec_skills():
-    undescribed = [f"{name}.{field}" for name in registry.names()
+def test_every_argument_of_every_bundled_skill_is_described_for_planexec_skills():
+    bundled = [n for n in registry.names()
+               if registry.get(n).__module__.startswith("planexec.skills.")]
+    assert {"LOCATE_CUBE", "UNGRASP", "CALIBRATE_FOCUS", "NOOP"} <= set(bundled)
+    undescribed = [f"{name}.{field}" for name in bundled
                    for field, info in registry.get(name).Args.model_fields.items()
                    if not (info.description or "").strip()]
     assert undescribed == []

@@ -3,7 +3,8 @@
 For each of ``seeds`` arms (the default scene with a coordination error field of up to
 0.6 in, its shape fixed by the seed), GRASP_RELEASE (grasp A with visual feedback,
 release it, move away: planexec.harness.memory_runs) runs twice as ``planexec run
---world-state FILE`` does (planexec.session.run_trial, then the save) on fresh simulators of the same scene: first from nothing, then
+--world-state FILE`` does (planexec.session.run_trial, then the save) on fresh
+simulators of the same scene: first from nothing, then
 from what the first run saved (square corrections WM2/WM3, the h.t.c. WM8 of A),
 with other repeatability noise and scene analysis. Per run it reports:
 

@@ -19,10 +19,11 @@ from planexec.errors import (
     FeatureNotFound,
     GuardViolation,
     TaskRejected,
+    WindowReadError,
 )
 from planexec.geometry.table import TABLE_HALF
 from planexec.hw.window import Window
-from planexec.perception.corner.types import FeatureQuery
+from planexec.perception.corner.types import FeatureQuery, FindFailure
 from planexec.perception.edges import (
     CubePlacement,
 )
@@ -42,6 +43,9 @@ log = logging.getLogger(__name__)
 EMPTY_REASONS = frozenset({"uniform_window", "one_histogram_peak", "no_boundary"})
 """Corner-finder outcomes that mean nothing is in a window (CHECK_EMPTY); any other
 outcome (a feature, a rejected fit, a line where a corner was asked) is an edge there."""
+WINDOW_REREADS = 11
+"""CHECK_EMPTY reads a window whose read was lost again, this many times: a lost read
+saw nothing, neither an edge nor an empty place; eleven outlast ten lost in a row."""
 
 # ------------------------------------------------------------------ CHECK_TASK
 
@@ -153,7 +157,7 @@ class CHECK_EMPTY(Skill[CheckEmptyArgs, Emptiness]):
 
     name = "CHECK_EMPTY"
     idempotent = True
-    failure_codes = (FeatureNotFound, GuardViolation)
+    failure_codes = (FeatureNotFound, GuardViolation, WindowReadError)
 
     def guard_subject(self, args: CheckEmptyArgs, ctx: SkillContext) -> GuardSubject:
         return GuardSubject(object=args.ignore, position=(args.x, args.y))
@@ -170,6 +174,15 @@ class CHECK_EMPTY(Skill[CheckEmptyArgs, Emptiness]):
         query = FeatureQuery(kind="line", search=-1)
         for w in windows:
             result = find(ctx.camera, w, query)
+            for _ in range(WINDOW_REREADS):
+                if result.failure is not FindFailure.WINDOW_READ:
+                    break
+                result = find(ctx.camera, w, query)
+            if result.failure is FindFailure.WINDOW_READ:
+                raise WindowReadError(
+                    f"the window at ({w.x}, {w.y}) could not be read in "
+                    f"{WINDOW_REREADS + 1} tries: the place is not known to be empty",
+                    x=w.x, y=w.y)
             reason = result.failure.value if result.failure is not None else None
             if result.found or reason not in EMPTY_REASONS:
                 at = view.back_project(w.x, w.y).intersect_z(0.0)

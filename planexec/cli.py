@@ -189,7 +189,7 @@ def _unknown_skills(path: str) -> list[str]:
     """Skills the plan file's own steps call that no module registered (sub-plans are
     checked when the plan loads)."""
     from planexec.plan.loader import parse_plan
-    from planexec.plan.models import LoopStep, SkillStep
+    from planexec.plan.models import LoopStep, SkillStep, Step
     from planexec.skills.base import registry
 
     try:
@@ -198,7 +198,7 @@ def _unknown_skills(path: str) -> list[str]:
         return []  # the loader reports it, located
     names: list[str] = []
 
-    def walk(steps: list[Any]) -> None:
+    def walk(steps: Sequence[Step]) -> None:
         for step in steps:
             if isinstance(step, SkillStep) and step.skill not in registry:
                 names.append(step.skill)

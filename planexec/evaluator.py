@@ -431,7 +431,7 @@ def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot, moving: str | 
         # table point where the eye saw something, CHECK_EMPTY)
         places = [p for p in (facts.get("position"), facts.get("seen_at"))
                   if isinstance(p, list | tuple) and len(p) >= 2]
-        size = end.cubes[moving].size if moving in end.cubes else max(
+        size = end.cubes[moving].size if moving is not None and moving in end.cubes else max(
             (c.size for c in end.cubes.values()), default=0.0)
         for c in end.cubes.values():
             if c.name == moving:

@@ -238,8 +238,8 @@ class Recorder:
                 notes.thresholds[record["step"]] = float(args["threshold"])
         elif (kind == "hardware" and record.get("part") == "camera"
               and record.get("command") == "read_window"):
-            args = record.get("args") or []
-            win = _window(args[0]) if args else None
+            command_args = record.get("args") or []
+            win = _window(command_args[0]) if command_args else None
             view = self._current(t)
             if win is not None:
                 view.windows.append(win)

@@ -13,12 +13,16 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import yaml
 from pydantic import ValidationError
+from pydantic_core import ErrorDetails
 
 from planexec.errors import InputError
+
+E = TypeVar("E", bound=InputError)
+"""The kind of input error a file's problem is raised as (PlanError, SceneError...)."""
 
 PathKey = tuple[str | int, ...]
 
@@ -43,8 +47,8 @@ class Marks:
                 return None
             p = p[:-1]
 
-    def error(self, cls: type[InputError], message: str,
-              path: Sequence[str | int] = (), *, key: bool = False) -> InputError:
+    def error(self, cls: type[E], message: str,
+              path: Sequence[str | int] = (), *, key: bool = False) -> E:
         """An ``cls`` error located at ``path`` in this file."""
         pos = self.find(path, key=key)
         line, col = pos if pos else (None, None)
@@ -244,7 +248,7 @@ def load_yaml(source: str | Path, *, text: str | None = None,
     return data, marks
 
 
-def _describe(err: dict[str, Any]) -> str:
+def _describe(err: ErrorDetails) -> str:
     kind = err.get("type", "")
     loc = err.get("loc", ())
     last = loc[-1] if loc else ""
@@ -257,8 +261,8 @@ def _describe(err: dict[str, Any]) -> str:
     return f"{'.'.join(str(p) for p in loc)}: {msg}" if loc else msg
 
 
-def validation_error(exc: ValidationError, marks: Marks, cls: type[InputError],
-                     prefix: Sequence[str | int] = ()) -> InputError:
+def validation_error(exc: ValidationError, marks: Marks, cls: type[E],
+                     prefix: Sequence[str | int] = ()) -> E:
     """The first pydantic error as ``cls`` located in the YAML file.
 
     ``prefix`` is where the validated object sits in the document. Union tags
@@ -266,7 +270,7 @@ def validation_error(exc: ValidationError, marks: Marks, cls: type[InputError],
     """
     errors = exc.errors()
 
-    def located(err: dict[str, Any]) -> list[str | int]:
+    def located(err: ErrorDetails) -> list[str | int]:
         # pydantic puts discriminated-union tags and function names into loc: keep
         # the parts that name a real path in the document
         path: list[str | int] = list(prefix)
@@ -275,7 +279,7 @@ def validation_error(exc: ValidationError, marks: Marks, cls: type[InputError],
                 path.append(p)
         return path
 
-    def order(err: dict[str, Any]) -> tuple[int, int, int]:
+    def order(err: ErrorDetails) -> tuple[int, int, int]:
         # an unknown key (a typo) explains a "missing" one: report it first
         pos = marks.find(located(err)) or (0, 0)
         return (err.get("type") != "extra_forbidden", pos[0], pos[1])

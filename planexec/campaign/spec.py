@@ -139,6 +139,11 @@ class Keep(_Model):
     traces: Keeping = "failures"
 
 
+def _no_faults() -> list[FaultEntry | None]:
+    """The default fault sets: one, of no faults."""
+    return [None]
+
+
 class CampaignSpec(_Model):
     """A campaign file."""
 
@@ -150,7 +155,7 @@ class CampaignSpec(_Model):
     scenes: list[SceneEntry] = Field(default_factory=lambda: [SceneEntry(family="default")],
                                      min_length=1)
     """Default: the ``default`` family. A bare string is a scene file."""
-    faults: list[FaultEntry | None] = Field(default_factory=lambda: [None], min_length=1)
+    faults: list[FaultEntry | None] = Field(default_factory=_no_faults, min_length=1)
     """Fault sets; ``none`` (or null) is a set of no faults. A bare string is a file."""
     seeds: Seeds
     timeout: Duration = Field(default=DEFAULT_TIMEOUT, gt=0.0)
@@ -417,10 +422,10 @@ class _Preparer:
 
             ref = self._path(entry.family)
             try:
-                path = find_family_file(ref)
+                family_file = find_family_file(ref)
             except InputError as exc:
                 raise self._fail(exc.message, *at) from None
-            family = load_family(path)
+            family = load_family(family_file)
             return {"family": family.name, "data": family.to_json(), "ref": entry.family,
                     "entry": i}
         assert entry.file is not None
@@ -492,9 +497,9 @@ class _Preparer:
             names = [p for p in err.get("loc", ()) if isinstance(p, str)]
             name = names[-1] if names else None
             (j, tmpl), (k, trig) = template, trigger
-            if name in trig:
+            if name is not None and name in trig:
                 at: tuple[str | int, ...] = ("faults", i, "triggers", k, name)
-            elif name in tmpl:
+            elif name is not None and name in tmpl:
                 at = ("faults", i, "templates", j, name)
             else:
                 at = ("faults", i, "templates", j)

@@ -66,9 +66,9 @@ class Decision:
     route: CompiledRoute | None
     reason: str
     skipped: tuple[dict[str, Any], ...] = ()
+    """Routes that matched but could not apply, with why (for the trace)."""
     owner: int = TOP
     """Index of the level whose step (or plan) wrote the route."""
-    """Routes that matched but could not apply, with why (for the trace)."""
     escalated_by: tuple[str, ...] = ()
     """Sources of the ``escalate`` routes the walk went through before deciding."""
     wait: float = 0.0

@@ -12,6 +12,7 @@ table that the executor steps through at dictionary speed.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import cache
 from typing import Any
 
@@ -47,6 +48,11 @@ class RunLifecycle:
     """The run's lifecycle state; ``state`` is kept by ``transitions``."""
 
     state: str
+    # the triggers ``transitions`` adds to the model (RUN_TRANSITIONS)
+    start: Callable[[], bool]
+    succeed: Callable[[], bool]
+    fail: Callable[[], bool]
+    abort: Callable[[], bool]
 
     def __init__(self) -> None:
         Machine(model=self, states=list(RUN_STATES), transitions=RUN_TRANSITIONS,
@@ -66,7 +72,8 @@ def phase_table() -> dict[tuple[str, str], str]:
     table: dict[tuple[str, str], str] = {}
     for trigger, event in machine.events.items():
         for source, transitions in event.transitions.items():
-            table[(source, trigger)] = transitions[0].dest
+            dest = transitions[0].dest  # None: an internal transition, staying put
+            table[(source, trigger)] = source if dest is None else dest
     return table
 
 

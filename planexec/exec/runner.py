@@ -201,9 +201,11 @@ class Executor(PlanVisitor):
                     failure = exc
                     decision = self._decide(frame, step, level, index, failure)
                 while decision.action == "recover":
+                    route = decision.route
+                    assert route is not None, "the handler decides a recovery by its route"
                     owner = levels[decision.owner].frame if decision.owner >= 0 else frame
                     try:
-                        self._recover(frame, owner, level, decision.route, failure)
+                        self._recover(frame, owner, level, route, failure)
                     except _Escalation as esc:
                         if esc.decision.unit != index:
                             raise
@@ -211,7 +213,7 @@ class Executor(PlanVisitor):
                         # decided (e.g. its retry route): apply that decision here
                         failure, decision = esc.failure, esc.decision
                         continue
-                    if decision.route.then == "resume":
+                    if route.then == "resume":
                         self.trace.emit("step_end", step=path, outcome="resumed")
                         return
                     break
@@ -457,10 +459,9 @@ class Executor(PlanVisitor):
             raise AbortRun(failure, decision) from None
 
     def _recover(self, frame: Frame, owner: Frame, level: Level,
-                 route: CompiledRoute | None, failure: RobotFailure) -> None:
+                 route: CompiledRoute, failure: RobotFailure) -> None:
         """Run the recovery plan of ``route`` (its arguments evaluated in the plan that
         wrote the route) as a sub-plan of the failed unit's plan."""
-        assert route is not None
         target = route.recovery
         if target is None:
             raise RuntimeError(f"recover route at {route.where} has no resolved plan")

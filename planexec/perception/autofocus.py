@@ -151,7 +151,7 @@ class ModuleFocusDrive:
         return self.source.read_window(window, clips)
 
 
-def _screen(source: ImageSource, window: Window, clips: Clips, reads: int) -> FloatArray:
+def _screen(source: FocusDrive, window: Window, clips: Clips, reads: int) -> FloatArray:
     """TVSCREEN's gradient G of the window averaged over ``reads`` reads; scored later,
     once MEASURE knows its CUT (:func:`thresholded_score`)."""
     total = np.zeros((window.height, window.width))

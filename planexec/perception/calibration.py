@@ -295,8 +295,11 @@ def update_pan_tilt(rig: HandMarkRig, positions: Sequence[tuple[float, float, fl
     before = mean_error([o.error for o in good])
     params = old
     if len(good) >= 3:
-        ppot0, ppotd = fit_line([o.pan_pot for o in good], [o.pan for o in good])
-        tpot0, tpotd = fit_line([o.tilt_pot for o in good], [o.tilt for o in good])
+        # every found corner was solved for its angles above
+        pans = [(o.pan_pot, o.pan) for o in good if o.pan is not None]
+        tilts = [(o.tilt_pot, o.tilt) for o in good if o.tilt is not None]
+        ppot0, ppotd = fit_line([p for p, _ in pans], [a for _, a in pans])
+        tpot0, tpotd = fit_line([p for p, _ in tilts], [a for _, a in tilts])
         params = old.model_copy(update={"pan_pot_offset": ppot0, "pan_pot_scale": ppotd,
                                         "tilt_pot_offset": tpot0, "tilt_pot_scale": tpotd})
         rig.module.set_params(params)
@@ -350,9 +353,12 @@ def model_disagreement(model: CameraParams, reference: CameraParams, *, count: i
     return float(np.mean(out))
 
 
+FOCUS_CHECK_RANGES = (16 * INCH, 22 * INCH, 28 * INCH, 34 * INCH, 40 * INCH)
+"""The ranges :func:`focus_disagreement` compares two models at by default (m)."""
+
+
 def focus_disagreement(model: CameraParams, reference: CameraParams,
-                       ranges: Sequence[float] = tuple(r * INCH for r in (16, 22, 28, 34, 40))
-                       ) -> float:
+                       ranges: Sequence[float] = FOCUS_CHECK_RANGES) -> float:
     """Mean |range in focus| difference (m) of two models at the focus pot
     settings ``reference`` uses to focus at ``ranges`` (for benchmarks and tests)."""
     pots = [focus_pot_for_range(reference, r) for r in ranges]

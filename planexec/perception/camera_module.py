@@ -153,8 +153,9 @@ class CameraModule:
         try:
             pan, tilt, rng = cm.centre_angles(params, point)
         except ValueError as exc:  # a point under the head: no setting centres it
-            raise IllegalCommand(f"cannot centre the camera on {tuple(point)}: {exc}",
-                                 point=list(map(float, point))) from None
+            xyz = [float(v) for v in np.asarray(point, dtype=float).ravel()]
+            raise IllegalCommand(f"cannot centre the camera on {tuple(xyz)}: {exc}",
+                                 point=xyz) from None
         foc = cm.foc_for_range(params.focal_length, rng)
         self._pred = CameraState(params, pan, tilt, foc, rng, lens,
                                  cm.col_matrix(params, pan, tilt, foc))

@@ -123,11 +123,12 @@ def predict_cube_edges(view: HeadModel, cube: CubePlacement, level: Level) -> Cu
     if not faces:
         raise ValueError("no vertical face of the cube faces the camera")
     edges = [cube.face_edge(k, level) for k in faces]
-    corner = None
+    corner: tuple[float, float, float] | None = None
     if len(faces) == 2:
         a, b = edges
         shared = [p for p in a if min(np.linalg.norm(p - q) for q in b) < 1e-9]
-        corner = tuple(float(c) for c in shared[0]) if shared else None
+        if shared:
+            corner = (float(shared[0][0]), float(shared[0][1]), float(shared[0][2]))
     return CubeEdges(level, faces, tuple(predict_line(view, a, b) for a, b in edges), corner)
 
 

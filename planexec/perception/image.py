@@ -39,7 +39,8 @@ class ArrayImage:
     @property
     def frame_shape(self) -> tuple[int, int]:
         """(lines, samples) of the whole frame."""
-        return self._volts.shape  # type: ignore[return-value]
+        lines, samples = self._volts.shape
+        return lines, samples
 
     @property
     def volts(self) -> npt.NDArray[np.float64]:

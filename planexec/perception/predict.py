@@ -211,5 +211,5 @@ def predict_hand_mark(view: HeadModel, pose: HandPose, opening: float, finger: i
     right = predict_corner(view, lo_a, lo_b, up_a)
     left = predict_corner(view, lo_b, lo_a, up_b)
     n = finger_outward(pose.yaw, finger)
-    corners = tuple(tuple(float(c) for c in p) for p in (lo_a, lo_b, up_b, up_a))
+    corners = tuple((float(p[0]), float(p[1]), float(p[2])) for p in (lo_a, lo_b, up_b, up_a))
     return HandMarkPrediction(finger, right, left, corners, (float(n[0]), float(n[1]), 0.0))

@@ -10,7 +10,7 @@ and ``"${expr}"`` arguments.
 from __future__ import annotations
 
 import copy
-from typing import Any
+from typing import Any, get_args
 
 from pydantic import BaseModel
 
@@ -43,7 +43,7 @@ def quantity_schema(dimension: str) -> dict[str, Any]:
 def _dimension_of(field: Any) -> str | None:
     meta = list(getattr(field, "metadata", ()))
     for dim, typ in _QUANTITY_TYPES.items():
-        marker = typ.__metadata__[0]
+        marker = get_args(typ)[1]  # Annotated[float, marker]
         if any(m is marker for m in meta):
             return dim
     return None

@@ -198,14 +198,14 @@ class _Handler(BaseHTTPRequestHandler):
                 n = self._event(line, n)
             while client is not None and not client.dropped:
                 try:
-                    line = client.queue.get(timeout=KEEPALIVE_S)
+                    item = client.queue.get(timeout=KEEPALIVE_S)
                 except queue.Empty:
                     self.wfile.write(b": keep-alive\n\n")
                     self.wfile.flush()
                     continue
-                if line is _END:
+                if item is None:  # _END: the run is over
                     break
-                n = self._event(line, n)
+                n = self._event(item, n)
             if client is None or not client.dropped:  # the run is over: say so, no retry
                 self.wfile.write(b"event: end\ndata: end\n\n")
                 self.wfile.flush()

@@ -332,7 +332,7 @@ def messages(records: Iterable[dict[str, Any]]) -> Iterable[tuple[str, float, di
         if kind in LOG_KINDS:
             yield "/log", t, _log_message(r)
         changed = state.feed(r)
-        if changed == "world":
+        if changed == "world" and state.world is not None:
             yield "/planexec/world", t, state.world
         if state.world is not None and changed in ("world", "hand"):
             yield "/scene/believed", t, _believed_scene(t, state)

@@ -46,8 +46,8 @@ from above, fig. 38 a): the arm stops and reports it instead of crushing on."""
 
 
 def _pose(v: tuple[float, float, float, float]) -> HandPose:
-    return HandPose(*(round(c / RESOLUTION) * RESOLUTION for c in v[:3]),
-                    yaw=round(v[3], 6))
+    x, y, z = (round(c / RESOLUTION) * RESOLUTION for c in v[:3])
+    return HandPose(x, y, z, yaw=round(v[3], 6))
 
 
 class SimArm:

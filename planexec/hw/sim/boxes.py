@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from planexec.geometry.hand import HandGeometry
-from planexec.hw.sim.render import RenderBox
+from planexec.hw.sim.render import FaceVolts, RenderBox
 from planexec.hw.sim.world import PALM_THICKNESS, Handles, block_parts
 from planexec.units import INCH
 
@@ -26,7 +26,7 @@ def _pose(body: object) -> tuple[np.ndarray, np.ndarray]:
     return m[:3, 3].copy(), m[:3, :3].copy()
 
 
-def scene_boxes(h: Handles, faces: dict[str, tuple[float, ...]], sizes: dict[str, float],
+def scene_boxes(h: Handles, faces: dict[str, FaceVolts], sizes: dict[str, float],
                 hand: HandGeometry, wrist_length: float,
                 holes: dict[str, tuple[float, float]] | None = None) -> list[RenderBox]:
     """The render boxes of the current world state (a holed block: its floor and walls)."""
@@ -36,7 +36,7 @@ def scene_boxes(h: Handles, faces: dict[str, tuple[float, ...]], sizes: dict[str
         hole, depth = (holes or {}).get(name, (0.0, 0.0))
         for i, (extent, offset) in enumerate(block_parts(sizes[name], hole, depth)):
             out.append(RenderBox(name if i == 0 else f"{name}_{i}", c + r @ np.asarray(offset),
-                                 r, np.asarray(extent) / 2, faces[name]))  # type: ignore[arg-type]
+                                 r, np.asarray(extent) / 2, faces[name]))
     finger_z = (hand.finger_length - 2 * hand.sensor_height) / 2
     mark_z = hand.mark_bottom - hand.sensor_height + hand.mark_height / 2
     for i, body in enumerate(h.fingers, start=1):

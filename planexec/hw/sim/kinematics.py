@@ -44,12 +44,14 @@ class ArmGeometry:
     """Lowest allowed reference-point height above the table top."""
 
 
-def inverse(geom: ArmGeometry, x: Array, y: Array, z: Array, yaw: Array) -> Array:
+def inverse(geom: ArmGeometry, xs: npt.ArrayLike, ys: npt.ArrayLike, zs: npt.ArrayLike,
+            yaws: npt.ArrayLike) -> Array:
     """Joint angles (N, 6) that put the reference point at (x, y, z) with ``yaw``.
 
-    Vectorised over N poses; raises ``ValueError`` naming the first pose out of reach.
+    Vectorised over N poses (numbers for one); raises ``ValueError`` naming the first pose
+    out of reach.
     """
-    x, y, z, yaw = (np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in (x, y, z, yaw))
+    x, y, z, yaw = (np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in (xs, ys, zs, yaws))
     bx, by, bz = geom.base
     dx, dy, dz = x - bx, y - by, z + geom.wrist_to_reference - bz
     h = np.hypot(dx, dy)

@@ -68,6 +68,9 @@ _FACES = (
 )
 _NORMAL_AXIS = ((0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0), (2, 1.0), (2, -1.0))
 
+FaceVolts = tuple[float, float, float, float, float, float]
+"""Video volts (0..1) of a box's faces +x, -x, +y, -y, +z, -z under unit lighting."""
+
 
 @dataclass(frozen=True)
 class RenderBox:
@@ -80,7 +83,7 @@ class RenderBox:
     """(3, 3) box axes as columns, in t.c.s."""
     half_extents: np.ndarray
     """(3,) metres."""
-    face_volts: tuple[float, float, float, float, float, float]
+    face_volts: FaceVolts
     """Video volts (0..1) of faces +x, -x, +y, -y, +z, -z under unit lighting."""
 
     def corners(self) -> npt.NDArray[np.float64]:
@@ -355,7 +358,8 @@ def save_frame_png(volts: np.ndarray, path: str | Path,
     ``overlays`` (crosses or polylines in image coordinates) are drawn in red;
     ``scale`` enlarges the picture (nearest neighbour) so pixels stay visible.
     """
-    img = np.clip(np.asarray(volts, dtype=np.float64) * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    img: np.ndarray = np.clip(np.asarray(volts, dtype=np.float64) * 255.0 + 0.5, 0, 255
+                              ).astype(np.uint8)
     if scale > 1:
         img = cv2.resize(img, (img.shape[1] * scale, img.shape[0] * scale),
                          interpolation=cv2.INTER_NEAREST)

@@ -77,7 +77,7 @@ class Truth:
             m = body.getWorldTransform().matrix()
             r = m[:3, :3]
             tilt = math.acos(min(1.0, float(np.max(np.abs(r[2, :])))))
-            out[name] = CubePose(tuple(float(v) for v in m[:3, 3]),
+            out[name] = CubePose((float(m[0, 3]), float(m[1, 3]), float(m[2, 3])),
                                  tuple(tuple(float(v) for v in row) for row in r),
                                  yaw_of(r), tilt)
         return out

@@ -8,10 +8,11 @@ The walk keeps the region being traced on its left and the other region (the
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Hashable, Iterator
 from dataclasses import dataclass
 from enum import Enum
 from functools import lru_cache
+from typing import TypeVar
 
 import numpy as np
 
@@ -228,13 +229,17 @@ def _walk_tables(width: int, height: int) -> tuple[tuple[int, ...], tuple[bool, 
     return offs, tuple(edge.ravel().tolist())
 
 
-def prune(points: list[tuple[int, int]]) -> list[tuple[int, int]]:
+_Point = TypeVar("_Point", bound=Hashable)
+"""A boundary point: (x, y) or a flat index into the padded labels."""
+
+
+def prune(points: list[_Point]) -> list[_Point]:
     """PRUNE: cut local loops and branches, all points between two occurrences of the
     same point, merging the two (3.2.2, fig. 18)."""
     if len(set(points)) == len(points):
         return list(points)  # nothing visited twice: nothing to cut
-    out: list[tuple[int, int]] = []
-    where: dict[tuple[int, int], int] = {}
+    out: list[_Point] = []
+    where: dict[_Point, int] = {}
     for p in points:
         k = where.get(p)
         if k is None:

@@ -224,8 +224,8 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
         # Subpixel positions far off a line the integer points lie on: the levels are
         # not the edge's; the integer line is the better answer.
         return fit if refined.residual > REFINED_LINE_LIMIT else refined
-    fit = cornfit(xs, ys, width, height, line, cum, err)
-    corner = fit if isinstance(fit, FitRejection) else refine(fit, values, levels)
+    fitted = cornfit(xs, ys, width, height, line, cum, err)
+    corner = fitted if isinstance(fitted, FitRejection) else refine(fitted, values, levels)
     if err > SUBPIXEL_LINE_TEST:
         return corner
     as_line = refine(_line_fit(xs, ys, line, err), values, levels)

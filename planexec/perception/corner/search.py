@@ -138,13 +138,14 @@ def find_feature(source: ImageSource, window: Window,
     if why is not None:
         return FindResult(False, failure=FindFailure.ILLEGAL_PARAMETERS, detail=why)
     if query.search <= 0:
-        got: Pass | None = findimag(reader, window, query)
+        got = findimag(reader, window, query)
     else:
         search = _Search(reader, window, query)
-        got = search.run()
-        if got is None:
+        searched = search.run()
+        if searched is None:
             return _result(reader, None, FindFailure.SEARCH_EXHAUSTED,
                            "reasons seen: " + ", ".join(sorted(set(search.reasons))))
+        got = searched
     if got.outcome is Outcome.FOUND:
         return _result(reader, got, None, "")
     return _result(reader, None, got.failure or FindFailure.NO_BOUNDARY, got.detail)

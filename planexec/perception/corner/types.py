@@ -122,7 +122,9 @@ class FeatureQuery(BaseModel):
         """BKGR as used: given, or chosen from the demanded inside intensity."""
         if self.bounds is not None:
             return self.bounds
-        return {"light": "high", "dark": "low", None: "all"}[self.inside]  # type: ignore[index]
+        if self.inside == "light":
+            return "high"
+        return "low" if self.inside == "dark" else "all"
 
     @property
     def form_demanded(self) -> bool:

@@ -1,9 +1,11 @@
 """The evaluator: scores a run against the simulator's truth (thesis 6.1).
 
-OUTSIDE the wall: this is the only robot-adjacent code that reads ``sim.truth``.
-It snapshots the truth when the run starts, and when it ends (after letting the
-simulation run a little longer, so a cube released unstable has time to fall),
-checks the plan's ``goal:`` and decides the result kind:
+OUTSIDE the wall: the one part that judges by ``sim.truth`` (the viewers' observer,
+planexec.view.observe, and the recorder, planexec.recording, read it only to draw it,
+marked as truth; docs/architecture.md, "The wall"). It snapshots the truth when the
+run starts, and when it ends (after letting the simulation run a little longer, so a
+cube released unstable has time to fall), checks the plan's ``goal:`` and decides the
+result kind:
 
 - (a) the goal holds and the plan says it succeeded;
 - (b) the plan quit for a justifiable reason: an injected fault that truly put the goal

@@ -31,19 +31,15 @@ SceneRef = str | Path | Mapping[str, Any]
 
 
 def simulator_class() -> Any:
-    """The simulator class, or MissingComponentError saying what is not built."""
+    """The simulator class, imported (dartpy with it) only when a run needs it; a
+    MissingComponentError when DART cannot be imported."""
     try:
         module = importlib.import_module(SIM_MODULE)
-        cls = getattr(module, "Simulator", None)
     except ImportError as exc:
         raise MissingComponentError(
             f"the DART simulation ({SIM_MODULE}) cannot be imported ({exc}); run with "
             "--hardware none to use test doubles") from None
-    if cls is None or not hasattr(cls, "from_scene"):
-        raise MissingComponentError(
-            f"the DART simulation is not built yet: {SIM_MODULE}.Simulator.from_scene is "
-            "missing; run with --hardware none to use test doubles")
-    return cls
+    return module.Simulator
 
 
 def rig_from_simulator(sim: Any, world: Any = None, *, believed: Any = None) -> Any:

@@ -1,4 +1,4 @@
-"""The wall (DESIGN.md): the executor and skills never import the simulator or DART,
+"""The wall (docs/architecture.md): the executor and skills never import the simulator or DART,
 and a run's starting world model comes from believed estimates, not truth."""
 
 from __future__ import annotations

@@ -181,7 +181,7 @@ def test_find_hand_on_the_simulator_matches_the_true_image(x: float, y: float) -
 
 
 def test_the_eye_modules_stay_on_the_robots_side_of_the_wall() -> None:
-    """DESIGN.md's wall: these modules never import the simulator or dartpy."""
+    """The wall (docs/architecture.md): these modules never import the simulator or dartpy."""
     import subprocess
     import sys
 

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from planexec.errors import CampaignError, MissingComponentError
+from planexec.errors import CampaignError
 
 EXIT_OK = 0
 
@@ -151,21 +151,9 @@ def _done(result: Any) -> None:
           "summarises them")
 
 
-def _report_module(name: str) -> Any:
-    import importlib
-
-    try:
-        return importlib.import_module(f"planexec.campaign.{name}")
-    except ModuleNotFoundError as exc:
-        if exc.name != f"planexec.campaign.{name}":
-            raise
-        raise MissingComponentError(f"the campaign {name} is not built yet "
-                                    f"(planexec.campaign.{name})") from None
-
-
 def cmd_report(opts: argparse.Namespace) -> int:
-    figures = _report_module("figures")
-    report = _report_module("report")
+    from planexec.campaign import figures, report
+
     folder = Path(opts.folder)
     _check_folder(folder)
     if opts.json:
@@ -178,7 +166,8 @@ def cmd_report(opts: argparse.Namespace) -> int:
 
 
 def cmd_compare(opts: argparse.Namespace) -> int:
-    compare = _report_module("compare")
+    from planexec.campaign import compare
+
     for f in (opts.a, opts.b):
         _check_folder(Path(f))
     result = compare.compare(Path(opts.a), Path(opts.b))

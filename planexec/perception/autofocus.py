@@ -32,7 +32,7 @@ from planexec.perception.camera_module import CameraModule
 
 log = logging.getLogger(__name__)
 
-# Empirical parameters of appendix B (DESIGN.md keeps them in one table).
+# Empirical parameters of appendix B, kept together here (7.3).
 POINTS = 10
 """Equidistant ranges per MEASURE."""
 KEPT = 3

@@ -1,7 +1,7 @@
 """Manipulations not under visual feedback (thesis 5.1.7) and GRASP's hand commands (5.2).
 
-Each skill makes its world-model updates at the thesis' times (DESIGN.md's
-update-timing table): the *before* updates stay even if the command fails, the
+Each skill makes its world-model updates at the thesis' times (5.1.6-5.1.7, the table
+below): the *before* updates stay even if the command fails, the
 *after-success* ones only follow a command that succeeded.
 
 - UNGRASP(opening): rule II; WM12 := not firmly held; open; WM8 := h.t.c., WM1 cleared.

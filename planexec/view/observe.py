@@ -11,7 +11,8 @@ by the harness (OUTSIDE the wall, like the evaluator).
   robot read (one hex digit a pixel), so the corner-finder's picture of any window can be
   drawn again from the trace.
 
-Only this harness reads ``sim.truth``; the robot never reads these records. Every value
+Besides the evaluator, only this observer and the recorder (planexec.recording) read
+``sim.truth``, to draw it; the robot never reads these records. Every value
 comes from simulated state (no wall clock), so the same seed gives the same records.
 """
 

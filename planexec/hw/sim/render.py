@@ -74,7 +74,7 @@ FaceVolts = tuple[float, float, float, float, float, float]
 
 @dataclass(frozen=True)
 class RenderBox:
-    """One box of the true scene as the eye sees it (contract_eye.md)."""
+    """One box of the true scene as the eye sees it."""
 
     name: str
     centre: np.ndarray

@@ -128,7 +128,7 @@ class CameraDrift(_Model):
 
 class CameraSection(_Model):
     true: dict[str, Any]
-    """The camera head as it is (CameraHeadConfig fields, contract_eye.md)."""
+    """The camera head as it is (CameraHeadConfig fields)."""
     believed: dict[str, Any] | None = None
     """The robot's camera model (CameraParams fields) ..."""
     drift: CameraDrift | None = None

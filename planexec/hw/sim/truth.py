@@ -2,8 +2,9 @@
 
 :class:`BelievedModels` is what the robot starts with (its camera model, its
 scene analyser's object estimates, the hand's design data): no truth.
-:class:`Truth` reads the simulator's state for ``hw/`` and the evaluator only;
-the robot side is never given it (DESIGN.md, "the wall").
+:class:`Truth` reads the simulator's state for ``hw/``, the evaluator and the harness'
+records marked as truth (``truth`` and ``frame`` records, ``--record``); the robot side
+is never given it (the wall: docs/architecture.md).
 """
 
 from __future__ import annotations

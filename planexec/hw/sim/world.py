@@ -2,7 +2,8 @@
 
 dartpy is imported here, lazily, and nowhere on the robot's side of the wall.
 The arm is a real articulated body driven by SERVO actuators (velocity commands
-with force limits; see shared/notes/dartpy.md for why not kinematic setting).
+with force limits: joint positions set kinematically each step let a cube held by
+friction slide out of the fingers).
 Between the wrist and the palm sits a stiff spring-loaded vertical slide: the
 compliant force sensor of "move down until force" (2.1.4 b), read from its
 deflection. The two fingers are coupled by a MIMIC actuator (2.1.4: "opened and

@@ -97,7 +97,9 @@ class ObjectState(BaseModel):
     visibility: float | None = Field(None, ge=-1.0, le=1.0)
     """WM13: sine of the angle between the line of sight and the most visible face."""
     normals: tuple[tuple[_Unit, _Unit, _Unit], ...] = ()
-    """WM14: normals of the visible vertical faces (o.t.c.)."""
+    """WM14: normals of the visible vertical faces, unit vectors in table axes (the thesis
+    writes "in o.t.c.", which its own lists never define: the normals follow from the
+    orientation the camera measured, WM6's c.t.c.)."""
 
     def best_pose(self) -> Pose | None:
         """The position to trust: a current c.t.c., else a known h.t.c., else any."""

@@ -210,8 +210,9 @@ def draw(arrows: dict[str, set[str]], lines: dict[str, int], out: Path) -> None:
     bad = set(against_layers(arrows))
     for a, b in sorted(reduced(arrows)):
         red = f"{a} -> {b}" in bad
+        up = 1 if level[b] > level[a] else -1  # an arrow against the layers runs up
         ax.add_patch(FancyArrowPatch(
-            (x[a], level[a] - height / 2), (x[b], level[b] + height / 2),
+            (x[a], level[a] + up * height / 2), (x[b], level[b] - up * height / 2),
             arrowstyle="-|>", mutation_scale=10, lw=2.0 if red else 0.8,
             color="#c62828" if red else "#4f5b66", alpha=0.95 if red else 0.6,
             connectionstyle="arc3,rad=0.05", shrinkA=1, shrinkB=1, zorder=1))

@@ -142,3 +142,32 @@ def test_the_plan_package_has_no_import_circle() -> None:
                for nxt in sorted(graph[name])
                if (chain := chain_to(graph, nxt, name)) is not None}
     assert circles == {}
+
+
+def _architecture_picture():
+    """docs/draw_layers.py, which draws docs/images/layers.png (its layers are the doc's)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("draw_layers", ROOT / "docs" / "draw_layers.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_every_package_stands_in_a_layer_of_docs_architecture_and_none_imports_upward() -> None:
+    """docs/architecture.md's layers are the code's: each package is in one (a new one
+    must be placed before the picture can be drawn again), and no import runs from a
+    lower layer up or from the robot side through the wall."""
+    picture = _architecture_picture()
+    arrows: dict[str, set[str]] = {}
+    for name, imported in project_graph().items():
+        a = picture.box_of(name)
+        arrows.setdefault(a, set()).update(
+            b for b in map(picture.box_of, imported) if b != a)
+    for box in arrows:
+        picture.layer_of(box)  # KeyError names a package no layer holds
+    assert {"exec", "plan", "skills", "world", "perception", "hw", "hw/sim"} <= set(arrows)
+    assert picture.against_layers(arrows) == []
+    assert picture.against_layers({"skills": {"hw/sim"}, "hw": {"world"}}) == [
+        "hw -> world", "skills -> hw/sim"]

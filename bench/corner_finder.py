@@ -1,5 +1,5 @@
 """Benchmark: the corner-finder (faithful and improved) against generic OpenCV tools on
-synthetic 18 x 18 windows, all drawn the same way for every method.
+synthetic 18 x 18 windows.
 
 Windows: antialiased two-level wedges, Gaussian noise 1/60 of the 1 V range, 4-bit
 reads, vertex within 1.5 px of the window centre, inside angle 60-150 degrees, any
@@ -61,7 +61,7 @@ def gftt(win8: np.ndarray) -> Answer:
 
 def make_lsd() -> Callable[[np.ndarray], tuple[Answer, tuple | None]] | None:
     try:
-        lsd = cv2.createLineSegmentDetector(cv2.LSD_REFINE_STD, 1.0)  # scale 1: the window as read
+        lsd = cv2.createLineSegmentDetector(cv2.LSD_REFINE_STD, 1.0)  # scale 1 (above)
     except (AttributeError, cv2.error):
         return None
 

@@ -358,11 +358,10 @@ def save_frame_png(volts: np.ndarray, path: str | Path,
     ``overlays`` (crosses or polylines in image coordinates) are drawn in red;
     ``scale`` enlarges the picture (nearest neighbour) so pixels stay visible.
     """
-    img: np.ndarray = np.clip(np.asarray(volts, dtype=np.float64) * 255.0 + 0.5, 0, 255
-                              ).astype(np.uint8)
+    img = np.clip(np.asarray(volts, dtype=np.float64) * 255.0 + 0.5, 0, 255).astype(np.uint8)
     if scale > 1:
-        img = cv2.resize(img, (img.shape[1] * scale, img.shape[0] * scale),
-                         interpolation=cv2.INTER_NEAREST)
+        img = np.asarray(cv2.resize(img, (img.shape[1] * scale, img.shape[0] * scale),
+                                    interpolation=cv2.INTER_NEAREST), dtype=np.uint8)
     bgr = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
     red = (0, 0, 255)
 

@@ -94,7 +94,7 @@ def build_rig(scene: SceneRef | None = None, *, faults: str | Path | Mapping[str
             taken = memory.adopt(rig.world, mem.world)
         log.info("adopted from %s: square corrections and the h.t.c. of %s", world_state,
                  ", ".join(taken) or "no object")
-    rig.memory = mem
+    rig.memory = mem  # type: ignore[attr-defined]
     return rig
 
 

@@ -1,9 +1,11 @@
 """The evaluator: scores a run against the simulator's truth (thesis 6.1).
 
-OUTSIDE the wall: this is the only robot-adjacent code that reads ``sim.truth``.
-It snapshots the truth when the run starts, and when it ends (after letting the
-simulation run a little longer, so a cube released unstable has time to fall),
-checks the plan's ``goal:`` and decides the result kind:
+OUTSIDE the wall: the one part that judges by ``sim.truth`` (the viewers' observer,
+planexec.view.observe, and the recorder, planexec.recording, read it only to draw it,
+marked as truth; docs/architecture.md, "The wall"). It snapshots the truth when the
+run starts, and when it ends (after letting the simulation run a little longer, so a
+cube released unstable has time to fall), checks the plan's ``goal:`` and decides the
+result kind:
 
 - (a) the goal holds and the plan says it succeeded;
 - (b) the plan quit for a justifiable reason: an injected fault that truly put the goal
@@ -431,7 +433,7 @@ def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot, moving: str | 
         # table point where the eye saw something, CHECK_EMPTY)
         places = [p for p in (facts.get("position"), facts.get("seen_at"))
                   if isinstance(p, list | tuple) and len(p) >= 2]
-        size = end.cubes[moving].size if moving in end.cubes else max(
+        size = end.cubes[moving].size if moving is not None and moving in end.cubes else max(
             (c.size for c in end.cubes.values()), default=0.0)
         for c in end.cubes.values():
             if c.name == moving:

@@ -32,7 +32,7 @@ from planexec.perception.camera_module import CameraModule
 
 log = logging.getLogger(__name__)
 
-# Empirical parameters of appendix B (DESIGN.md keeps them in one table).
+# Empirical parameters of appendix B, kept together here (7.3).
 POINTS = 10
 """Equidistant ranges per MEASURE."""
 KEPT = 3
@@ -151,7 +151,7 @@ class ModuleFocusDrive:
         return self.source.read_window(window, clips)
 
 
-def _screen(source: ImageSource, window: Window, clips: Clips, reads: int) -> FloatArray:
+def _screen(source: FocusDrive, window: Window, clips: Clips, reads: int) -> FloatArray:
     """TVSCREEN's gradient G of the window averaged over ``reads`` reads; scored later,
     once MEASURE knows its CUT (:func:`thresholded_score`)."""
     total = np.zeros((window.height, window.width))

@@ -29,7 +29,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 LAYERS: dict[str, tuple[str, ...]] = {
     "harness (outside the wall)": ("cli", "campaign", "view", "recording", "session",
-                                   "trial", "progress", "families", "evaluator", "memory"),
+                                   "trial", "progress", "families", "evaluator", "memory",
+                                   "harness"),
     "robot": ("exec", "plan", "skills"),
     "what the robot knows and sees": ("world", "perception"),
     "hardware": ("hw", "hw/sim"),

@@ -77,6 +77,23 @@ def phase_table() -> dict[tuple[str, str], str]:
     return table
 
 
+@cache
+def call_path() -> tuple[str, ...]:
+    """The phases a call that succeeds passes through, in order: ``call`` then ``ok``
+    from the table until the call is idle again. The executor steps along this tuple by
+    index (no call per phase) and asks :func:`after_fail` where a failure leads."""
+    table = phase_table()
+    path = [table[("idle", "call")]]
+    while (nxt := table[(path[-1], "ok")]) != "idle":
+        path.append(nxt)
+    return tuple(path)
+
+
+def after_fail(phase: str) -> str:
+    """The phase a failure in ``phase`` leads to (``after_failure`` or ``handler``)."""
+    return phase_table()[(phase, "fail")]
+
+
 class PhaseCursor:
     """Where one skill call is in the phase machine; refuses illegal steps."""
 

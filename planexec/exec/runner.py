@@ -10,7 +10,9 @@ transaction), or ``after_failure`` (one transaction) -> the failure handler.
 from __future__ import annotations
 
 import copy
+import functools
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,7 +29,7 @@ from planexec.errors import (
 )
 from planexec.exec.budget import RunBudget, merged
 from planexec.exec.handler import TOP, Decision, FailureHandler, Level
-from planexec.exec.phases import PhaseCursor, RunLifecycle
+from planexec.exec.phases import RunLifecycle, after_fail, call_path
 from planexec.exec.proxy import record_hardware
 from planexec.exec.report import RunReport, Status, failure_chain
 from planexec.exec.routing import Budgets, Policy, load_policy
@@ -79,6 +81,18 @@ class Frame:
     saved: dict[str, Any] = field(default_factory=dict)
 
 
+def clock_reader(hw: Hardware) -> Callable[[], float]:
+    """A function giving ``hw.now`` (simulated seconds) at one Python call a read: the
+    trace stamps every record with it and the budget reads it before every step."""
+    clock = hw.clock
+    if clock is None:
+        return lambda: 0.0
+    prop = getattr(type(clock), "now", None)
+    if isinstance(prop, property) and prop.fget is not None:
+        return functools.partial(prop.fget, clock)
+    return lambda: clock.now
+
+
 def chained(failure: RobotFailure, message: str, **details: Any) -> RobotFailure:
     """A copy of ``failure`` (same class, so the same code) saying where it escalated
     to, with the original chained as its cause."""
@@ -110,7 +124,7 @@ class Executor(PlanVisitor):
         self.seed = seed
         hw = hardware or Hardware()
         self.trace = trace or Trace()
-        self.trace.now = lambda: hw.now
+        self.trace.now = clock_reader(hw)
         self.hardware = record_hardware(hw, lambda kind, **data: self._record(kind, **data))
         self.policy = policy or load_policy()
         self.handler = FailureHandler(self.policy, budgets)
@@ -119,10 +133,14 @@ class Executor(PlanVisitor):
                                 run=run_state if run_state is not None else RunState())
         self.levels: list[Level] = []
         self._skills: dict[type[Skill], Skill] = {}
+        self._rules: dict[SkillNode, tuple[str, ...]] = {}
+        """Each step's guard rules, worked out on its first call."""
         self.steps_run = 0
         self.limits = limits
-        self.budget = RunBudget.start(limits, lambda: hw.now)
+        self.budget = RunBudget.start(limits, self.trace.now)
         self.lifecycle = RunLifecycle()
+        self._call_path = call_path()
+        """guards, before, command, after_success: the phases of a call that succeeds."""
 
     # ------------------------------------------------------------------ the run
 
@@ -133,7 +151,7 @@ class Executor(PlanVisitor):
             raise RuntimeError("an Executor runs one plan once; make a new one per run")
         self.lifecycle.start()
         params = dict(plan.param_values)
-        self.budget = RunBudget.start(merged(self.limits, plan.limits), lambda: self.hardware.now)
+        self.budget = RunBudget.start(merged(self.limits, plan.limits), self.trace.now)
         emit("run_start", plan=plan.name, file=str(plan.source) if plan.source else None,
              seed=self.seed, params=params)
         frame = Frame(plan, dict(params), (plan.name,), plan.name)
@@ -181,12 +199,9 @@ class Executor(PlanVisitor):
         except PlanError as exc:
             raise SkillError(f"step {step.id!r}: {exc}") from exc
 
-    def _level(self, frame: Frame, step: Node, path: str, top: bool) -> Level:
-        return Level(step, path, frame.plan.on_failure if top else None, step.unit,
-                     step.idempotent, frame)
-
     def _run_step(self, frame: Frame, step: Node, path: str, top: bool) -> None:
-        level = self._level(frame, step, path, top)
+        level = Level(step, path, frame.plan.on_failure if top else None, step.unit,
+                      step.idempotent, frame)
         levels = self.levels
         levels.append(level)
         index = len(levels) - 1
@@ -262,7 +277,8 @@ class Executor(PlanVisitor):
             raise SkillError(f"arguments of step {step.id!r}: {exc}") from exc
 
     def visit_skill(self, step: SkillNode, frame: Frame, level: Level) -> None:
-        """Run a skill call through its phases."""
+        """Run a skill call through its phases (the hot path: a step of the phase
+        machine is an index into :func:`call_path`, not a call)."""
         cls = step.skill_class
         skill = self._skills.get(cls)
         if skill is None:
@@ -270,66 +286,78 @@ class Executor(PlanVisitor):
         emit = self.trace.emit
         ctx = self.ctx
         path = level.path
+        attempt = level.attempt
+        name = step.skill
         self._charge(path, frame)
-        ctx.stack = frame.stack + (step.skill,)
+        ctx.stack = frame.stack + (name,)
         ctx.step = path
-        ctx.attempt = level.attempt
+        ctx.attempt = attempt
         self.steps_run += 1
-        cursor = PhaseCursor()
-        fire = cursor.fire
         world = self.world
-        fire("call")
+        call = self._call_path
+        at = 0  # index in call of the phase running: guards, before, command, ...
         result: BaseModel | None = None
         args: BaseModel | None = None
         try:
             try:
-                args = self._args(frame, step, level.attempt)
+                args = step.static_args
+                if args is None:
+                    args = self._args(frame, step, attempt)
             finally:
-                emit("step_start", step=path, skill=step.skill, attempt=level.attempt,
-                     args=args, src=step.where)
-            rules = skill.guards + tuple(r for r in step.guards if r not in skill.guards)
+                emit("step_start", step=path, skill=name, attempt=attempt,
+                     args=step.static_args_json if args is step.static_args else args,
+                     src=step.where)
+            rules = self._rules.get(step)
+            if rules is None:
+                rules = self._rules[step] = self._rules_of(skill, step)
             if rules:
                 self._check_guards(skill, args, rules, path)
-            fire("ok")
-            with world.transaction(path, "before") as tx:
-                skill.before(args, world, ctx)
-            if tx.entries:
-                self._emit_world(path, "before", tx.entries)
-            fire("ok")
+            at = 1
+            entries = world.run_phase(path, "before", skill.before, args, world, ctx)
+            if entries:
+                self._emit_world(path, "before", entries)
+            at = 2
             result = skill.command(args, ctx)
             if cls.Result is not None and not isinstance(result, cls.Result):
-                raise SkillError(f"{step.skill}.command returned {type(result).__name__}, "
+                raise SkillError(f"{name}.command returned {type(result).__name__}, "
                                  f"not its Result {cls.Result.__name__}")
-            fire("ok")
-            with world.transaction(path, "after_success") as tx:
-                skill.after_success(args, result, world, ctx)
-            if tx.entries:
-                self._emit_world(path, "after_success", tx.entries)
-            fire("ok")
+            at = 3
+            entries = world.run_phase(path, "after_success", skill.after_success, args, result,
+                                      world, ctx)
+            if entries:
+                self._emit_world(path, "after_success", entries)
         except Exception as exc:
-            failure = self._as_failure(exc, step.skill, cursor.phase)
+            phase = call[at]
+            visited = list(call[:at + 1])
+            failure = self._as_failure(exc, name, phase)
             declared = cls.failure_codes
             note = {}
-            if (cursor.phase == "command" and declared and failure is exc
+            if (phase == "command" and declared and failure is exc
                     and not isinstance(failure, declared)):
                 note = {"undeclared": True}  # the skill's failure_codes do not list it
-                log.warning("%s raised %s, not among its failure codes", step.skill,
-                            failure.code)
-            emit("failure", step=path, phase=cursor.phase, attempt=level.attempt,
+                log.warning("%s raised %s, not among its failure codes", name, failure.code)
+            emit("failure", step=path, phase=phase, attempt=attempt,
                  stack=list(ctx.stack), failure=failure.to_json(), **note)
-            if cursor.phase in ("command", "after_success") and args is not None:
-                fire("fail")
+            if phase in ("command", "after_success") and args is not None:
+                visited.append(after_fail(phase))
                 self._after_failure(skill, args, failure, path)
-            emit("step_end", step=path, outcome="failed", phases=cursor.visited)
+            emit("step_end", step=path, outcome="failed", phases=visited)
             if failure is exc:
                 raise
             raise failure from exc
-        if step.save:
-            self._save(frame, step.save, result, path)
+        save = step.save
+        if save:
+            self._save(frame, save, result, path)
         if result is None:
-            emit("step_end", step=path, outcome="ok", phases=cursor.visited)
+            emit("step_end", step=path, outcome="ok", phases=list(call))
         else:  # the skill's Result, for the viewers (the saved record names it too)
-            emit("step_end", step=path, outcome="ok", phases=cursor.visited, result=result)
+            emit("step_end", step=path, outcome="ok", phases=list(call), result=result)
+
+    @staticmethod
+    def _rules_of(skill: Skill, step: SkillNode) -> tuple[str, ...]:
+        """The guard rules of a call: the skill's, then the step's own (once each)."""
+        own = skill.guards
+        return own + tuple(r for r in step.guards if r not in own)
 
     def _as_failure(self, exc: BaseException, skill: str, phase: str) -> RobotFailure:
         if isinstance(exc, RobotFailure):

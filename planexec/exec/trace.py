@@ -20,6 +20,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
+import orjson
+
 from planexec.errors import InputError
 from planexec.fileio import try_lock
 from planexec.yamlio import read_text
@@ -47,8 +49,32 @@ def _default(value: Any) -> Any:
     return str(value)
 
 
-_encode = json.JSONEncoder(default=_default, separators=(",", ":"),
-                           ensure_ascii=False).encode
+_encode_std = json.JSONEncoder(default=_default, separators=(",", ":"),
+                               ensure_ascii=False).encode
+
+_ORJSON = orjson.OPT_NON_STR_KEYS | orjson.OPT_SERIALIZE_NUMPY
+_LINE = _ORJSON | orjson.OPT_APPEND_NEWLINE
+
+
+def encode_line(record: Any) -> bytes:
+    """A record as one line of compact UTF-8 JSON, newline included.
+
+    orjson writes it (a trace record in a sixth of the stdlib's time; the trace is
+    most of an executor step's cost). Its JSON is standard: a non-finite float is
+    ``null`` (the stdlib wrote ``NaN``, which the viewer's ``JSON.parse`` refuses),
+    and a float below 1e-4 may be written without an exponent (``0.00001``); every
+    reader gets the same numbers. What orjson refuses (an integer past 64 bits) is
+    written by the stdlib instead.
+    """
+    try:
+        return orjson.dumps(record, default=_default, option=_LINE)
+    except TypeError:
+        return (_encode_std(record) + "\n").encode()
+
+
+def _encode(record: Any) -> str:
+    """A record as one line of JSON text, without the newline (see :func:`encode_line`)."""
+    return encode_line(record)[:-1].decode()
 
 
 def partial_path(path: str | Path) -> Path:
@@ -97,7 +123,10 @@ class JsonlSink:
         fd = self._fd
         if fd is None:
             raise ValueError(f"the trace {self.path} is closed")
-        data = (_encode(record) + "\n").encode("utf-8")
+        try:
+            data = orjson.dumps(record, default=_default, option=_LINE)
+        except TypeError:
+            data = encode_line(record)
         n = os.write(fd, data)
         while n < len(data):  # pragma: no cover - a regular file takes it whole
             data = data[n:]
@@ -159,9 +188,9 @@ class Trace:
         self.seq = 0
 
     def emit(self, kind: str, **data: Any) -> None:
-        record = {"seq": self.seq, "t": round(self.now(), 9), "kind": kind}
-        record.update(data)
-        self.seq += 1
+        seq = self.seq
+        record = {"seq": seq, "t": round(self.now(), 9), "kind": kind, **data}
+        self.seq = seq + 1
         for sink in self.sinks:
             sink.write(record)
 

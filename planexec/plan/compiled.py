@@ -203,6 +203,23 @@ class SkillNode(Node):
     """Argument name -> compiled expression (empty when every argument is literal)."""
     static_args: BaseModel | None = None
     """The validated Args when every argument is literal (built once, at load)."""
+    _args_json: Any = field(default=None, init=False, repr=False)
+
+    @property
+    def static_args_json(self) -> Any:
+        """``static_args`` as the trace writes them (None without them): dumped on the
+        first call and kept when the Args model is frozen, so a step run a thousand
+        times is dumped once."""
+        cached = self._args_json
+        if cached is not None:
+            return cached
+        args = self.static_args
+        if args is None:
+            return None
+        dumped = args.model_dump(mode="json")
+        if args.model_config.get("frozen"):
+            object.__setattr__(self, "_args_json", dumped)
+        return dumped
 
     def __post_init__(self) -> None:
         self._derived(bool(self.skill_class.idempotent), frozenset((self.spec.skill,)),

@@ -205,9 +205,10 @@ class Skill(Generic[A, R]):
         """What the guard rules look at: by default the ``object``/``target`` args."""
         from planexec.world import GuardSubject
 
-        return GuardSubject(object=getattr(args, "object", None),
-                            target=getattr(args, "target", None),
-                            position=getattr(args, "position", None))
+        fields = type(args).model_fields  # a missing name would take pydantic's slow miss path
+        obj, target, position = (getattr(args, n) if n in fields else None
+                                 for n in ("object", "target", "position"))
+        return GuardSubject(object=obj, target=target, position=position)
 
     def before(self, args: A, world: WorldModel, ctx: SkillContext) -> None:
         """World-model updates made before the hardware command (kept on failure)."""

@@ -93,18 +93,20 @@ def rule_ii(wm: WorldModel, s: GuardSubject) -> Violation | None:
     if name is None:
         return None
     o = wm.object(name)
+    support = o.support
+    if o.stable and support is not None and (
+            support == TABLE or (o.ctc is not None and o.ctc_status == "fresh")):
+        return None  # holds: the facts are gathered only for a violation
     facts: dict[str, Any] = {"held": name, f"objects.{name}.stable": o.stable,
                              f"objects.{name}.support": o.support}
     if not o.stable:
         return Violation("II", f"{name} is not known to be stable; it must not be released",
                          facts)
-    if o.support not in (None, TABLE) and (o.ctc is None or o.ctc_status != "fresh"):
+    if o.support is not None:  # on another object whose c.t.c. are not known
         facts[f"objects.{name}.ctc_status"] = o.ctc_status
         return Violation("II", f"{name} rests on {o.support} but its c.t.c. are not known",
                          facts)
-    if o.support is None:
-        return Violation("II", f"{name} is not supported; it must not be released", facts)
-    return None
+    return Violation("II", f"{name} is not supported; it must not be released", facts)
 
 
 def rule_iii(wm: WorldModel, s: GuardSubject) -> Violation | None:

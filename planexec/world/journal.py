@@ -50,10 +50,12 @@ class JournalEntry:
 class UndoLog:
     """Old values to restore, newest last; undo pops back to a mark."""
 
-    __slots__ = ("_items",)
+    __slots__ = ("_items", "size")
 
     def __init__(self) -> None:
         self._items: list[tuple[Any, Any, Any, bool]] = []
+        self.size = self._items.__len__
+        """How many old values are kept (a bound C method: a transaction asks twice)."""
 
     def __len__(self) -> int:
         return len(self._items)

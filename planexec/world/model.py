@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import logging
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -55,20 +55,25 @@ class Transaction:
     def __enter__(self) -> Transaction:
         wm = self._wm
         self._outer = wm._tx
-        self._mark = len(wm._undo)
+        self._mark = wm._undo.size()
         self._jmark = len(wm.journal)
         wm._tx = self
         return self
 
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
+        self._close(exc_type is not None)
+
+    def _close(self, failed: bool) -> None:
         wm = self._wm
-        wm._tx = self._outer
-        if exc_type is not None:
+        outer = wm._tx = self._outer
+        journal = wm.journal
+        if failed:
             wm._undo.undo_to(self._mark)
-            del wm.journal[self._jmark:]
+            del journal[self._jmark:]
             return
-        self.entries = wm.journal[self._jmark:]
-        if self._outer is None:
+        if len(journal) > self._jmark:  # most phases change nothing: no slice, no call
+            self.entries = journal[self._jmark:]
+        if outer is None and wm._undo.size() > self._mark:
             wm._undo.forget_to(self._mark)
 
 
@@ -175,6 +180,20 @@ class WorldModel:
     def transaction(self, step: str = "", phase: str = "") -> Transaction:
         """All-or-none block of updates, journaled with ``step`` and ``phase``."""
         return Transaction(self, step, phase)
+
+    def run_phase(self, step: str, phase: str, fn: Callable[..., Any],
+                  *args: Any) -> list[JournalEntry]:
+        """``fn(*args)`` as one transaction (see :meth:`transaction`); the journal
+        entries it committed. The executor's way: two calls fewer than ``with``."""
+        tx = Transaction(self, step, phase)
+        tx.__enter__()
+        try:
+            fn(*args)
+        except BaseException:
+            tx._close(True)
+            raise
+        tx._close(False)
+        return tx.entries
 
     def _record(self, op: str, args: dict[str, Any], changes: list[Change]) -> None:
         tx = self._tx

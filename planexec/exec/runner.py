@@ -133,8 +133,6 @@ class Executor(PlanVisitor):
                                 run=run_state if run_state is not None else RunState())
         self.levels: list[Level] = []
         self._skills: dict[type[Skill], Skill] = {}
-        self._rules: dict[SkillNode, tuple[str, ...]] = {}
-        """Each step's guard rules, worked out on its first call."""
         self.steps_run = 0
         self.limits = limits
         self.budget = RunBudget.start(limits, self.trace.now)
@@ -287,7 +285,8 @@ class Executor(PlanVisitor):
         ctx = self.ctx
         path = level.path
         attempt = level.attempt
-        name = step.skill
+        spec = step.spec  # its fields read directly: a property per field is a call each
+        name = spec.skill
         self._charge(path, frame)
         ctx.stack = frame.stack + (name,)
         ctx.step = path
@@ -307,9 +306,9 @@ class Executor(PlanVisitor):
                 emit("step_start", step=path, skill=name, attempt=attempt,
                      args=step.static_args_json if args is step.static_args else args,
                      src=step.where)
-            rules = self._rules.get(step)
-            if rules is None:
-                rules = self._rules[step] = self._rules_of(skill, step)
+            rules = skill.guards
+            if spec.guards:
+                rules = self._rules_of(skill, step)
             if rules:
                 self._check_guards(skill, args, rules, path)
             at = 1
@@ -345,7 +344,7 @@ class Executor(PlanVisitor):
             if failure is exc:
                 raise
             raise failure from exc
-        save = step.save
+        save = spec.save
         if save:
             self._save(frame, save, result, path)
         if result is None:

@@ -1,0 +1,139 @@
+"""Start-up cost of the command line, in fresh processes (bytecode cached: every command
+runs once before it is timed).
+
+- ``run_none_s``: ``planexec run --hardware none -q PLAN`` (a small plan of test skills,
+  tests/plans/good/grasp_like.yaml) wall time; ``import_s``: ``python -c "import
+  planexec"``; ``startup_over_import_s`` the first minus the second (the target: within
+  0.3 s). Each the least of ``--repeat`` runs, the two interleaved.
+- ``stack_import_s``: the import cost of a STACK run on the simulator (``planexec run
+  plans/stack.yaml``): the sum of every module's own import time from ``python -X
+  importtime`` over the whole run (imports made lazily during the run included), the
+  least of ``--stack-repeat`` runs; ``stack_top_imports`` the heaviest modules by their
+  own time.
+
+Wall figures on a loaded machine carry its noise; the ``cpu`` ones (user + system time
+of the process, ``stack_import_cpu_s``: a fresh process importing the modules the
+STACK run imported, in its order) much less.
+
+Prints one JSON object on its last line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+SMALL_PLAN = ROOT / "tests" / "plans" / "good" / "grasp_like.yaml"
+STACK_PLAN = ROOT / "plans" / "stack.yaml"
+CLI = "from planexec.cli import main; raise SystemExit(main())"
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
+def timed(cmd: list[str], cwd: str) -> tuple[float, float]:
+    """Wall seconds and the child's CPU seconds (user + system) of one process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, cwd=cwd, env=_env(), check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
+    took = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return took, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+_LINE = re.compile(r"import time:\s+(\d+) \|\s+(\d+) \|(\s*)(\S+)")
+
+
+def import_times(cmd: list[str], cwd: str) -> tuple[float, list[tuple[str, float]]]:
+    """Total own import time (s) of a process and its modules by own time."""
+    proc = subprocess.run([sys.executable, "-X", "importtime", *cmd], cwd=cwd, env=_env(),
+                          check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                          text=True)
+    own: list[tuple[str, float]] = []
+    for line in proc.stderr.splitlines():
+        m = _LINE.match(line)
+        if m:
+            own.append((m.group(4), int(m.group(1)) / 1e6))
+    return sum(t for _, t in own), own
+
+
+REPLAY = """
+import importlib, sys, time
+names = sys.stdin.read().split()
+t0 = time.process_time()
+for name in names:
+    try:
+        importlib.import_module(name)
+    except Exception:
+        pass
+print(time.process_time() - t0)
+"""
+
+
+def replay_cpu(modules: list[str], cwd: str, repeat: int = 3) -> float:
+    """CPU seconds a fresh process takes to import ``modules`` (in the order a run
+    imported them): the import cost less the machine's noise, which wall-clock
+    ``-X importtime`` figures carry."""
+    best = float("inf")
+    for _ in range(repeat):
+        proc = subprocess.run([sys.executable, "-c", REPLAY], cwd=cwd, env=_env(), check=True,
+                              input="\n".join(modules), capture_output=True, text=True)
+        best = min(best, float(proc.stdout.split()[-1]))
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--stack-repeat", type=int, default=3)
+    ap.add_argument("--no-stack", action="store_true", help="skip the STACK run")
+    opts = ap.parse_args()
+    py = sys.executable
+    out: dict[str, Any] = {"bench": "startup", "plan": str(SMALL_PLAN.relative_to(ROOT))}
+    with tempfile.TemporaryDirectory() as tmp:
+        run_none = [py, "-c", CLI, "run", "--hardware", "none", "-q", str(SMALL_PLAN)]
+        just_import = [py, "-c", "import planexec"]
+        timed(run_none, tmp)  # bytecode written, caches warm
+        timed(just_import, tmp)
+        runs, imports = [], []
+        for _ in range(opts.repeat):
+            runs.append(timed(run_none, tmp))
+            imports.append(timed(just_import, tmp))
+        for i, what in ((0, ""), (1, "cpu_")):
+            r, m = min(x[i] for x in runs), min(x[i] for x in imports)
+            out[f"run_none_{what}s"] = round(r, 3)
+            out[f"import_{what}s"] = round(m, 3)
+            out[f"startup_over_import_{what}s"] = round(r - m, 3)
+        if not opts.no_stack:
+            stack = ["-c", CLI, "run", "-q", str(STACK_PLAN)]
+            import_times(stack, tmp)
+            best: tuple[float, list[tuple[str, float]]] | None = None
+            for _ in range(opts.stack_repeat):
+                total, own = import_times(stack, tmp)
+                if best is None or total < best[0]:
+                    best = (total, own)
+            assert best is not None
+            out["stack_import_s"] = round(best[0], 3)
+            out["stack_import_cpu_s"] = round(replay_cpu([n for n, _ in best[1]], tmp), 3)
+            top = sorted(best[1], key=lambda x: -x[1])[:12]
+            out["stack_top_imports"] = {name: round(t * 1e3, 1) for name, t in top}
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

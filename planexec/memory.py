@@ -39,7 +39,6 @@ from planexec.errors import WorldStateError
 from planexec.fileio import locked, write_atomic
 from planexec.geometry.camera import CameraParams
 from planexec.hw.protocols import PotReading
-from planexec.skills.restate import restate_point
 from planexec.skills.run_state import HeightShift, RunState
 from planexec.units import INCH
 from planexec.world import TABLE, WorldModel, WorldState
@@ -251,6 +250,8 @@ def restate_estimates(estimates: Any, old: CameraParams, new: CameraParams,
     redone with the ``new`` camera model: each estimate's bottom centre imaged through
     ``old`` at the head's pot readings, then back onto the same support plane through
     ``new`` (the support hypothesis, 4.1.2)."""
+    from planexec.skills.restate import restate_point  # with its perception, when used
+
     reading = (pots.pan, pots.tilt, pots.focus)
     out = []
     for e in estimates:

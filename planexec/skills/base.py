@@ -19,6 +19,7 @@ two different classes is refused.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import logging
 import pkgutil
 from collections.abc import Callable
@@ -278,10 +279,32 @@ class Registry:
         finally:
             self._loading = False
 
+    def _load_for(self, name: str) -> None:
+        """Import the module that defines skill ``name``, found by its ``name = "NAME"``
+        line (a plan of test skills need not import the perception the others pull in);
+        every module when no file says so or that one did not register it."""
+        if self._loaded or self._loading:
+            return
+        pkg = importlib.import_module(self._package)
+        for info in pkgutil.iter_modules(pkg.__path__):
+            if info.name == "base" or info.name.startswith("_") or info.ispkg:
+                continue
+            spec = importlib.util.find_spec(f"{self._package}.{info.name}")
+            try:
+                with open(spec.origin or "", encoding="utf-8") as f:  # type: ignore[union-attr]
+                    text = f.read()
+            except (OSError, AttributeError):
+                break
+            if f'name = "{name}"' in text:
+                importlib.import_module(f"{self._package}.{info.name}")
+                break
+        if name not in self._skills:
+            self.load()
+
     def get(self, name: str) -> type[Skill]:
         """The skill class called ``name``; KeyError names the known skills."""
         if name not in self._skills:
-            self.load()
+            self._load_for(name)
         try:
             return self._skills[name]
         except KeyError:
@@ -294,7 +317,8 @@ class Registry:
         return sorted(n for n, c in self._skills.items() if testing or not c.testing)
 
     def __contains__(self, name: object) -> bool:
-        self.load()
+        if name not in self._skills and isinstance(name, str):  # as get: import what defines it
+            self._load_for(name)
         return name in self._skills
 
 

@@ -58,7 +58,9 @@ def full_command(name: str) -> str:
 
 
 class _Fault(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    # defer_build: the validators are built on the first fault file read, not by every
+    # run that imports the simulator (eleven models, ~45 ms)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, defer_build=True)
 
     command: str | list[str] | None = None
     """Command(s) that can fire the fault; each kind has a default."""
@@ -246,7 +248,7 @@ KINDS: dict[str, type[_Fault]] = {
 
 
 class FaultFile(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, defer_build=True)
 
     seed: int | None = None
     """Seed of the probability triggers (default: the scene's seed)."""

@@ -29,7 +29,7 @@ def test_a_run_on_test_doubles_imports_no_simulator_opencv_or_corner_finder():
         "try:\n    main()\nexcept SystemExit as exc:\n    assert not exc.code, exc.code\n")
     assert "planexec.skills.testing" in mods  # the run did happen
     heavy = {"dartpy", "cv2", "matplotlib", "planexec.hw.sim", "planexec.perception.corner.search",
-             "planexec.skills.cube_vision", "planexec.skills.calibration"}
+             "planexec.skills.locate", "planexec.skills.calibration"}
     assert not heavy & mods, sorted(heavy & mods)
 
 
@@ -37,7 +37,7 @@ def test_looking_up_a_skill_imports_only_its_module_and_an_unknown_one_imports_a
     mods = _modules_after("from planexec.skills.base import registry\n"
                           "assert registry.get('NOOP').name == 'NOOP'\n")
     assert "planexec.skills.testing" in mods
-    assert "planexec.skills.cube_vision" not in mods
+    assert "planexec.skills.calibration" not in mods
     mods = _modules_after("from planexec.skills.base import registry\n"
                           "assert 'NO_SUCH_SKILL' not in registry\n")
-    assert "planexec.skills.cube_vision" in mods
+    assert "planexec.skills.calibration" in mods

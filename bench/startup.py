@@ -1,6 +1,9 @@
 """Start-up cost of the command line, in fresh processes (bytecode cached: every command
 runs once before it is timed).
 
+``--against DIR`` measures another checkout in the same runs, interleaved (before and
+after figures that the machine's load disturbs alike).
+
 - ``run_none_s``: ``planexec run --hardware none -q PLAN`` (a small plan of test skills,
   tests/plans/good/grasp_like.yaml) wall time; ``import_s``: ``python -c "import
   planexec"``; ``startup_over_import_s`` the first minus the second (the target: within
@@ -33,23 +36,23 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
-SMALL_PLAN = ROOT / "tests" / "plans" / "good" / "grasp_like.yaml"
-STACK_PLAN = ROOT / "plans" / "stack.yaml"
+SMALL_PLAN = Path("tests") / "plans" / "good" / "grasp_like.yaml"
+STACK_PLAN = Path("plans") / "stack.yaml"
 CLI = "from planexec.cli import main; raise SystemExit(main())"
 
 
-def _env() -> dict[str, str]:
+def _env(root: Path) -> dict[str, str]:
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    env["PYTHONPATH"] = os.pathsep.join([str(root), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
     env.pop("PYTHONDONTWRITEBYTECODE", None)
     return env
 
 
-def timed(cmd: list[str], cwd: str) -> tuple[float, float]:
+def timed(cmd: list[str], root: Path, cwd: str) -> tuple[float, float]:
     """Wall seconds and the child's CPU seconds (user + system) of one process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run(cmd, cwd=cwd, env=_env(), check=True, stdout=subprocess.DEVNULL,
+    subprocess.run(cmd, cwd=cwd, env=_env(root), check=True, stdout=subprocess.DEVNULL,
                    stderr=subprocess.DEVNULL)
     took = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -59,9 +62,10 @@ def timed(cmd: list[str], cwd: str) -> tuple[float, float]:
 _LINE = re.compile(r"import time:\s+(\d+) \|\s+(\d+) \|(\s*)(\S+)")
 
 
-def import_times(cmd: list[str], cwd: str) -> tuple[float, list[tuple[str, float]]]:
+def import_times(cmd: list[str], root: Path,
+                 cwd: str) -> tuple[float, list[tuple[str, float]]]:
     """Total own import time (s) of a process and its modules by own time."""
-    proc = subprocess.run([sys.executable, "-X", "importtime", *cmd], cwd=cwd, env=_env(),
+    proc = subprocess.run([sys.executable, "-X", "importtime", *cmd], cwd=cwd, env=_env(root),
                           check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                           text=True)
     own: list[tuple[str, float]] = []
@@ -85,16 +89,59 @@ print(time.process_time() - t0)
 """
 
 
-def replay_cpu(modules: list[str], cwd: str, repeat: int = 3) -> float:
+def replay_cpu(modules: list[str], root: Path, cwd: str, repeat: int = 3) -> float:
     """CPU seconds a fresh process takes to import ``modules`` (in the order a run
     imported them): the import cost less the machine's noise, which wall-clock
     ``-X importtime`` figures carry."""
     best = float("inf")
     for _ in range(repeat):
-        proc = subprocess.run([sys.executable, "-c", REPLAY], cwd=cwd, env=_env(), check=True,
+        proc = subprocess.run([sys.executable, "-c", REPLAY], cwd=cwd, env=_env(root), check=True,
                               input="\n".join(modules), capture_output=True, text=True)
         best = min(best, float(proc.stdout.split()[-1]))
     return best
+
+
+def measure(roots: list[Path], opts: argparse.Namespace, tmp: str) -> list[dict[str, Any]]:
+    """The figures for each checkout in ``roots``, their runs interleaved."""
+    py = sys.executable
+    cmds = [([py, "-c", CLI, "run", "--hardware", "none", "-q", str(root / SMALL_PLAN)],
+             [py, "-c", "import planexec"]) for root in roots]
+    for root, (run_none, just_import) in zip(roots, cmds, strict=True):
+        timed(run_none, root, tmp)  # bytecode written, caches warm
+        timed(just_import, root, tmp)
+    runs: list[list[tuple[float, float]]] = [[] for _ in roots]
+    imports: list[list[tuple[float, float]]] = [[] for _ in roots]
+    for _ in range(opts.repeat):
+        for k, (root, (run_none, just_import)) in enumerate(zip(roots, cmds, strict=True)):
+            runs[k].append(timed(run_none, root, tmp))
+            imports[k].append(timed(just_import, root, tmp))
+    outs: list[dict[str, Any]] = []
+    for k, root in enumerate(roots):
+        out: dict[str, Any] = {"checkout": str(root), "plan": str(SMALL_PLAN)}
+        for i, what in ((0, ""), (1, "cpu_")):
+            r, m = min(x[i] for x in runs[k]), min(x[i] for x in imports[k])
+            out[f"run_none_{what}s"] = round(r, 3)
+            out[f"import_{what}s"] = round(m, 3)
+            out[f"startup_over_import_{what}s"] = round(r - m, 3)
+        outs.append(out)
+    if opts.no_stack:
+        return outs
+    best: list[tuple[float, list[tuple[str, float]]] | None] = [None for _ in roots]
+    for rep in range(opts.stack_repeat + 1):  # the first fills the bytecode caches
+        for k, root in enumerate(roots):
+            stack = ["-c", CLI, "run", "-q", str(root / STACK_PLAN)]
+            total, own = import_times(stack, root, tmp)
+            old = best[k]
+            if rep and (old is None or total < old[0]):
+                best[k] = (total, own)
+    for k, root in enumerate(roots):
+        found = best[k]
+        assert found is not None
+        outs[k]["stack_import_s"] = round(found[0], 3)
+        outs[k]["stack_import_cpu_s"] = round(replay_cpu([n for n, _ in found[1]], root, tmp), 3)
+        top = sorted(found[1], key=lambda x: -x[1])[:12]
+        outs[k]["stack_top_imports"] = {name: round(t * 1e3, 1) for name, t in top}
+    return outs
 
 
 def main() -> None:
@@ -102,36 +149,16 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--stack-repeat", type=int, default=3)
     ap.add_argument("--no-stack", action="store_true", help="skip the STACK run")
+    ap.add_argument("--against", type=Path, metavar="DIR",
+                    help="another checkout (e.g. main's) measured in the same runs, "
+                         "interleaved: its figures go under 'against'")
     opts = ap.parse_args()
-    py = sys.executable
-    out: dict[str, Any] = {"bench": "startup", "plan": str(SMALL_PLAN.relative_to(ROOT))}
+    roots = [ROOT] + ([opts.against.resolve()] if opts.against else [])
     with tempfile.TemporaryDirectory() as tmp:
-        run_none = [py, "-c", CLI, "run", "--hardware", "none", "-q", str(SMALL_PLAN)]
-        just_import = [py, "-c", "import planexec"]
-        timed(run_none, tmp)  # bytecode written, caches warm
-        timed(just_import, tmp)
-        runs, imports = [], []
-        for _ in range(opts.repeat):
-            runs.append(timed(run_none, tmp))
-            imports.append(timed(just_import, tmp))
-        for i, what in ((0, ""), (1, "cpu_")):
-            r, m = min(x[i] for x in runs), min(x[i] for x in imports)
-            out[f"run_none_{what}s"] = round(r, 3)
-            out[f"import_{what}s"] = round(m, 3)
-            out[f"startup_over_import_{what}s"] = round(r - m, 3)
-        if not opts.no_stack:
-            stack = ["-c", CLI, "run", "-q", str(STACK_PLAN)]
-            import_times(stack, tmp)
-            best: tuple[float, list[tuple[str, float]]] | None = None
-            for _ in range(opts.stack_repeat):
-                total, own = import_times(stack, tmp)
-                if best is None or total < best[0]:
-                    best = (total, own)
-            assert best is not None
-            out["stack_import_s"] = round(best[0], 3)
-            out["stack_import_cpu_s"] = round(replay_cpu([n for n, _ in best[1]], tmp), 3)
-            top = sorted(best[1], key=lambda x: -x[1])[:12]
-            out["stack_top_imports"] = {name: round(t * 1e3, 1) for name, t in top}
+        outs = measure(roots, opts, tmp)
+    out = {"bench": "startup", **outs[0]}
+    if opts.against:
+        out["against"] = outs[1]
     print(json.dumps(out))
 
 

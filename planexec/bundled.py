@@ -8,6 +8,7 @@ bundled files up here.
 
 from __future__ import annotations
 
+import difflib
 import logging
 from pathlib import Path
 
@@ -51,5 +52,18 @@ def find_fault_file(ref: str | Path | None) -> str | None:
     return None if ref is None else _bundled(ref, BUILTIN_FAULTS)
 
 
-__all__ = ["BUILTIN_FAULTS", "BUILTIN_PLANS", "DATA", "DEFAULT_SCENE", "find_fault_file",
-           "find_plan_file", "find_scene_file"]
+def plan_names(folder: Path = BUILTIN_PLANS) -> list[str]:
+    """The bundled plans' names (``stack``...)."""
+    return sorted(p.stem for p in folder.glob("*.yaml"))
+
+
+def did_you_mean(word: str, names: list[str]) -> str:
+    """`` (did you mean 'x'?)``, else `` (bundled plans: ...)``, for a name not found."""
+    close = difflib.get_close_matches(word, names, n=1)
+    if close:
+        return f" (did you mean {close[0]!r}?)"
+    return f" (bundled plans: {', '.join(names)})" if names else ""
+
+
+__all__ = ["BUILTIN_FAULTS", "BUILTIN_PLANS", "DATA", "DEFAULT_SCENE", "did_you_mean",
+           "find_fault_file", "find_plan_file", "find_scene_file", "plan_names"]

@@ -80,6 +80,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     sub.add_parser("schema", help="print the JSON Schema of plan files")
 
+    pl = sub.add_parser("plans", help="list the bundled plans (their goals and parameters); "
+                                      "show one, or copy one out to edit")
+    plsub = pl.add_subparsers(dest="plans_action", metavar="ACTION")
+    show = plsub.add_parser("show", help="print a bundled plan")
+    show.add_argument("name", metavar="NAME")
+    cp = plsub.add_parser("copy", help="write a bundled plan to a file to edit")
+    cp.add_argument("name", metavar="NAME")
+    cp.add_argument("dest", nargs="?", metavar="DEST",
+                    help="file or folder (default: ./NAME.yaml)")
+    cp.add_argument("--force", action="store_true", help="replace DEST if it exists")
+
     g = sub.add_parser("graph", help="print a plan as a Mermaid flowchart")
     g.add_argument("plan", metavar="PLAN")
 
@@ -143,7 +154,8 @@ def cmd_validate(opts: argparse.Namespace) -> int:
             print(str(exc), file=sys.stderr)
             bad += 1
             continue
-        print(f"{path}: ok (plan {plan.name}, {len(plan.steps)} steps)")
+        bundled = " (the bundled plan)" if find_plan_file(path) != str(path) else ""
+        print(f"{path}: ok (plan {plan.name}, {len(plan.steps)} steps){bundled}")
     return EXIT_INPUT if bad else EXIT_OK
 
 
@@ -339,6 +351,35 @@ def cmd_schema(opts: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_plans(opts: argparse.Namespace) -> int:
+    import textwrap
+
+    from planexec.plan import catalog
+
+    if opts.plans_action == "show":
+        print(catalog.bundled_plan(opts.name).path.read_text(encoding="utf-8"), end="")
+        return EXIT_OK
+    if opts.plans_action == "copy":
+        target = catalog.copy_plan(opts.name, opts.dest, force=opts.force)
+        print(f"wrote {target} (run it with: planexec run {target})")
+        return EXIT_OK
+    entries = catalog.bundled_plans()
+    width = max(len(e.name) for e in entries) + 2
+    pad = " " * width
+    for i, e in enumerate(entries):
+        if i == 0 or (e.plan.goal is None) != (entries[i - 1].plan.goal is None):
+            print("tasks (a goal the evaluator checks):" if e.plan.goal is not None
+                  else "recovery and helper plans (called by the tasks):")
+        print(textwrap.fill(f"{e.plan.plan}: {e.summary}", 100, initial_indent=e.name.ljust(width),
+                            subsequent_indent=pad))
+        print(f"{pad}goal: {e.goal}")
+        print(textwrap.fill(", ".join(e.params()) or "none", 100,
+                            initial_indent=f"{pad}params: ", subsequent_indent=pad + "  "))
+    print(f"({len(entries)} plans; planexec plans show NAME prints one, planexec plans copy "
+          "NAME writes it out to edit; every command takes a bundled plan by its name)")
+    return EXIT_OK
+
+
 def cmd_graph(opts: argparse.Namespace) -> int:
     from planexec.plan import plan_to_mermaid
 
@@ -368,7 +409,7 @@ def cmd_campaign(opts: argparse.Namespace) -> int:
 
 
 COMMANDS = {"validate": cmd_validate, "run": cmd_run, "skills": cmd_skills,
-            "schema": cmd_schema, "graph": cmd_graph, "explain": cmd_explain,
+            "schema": cmd_schema, "plans": cmd_plans, "graph": cmd_graph, "explain": cmd_explain,
             "view": view_cli.cmd_view, "export": view_cli.cmd_export,
             "campaign": cmd_campaign}
 

@@ -151,6 +151,16 @@ CASES = [
          ["explain", "t.jsonl"], 2, "nested too deep", "t.jsonl:1"),
     Case("graph-200-sub-plans", _chain(200), ["graph", "p0.yaml"], 2,
          "more than 32 deep", "p32.yaml:3"),
+    # names a new user mistypes (issue 13)
+    Case("validate-misspelt-bundled-plan", {}, ["validate", "stak.yaml"], 2,
+         "plan file not found, nor a bundled plan of that name (did you mean 'stack'?)",
+         "stak.yaml"),
+    Case("graph-misspelt-bundled-plan", {}, ["graph", "grsap"], 2, "(did you mean 'grasp'?)",
+         "grsap"),
+    Case("plans-copy-over-a-file", {"stack.yaml": "mine\n"}, ["plans", "copy", "stack"], 2,
+         "stack.yaml exists; not overwritten (use --force to replace it)"),
+    Case("plans-show-unknown", {}, ["plans", "show", "stak"], 2,
+         "no bundled plan 'stak' (did you mean 'stack'?)"),
     # runs that would never end: stopped by the budget
     Case("loop-1e9-default-budget", {"loop.yaml": LOOP}, [*RUN, "loop.yaml"], 1,
          "[budget] the run's budget of 10000 steps"),

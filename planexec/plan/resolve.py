@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from planexec.bundled import BUILTIN_PLANS
+from planexec.bundled import BUILTIN_PLANS, did_you_mean, find_plan_file, plan_names
 from planexec.errors import PlanError
 from planexec.plan.compiled import CompiledPlan
 from planexec.plan.link import MAX_NESTING, link
@@ -143,10 +143,15 @@ class PlanLibrary:
     def load_top(self, path: str | Path, overrides: Mapping[str, Any], *,
                  text: str | None = None, require_params: bool = True) -> CompiledPlan:
         """The plan a user runs, with its parameter values (overrides over defaults)."""
+        if text is None:
+            path = find_plan_file(path)  # a bundled plan by name, as everywhere
         p = Path(path)
         if text is None and not p.is_file():
-            raise PlanError("plan file not found" if not p.exists() else "not a file",
-                            file=str(path))
+            if p.exists():
+                raise PlanError("not a file", file=str(path))
+            stem = p.name.removesuffix(".yaml").removesuffix(".yml")
+            raise PlanError(f"plan file not found, nor a bundled plan of that name"
+                            f"{did_you_mean(stem, plan_names())}", file=str(path))
         plan = self.load(p, text=text)
         from_text = all(isinstance(v, str) for v in overrides.values())
         params = plan.params

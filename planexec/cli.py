@@ -223,6 +223,7 @@ def _unknown_skills(path: str) -> list[str]:
 
 def cmd_run(opts: argparse.Namespace) -> int:
     from planexec.exec import JsonlSink, load_policy
+    from planexec.plan.objects import check_object_names
     from planexec.plan.params import parse_overrides
     from planexec.progress import ProgressSink, summary_lines
     from planexec.session import Attachments, run_trial
@@ -231,7 +232,8 @@ def cmd_run(opts: argparse.Namespace) -> int:
     opts.plan = find_plan_file(opts.plan)
     opts.scene = find_scene_file(opts.scene)
     _missing_for_run(opts)
-    plan = _load(opts.plan, opts, parse_overrides(opts.params))
+    given = parse_overrides(opts.params)
+    plan = _load(opts.plan, opts, given)
     goal_of(plan)  # a bad goal value is bad input, found before anything moves
     policy = load_policy(opts.policy)
     if opts.record and opts.hardware != "sim":
@@ -245,6 +247,8 @@ def cmd_run(opts: argparse.Namespace) -> int:
 
     def attach(rig: Any) -> Attachments:  # the rig is built: say what runs, record, view
         nonlocal views
+        # every object the plan names is one the robot knows, before the arm moves
+        check_object_names(plan, rig.world.state.objects, given)
         if say is not None:
             goal = goal_of(plan)
             where = (Path(opts.scene or DEFAULT_SCENE).name if rig.simulator is not None

@@ -21,6 +21,8 @@ from typing import Any
 import pytest
 from exec_support import kinds, load, run, world
 
+from planexec.world import WorldModel
+
 MEMORY_MB = 200
 """The most memory any case may take (the alias bombs took GBs)."""
 
@@ -55,6 +57,16 @@ PARAMS = """
     steps:
       - skill: NOOP
 """
+
+TYPO = """
+    plan: TYPO
+    params:
+      cube: {type: object, default: A}
+    steps:
+      - {id: put, skill: PUTDOWN_TEST, args: {onto: tabel}}
+"""
+WORLD_AB = json.dumps(WorldModel.from_objects([{"name": n, "size": 0.03175}
+                                               for n in "AB"]).to_json())
 
 
 def _chain(n: int) -> dict[str, str]:
@@ -161,6 +173,16 @@ CASES = [
          "stack.yaml exists; not overwritten (use --force to replace it)"),
     Case("plans-show-unknown", {}, ["plans", "show", "stak"], 2,
          "no bundled plan 'stak' (did you mean 'stack'?)"),
+    Case("campaign-self-alias", {"c.yaml": "plans: &a [*a]\n"}, ["campaign", "run", "c.yaml"],
+         2, "a recursive alias", "c.yaml:1"),
+    Case("run-object-typo", {"p.yaml": TYPO, "w.json": WORLD_AB},
+         [*RUN, "p.yaml", "--world-state", "w.json"], 2,
+         "step 'put' (PUTDOWN_TEST): onto: 'tabel' is not an object in the scene (did you "
+         "mean 'table'?)", "p.yaml:5"),
+    Case("run-p-unknown-cube", {"p.yaml": TYPO, "w.json": WORLD_AB},
+         [*RUN, "p.yaml", "--world-state", "w.json", "-p", "cube=NO_SUCH_CUBE"], 2,
+         "parameter 'cube' (given as -p cube=NO_SUCH_CUBE): 'NO_SUCH_CUBE' is not an object",
+         "p.yaml:3"),
     # runs that would never end: stopped by the budget
     Case("loop-1e9-default-budget", {"loop.yaml": LOOP}, [*RUN, "loop.yaml"], 1,
          "[budget] the run's budget of 10000 steps"),

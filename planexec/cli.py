@@ -391,13 +391,22 @@ def cmd_graph(opts: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _judge_fault(entry: Any, code: str, where: str, quit_at: float) -> tuple[bool, str]:
+    """The evaluator's judgement of an injected fault against a failure (explain is on
+    the robot's side of the wall and never judges the truth itself)."""
+    from planexec.evaluator import judge_fault
+
+    judged = judge_fault(entry, code, where, quit_at)
+    return judged.justifies, judged.why
+
+
 def cmd_explain(opts: argparse.Namespace) -> int:
     from planexec.exec.explain import explain
     from planexec.exec.trace import load_trace
 
     trace = load_trace(opts.trace)
     try:
-        text = explain(trace.records, cut=trace.cut)
+        text = explain(trace.records, cut=trace.cut, judge=_judge_fault)
     except InputError as exc:  # say which file (it may be TRACE.partial)
         raise InputError(exc.message, file=str(trace.path)) from None
     for note in trace.notes:

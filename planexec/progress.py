@@ -139,7 +139,7 @@ def build_report(base: dict[str, Any], facts: RunFacts, verdict: Any, *, wall_s:
     m = facts.measurement or {}
     out.update({
         "outcome": str(verdict.outcome) if verdict is not None and verdict.outcome else None,
-        "outcome_reason": verdict.reason if verdict is not None else "no simulator: no truth",
+        "outcome_reason": _outcome_reason(base, verdict),
         "loops": dict(facts.loops),
         "loop_runs": list(facts.loop_runs),
         "believed_error_in": [round(v / INCH, 4) for v in believed] if believed else None,
@@ -157,6 +157,14 @@ def build_report(base: dict[str, Any], facts: RunFacts, verdict: Any, *, wall_s:
         "scene": scene,
     })
     return _json_safe(out)
+
+
+def _outcome_reason(base: dict[str, Any], verdict: Any) -> str:
+    """The evaluator's reason, with the plan's own decision when a route of it ended the
+    run (an abort the plan chose is its decision, not an unexplained quit)."""
+    reason = verdict.reason if verdict is not None else "no simulator: no truth"
+    decided = plan_decision(base)
+    return f"{reason}; {decided}" if decided else reason
 
 
 def summary_lines(report: dict[str, Any]) -> list[str]:
@@ -197,7 +205,22 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
     if report["status"] != "succeeded" and chain:
         root = chain[0]
         lines.append(f"  root cause: [{root.get('code', root.get('type'))}] {root.get('message')}")
+    decided = plan_decision(report)
+    if decided:
+        lines.append(f"  {decided}")
     return lines
 
 
-__all__ = ["ProgressSink", "RunFacts", "build_report", "summary_lines"]
+def plan_decision(report: dict[str, Any]) -> str | None:
+    """How the plan's own route ended the run, in words (``the plan's decision: abort
+    (route at stack.yaml:40:9): the cube is not where it should be``), or None when no
+    route ended it or it said nothing (a route with neither ``abort`` nor ``message:``)."""
+    route = report.get("decided_by") or {}
+    if not route or (route.get("action") != "abort" and not route.get("message")):
+        return None
+    message = route.get("message")
+    return (f"the plan's decision: {route.get('action')} (route at {route.get('source')})"
+            + (f": {message}" if message else ""))
+
+
+__all__ = ["ProgressSink", "RunFacts", "build_report", "plan_decision", "summary_lines"]

@@ -183,6 +183,9 @@ CASES = [
          [*RUN, "p.yaml", "--world-state", "w.json", "-p", "cube=NO_SUCH_CUBE"], 2,
          "parameter 'cube' (given as -p cube=NO_SUCH_CUBE): 'NO_SUCH_CUBE' is not an object",
          "p.yaml:3"),
+    Case("route-message-not-text", {"p.yaml": "plan: P\nsteps:\n  - skill: NOOP\n    on_failure:"
+                                     "\n      - {action: abort, message: [1]}\n"},
+         ["validate", "p.yaml"], 2, "message: Input should be a valid string", "p.yaml:5"),
     # runs that would never end: stopped by the budget
     Case("loop-1e9-default-budget", {"loop.yaml": LOOP}, [*RUN, "loop.yaml"], 1,
          "[budget] the run's budget of 10000 steps"),

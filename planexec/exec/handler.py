@@ -159,6 +159,8 @@ class FailureHandler:
                 reason = f"recover with plan {route.plan}, then retry"
             else:
                 reason = f"route says {action}"
+            if route.message:
+                reason += f": {route.message}"
             return Decision(action, target, route, reason, tuple(skipped), level,
                             tuple(escalated), wait)
         why = "no further route matched" if escalated else "no route matched"

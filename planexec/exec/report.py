@@ -59,6 +59,9 @@ class RunReport:
     """Results the top plan saved (``save:``)."""
     decision: str | None = None
     """Why the run ended the way it did, as the failure handler put it."""
+    decided_by: dict[str, Any] | None = None
+    """The route that ended the run (an ``abort``, an ``escalate`` to the top), as the
+    trace describes routes (with its ``message:``); None when no route matched."""
 
     @property
     def ok(self) -> bool:
@@ -75,7 +78,7 @@ class RunReport:
         return json.loads(json.dumps({
             "status": str(self.status), "plan": self.plan, "seed": self.seed, "steps": self.steps,
             "sim_time": self.sim_time, "failure": self.failure, "chain": self.chain,
-            "saved": self.saved, "decision": self.decision,
+            "saved": self.saved, "decision": self.decision, "decided_by": self.decided_by,
         }, default=_default))
 
     def write(self, path: str | Path) -> None:

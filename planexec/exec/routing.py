@@ -202,7 +202,7 @@ def describe_route(route: CompiledRoute) -> dict[str, Any]:
     """A route as JSON for the trace: what it matched on and what it said."""
     out: dict[str, Any] = {"action": route.action, "source": route_source(route),
                            "match": route.match.model_dump(exclude_none=True, mode="json")}
-    for key in ("max", "plan", "then"):
+    for key in ("max", "plan", "then", "message"):
         value = getattr(route, key)
         if value is not None:
             out[key] = value

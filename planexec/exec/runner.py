@@ -30,7 +30,7 @@ from planexec.exec.handler import TOP, Decision, FailureHandler, Level
 from planexec.exec.phases import PhaseCursor, RunLifecycle
 from planexec.exec.proxy import record_hardware
 from planexec.exec.report import RunReport, Status, failure_chain
-from planexec.exec.routing import Budgets, Policy, load_policy
+from planexec.exec.routing import Budgets, Policy, describe_route, load_policy
 from planexec.exec.safety import safe_stop
 from planexec.exec.trace import Trace
 from planexec.plan.compiled import (
@@ -154,7 +154,9 @@ class Executor(PlanVisitor):
                            steps=self.steps_run, sim_time=self.hardware.now,
                            failure=failure.to_json() if failure is not None else None,
                            chain=chain, saved=frame.saved,
-                           decision=decision.reason if decision is not None else None)
+                           decision=decision.reason if decision is not None else None,
+                           decided_by=(describe_route(decision.route) if decision is not None
+                                       and decision.route is not None else None))
         emit("run_end", status=str(report.status), steps=report.steps, failure=report.failure,
              chain=chain)
         return report

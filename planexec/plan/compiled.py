@@ -119,6 +119,10 @@ class CompiledRoute:
     def value(self) -> Any:
         return self.spec.value
 
+    @property
+    def message(self) -> str | None:
+        return self.spec.message
+
     def wait_before(self, retry: int) -> float:
         """Seconds to wait before this route's ``retry``-th retry of a step (1: the
         first): ``backoff`` times ``growth`` to the power ``retry - 1``, at most

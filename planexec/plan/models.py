@@ -136,6 +136,10 @@ class Route(_Model):
     then: Literal["retry", "resume"] | None = None
     """A recover route's next move; ``retry`` when not written."""
     value: Any = None
+    message: str | None = Field(None, min_length=1)
+    """Why the plan routes this failure so, in words: shown in the run's summary, its
+    report and ``planexec explain`` when the route decides (an ``abort`` the plan
+    chose says why)."""
 
     @model_validator(mode="before")
     @classmethod

@@ -19,6 +19,8 @@ DEFAULT_SCENE = DATA / "scenes" / "default.yaml"
 BUILTIN_PLANS = DATA / "plans"
 """The plans shipped with planexec."""
 BUILTIN_FAULTS = DATA / "faults"
+BELIEVED = DATA / "believed"
+"""The robot's believed objects of each bundled scene (--hardware none's world model)."""
 
 
 def _bundled(ref: str | Path, folder: Path) -> str:
@@ -65,5 +67,5 @@ def did_you_mean(word: str, names: list[str]) -> str:
     return f" (bundled plans: {', '.join(names)})" if names else ""
 
 
-__all__ = ["BUILTIN_FAULTS", "BUILTIN_PLANS", "DATA", "DEFAULT_SCENE", "did_you_mean",
+__all__ = ["BELIEVED", "BUILTIN_FAULTS", "BUILTIN_PLANS", "DATA", "DEFAULT_SCENE", "did_you_mean",
            "find_fault_file", "find_plan_file", "find_scene_file", "plan_names"]

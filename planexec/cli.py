@@ -55,7 +55,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--world-state", metavar="FILE",
                    help="start from this saved world model if it exists; save it after")
     r.add_argument("--hardware", choices=("sim", "none"), default="sim",
-                   help="sim: the DART simulation (default); none: test doubles")
+                   help="sim: the DART simulation (default); none: test doubles, to try a "
+                        "plan's control flow, starting from the scene's believed objects "
+                        "(or --world FILE)")
+    r.add_argument("--world", metavar="FILE",
+                   help="with --hardware none: start from this world model (JSON, as "
+                        "--world-state saves it) instead of the scene's believed objects")
     r.add_argument("--policy", metavar="FILE", help="routing policy (default: built-in)")
     r.add_argument("--record", metavar="DIR",
                    help="save the camera frames the robot looked at: one PNG per feedback "
@@ -238,6 +243,14 @@ def cmd_run(opts: argparse.Namespace) -> int:
     policy = load_policy(opts.policy)
     if opts.record and opts.hardware != "sim":
         raise MissingComponentError("--record needs the simulator (--hardware sim)")
+    world = None
+    if opts.world is not None:
+        if opts.hardware != "none":
+            raise InputError("--world is for --hardware none (the simulator's robot starts "
+                             "from its own scene analysis; --world-state adds what it learned)")
+        from planexec.world import WorldModel
+
+        world = WorldModel.load(opts.world)
     say = None if opts.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
     progress = ProgressSink(say)
     sinks: list[Any] = []
@@ -252,7 +265,9 @@ def cmd_run(opts: argparse.Namespace) -> int:
         if say is not None:
             goal = goal_of(plan)
             where = (Path(opts.scene or DEFAULT_SCENE).name if rig.simulator is not None
-                     else "test doubles")
+                     else f"test doubles (world: {opts.world})" if opts.world
+                     else f"test doubles (world: {Path(opts.scene or DEFAULT_SCENE).name}'s "
+                          "believed objects)")
             bundled = Path(opts.plan).resolve().parent == BUILTIN_PLANS
             say(f"{plan.name} ({'bundled ' if bundled else ''}{Path(opts.plan).name}) on "
                 f"{where}, seed {opts.seed}"
@@ -271,7 +286,7 @@ def cmd_run(opts: argparse.Namespace) -> int:
         trial = run_trial(plan, scene=opts.scene, faults=opts.faults, seed=opts.seed,
                           world_state=opts.world_state, hardware=opts.hardware,
                           policy=policy, sinks=sinks, progress=progress, attach=attach,
-                          limits=_run_limits(opts))
+                          limits=_run_limits(opts), world=world)
     except BaseException:
         if views is not None:
             views.stop()

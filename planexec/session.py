@@ -19,7 +19,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from planexec.bundled import DEFAULT_SCENE, find_fault_file, find_plan_file, find_scene_file
+from planexec.bundled import (
+    BELIEVED,
+    DEFAULT_SCENE,
+    find_fault_file,
+    find_plan_file,
+    find_scene_file,
+)
 from planexec.errors import MissingComponentError
 
 log = logging.getLogger(__name__)
@@ -61,28 +67,92 @@ def rig_from_simulator(sim: Any, world: Any = None, *, believed: Any = None) -> 
     return Rig(hw, world, believed, sim)
 
 
+def believed_estimates(scene: SceneRef | None = None, seed: int = 0) -> list[dict[str, Any]]:
+    """The robot's scene analysis of ``scene`` (default: the bundled default scene): each
+    object's believed estimate (5.1.6), worked out by the simulator (whose truth stays
+    here), in SI units rounded to micrometres and micro-radians."""
+    try:
+        cls = simulator_class()
+    except MissingComponentError as exc:
+        raise MissingComponentError(f"{exc.message} (test doubles need it for this scene's "
+                                    "believed objects, or give --world FILE)") from None
+    ref = find_scene_file(scene) if isinstance(scene, str | Path) else scene
+    believed = cls.from_scene(ref if ref is not None else DEFAULT_SCENE, seed=seed).believed
+    return [{"name": o.name, "size": round(o.size, 6), "x": round(o.x, 6),
+             "y": round(o.y, 6), "z": round(o.z, 6), "yaw": round(o.yaw, 6),
+             "support": o.support} for o in believed.objects]
+
+
+def believed_file_text(scene: str) -> str:
+    """The text of ``planexec/data/believed/SCENE.yaml`` for the bundled scene ``scene``
+    (what :func:`write_believed_files` writes and a test checks is current)."""
+    import yaml
+
+    head = (f"# The robot's scene analysis of the bundled scene {scene}.yaml (seed 0): its\n"
+            "# believed objects, SI units. --hardware none starts the test doubles' world\n"
+            "# model from these without the simulator. Generated: python -c 'from\n"
+            "# planexec.session import write_believed_files; write_believed_files()'\n")
+    body = {"scene": f"{scene}.yaml", "seed": 0, "objects": believed_estimates(scene, 0)}
+    return head + yaml.safe_dump(body, sort_keys=False, default_flow_style=None)
+
+
+def write_believed_files() -> list[Path]:
+    """Write the believed objects of every bundled scene (planexec/data/believed)."""
+    from planexec.fileio import write_atomic
+
+    out = []
+    for scene in sorted(DEFAULT_SCENE.parent.glob("*.yaml")):
+        path = BELIEVED / scene.name
+        write_atomic(path, believed_file_text(scene.stem))
+        out.append(path)
+    return out
+
+
+def believed_world(scene: SceneRef | None = None) -> Any:
+    """The world model test doubles start with on ``scene``: the robot's believed
+    estimates of its objects, from the shipped file of a bundled scene (no simulator
+    needed), else worked out by the simulator."""
+    from types import SimpleNamespace
+
+    from planexec.exec.hardware import world_from_believed
+    from planexec.yamlio import load_yaml
+
+    ref = find_scene_file(scene) if isinstance(scene, str | Path) else scene
+    path = Path(ref) if isinstance(ref, str) else DEFAULT_SCENE if ref is None else None
+    shipped = BELIEVED / path.name if path is not None else None
+    if path is not None and path.resolve().parent == DEFAULT_SCENE.parent and \
+            shipped is not None and shipped.is_file():
+        data, _ = load_yaml(shipped)
+        estimates = data["objects"]
+    else:
+        estimates = believed_estimates(ref, 0)
+    return world_from_believed(SimpleNamespace(**e) for e in estimates)
+
+
 def build_rig(scene: SceneRef | None = None, *, faults: str | Path | Mapping[str, Any] | None
               = None, seed: int = 0, world_state: str | Path | None = None,
-              hardware: str = "sim") -> Any:
+              hardware: str = "sim", world: Any = None) -> Any:
     """A fresh rig on ``scene`` (default: the bundled default scene) with ``faults``.
 
-    ``hardware="none"`` gives the test doubles (no scene, no faults). ``world_state``,
+    ``hardware="none"`` gives the test doubles (no faults) on a world model: ``world``
+    (a WorldModel) if given, else the one ``world_state`` saved, else the scene's
+    believed estimates (:func:`believed_world`). ``world_state``,
     when it names an existing file, brings what an earlier run learned (5.1.5): the
     square corrections and h.t.c. of objects still in place, and a calibrated camera
     model saved beside it (planexec.memory); the rig's ``memory`` keeps it.
     """
     from planexec import memory
-    from planexec.world import WorldModel
 
     mem = memory.load(str(world_state)) if world_state is not None else None
     if hardware == "none":
-        if scene is not None or faults is not None:
-            raise MissingComponentError("--scene and --faults need the simulator "
-                                        "(--hardware sim)")
+        if faults is not None:
+            raise MissingComponentError("--faults needs the simulator (--hardware sim)")
         from planexec.exec.hardware import Rig
         from planexec.skills.testing import fake_hardware
 
-        return Rig(fake_hardware(), mem.world if mem is not None else WorldModel.empty())
+        if world is None:
+            world = mem.world if mem is not None else believed_world(scene)
+        return Rig(fake_hardware(), world)
     if isinstance(scene, str | Path):
         scene = find_scene_file(scene)
     if isinstance(faults, str | Path):
@@ -135,7 +205,8 @@ def run_trial(plan: str | Path | Any, *, scene: SceneRef | None = None,
               world_state: str | Path | None = None, hardware: str = "sim",
               library_dirs: Sequence[str | Path] = (), sinks: Sequence[Any] = (),
               progress: Any = None, attach: Callable[[Any], Attachments] | None = None,
-              scene_label: str | None = None, limits: Any = None) -> TrialRun:
+              scene_label: str | None = None, limits: Any = None, world: Any = None
+              ) -> TrialRun:
     """Run ``plan`` once on a fresh rig, judged by the evaluator; return the report.
 
     ``plan`` is a file, a bundled plan's name or a loaded plan (then ``params`` and
@@ -146,7 +217,8 @@ def run_trial(plan: str | Path | Any, *, scene: SceneRef | None = None,
     override. ``attach(rig)`` returns more trace sinks and harness observers once the rig
     exists (a frame recorder needs the simulator). ``scene_label`` names the scene in the
     report (default: the file); ``limits`` is the run's budget over the plan's own.
-    Everything else is as for ``planexec run``.
+    ``world`` is the test doubles' starting world model (``--world FILE``). Everything
+    else is as for ``planexec run``.
     """
     from planexec.plan import load_plan
     from planexec.plan.params import param_text
@@ -169,7 +241,7 @@ def run_trial(plan: str | Path | Any, *, scene: SceneRef | None = None,
     else:
         loaded = plan
     rig = build_rig(scene, faults=faults, seed=seed, world_state=world_state,
-                    hardware=hardware)
+                    hardware=hardware, world=world)
     more = attach(rig) if attach is not None else Attachments()
     if scene_label is None and rig.simulator is not None:
         scene_label = (str(find_scene_file(scene)) if isinstance(scene, str | Path)
@@ -180,5 +252,5 @@ def run_trial(plan: str | Path | Any, *, scene: SceneRef | None = None,
     return TrialRun(judged.data, judged, rig, loaded, given)
 
 
-__all__ = ["Attachments", "TrialRun", "build_rig", "rig_from_simulator", "run_trial",
-           "simulator_class"]
+__all__ = ["Attachments", "TrialRun", "believed_estimates", "believed_world", "build_rig",
+           "rig_from_simulator", "run_trial", "simulator_class", "write_believed_files"]

@@ -186,6 +186,10 @@ CASES = [
     Case("route-message-not-text", {"p.yaml": "plan: P\nsteps:\n  - skill: NOOP\n    on_failure:"
                                      "\n      - {action: abort, message: [1]}\n"},
          ["validate", "p.yaml"], 2, "message: Input should be a valid string", "p.yaml:5"),
+    Case("world-file-with-the-simulator", {"w.json": WORLD_AB}, [*STACK, "--world", "w.json"],
+         2, "--world is for --hardware none"),
+    Case("world-file-not-json", {"w.json": "a: &a [*a]\n"},
+         [*RUN, "stack", "--world", "w.json"], 2, "not valid JSON", "w.json"),
     # runs that would never end: stopped by the budget
     Case("loop-1e9-default-budget", {"loop.yaml": LOOP}, [*RUN, "loop.yaml"], 1,
          "[budget] the run's budget of 10000 steps"),

@@ -35,6 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="folder where plan names are looked up (repeatable)")
     p.add_argument("--skills", action="append", default=[], metavar="MODULE",
                    help="import MODULE to register more skills (repeatable)")
+    p.add_argument("--version", action="version", version=f"planexec {_version()}")
     p.add_argument("-v", "--verbose", action="count", default=0, help="log more")
     p.add_argument("--debug", action="store_true",
                    help="show tracebacks of internal errors")
@@ -98,6 +99,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     g = sub.add_parser("graph", help="print a plan as a Mermaid flowchart")
     g.add_argument("plan", metavar="PLAN")
+    g.add_argument("--expand", action="store_true",
+                   help="inline the plans it calls (default: one node each)")
+    g.add_argument("--policy", metavar="FILE",
+                   help="routing policy whose routes are drawn (default: built-in)")
+    g.add_argument("--no-policy", action="store_true",
+                   help="leave out the policy's routes")
 
     e = sub.add_parser("explain", help="explain a run from its trace")
     e.add_argument("trace", metavar="TRACE")
@@ -107,6 +114,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     campaign_cli.add_parser(sub)
     return p
+
+
+def _version() -> str:
+    """The installed distribution's version (the package's own when not installed)."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("planexec")
+    except metadata.PackageNotFoundError:  # pragma: no cover - run from a source tree
+        from planexec import __version__
+
+        return __version__
 
 
 def _positive_int(text: str) -> int:
@@ -400,9 +419,13 @@ def cmd_plans(opts: argparse.Namespace) -> int:
 
 
 def cmd_graph(opts: argparse.Namespace) -> int:
+    from planexec.exec import load_policy
     from planexec.plan import plan_to_mermaid
 
-    print(plan_to_mermaid(_load(opts.plan, opts)))
+    plan = _load(opts.plan, opts)
+    routes = () if opts.no_policy else load_policy(opts.policy).on_failure
+    name = f"policy {Path(opts.policy).name}" if opts.policy else "default policy"
+    print(plan_to_mermaid(plan, policy=routes, policy_name=name, expand=opts.expand), end="")
     return EXIT_OK
 
 

@@ -190,6 +190,8 @@ CASES = [
          2, "--world is for --hardware none"),
     Case("world-file-not-json", {"w.json": "a: &a [*a]\n"},
          [*RUN, "stack", "--world", "w.json"], 2, "not valid JSON", "w.json"),
+    Case("graph-policy-self-alias", {"pol.yaml": SELF}, ["graph", "stack", "--policy", "pol.yaml"],
+         2, "a recursive alias", "pol.yaml:1"),
     # runs that would never end: stopped by the budget
     Case("loop-1e9-default-budget", {"loop.yaml": LOOP}, [*RUN, "loop.yaml"], 1,
          "[budget] the run's budget of 10000 steps"),

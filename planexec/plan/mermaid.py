@@ -1,5 +1,7 @@
-"""A Mermaid flowchart of a plan: its lets, steps in order, loops with their condition
-and bound, called plans, and the failure routes (dotted edges) - ``planexec graph``.
+"""A Mermaid flowchart of a plan: its lets, steps in order with their ``when:``
+conditions, loops with their condition and bound, called plans (as subroutine nodes, or
+inlined with ``expand``), the failure routes (dotted edges) and, when given, the routing
+policy's routes, marked as the policy's - ``planexec graph``.
 
 Drawn by a :class:`~planexec.plan.compiled.PlanVisitor` over the compiled plan; the
 labels of routes are shared with the replay page (``route_label``, ``action_label``).
@@ -59,9 +61,12 @@ def action_label(r: CompiledRoute) -> str:
 class _Graph(PlanVisitor):
     """The flowchart's lines; ``visit_*`` of a step return its (first, last) node."""
 
-    def __init__(self) -> None:
+    def __init__(self, expand: bool = False) -> None:
         self.lines: list[str] = ["flowchart TD"]
         self.n = 0
+        self.expand = expand
+        self.calls: list[str] = []
+        """The plans being inlined, outermost first (``expand``)."""
 
     def node(self, label: str, shape: str = "box", indent: int = 1) -> str:
         self.n += 1
@@ -115,18 +120,32 @@ class _Graph(PlanVisitor):
 
     def visit_skill(self, s: SkillNode, indent: int = 1) -> tuple[str, str]:
         save = f" / save {s.save}" if s.save else ""
-        nid = self.node(f"{s.id}: {s.skill}{_guards(s)}{save}", "box", indent)
+        nid = self.node(f"{s.id}: {s.skill}{_guards(s)}{save}{_when(s)}", "box", indent)
         self.routes(nid, s.on_failure, indent)
         return nid, nid
 
     def visit_call(self, s: CallNode, indent: int = 1) -> tuple[str, str]:
-        nid = self.node(f"{s.id}: plan {s.plan}{_guards(s)}", "sub", indent)
-        self.routes(nid, s.on_failure, indent)
-        return nid, nid
+        if not self.expand or s.target.name in self.calls:
+            nid = self.node(f"{s.id}: plan {s.plan}{_guards(s)}{_when(s)}", "sub", indent)
+            self.routes(nid, s.on_failure, indent)
+            return nid, nid
+        self.n += 1
+        args = ", ".join(f"{k}={v}" for k, v in s.args.items())
+        self.lines.append(f"{'  ' * indent}subgraph sg{self.n}[\"{_esc(s.id)}: plan "
+                          f"{_esc(s.target.name)}{_esc(_when(s))}\"]")
+        self.calls.append(s.target.name)
+        head = self.node(f"{s.target.name}({args})", "term", indent + 1)
+        self.routes(head, s.target.on_failure, indent + 1)
+        first, last = self.steps(s.target.steps, indent + 1)
+        self.edge(head, first, indent=indent + 1)
+        self.calls.pop()
+        self.lines.append(f"{'  ' * indent}end")
+        self.routes(head, s.on_failure, indent)
+        return head, last
 
     def visit_loop(self, s: LoopNode, indent: int = 1) -> tuple[str, str]:
         self.lines.append(f"{'  ' * indent}subgraph sg{self.n + 1}[\"{_esc(s.id)}"
-                          f" (max {s.loop.max})\"]")
+                          f" (max {s.loop.max}){_esc(_when(s))}\"]")
         self.n += 1
         first, last = self.steps(s.loop.steps, indent + 1)
         cond = self.node(f"until {s.loop.until}", "cond", indent + 1)
@@ -141,8 +160,21 @@ def _guards(s: Node) -> str:
     return f" / guards {', '.join(s.guards)}" if s.guards else ""
 
 
-def plan_to_mermaid(plan: CompiledPlan) -> str:
-    """The Mermaid ``flowchart`` source of ``plan`` (called plans as subroutine nodes)."""
-    g = _Graph()
+def _when(s: Node) -> str:
+    """`` / when COND`` for a step that runs only while its condition holds."""
+    return f" / when {s.spec.when}" if s.spec.when else ""
+
+
+def plan_to_mermaid(plan: CompiledPlan, *, policy: tuple[CompiledRoute, ...] = (),
+                    policy_name: str = "policy", expand: bool = False) -> str:
+    """The Mermaid ``flowchart`` source of ``plan``: called plans as subroutine nodes, or
+    inlined (``expand``); ``policy``: the routing policy's routes, tried after the plan's
+    for a failing skill step, drawn from one node marked as the policy's."""
+    g = _Graph(expand)
     plan.accept(g)
+    if policy:
+        src = g.node(f"{policy_name} (after the plan's routes, any skill step)", "note")
+        for r in policy:
+            dst = g.node(f"policy: {action_label(r)}", "route")
+            g.edge(src, dst, route_label(r), dotted=True)
     return "\n".join(g.lines) + "\n"

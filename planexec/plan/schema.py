@@ -30,14 +30,31 @@ _QUANTITY_TYPES = {
 }
 
 
-def quantity_schema(dimension: str) -> dict[str, Any]:
-    """A number (SI) or a string with a unit of ``dimension``."""
+EXAMPLES = {"length": "0.1 in", "angle": "3 deg", "time": "0.5 s", "force": "2 N",
+            "mass": "1 lb"}
+
+_NUMBER = r"(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
+
+
+def quantity_schema(dimension: str, sign: str = "any") -> dict[str, Any]:
+    """A number (SI) or a string with a unit of ``dimension`` (as
+    :func:`planexec.units.parse_quantity` reads them); ``sign`` ``"positive"`` (over 0)
+    or ``"non-negative"`` narrows both, as the models' bounds do."""
     unit_alt = "|".join(sorted(DIMENSIONS[dimension], key=len, reverse=True))
-    return {"anyOf": [
-        {"type": "number"},
-        {"type": "string",
-         "pattern": rf"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*({unit_alt})?\s*$"},
-    ], "description": f"a {dimension}: a number in SI units or a string such as '0.1 in'"}
+    tail = rf"\s*({unit_alt})?\s*$"
+    number: dict[str, Any] = {"type": "number"}
+    if sign == "any":
+        pattern = rf"^\s*[-+]?{_NUMBER}{tail}"
+    else:
+        pattern = rf"^\s*\+?{_NUMBER}{tail}"
+        if sign == "positive":  # no zero: 0, 0.0, .0, 0e5 with any unit
+            pattern = rf"^(?!\s*\+?(0+\.?0*|\.0+)([eE][-+]?\d+)?{tail})" + pattern[1:]
+            number["exclusiveMinimum"] = 0
+        else:
+            number["minimum"] = 0
+    return {"anyOf": [number, {"type": "string", "pattern": pattern}],
+            "description": f"a {dimension}: a number in SI units or a string such as "
+                           f"'{EXAMPLES[dimension]}'"}
 
 
 def _dimension_of(field: Any) -> str | None:
@@ -65,6 +82,59 @@ def args_schema(model: type[BaseModel]) -> dict[str, Any]:
     return schema
 
 
+def _when(key: str, value: Any, then: dict[str, Any], *, negate: bool = False
+          ) -> dict[str, Any]:
+    test: dict[str, Any] = {"const": value}
+    return {"if": {"properties": {key: {"not": test} if negate else test},
+                   "required": [key]}, "then": then}
+
+
+def _route_clauses() -> list[dict[str, Any]]:
+    """What Route's validators say, as schema: a recover route names its plan; each key
+    only with the actions it applies to; a growing backoff starts and is bounded."""
+    applies = {"plan": ("recover",), "then": ("recover",), "args": ("recover",),
+               "value": ("answer",), "backoff": ("retry", "recover"),
+               "growth": ("retry", "recover"), "backoff_max": ("retry", "recover"),
+               "max": ("retry", "recover")}
+    out = [_when("action", "recover", {"required": ["plan"]})]
+    for key, actions in applies.items():
+        out.append({"if": {"properties": {"action": {"not": {"enum": list(actions)}}},
+                           "required": ["action"]},
+                    "then": {"not": {"required": [key]}}})
+    out.append({"dependentRequired": {"growth": ["backoff"], "backoff_max": ["backoff"]}})
+    out.append({"if": {"properties": {"growth": {"exclusiveMinimum": 1}},
+                       "required": ["growth"]}, "then": {"required": ["backoff_max"]}})
+    return out
+
+
+_DEFAULTS = {"length": quantity_schema("length"), "angle": quantity_schema("angle"),
+             "number": {"type": "number"}, "int": {"type": "integer"},
+             "bool": {"type": "boolean"}, "string": {"type": "string", "minLength": 1},
+             "object": {"type": "string", "minLength": 1}}
+
+
+def _param_clauses() -> list[dict[str, Any]]:
+    """A parameter's default is a value of its type (or null: the caller gives it)."""
+    return [_when("type", kind, {"properties": {"default": {"anyOf": [s, {"type": "null"}]}}})
+            for kind, s in _DEFAULTS.items()]
+
+
+def _result_clause(cls: Any, defs: dict[str, Any]) -> dict[str, Any]:
+    """A skill without a Result has nothing to ``save``; an ``answer`` route of the step
+    (not narrowed to another skill) gives a valid Result."""
+    if cls.Result is None:
+        return {"not": {"required": ["save"]}}
+    result = copy.deepcopy(cls.Result.model_json_schema())
+    for k, v in result.pop("$defs", {}).items():
+        defs.setdefault(k, v)
+    answer = {"if": {"properties": {"action": {"const": "answer"},
+                                    "value": {"type": "object"},
+                                    "match": {"not": {"required": ["skill"]}}},
+                     "required": ["action", "value"]},
+              "then": {"properties": {"value": result}}}
+    return {"properties": {"on_failure": {"items": answer}}}
+
+
 def _skill_clauses(registry: Any, testing: bool
                    ) -> tuple[list[str], list[dict[str, Any]], dict[str, Any]]:
     names = registry.names(testing=testing)
@@ -78,7 +148,7 @@ def _skill_clauses(registry: Any, testing: bool
         doc = (cls.__doc__ or "").strip().splitlines()
         clauses.append({
             "if": {"properties": {"skill": {"const": name}}, "required": ["skill"]},
-            "then": {"properties": {"args": s},
+            "then": {"properties": {"args": s}, "allOf": [_result_clause(cls, defs)],
                      **({"description": doc[0]} if doc else {})},
         })
     return names, clauses, defs
@@ -102,7 +172,7 @@ def plan_json_schema(registry: Any = None, *, testing: bool = False) -> dict[str
     }
     if clauses:
         skill_step["allOf"] = clauses
-    codes = {"enum": sorted(failure_codes())}
+    codes = {"enum": sorted(c for c in failure_codes() if c != "budget")}  # never routed
     defs["RouteMatch"]["properties"]["failure"] = {
         "anyOf": [codes, {"type": "array", "items": codes, "minItems": 1, "uniqueItems": True},
                   {"type": "null"}],
@@ -112,12 +182,16 @@ def plan_json_schema(registry: Any = None, *, testing: bool = False) -> dict[str
     schema["properties"]["let"].update(
         propertyNames={"pattern": r"^[A-Za-z_][A-Za-z0-9_]*$"},
         additionalProperties={"type": "string", "description": "an expression"})
-    for model, key in (("Route", "backoff"), ("Route", "backoff_max"),
-                       ("Limits", "max_sim_time"), ("Limits", "max_wall_time")):
+    for model, key, sign in (("Route", "backoff", "non-negative"),
+                             ("Route", "backoff_max", "positive"),
+                             ("Limits", "max_sim_time", "positive"),
+                             ("Limits", "max_wall_time", "positive")):
         desc = defs[model]["properties"][key].get("description")
         defs[model]["properties"][key] = {
-            "anyOf": [quantity_schema("time"), {"type": "null"}],
+            "anyOf": [quantity_schema("time", sign), {"type": "null"}],
             **({"description": desc} if desc else {})}
+    defs["Route"]["allOf"] = _route_clauses()
+    defs["ParamSpec"]["allOf"] = _param_clauses()
     schema["$schema"] = SCHEMA_DIALECT
     schema["title"] = "planexec plan file"
     return schema

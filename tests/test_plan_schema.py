@@ -100,6 +100,8 @@ def test_the_tables_name_real_files():
 
 
 VALID = [  # each is accepted by the loader, so the schema must accept it
+    "{skill: MOVETO, args: {x: '1 in', y: '14 in', z: 8 in}}",  # was 'a number' (issue 13)
+    "{skill: PLACE_ERROR, args: {object: A, onto: B, offset: ['0.125 in', 3 mm]}, save: e}",
     "{skill: MOVETO_TEST, args: {x: '1 in', y: '+0.5in', z: .2}}",
     "{skill: MOVETO_TEST, args: {x: '25.4 mm', y: '1e-2 m', z: '2 inches'}}",
     "{skill: MOVETO_TEST, args: {x: '${-attempt}', y: 0, z: ' ${1 + 2} '}, when: 'attempt > 0'}",

@@ -10,6 +10,7 @@ and ``"${expr}"`` arguments.
 from __future__ import annotations
 
 import copy
+import typing
 from typing import Any
 
 from pydantic import BaseModel
@@ -58,12 +59,32 @@ def quantity_schema(dimension: str, sign: str = "any") -> dict[str, Any]:
 
 
 def _dimension_of(field: Any) -> str | None:
+    """The quantity a field holds: from its own metadata (``x: Length``) or a member of
+    its union (``x: Length | None``, a tuple of lengths)."""
     meta = list(getattr(field, "metadata", ()))
+    todo = [getattr(field, "annotation", None)]
+    while todo:  # the Annotated members of unions and tuples
+        ann = todo.pop()
+        meta.extend(getattr(ann, "__metadata__", ()))
+        todo.extend(a for a in typing.get_args(ann) if a is not Ellipsis)
     for dim, typ in _QUANTITY_TYPES.items():
         marker = typ.__metadata__[0]
         if any(m is marker for m in meta):
             return dim
     return None
+
+
+def _with_units(schema: Any, dim: str) -> Any:
+    """``schema`` with each plain number in it (the value, a union member, a tuple's
+    items) also a string with a unit of ``dim``."""
+    if isinstance(schema, list):
+        return [_with_units(s, dim) for s in schema]
+    if not isinstance(schema, dict):
+        return schema
+    if schema.get("type") == "number":
+        return quantity_schema(dim)
+    return {k: _with_units(v, dim) if k in ("anyOf", "oneOf", "items", "prefixItems")
+            else v for k, v in schema.items()}
 
 
 def args_schema(model: type[BaseModel]) -> dict[str, Any]:
@@ -74,7 +95,7 @@ def args_schema(model: type[BaseModel]) -> dict[str, Any]:
         if name not in props:
             continue
         dim = _dimension_of(field)
-        base = quantity_schema(dim) if dim else props[name]
+        base = _with_units(props[name], dim) if dim else props[name]
         desc = field.description or props[name].get("description")
         props[name] = {"anyOf": [base, EXPRESSION]}
         if desc:

@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from eye_doubles import DEFAULT_SCENE, TABLE_VOLTS, TRUE_CAMERA, hand_polygons, render_polygons
+from eye_doubles import TABLE_VOLTS, TRUE_CAMERA, hand_polygons, render_polygons
 
+from planexec.bundled import DEFAULT_SCENE
 from planexec.errors import FeatureNotFound
 from planexec.geometry.camera import centre_angles, foc_for_range
 from planexec.geometry.frames import HandPose, hand_to_table
@@ -181,7 +182,7 @@ def test_find_hand_on_the_simulator_matches_the_true_image(x: float, y: float) -
 
 
 def test_the_eye_modules_stay_on_the_robots_side_of_the_wall() -> None:
-    """DESIGN.md's wall: these modules never import the simulator or dartpy."""
+    """The wall (docs/architecture.md): these modules never import the simulator or dartpy."""
     import subprocess
     import sys
 

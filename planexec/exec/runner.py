@@ -44,6 +44,7 @@ from planexec.plan.compiled import (
 )
 from planexec.plan.models import Limits
 from planexec.skills.base import Hardware, Skill, SkillContext
+from planexec.skills.run_state import RunState
 from planexec.world import GuardSubject, WorldModel, check_rule
 
 log = logging.getLogger(__name__)
@@ -104,7 +105,7 @@ class Executor(PlanVisitor):
     def __init__(self, *, hardware: Hardware | None = None, world: WorldModel | None = None,
                  seed: int = 0, trace: Trace | None = None, policy: Policy | None = None,
                  budgets: Budgets | None = None, believed: Any = None,
-                 limits: Limits | None = None) -> None:
+                 limits: Limits | None = None, run_state: RunState | None = None) -> None:
         self.world = world if world is not None else WorldModel.empty()
         self.seed = seed
         hw = hardware or Hardware()
@@ -114,7 +115,8 @@ class Executor(PlanVisitor):
         self.policy = policy or load_policy()
         self.handler = FailureHandler(self.policy, budgets)
         self.ctx = SkillContext(hardware=self.hardware, rng=np.random.default_rng(seed),
-                                world=self.world, recorder=self._record, believed=believed)
+                                world=self.world, recorder=self._record, believed=believed,
+                                run=run_state if run_state is not None else RunState())
         self.levels: list[Level] = []
         self._skills: dict[type[Skill], Skill] = {}
         self.steps_run = 0
@@ -203,9 +205,11 @@ class Executor(PlanVisitor):
                     failure = exc
                     decision = self._decide(frame, step, level, index, failure)
                 while decision.action == "recover":
+                    route = decision.route
+                    assert route is not None, "the handler decides a recovery by its route"
                     owner = levels[decision.owner].frame if decision.owner >= 0 else frame
                     try:
-                        self._recover(frame, owner, level, decision.route, failure)
+                        self._recover(frame, owner, level, route, failure)
                     except _Escalation as esc:
                         if esc.decision.unit != index:
                             raise
@@ -213,7 +217,7 @@ class Executor(PlanVisitor):
                         # decided (e.g. its retry route): apply that decision here
                         failure, decision = esc.failure, esc.decision
                         continue
-                    if decision.route.then == "resume":
+                    if route.then == "resume":
                         self.trace.emit("step_end", step=path, outcome="resumed")
                         return
                     break
@@ -459,10 +463,9 @@ class Executor(PlanVisitor):
             raise AbortRun(failure, decision) from None
 
     def _recover(self, frame: Frame, owner: Frame, level: Level,
-                 route: CompiledRoute | None, failure: RobotFailure) -> None:
+                 route: CompiledRoute, failure: RobotFailure) -> None:
         """Run the recovery plan of ``route`` (its arguments evaluated in the plan that
         wrote the route) as a sub-plan of the failed unit's plan."""
-        assert route is not None
         target = route.recovery
         if target is None:
             raise RuntimeError(f"recover route at {route.where} has no resolved plan")

@@ -10,8 +10,7 @@ and ``"${expr}"`` arguments.
 from __future__ import annotations
 
 import copy
-import typing
-from typing import Any
+from typing import Any, get_args
 
 from pydantic import BaseModel
 
@@ -66,9 +65,9 @@ def _dimension_of(field: Any) -> str | None:
     while todo:  # the Annotated members of unions and tuples
         ann = todo.pop()
         meta.extend(getattr(ann, "__metadata__", ()))
-        todo.extend(a for a in typing.get_args(ann) if a is not Ellipsis)
+        todo.extend(a for a in get_args(ann) if a is not Ellipsis)
     for dim, typ in _QUANTITY_TYPES.items():
-        marker = typ.__metadata__[0]
+        marker = get_args(typ)[1]  # Annotated[float, marker]
         if any(m is marker for m in meta):
             return dim
     return None

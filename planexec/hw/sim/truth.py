@@ -2,8 +2,9 @@
 
 :class:`BelievedModels` is what the robot starts with (its camera model, its
 scene analyser's object estimates, the hand's design data): no truth.
-:class:`Truth` reads the simulator's state for ``hw/`` and the evaluator only;
-the robot side is never given it (DESIGN.md, "the wall").
+:class:`Truth` reads the simulator's state for ``hw/``, the evaluator and the harness'
+records marked as truth (``truth`` and ``frame`` records, ``--record``); the robot side
+is never given it (the wall: docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -77,7 +78,7 @@ class Truth:
             m = body.getWorldTransform().matrix()
             r = m[:3, :3]
             tilt = math.acos(min(1.0, float(np.max(np.abs(r[2, :])))))
-            out[name] = CubePose(tuple(float(v) for v in m[:3, 3]),
+            out[name] = CubePose((float(m[0, 3]), float(m[1, 3]), float(m[2, 3])),
                                  tuple(tuple(float(v) for v in row) for row in r),
                                  yaw_of(r), tilt)
         return out

@@ -80,9 +80,15 @@ def build_parser() -> argparse.ArgumentParser:
                         "(default: the plan's limits, else 10 min)")
     view_cli.add_run_flags(r)
 
-    s = sub.add_parser("skills", help="list the skills plans can call")
+    s = sub.add_parser("skills", help="list the skills plans can call, or show one in full")
+    s.add_argument("skill", nargs="?", metavar="SKILL",
+                   help="show this skill in full: what it does, thesis sections, each "
+                        "argument's type, unit, default and description, guards, "
+                        "idempotence, failure codes, world-model reads and writes")
     s.add_argument("--all", action="store_true", help="include the test-double skills")
     s.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    s.add_argument("--markdown", action="store_true",
+                   help="print the skill reference (docs/skills.md) as Markdown")
 
     sub.add_parser("schema", help="print the JSON Schema of plan files")
 
@@ -345,41 +351,50 @@ def _write_atomic(path: str, text: str) -> None:
     write_atomic(path, text)
 
 
-def _skill_rows(include_testing: bool) -> list[dict[str, Any]]:
-    from planexec.skills.base import registry
-
-    rows = []
-    for name in registry.names(testing=include_testing):
-        cls = registry.get(name)
-        args = []
-        for field, info in cls.Args.model_fields.items():
-            ann = getattr(info.annotation, "__name__", str(info.annotation))
-            args.append(f"{field}: {ann}" if info.is_required() else f"{field}?")
-        rows.append({"name": name, "args": args, "guards": list(cls.guards),
-                     "idempotent": cls.idempotent,
-                     "failure_codes": [c.code for c in cls.failure_codes],
-                     "result": cls.Result.__name__ if cls.Result else None,
-                     "doc": (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else ""})
-    return rows
+def _arg_text(arg: Any) -> str:
+    """``name: type`` for a required argument, ``name: type = default`` otherwise."""
+    head = f"{arg.name}: {arg.type}"
+    return head if arg.default is None else f"{head} = {arg.default.split(' (')[0]}"
 
 
 def cmd_skills(opts: argparse.Namespace) -> int:
-    rows = _skill_rows(opts.all)
-    if opts.json:
-        print(json.dumps(rows, indent=1))
+    from planexec import skill_reference as ref
+    from planexec.skills.base import registry
+
+    if opts.skill is not None:
+        name = opts.skill.upper()
+        if name not in registry:
+            from planexec.bundled import did_you_mean
+
+            names = registry.names(testing=True)
+            raise InputError(f"unknown skill {opts.skill!r}"
+                             + (did_you_mean(name, names).replace(" (bundled plans:", " (skills:")))
+        facts = ref.skill_facts(registry.get(name))
+        print(json.dumps(facts, indent=1) if opts.json else ref.render_text(facts), end="\n"
+              if opts.json else "")
         return EXIT_OK
-    if not rows:
-        print("no skills registered (the real skills come with the skills issue; "
-              "--all shows the test doubles)")
+    if opts.markdown:
+        print(ref.render_markdown(ref.all_skill_facts(include_testing=True)), end="")
+        return EXIT_OK
+    if opts.json:
+        print(json.dumps(ref.all_skill_facts(opts.all), indent=1))
+        return EXIT_OK
+    names = registry.names(testing=opts.all)
+    if not names:
+        print("no skills registered (--all shows the test doubles)")
         return EXIT_OK
     table = [("NAME", "ARGUMENTS", "GUARDS", "IDEMPOTENT", "FAILURE CODES")]
-    for r in rows:
-        table.append((r["name"], ", ".join(r["args"]) or "-", ",".join(r["guards"]) or "-",
-                      "yes" if r["idempotent"] else "no",
-                      ", ".join(r["failure_codes"]) or "-"))
+    for n in names:
+        cls = registry.get(n)
+        args = ", ".join(_arg_text(a) for a in ref.arguments(cls.Args)) or "-"
+        table.append((n, args, ",".join(cls.guards) or "-",
+                      "yes" if cls.idempotent else "no",
+                      ", ".join(c.code for c in cls.failure_codes) or "-"))
     widths = [max(len(row[i]) for row in table) for i in range(len(table[0]) - 1)]
     for row in table:
         print("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=False)) + "  " + row[-1])
+    print("(planexec skills NAME shows one in full: each argument's unit, default and "
+          "description, the world-model items it reads and writes)")
     return EXIT_OK
 
 

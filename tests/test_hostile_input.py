@@ -192,6 +192,8 @@ CASES = [
          [*RUN, "stack", "--world", "w.json"], 2, "not valid JSON", "w.json"),
     Case("graph-policy-self-alias", {"pol.yaml": SELF}, ["graph", "stack", "--policy", "pol.yaml"],
          2, "a recursive alias", "pol.yaml:1"),
+    Case("skills-unknown", {}, ["skills", "GRPI"], 2, "unknown skill 'GRPI' (did you mean "
+         "'GRIP'?)"),
     # runs that would never end: stopped by the budget
     Case("loop-1e9-default-budget", {"loop.yaml": LOOP}, [*RUN, "loop.yaml"], 1,
          "[budget] the run's budget of 10000 steps"),

@@ -1,4 +1,9 @@
+# PYTHON_ARGCOMPLETE_OK
 """The ``planexec`` command: validate, run, skills, schema, graph, explain.
+
+Shell completion (``pip install 'planexec[completion]'``, then ``eval
+"$(register-python-argcomplete planexec)"``) completes commands, options, bundled plan
+names and skill names; argcomplete is imported only while the shell asks.
 
 Exit codes: 0 the plan succeeded (or the command did its job), 1 the plan
 failed or aborted, 2 invalid input (one ``file:line:column: message`` line on
@@ -11,6 +16,7 @@ import argparse
 import importlib
 import json
 import logging
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -42,10 +48,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     v = sub.add_parser("validate", help="check plan files without running them")
-    v.add_argument("plans", nargs="+", metavar="PLAN")
+    v.add_argument("plans", nargs="+", metavar="PLAN").completer = _plan_completer  # type: ignore[attr-defined]
 
     r = sub.add_parser("run", help="run a plan")
-    r.add_argument("plan", metavar="PLAN")
+    r.add_argument("plan", metavar="PLAN").completer = _plan_completer  # type: ignore[attr-defined]
     r.add_argument("--scene", metavar="FILE", help="scene file (default: the built-in scene)")
     r.add_argument("-p", dest="params", action="append", default=[], metavar="NAME=VALUE",
                    help="set a plan parameter (repeatable)")
@@ -81,10 +87,11 @@ def build_parser() -> argparse.ArgumentParser:
     view_cli.add_run_flags(r)
 
     s = sub.add_parser("skills", help="list the skills plans can call, or show one in full")
-    s.add_argument("skill", nargs="?", metavar="SKILL",
+    s.add_argument("skill", nargs="?", metavar="SKILL",  # completer set below
                    help="show this skill in full: what it does, thesis sections, each "
                         "argument's type, unit, default and description, guards, "
                         "idempotence, failure codes, world-model reads and writes")
+    s._actions[-1].completer = _skill_completer  # type: ignore[attr-defined]
     s.add_argument("--all", action="store_true", help="include the test-double skills")
     s.add_argument("--json", action="store_true", help="print JSON instead of a table")
     s.add_argument("--markdown", action="store_true",
@@ -96,15 +103,15 @@ def build_parser() -> argparse.ArgumentParser:
                                       "show one, or copy one out to edit")
     plsub = pl.add_subparsers(dest="plans_action", metavar="ACTION")
     show = plsub.add_parser("show", help="print a bundled plan")
-    show.add_argument("name", metavar="NAME")
+    show.add_argument("name", metavar="NAME").completer = _bundled_completer  # type: ignore[attr-defined]
     cp = plsub.add_parser("copy", help="write a bundled plan to a file to edit")
-    cp.add_argument("name", metavar="NAME")
+    cp.add_argument("name", metavar="NAME").completer = _bundled_completer  # type: ignore[attr-defined]
     cp.add_argument("dest", nargs="?", metavar="DEST",
                     help="file or folder (default: ./NAME.yaml)")
     cp.add_argument("--force", action="store_true", help="replace DEST if it exists")
 
     g = sub.add_parser("graph", help="print a plan as a Mermaid flowchart")
-    g.add_argument("plan", metavar="PLAN")
+    g.add_argument("plan", metavar="PLAN").completer = _plan_completer  # type: ignore[attr-defined]
     g.add_argument("--expand", action="store_true",
                    help="inline the plans it calls (default: one node each)")
     g.add_argument("--policy", metavar="FILE",
@@ -120,6 +127,42 @@ def build_parser() -> argparse.ArgumentParser:
 
     campaign_cli.add_parser(sub)
     return p
+
+
+def _bundled_completer(prefix: str, **_: Any) -> list[str]:
+    """Bundled plan names (shell completion)."""
+    from planexec.bundled import plan_names
+
+    return [n for n in plan_names() if n.startswith(prefix)]
+
+
+def _plan_completer(prefix: str, **_: Any) -> list[str]:
+    """Plan files here and bundled plan names (shell completion)."""
+    folder, _sep, stem = prefix.rpartition("/")
+    here = Path(folder or ".")
+    files = ([str(Path(folder) / p.name) if folder else p.name for p in here.iterdir()
+              if p.name.startswith(stem) and (p.suffix in (".yaml", ".yml") or p.is_dir())]
+             if here.is_dir() else [])
+    return sorted(files) + _bundled_completer(prefix)
+
+
+def _skill_completer(prefix: str, **_: Any) -> list[str]:
+    """Skill names (shell completion)."""
+    from planexec.skills.base import registry
+
+    return [n for n in registry.names(testing=True) if n.startswith(prefix.upper())]
+
+
+def _complete(parser: argparse.ArgumentParser) -> None:
+    """Answer the shell's completion request, if this is one (the optional argcomplete
+    extra); a normal run imports nothing for it."""
+    if "_ARGCOMPLETE" not in os.environ:
+        return
+    try:
+        import argcomplete
+    except ImportError:  # the extra is not installed: no completion, no error
+        return
+    argcomplete.autocomplete(parser)
 
 
 def _version() -> str:
@@ -483,7 +526,9 @@ COMMANDS = {"validate": cmd_validate, "run": cmd_run, "skills": cmd_skills,
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``planexec`` console script; returns the exit code."""
-    opts = build_parser().parse_args(argv)
+    parser = build_parser()
+    _complete(parser)
+    opts = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING - 10 * min(opts.verbose, 2),
                         format="%(levelname)s %(name)s: %(message)s")
     try:

@@ -401,7 +401,7 @@ def _arg_text(arg: Any) -> str:
 
 
 def cmd_skills(opts: argparse.Namespace) -> int:
-    from planexec import skill_reference as ref
+    from planexec.plan import skill_reference as ref
     from planexec.skills.base import registry
 
     if opts.skill is not None:

@@ -59,7 +59,7 @@ def test_an_unknown_skill_is_exit_2_with_did_you_mean(capsys):
 
 
 def test_every_real_skill_argument_is_described():
-    from planexec.skill_reference import all_skill_facts
+    from planexec.plan.skill_reference import all_skill_facts
 
     missing = [f"{f['name']}.{a['name']}" for f in all_skill_facts(include_testing=False)
                for a in f["args"] if a["description"] == "(no description)"]

@@ -57,7 +57,7 @@ def quantity_schema(dimension: str, sign: str = "any") -> dict[str, Any]:
                            f"'{EXAMPLES[dimension]}'"}
 
 
-def _dimension_of(field: Any) -> str | None:
+def dimension_of(field: Any) -> str | None:
     """The quantity a field holds: from its own metadata (``x: Length``) or a member of
     its union (``x: Length | None``, a tuple of lengths)."""
     meta = list(getattr(field, "metadata", ()))
@@ -93,7 +93,7 @@ def args_schema(model: type[BaseModel]) -> dict[str, Any]:
     for name, field in model.model_fields.items():
         if name not in props:
             continue
-        dim = _dimension_of(field)
+        dim = dimension_of(field)
         base = _with_units(props[name], dim) if dim else props[name]
         desc = field.description or props[name].get("description")
         props[name] = {"anyOf": [base, EXPRESSION]}

@@ -1,5 +1,6 @@
-"""The skill reference, from the registry: ``planexec skills SKILL`` (one skill in full)
-and docs/skills.md (``planexec skills --markdown``, checked by a test to be current).
+"""The skill reference, from the registry (a view of the skills, as the schema is of
+plans): ``planexec skills SKILL`` (one skill in full) and docs/skills.md (``planexec
+skills --markdown``, checked by a test to be current).
 
 Everything shown comes from the skill classes themselves: the doc, the thesis sections
 it cites, each argument's type, unit, default and ``Field(description=...)``, the
@@ -21,7 +22,7 @@ from typing import Any
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
-from planexec.plan.schema import _dimension_of
+from planexec.plan.schema import dimension_of
 from planexec.units import INCH
 
 UNITS = {"length": "m; '1.5 in', '30 mm' also", "angle": "rad; '5 deg' also",
@@ -93,7 +94,7 @@ def arguments(args_model: type[BaseModel]) -> list[Argument]:
     """Each argument of a skill's Args: type, unit, default, description."""
     out = []
     for name, field in args_model.model_fields.items():
-        dim = _dimension_of(field)
+        dim = dimension_of(field)
         required = field.is_required()
         default = None
         if not required:

@@ -417,7 +417,7 @@ def cmd_skills(opts: argparse.Namespace) -> int:
               if opts.json else "")
         return EXIT_OK
     if opts.markdown:
-        print(ref.render_markdown(ref.all_skill_facts(include_testing=True)), end="")
+        print(ref.render_markdown(ref.all_skill_facts(include_testing=True, own=True)), end="")
         return EXIT_OK
     if opts.json:
         print(json.dumps(ref.all_skill_facts(opts.all), indent=1))

@@ -68,7 +68,8 @@ def test_every_real_skill_argument_is_described():
 
 def test_docs_skills_md_is_current(capsys):
     """docs/skills.md is ``planexec skills --markdown``: regenerate it when a skill
-    changes (``planexec skills --markdown > docs/skills.md``)."""
+    changes (``planexec skills --markdown > docs/skills.md``). Skills other tests
+    register (as a --skills module would) are not planexec's and stay out of it."""
     assert main(["skills", "--markdown"]) == 0
     assert (ROOT / "docs" / "skills.md").read_text(encoding="utf-8") == \
         capsys.readouterr().out

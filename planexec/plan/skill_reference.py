@@ -261,11 +261,14 @@ def render_markdown(all_facts: list[dict[str, Any]]) -> str:
     return "\n".join(out).rstrip() + "\n"
 
 
-def all_skill_facts(include_testing: bool = True) -> list[dict[str, Any]]:
-    """The facts of every registered skill, by name."""
+def all_skill_facts(include_testing: bool = True, *, own: bool = False) -> list[dict[str, Any]]:
+    """The facts of every registered skill, by name; ``own``: only planexec's own (not
+    those a ``--skills`` module or a test registered), as docs/skills.md documents."""
     from planexec.skills.base import registry
 
-    return [skill_facts(registry.get(n)) for n in registry.names(testing=include_testing)]
+    classes = [registry.get(n) for n in registry.names(testing=include_testing)]
+    return [skill_facts(c) for c in classes
+            if not own or c.__module__.startswith("planexec.skills.")]
 
 
 __all__ = ["Argument", "all_skill_facts", "arguments", "render_markdown", "render_text",

@@ -1,4 +1,9 @@
+# PYTHON_ARGCOMPLETE_OK
 """The ``planexec`` command: validate, run, skills, schema, graph, explain.
+
+Shell completion (``pip install 'planexec[completion]'``, then ``eval
+"$(register-python-argcomplete planexec)"``) completes commands, options, bundled plan
+names and skill names; argcomplete is imported only while the shell asks.
 
 Exit codes: 0 the plan succeeded (or the command did its job), 1 the plan
 failed or aborted, 2 invalid input (one ``file:line:column: message`` line on
@@ -11,6 +16,7 @@ import argparse
 import importlib
 import json
 import logging
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -35,16 +41,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help="folder where plan names are looked up (repeatable)")
     p.add_argument("--skills", action="append", default=[], metavar="MODULE",
                    help="import MODULE to register more skills (repeatable)")
+    p.add_argument("--version", action="version", version=f"planexec {_version()}")
     p.add_argument("-v", "--verbose", action="count", default=0, help="log more")
     p.add_argument("--debug", action="store_true",
                    help="show tracebacks of internal errors")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     v = sub.add_parser("validate", help="check plan files without running them")
-    v.add_argument("plans", nargs="+", metavar="PLAN")
+    v.add_argument("plans", nargs="+", metavar="PLAN").completer = _plan_completer  # type: ignore[attr-defined]
 
     r = sub.add_parser("run", help="run a plan")
-    r.add_argument("plan", metavar="PLAN")
+    r.add_argument("plan", metavar="PLAN").completer = _plan_completer  # type: ignore[attr-defined]
     r.add_argument("--scene", metavar="FILE", help="scene file (default: the built-in scene)")
     r.add_argument("-p", dest="params", action="append", default=[], metavar="NAME=VALUE",
                    help="set a plan parameter (repeatable)")
@@ -55,7 +62,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--world-state", metavar="FILE",
                    help="start from this saved world model if it exists; save it after")
     r.add_argument("--hardware", choices=("sim", "none"), default="sim",
-                   help="sim: the DART simulation (default); none: test doubles")
+                   help="sim: the DART simulation (default); none: test doubles, to try a "
+                        "plan's control flow, starting from the scene's believed objects "
+                        "(or --world FILE)")
+    r.add_argument("--world", metavar="FILE",
+                   help="with --hardware none: start from this world model (JSON, as "
+                        "--world-state saves it) instead of the scene's believed objects")
     r.add_argument("--policy", metavar="FILE", help="routing policy (default: built-in)")
     r.add_argument("--record", metavar="DIR",
                    help="save the camera frames the robot looked at: one PNG per feedback "
@@ -74,14 +86,38 @@ def build_parser() -> argparse.ArgumentParser:
                         "(default: the plan's limits, else 10 min)")
     view_cli.add_run_flags(r)
 
-    s = sub.add_parser("skills", help="list the skills plans can call")
+    s = sub.add_parser("skills", help="list the skills plans can call, or show one in full")
+    s.add_argument("skill", nargs="?", metavar="SKILL",  # completer set below
+                   help="show this skill in full: what it does, thesis sections, each "
+                        "argument's type, unit, default and description, guards, "
+                        "idempotence, failure codes, world-model reads and writes")
+    s._actions[-1].completer = _skill_completer  # type: ignore[attr-defined]
     s.add_argument("--all", action="store_true", help="include the test-double skills")
     s.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    s.add_argument("--markdown", action="store_true",
+                   help="print the skill reference (docs/skills.md) as Markdown")
 
     sub.add_parser("schema", help="print the JSON Schema of plan files")
 
+    pl = sub.add_parser("plans", help="list the bundled plans (their goals and parameters); "
+                                      "show one, or copy one out to edit")
+    plsub = pl.add_subparsers(dest="plans_action", metavar="ACTION")
+    show = plsub.add_parser("show", help="print a bundled plan")
+    show.add_argument("name", metavar="NAME").completer = _bundled_completer  # type: ignore[attr-defined]
+    cp = plsub.add_parser("copy", help="write a bundled plan to a file to edit")
+    cp.add_argument("name", metavar="NAME").completer = _bundled_completer  # type: ignore[attr-defined]
+    cp.add_argument("dest", nargs="?", metavar="DEST",
+                    help="file or folder (default: ./NAME.yaml)")
+    cp.add_argument("--force", action="store_true", help="replace DEST if it exists")
+
     g = sub.add_parser("graph", help="print a plan as a Mermaid flowchart")
-    g.add_argument("plan", metavar="PLAN")
+    g.add_argument("plan", metavar="PLAN").completer = _plan_completer  # type: ignore[attr-defined]
+    g.add_argument("--expand", action="store_true",
+                   help="inline the plans it calls (default: one node each)")
+    g.add_argument("--policy", metavar="FILE",
+                   help="routing policy whose routes are drawn (default: built-in)")
+    g.add_argument("--no-policy", action="store_true",
+                   help="leave out the policy's routes")
 
     e = sub.add_parser("explain", help="explain a run from its trace")
     e.add_argument("trace", metavar="TRACE")
@@ -91,6 +127,54 @@ def build_parser() -> argparse.ArgumentParser:
 
     campaign_cli.add_parser(sub)
     return p
+
+
+def _bundled_completer(prefix: str, **_: Any) -> list[str]:
+    """Bundled plan names (shell completion)."""
+    from planexec.bundled import plan_names
+
+    return [n for n in plan_names() if n.startswith(prefix)]
+
+
+def _plan_completer(prefix: str, **_: Any) -> list[str]:
+    """Plan files here and bundled plan names (shell completion)."""
+    folder, _sep, stem = prefix.rpartition("/")
+    here = Path(folder or ".")
+    files = ([str(Path(folder) / p.name) if folder else p.name for p in here.iterdir()
+              if p.name.startswith(stem) and (p.suffix in (".yaml", ".yml") or p.is_dir())]
+             if here.is_dir() else [])
+    return sorted(files) + _bundled_completer(prefix)
+
+
+def _skill_completer(prefix: str, **_: Any) -> list[str]:
+    """Skill names (shell completion)."""
+    from planexec.skills.base import registry
+
+    return [n for n in registry.names(testing=True) if n.startswith(prefix.upper())]
+
+
+def _complete(parser: argparse.ArgumentParser) -> None:
+    """Answer the shell's completion request, if this is one (the optional argcomplete
+    extra); a normal run imports nothing for it."""
+    if "_ARGCOMPLETE" not in os.environ:
+        return
+    try:
+        import argcomplete
+    except ImportError:  # the extra is not installed: no completion, no error
+        return
+    argcomplete.autocomplete(parser)
+
+
+def _version() -> str:
+    """The installed distribution's version (the package's own when not installed)."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("planexec")
+    except metadata.PackageNotFoundError:  # pragma: no cover - run from a source tree
+        from planexec import __version__
+
+        return __version__
 
 
 def _positive_int(text: str) -> int:
@@ -143,7 +227,8 @@ def cmd_validate(opts: argparse.Namespace) -> int:
             print(str(exc), file=sys.stderr)
             bad += 1
             continue
-        print(f"{path}: ok (plan {plan.name}, {len(plan.steps)} steps)")
+        bundled = " (the bundled plan)" if find_plan_file(path) != str(path) else ""
+        print(f"{path}: ok (plan {plan.name}, {len(plan.steps)} steps){bundled}")
     return EXIT_INPUT if bad else EXIT_OK
 
 
@@ -212,6 +297,7 @@ def _unknown_skills(path: str) -> list[str]:
 
 def cmd_run(opts: argparse.Namespace) -> int:
     from planexec.exec import JsonlSink, load_policy
+    from planexec.plan.objects import check_object_names
     from planexec.plan.params import parse_overrides
     from planexec.progress import ProgressSink, summary_lines
     from planexec.session import Attachments, run_trial
@@ -220,11 +306,20 @@ def cmd_run(opts: argparse.Namespace) -> int:
     opts.plan = find_plan_file(opts.plan)
     opts.scene = find_scene_file(opts.scene)
     _missing_for_run(opts)
-    plan = _load(opts.plan, opts, parse_overrides(opts.params))
+    given = parse_overrides(opts.params)
+    plan = _load(opts.plan, opts, given)
     goal_of(plan)  # a bad goal value is bad input, found before anything moves
     policy = load_policy(opts.policy)
     if opts.record and opts.hardware != "sim":
         raise MissingComponentError("--record needs the simulator (--hardware sim)")
+    world = None
+    if opts.world is not None:
+        if opts.hardware != "none":
+            raise InputError("--world is for --hardware none (the simulator's robot starts "
+                             "from its own scene analysis; --world-state adds what it learned)")
+        from planexec.world import WorldModel
+
+        world = WorldModel.load(opts.world)
     say = None if opts.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
     progress = ProgressSink(say)
     sinks: list[Any] = []
@@ -234,10 +329,14 @@ def cmd_run(opts: argparse.Namespace) -> int:
 
     def attach(rig: Any) -> Attachments:  # the rig is built: say what runs, record, view
         nonlocal views
+        # every object the plan names is one the robot knows, before the arm moves
+        check_object_names(plan, rig.world.state.objects, given)
         if say is not None:
             goal = goal_of(plan)
             where = (Path(opts.scene or DEFAULT_SCENE).name if rig.simulator is not None
-                     else "test doubles")
+                     else f"test doubles (world: {opts.world})" if opts.world
+                     else f"test doubles (world: {Path(opts.scene or DEFAULT_SCENE).name}'s "
+                          "believed objects)")
             bundled = Path(opts.plan).resolve().parent == BUILTIN_PLANS
             say(f"{plan.name} ({'bundled ' if bundled else ''}{Path(opts.plan).name}) on "
                 f"{where}, seed {opts.seed}"
@@ -256,7 +355,7 @@ def cmd_run(opts: argparse.Namespace) -> int:
         trial = run_trial(plan, scene=opts.scene, faults=opts.faults, seed=opts.seed,
                           world_state=opts.world_state, hardware=opts.hardware,
                           policy=policy, sinks=sinks, progress=progress, attach=attach,
-                          limits=_run_limits(opts))
+                          limits=_run_limits(opts), world=world)
     except BaseException:
         if views is not None:
             views.stop()
@@ -295,41 +394,50 @@ def _write_atomic(path: str, text: str) -> None:
     write_atomic(path, text)
 
 
-def _skill_rows(include_testing: bool) -> list[dict[str, Any]]:
-    from planexec.skills.base import registry
-
-    rows = []
-    for name in registry.names(testing=include_testing):
-        cls = registry.get(name)
-        args = []
-        for field, info in cls.Args.model_fields.items():
-            ann = getattr(info.annotation, "__name__", str(info.annotation))
-            args.append(f"{field}: {ann}" if info.is_required() else f"{field}?")
-        rows.append({"name": name, "args": args, "guards": list(cls.guards),
-                     "idempotent": cls.idempotent,
-                     "failure_codes": [c.code for c in cls.failure_codes],
-                     "result": cls.Result.__name__ if cls.Result else None,
-                     "doc": (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else ""})
-    return rows
+def _arg_text(arg: Any) -> str:
+    """``name: type`` for a required argument, ``name: type = default`` otherwise."""
+    head = f"{arg.name}: {arg.type}"
+    return head if arg.default is None else f"{head} = {arg.default.split(' (')[0]}"
 
 
 def cmd_skills(opts: argparse.Namespace) -> int:
-    rows = _skill_rows(opts.all)
-    if opts.json:
-        print(json.dumps(rows, indent=1))
+    from planexec.plan import skill_reference as ref
+    from planexec.skills.base import registry
+
+    if opts.skill is not None:
+        name = opts.skill.upper()
+        if name not in registry:
+            from planexec.bundled import did_you_mean
+
+            names = registry.names(testing=True)
+            raise InputError(f"unknown skill {opts.skill!r}"
+                             + (did_you_mean(name, names).replace(" (bundled plans:", " (skills:")))
+        facts = ref.skill_facts(registry.get(name))
+        print(json.dumps(facts, indent=1) if opts.json else ref.render_text(facts), end="\n"
+              if opts.json else "")
         return EXIT_OK
-    if not rows:
-        print("no skills registered (the real skills come with the skills issue; "
-              "--all shows the test doubles)")
+    if opts.markdown:
+        print(ref.render_markdown(ref.all_skill_facts(include_testing=True, own=True)), end="")
+        return EXIT_OK
+    if opts.json:
+        print(json.dumps(ref.all_skill_facts(opts.all), indent=1))
+        return EXIT_OK
+    names = registry.names(testing=opts.all)
+    if not names:
+        print("no skills registered (--all shows the test doubles)")
         return EXIT_OK
     table = [("NAME", "ARGUMENTS", "GUARDS", "IDEMPOTENT", "FAILURE CODES")]
-    for r in rows:
-        table.append((r["name"], ", ".join(r["args"]) or "-", ",".join(r["guards"]) or "-",
-                      "yes" if r["idempotent"] else "no",
-                      ", ".join(r["failure_codes"]) or "-"))
+    for n in names:
+        cls = registry.get(n)
+        args = ", ".join(_arg_text(a) for a in ref.arguments(cls.Args)) or "-"
+        table.append((n, args, ",".join(cls.guards) or "-",
+                      "yes" if cls.idempotent else "no",
+                      ", ".join(c.code for c in cls.failure_codes) or "-"))
     widths = [max(len(row[i]) for row in table) for i in range(len(table[0]) - 1)]
     for row in table:
         print("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=False)) + "  " + row[-1])
+    print("(planexec skills NAME shows one in full: each argument's unit, default and "
+          "description, the world-model items it reads and writes)")
     return EXIT_OK
 
 
@@ -340,11 +448,53 @@ def cmd_schema(opts: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_plans(opts: argparse.Namespace) -> int:
+    import textwrap
+
+    from planexec.plan import catalog
+
+    if opts.plans_action == "show":
+        print(catalog.bundled_plan(opts.name).path.read_text(encoding="utf-8"), end="")
+        return EXIT_OK
+    if opts.plans_action == "copy":
+        target = catalog.copy_plan(opts.name, opts.dest, force=opts.force)
+        print(f"wrote {target} (run it with: planexec run {target})")
+        return EXIT_OK
+    entries = catalog.bundled_plans()
+    width = max(len(e.name) for e in entries) + 2
+    pad = " " * width
+    for i, e in enumerate(entries):
+        if i == 0 or (e.plan.goal is None) != (entries[i - 1].plan.goal is None):
+            print("tasks (a goal the evaluator checks):" if e.plan.goal is not None
+                  else "recovery and helper plans (called by the tasks):")
+        print(textwrap.fill(f"{e.plan.plan}: {e.summary}", 100, initial_indent=e.name.ljust(width),
+                            subsequent_indent=pad))
+        print(f"{pad}goal: {e.goal}")
+        print(textwrap.fill(", ".join(e.params()) or "none", 100,
+                            initial_indent=f"{pad}params: ", subsequent_indent=pad + "  "))
+    print(f"({len(entries)} plans; planexec plans show NAME prints one, planexec plans copy "
+          "NAME writes it out to edit; every command takes a bundled plan by its name)")
+    return EXIT_OK
+
+
 def cmd_graph(opts: argparse.Namespace) -> int:
+    from planexec.exec import load_policy
     from planexec.plan import plan_to_mermaid
 
-    print(plan_to_mermaid(_load(opts.plan, opts)))
+    plan = _load(opts.plan, opts)
+    routes = () if opts.no_policy else load_policy(opts.policy).on_failure
+    name = f"policy {Path(opts.policy).name}" if opts.policy else "default policy"
+    print(plan_to_mermaid(plan, policy=routes, policy_name=name, expand=opts.expand), end="")
     return EXIT_OK
+
+
+def _judge_fault(entry: Any, code: str, where: str, quit_at: float) -> tuple[bool, str]:
+    """The evaluator's judgement of an injected fault against a failure (explain is on
+    the robot's side of the wall and never judges the truth itself)."""
+    from planexec.evaluator import judge_fault
+
+    judged = judge_fault(entry, code, where, quit_at)
+    return judged.justifies, judged.why
 
 
 def cmd_explain(opts: argparse.Namespace) -> int:
@@ -353,7 +503,7 @@ def cmd_explain(opts: argparse.Namespace) -> int:
 
     trace = load_trace(opts.trace)
     try:
-        text = explain(trace.records, cut=trace.cut)
+        text = explain(trace.records, cut=trace.cut, judge=_judge_fault)
     except InputError as exc:  # say which file (it may be TRACE.partial)
         raise InputError(exc.message, file=str(trace.path)) from None
     for note in trace.notes:
@@ -369,14 +519,16 @@ def cmd_campaign(opts: argparse.Namespace) -> int:
 
 
 COMMANDS = {"validate": cmd_validate, "run": cmd_run, "skills": cmd_skills,
-            "schema": cmd_schema, "graph": cmd_graph, "explain": cmd_explain,
+            "schema": cmd_schema, "plans": cmd_plans, "graph": cmd_graph, "explain": cmd_explain,
             "view": view_cli.cmd_view, "export": view_cli.cmd_export,
             "campaign": cmd_campaign}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``planexec`` console script; returns the exit code."""
-    opts = build_parser().parse_args(argv)
+    parser = build_parser()
+    _complete(parser)
+    opts = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING - 10 * min(opts.verbose, 2),
                         format="%(levelname)s %(name)s: %(message)s")
     try:

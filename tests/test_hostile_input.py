@@ -21,6 +21,8 @@ from typing import Any
 import pytest
 from exec_support import kinds, load, run, world
 
+from planexec.world import WorldModel
+
 MEMORY_MB = 200
 """The most memory any case may take (the alias bombs took GBs)."""
 
@@ -55,6 +57,16 @@ PARAMS = """
     steps:
       - skill: NOOP
 """
+
+TYPO = """
+    plan: TYPO
+    params:
+      cube: {type: object, default: A}
+    steps:
+      - {id: put, skill: PUTDOWN_TEST, args: {onto: tabel}}
+"""
+WORLD_AB = json.dumps(WorldModel.from_objects([{"name": n, "size": 0.03175}
+                                               for n in "AB"]).to_json())
 
 
 def _chain(n: int) -> dict[str, str]:
@@ -151,6 +163,37 @@ CASES = [
          ["explain", "t.jsonl"], 2, "nested too deep", "t.jsonl:1"),
     Case("graph-200-sub-plans", _chain(200), ["graph", "p0.yaml"], 2,
          "more than 32 deep", "p32.yaml:3"),
+    # names a new user mistypes (issue 13)
+    Case("validate-misspelt-bundled-plan", {}, ["validate", "stak.yaml"], 2,
+         "plan file not found, nor a bundled plan of that name (did you mean 'stack'?)",
+         "stak.yaml"),
+    Case("graph-misspelt-bundled-plan", {}, ["graph", "grsap"], 2, "(did you mean 'grasp'?)",
+         "grsap"),
+    Case("plans-copy-over-a-file", {"stack.yaml": "mine\n"}, ["plans", "copy", "stack"], 2,
+         "stack.yaml exists; not overwritten (use --force to replace it)"),
+    Case("plans-show-unknown", {}, ["plans", "show", "stak"], 2,
+         "no bundled plan 'stak' (did you mean 'stack'?)"),
+    Case("campaign-self-alias", {"c.yaml": "plans: &a [*a]\n"}, ["campaign", "run", "c.yaml"],
+         2, "a recursive alias", "c.yaml:1"),
+    Case("run-object-typo", {"p.yaml": TYPO, "w.json": WORLD_AB},
+         [*RUN, "p.yaml", "--world-state", "w.json"], 2,
+         "step 'put' (PUTDOWN_TEST): onto: 'tabel' is not an object in the scene (did you "
+         "mean 'table'?)", "p.yaml:5"),
+    Case("run-p-unknown-cube", {"p.yaml": TYPO, "w.json": WORLD_AB},
+         [*RUN, "p.yaml", "--world-state", "w.json", "-p", "cube=NO_SUCH_CUBE"], 2,
+         "parameter 'cube' (given as -p cube=NO_SUCH_CUBE): 'NO_SUCH_CUBE' is not an object",
+         "p.yaml:3"),
+    Case("route-message-not-text", {"p.yaml": "plan: P\nsteps:\n  - skill: NOOP\n    on_failure:"
+                                     "\n      - {action: abort, message: [1]}\n"},
+         ["validate", "p.yaml"], 2, "message: Input should be a valid string", "p.yaml:5"),
+    Case("world-file-with-the-simulator", {"w.json": WORLD_AB}, [*STACK, "--world", "w.json"],
+         2, "--world is for --hardware none"),
+    Case("world-file-not-json", {"w.json": "a: &a [*a]\n"},
+         [*RUN, "stack", "--world", "w.json"], 2, "not valid JSON", "w.json"),
+    Case("graph-policy-self-alias", {"pol.yaml": SELF}, ["graph", "stack", "--policy", "pol.yaml"],
+         2, "a recursive alias", "pol.yaml:1"),
+    Case("skills-unknown", {}, ["skills", "GRPI"], 2, "unknown skill 'GRPI' (did you mean "
+         "'GRIP'?)"),
     # runs that would never end: stopped by the budget
     Case("loop-1e9-default-budget", {"loop.yaml": LOOP}, [*RUN, "loop.yaml"], 1,
          "[budget] the run's budget of 10000 steps"),

@@ -12,15 +12,7 @@ from planexec.perception.corner.boundary import (
     prune,
     startcorner,
 )
-from planexec.perception.corner.fits import (
-    EdgeImage,
-    Fit,
-    FitRejection,
-    cornfit,
-    edge_lines,
-    edge_samples,
-    tls_fit,
-)
+from planexec.perception.corner.cornfit import Fit, FitRejection, cornfit, tls_fit
 from planexec.perception.corner.histogram import (
     find_maxima,
     find_maxima_by_mass,
@@ -29,6 +21,7 @@ from planexec.perception.corner.histogram import (
     uniform,
 )
 from planexec.perception.corner.matching import colt, relint
+from planexec.perception.corner.subpixel import EdgeImage, edge_lines, edge_samples
 from planexec.perception.synthetic import half_plane, unit
 
 

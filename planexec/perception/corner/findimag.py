@@ -11,15 +11,7 @@ from planexec.errors import WindowReadError
 from planexec.geometry.frames import ImagePoint
 from planexec.hw.window import Clips, ImageSource, Intensities, Window
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
-from planexec.perception.corner.fits import (
-    EdgeImage,
-    Fit,
-    FitRejection,
-    cornfit,
-    cornfit_improved,
-    region_levels,
-    side_levels,
-)
+from planexec.perception.corner.cornfit import Fit, FitRejection, cornfit
 from planexec.perception.corner.histogram import (
     histo,
     openclip,
@@ -28,6 +20,12 @@ from planexec.perception.corner.histogram import (
     uniform,
 )
 from planexec.perception.corner.matching import colt, orient_line, relint
+from planexec.perception.corner.subpixel import (
+    EdgeImage,
+    cornfit_improved,
+    region_levels,
+    side_levels,
+)
 from planexec.perception.corner.types import Feature, FeatureQuery, FindFailure
 
 log = logging.getLogger(__name__)

@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import Literal
 
 from planexec.geometry.frames import Form, ImageVector
-from planexec.perception.corner.fits import Fit
+from planexec.perception.corner.cornfit import Fit
 
 Inside = Literal["light", "dark"]
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
@@ -25,6 +26,7 @@ from planexec.hw.protocols import MoveResult
 from planexec.hw.sim import trajectory as tr
 from planexec.hw.sim.core import Hardware
 from planexec.hw.sim.kinematics import forward
+from planexec.hw.sim.rig import Watch
 from planexec.units import INCH
 
 log = logging.getLogger(__name__)
@@ -141,17 +143,10 @@ class SimArm:
         bumper = _Bumper(hw, bump) if bump is not None else None
         acts = _MoveFaults(hw, "arm.move_down_until_force", faults, n, s / max_travel)
         opening0 = rig.half_opening() * 2
-
-        def monitor(i: int) -> bool:
-            acts.slip_now(i)
-            if bumper is not None:
-                bumper.check()
-            if rig.slide_force(tare) > threshold:
-                return True
-            return acts.stop_now(i)
-
+        watch = acts.watch(threshold, tare, bumper.check if bumper is not None else None)
         t0 = rig.clock.now
-        steps = rig.run(n, traj, monitor)
+        steps = rig.run(n, traj, watch=watch)
+        acts.stopped = watch.stopped
         forced = not acts.stopped and (steps < n or rig.slide_force(tare) > threshold)
         if forced or acts.stopped:
             rig.hold_q = rig.joints().copy()
@@ -196,22 +191,18 @@ class SimArm:
         acts = _MoveFaults(hw, command, faults, n)
         opening0 = rig.half_opening() * 2
         touched: list[bool] = []
-        pressed: list[float] = []
         tare = rig.slide()
 
-        def monitor(i: int) -> bool:
-            acts.slip_now(i)
-            force = rig.slide_force(tare)
-            if force > COLLISION_FORCE:
-                pressed.append(force)
-                return True
-            if stop_on_touch and any(hw.touch()):
+        def touch(i: int) -> bool:
+            if any(hw.touch()):
                 touched.append(True)
                 return True
-            return acts.stop_now(i)
+            return False
 
+        watch = acts.watch(COLLISION_FORCE, tare)
         t0 = rig.clock.now
-        steps = rig.run(n, traj, monitor)
+        steps = rig.run(n, traj, touch if stop_on_touch else None, watch)
+        acts.stopped = watch.stopped
         progress = tr.quintic((u[steps - 1] - 0.2) / 0.6) if command == "arm.move_to" else \
             float(u[steps - 1])
         if steps < n:
@@ -226,11 +217,11 @@ class SimArm:
                                   f"{lag:.4f}); the physics step failed")
         result = MoveResult(self.hand_pose(), rig.clock.now - t0,
                             stopped_by_touch=bool(touched))
-        if pressed:
+        if watch.force is not None:
             acts.settle_up(None, None)
             raise ArmBlocked(f"the arm stopped during {command}: an opposing force of "
-                             f"{pressed[0]:.0f} N (the hand pressed on something)",
-                             command=command, reason="opposing force", force=pressed[0],
+                             f"{watch.force:.0f} N (the hand pressed on something)",
+                             command=command, reason="opposing force", force=watch.force,
                              pose=[result.pose.x, result.pose.y, result.pose.z])
         acts.settle_up(result.pose, opening0)
         return result
@@ -259,9 +250,20 @@ class _MoveFaults:
         self.stopped = False
         self.slipped = False
 
-    def slip_now(self, i: int) -> None:
-        """At step ``i``: the held cube slips out (the weld goes, the fingers close)."""
-        if self.slip is None or self.slipped or i < self.slip_at:
+    def watch(self, force_above: float, tare: float,
+              each_step: Callable[[], None] | None = None) -> Watch:
+        """What the move's run checks after every step: the slip at its step, then
+        ``each_step``, the wrist force over ``tare`` above ``force_above``, the stop at
+        its step."""
+        return Watch(force_above=force_above, tare=tare,
+                     stop_at=self.stop_at if self.stop is not None else -1,
+                     event_at=self.slip_at if self.slip is not None else -1,
+                     event=self.slip_now if self.slip is not None else None,
+                     each_step=each_step)
+
+    def slip_now(self) -> None:
+        """The held cube slips out (the weld goes, the fingers close)."""
+        if self.slip is None or self.slipped:
             return
         rig = self.hw.rig
         self.slipped = True
@@ -269,12 +271,6 @@ class _MoveFaults:
         rig.set_finger(0.0, 1.0 * INCH, 0.05)
         self.hw.injector.record(self.slip, self.command, cube=cube,
                                 fraction=self.slip.at_fraction)
-
-    def stop_now(self, i: int) -> bool:
-        """Whether the arm stops with an error at step ``i``."""
-        if self.stop is not None and i >= self.stop_at:
-            self.stopped = True
-        return self.stopped
 
     def settle_up(self, pose: HandPose | None, opening0: float | None) -> None:
         """After the move: give back what did not happen; raise ArmStopped or

@@ -18,6 +18,7 @@ from planexec.errors import IllegalCommand, SimulationError
 from planexec.geometry.hand import HAND
 from planexec.hw.protocols import GripResult, TouchResult
 from planexec.hw.sim.core import Hardware
+from planexec.hw.sim.rig import Watch
 from planexec.units import INCH
 
 log = logging.getLogger(__name__)
@@ -61,12 +62,8 @@ class SimHand:
         rig.set_finger(target, USUAL_SPEED / 2, OPEN_FORCE)
         travel = abs(target - rig.half_opening())
         limit = int((travel / (USUAL_SPEED / 2) + 0.3) / rig.dt)
-
-        def arrived(i: int) -> bool:
-            return abs(rig.half_opening() - target) < TOLERANCE
-
         before = rig.half_opening()
-        rig.run(limit, monitor=arrived)
+        rig.run(limit, watch=Watch(finger_within=TOLERANCE))
         self._check_moved(before, target)
         rig.settle(0.02)
         return self.opening()

@@ -2,15 +2,20 @@
 servo commands (arm joints towards their set-points, the driving finger towards
 its target at a limited speed and force) and steps the world.
 
-The loop is lean on purpose (thesis-speed trajectories must simulate faster than
-real time): set-points are precomputed arrays; contacts are read only while a
-monitor asks for them.
+The loop is lean on purpose (a trial should cost little more than its physics): the
+set-points are precomputed, the servo law runs on plain floats (the same IEEE
+operations, in the same order, as on arrays: the physics is bit for bit the same),
+the stops a move watches for are checked inside the loop (:class:`Watch`), and
+contacts are read only while a monitor asks for them, and only when a finger is in
+collision at all.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -34,6 +39,32 @@ SENSOR_HALF_WIDTH = 0.2 * INCH
 reference point's height (HandGeometry.sensor_height) and the finger's middle."""
 SENSOR_REACH = 1.0e-3
 """How far the rubber gives: a face within this distance of the sensor presses it."""
+ARM_DOFS = 6
+"""The arm's joints are the skeleton's first six dofs (the servo law is written out)."""
+
+
+@dataclass(slots=True)
+class Watch:
+    """What a run checks after every step without a Python call of its own, in this
+    order: ``event()`` once after step ``event_at``; ``each_step()``; the wrist force
+    over ``tare`` above ``force_above`` (stops); ``monitor(i)`` (stops when true);
+    step ``stop_at`` reached (stops); the finger within ``finger_within`` of its
+    target (stops). The run records why it stopped in ``force`` / ``stopped``."""
+
+    force_above: float | None = None
+    tare: float = 0.0
+    stop_at: int = -1
+    event_at: int = -1
+    event: Callable[[], None] | None = None
+    each_step: Callable[[], None] | None = None
+    finger_within: float | None = None
+    force: float | None = None
+    """The wrist force that stopped the run (None: it did not)."""
+    stopped: bool = False
+    """Whether the run stopped at ``stop_at``."""
+
+
+_NO_WATCH = Watch()
 
 
 class Rig:
@@ -51,6 +82,9 @@ class Rig:
         self.finger_target = float(q[handles.finger_dof])
         self.finger_speed = 0.05
         self.finger_force = 5.0
+        if list(handles.arm_dofs) != list(range(ARM_DOFS)):
+            raise ValueError(f"the arm's joints must be its first {ARM_DOFS} dofs, not "
+                             f"{handles.arm_dofs}")
         self._cmd = np.zeros(self.arm.getNumDofs())
         self.version = 0
         self.weld: Any = None
@@ -71,33 +105,75 @@ class Rig:
             mimic.setForceUpperLimit(0, 10 * force)
 
     def run(self, n: int, traj: JointTrajectory | None = None,
-            monitor: Callable[[int], bool] | None = None) -> int:
-        """Step ``n`` times; stop early when ``monitor(i)`` is true. Returns the steps taken.
+            monitor: Callable[[int], bool] | None = None, watch: Watch | None = None) -> int:
+        """Step ``n`` times; stop early when ``monitor(i)`` is true or ``watch`` says so.
+        Returns the steps taken.
 
         With ``traj`` the arm follows its set-points (the trajectory's last point
-        becomes the hold point); without, the arm holds ``hold_q``.
+        becomes the hold point); without, the arm holds ``hold_q``. Each step's
+        command is the arm's velocity set-point plus KP_ARM times its position error,
+        and the finger's KP_FINGER times its error within its speed limit.
         """
-        arm, world, cmd, idx = self.arm, self.world, self._cmd, self.arm_idx
-        fdof = self.h.finger_dof
+        arm, cmd = self.arm, self._cmd
+        get_positions, set_commands, step = arm.getPositions, arm.setCommands, self.world.step
+        fdof, sdof = self.h.finger_dof, self.h.slide_dof
+        w = watch if watch is not None else _NO_WATCH
+        force_above = w.force_above
+        tare = w.tare
+        finger_within = w.finger_within
+        checks = (w.event is not None or w.each_step is not None or force_above is not None
+                  or monitor is not None or w.stop_at >= 0 or finger_within is not None)
+        set_q = traj.q.tolist() if traj is not None else []
+        set_qd = traj.qd.tolist() if traj is not None else []
+        planned = min(n, len(set_q))
+        h0, h1, h2, h3, h4, h5 = self.hold_q.tolist()
+        q = get_positions().tolist()
         taken = 0
         for i in range(n):
-            q = arm.getPositions()
-            if traj is not None and i < len(traj.q):
-                cmd[idx] = traj.qd[i] + KP_ARM * (traj.q[i] - q[idx])
+            if i < planned:
+                t, d = set_q[i], set_qd[i]
+                cmd[0] = d[0] + KP_ARM * (t[0] - q[0])
+                cmd[1] = d[1] + KP_ARM * (t[1] - q[1])
+                cmd[2] = d[2] + KP_ARM * (t[2] - q[2])
+                cmd[3] = d[3] + KP_ARM * (t[3] - q[3])
+                cmd[4] = d[4] + KP_ARM * (t[4] - q[4])
+                cmd[5] = d[5] + KP_ARM * (t[5] - q[5])
             else:
-                cmd[idx] = KP_ARM * (self.hold_q - q[idx])
-            err = self.finger_target - q[fdof]
-            cmd[fdof] = max(-self.finger_speed, min(self.finger_speed, KP_FINGER * err))
-            arm.setCommands(cmd)
-            world.step()
+                cmd[0] = KP_ARM * (h0 - q[0])
+                cmd[1] = KP_ARM * (h1 - q[1])
+                cmd[2] = KP_ARM * (h2 - q[2])
+                cmd[3] = KP_ARM * (h3 - q[3])
+                cmd[4] = KP_ARM * (h4 - q[4])
+                cmd[5] = KP_ARM * (h5 - q[5])
+            speed = self.finger_speed
+            cmd[fdof] = max(-speed, min(speed, KP_FINGER * (self.finger_target - q[fdof])))
+            set_commands(cmd)
+            step()
             taken = i + 1
+            q = get_positions().tolist()
+            if not checks:
+                continue
+            if i == w.event_at and w.event is not None:
+                w.event()
+            if w.each_step is not None:
+                w.each_step()
+            if force_above is not None:
+                force = SLIDE_STIFFNESS * (q[sdof] - tare)
+                if force > force_above:
+                    w.force = force
+                    break
             if monitor is not None and monitor(i):
+                break
+            if i == w.stop_at:
+                w.stopped = True
+                break
+            if finger_within is not None and abs(q[fdof] - self.finger_target) < finger_within:
                 break
         if traj is not None:
             if taken >= len(traj.q):
                 self.hold_q = traj.q[-1].copy()
             else:
-                self.hold_q = arm.getPositions()[idx].copy()
+                self.hold_q = arm.getPositions()[self.arm_idx].copy()
         self.version += 1
         self.clock.advance(taken * self.dt)
         return taken
@@ -126,13 +202,23 @@ class Rig:
         for c in self.world.getLastCollisionResult().getContacts():
             a = c.collisionObject1.getShapeFrame().getName()
             b = c.collisionObject2.getShapeFrame().getName()
-            out.append((a, b, float(np.linalg.norm(c.force))))
+            f = c.force
+            out.append((a, b, math.sqrt(f.dot(f))))  # = np.linalg.norm(f), bit for bit
         return out
+
+    def fingers_in_collision(self) -> bool:
+        """Whether a finger (its cushion included) touches anything: a cheap test that
+        spares reading every contact while the fingers are free."""
+        result = self.world.getLastCollisionResult()
+        f1, f2 = self.h.fingers
+        return bool(result.inCollision(f1) or result.inCollision(f2))
 
     def pad_contacts(self) -> tuple[float, float, set[str], set[str]]:
         """Force on each cushion and the names of what each one touches."""
         f = [0.0, 0.0]
         other: list[set[str]] = [set(), set()]
+        if not self.fingers_in_collision():
+            return f[0], f[1], other[0], other[1]
         for a, b, force in self.contacts():
             for k, pad in enumerate(self.pad_names):
                 if a == pad or b == pad:

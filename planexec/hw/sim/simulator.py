@@ -93,6 +93,11 @@ class Simulator:
         return cls(loaded, seed=seed, faults=faults)
 
     # --------------------------------------------------------------- public
+    @property
+    def physics(self) -> Rig:
+        """The stepping loop over the DART world (simulator-internal: benches time it)."""
+        return self._hw.rig
+
     def render_boxes(self) -> list[RenderBox]:
         """The boxes the eye sees, in their true poses (for the camera's renderer)."""
         return scene_boxes(self._handles, self._faces, self._sizes, HAND,

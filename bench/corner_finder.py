@@ -1,5 +1,5 @@
 """Benchmark: the corner-finder (faithful and improved) against generic OpenCV tools on
-synthetic 18 x 18 windows drawn as in shared/notes/peers.md.
+synthetic 18 x 18 windows.
 
 Windows: antialiased two-level wedges, Gaussian noise 1/60 of the 1 V range, 4-bit
 reads, vertex within 1.5 px of the window centre, inside angle 60-150 degrees, any
@@ -13,7 +13,11 @@ Figures per method and contrast: median and p95 vertex error (px, over the windo
 answered), share of windows answered with a corner, microseconds per window and,
 for the methods that can match a form, the share of wrong corners accepted when the
 query's form differs from the window's by 15-45 degrees on a side (TOLER = 1 - cos 6
-deg). Prints one JSON object on its last line.
+deg). ``time_ratio_to_opencv`` (per contrast, and the larger of the two) is the improved
+finder's time per window over goodFeaturesToTrack + cornerSubPix's on the same windows
+in the same run (target below 3). OpenCV's line segment detector runs at scale 1, on
+the window as read (its default 0.8 would first shrink the 18 x 18 window). Prints one
+JSON object on its last line.
 
     python bench/corner_finder.py            # 2000 windows per contrast
     python bench/corner_finder.py --quick    # 200
@@ -61,7 +65,7 @@ def gftt(win8: np.ndarray) -> Answer:
 
 def make_lsd() -> Callable[[np.ndarray], tuple[Answer, tuple | None]] | None:
     try:
-        lsd = cv2.createLineSegmentDetector(cv2.LSD_REFINE_STD, 1.0)  # scale 1, as peers.md
+        lsd = cv2.createLineSegmentDetector(cv2.LSD_REFINE_STD, 1.0)  # scale 1 (above)
     except (AttributeError, cv2.error):
         return None
 
@@ -202,6 +206,11 @@ def main(argv: list[str] | None = None) -> int:
     result["cpu_seconds"] = round(time.process_time() - t0, 1)
     result["wall_seconds"] = round(time.perf_counter() - w0, 1)
     imp = result["contrast"]
+    ratios = {c: round(m["planexec_improved"]["us_per_window"]
+                       / m["opencv_gftt_cornersubpix"]["us_per_window"], 2)
+              for c, m in imp.items()}
+    result["time_ratio_to_opencv"] = max(ratios.values())
+    result["time_ratio_to_opencv_by_contrast"] = ratios
     result["targets"] = {
         "c0.5_median_le_0.08": imp["0.5"]["planexec_improved"]["median_px"] <= 0.08,
         "c0.5_p95_le_0.2": imp["0.5"]["planexec_improved"]["p95_px"] <= 0.2,
@@ -209,7 +218,9 @@ def main(argv: list[str] | None = None) -> int:
         "found_ge_0.99": min(imp[c]["planexec_improved"]["found"] for c in imp) >= 0.99,
         "wrong_le_0.001": max(imp[c]["planexec_improved"]["wrong_accepted"]
                               for c in imp) <= 0.001,
-        "us_lt_300": max(imp[c]["planexec_improved"]["us_per_window"] for c in imp) < 300,
+        "time_ratio_to_opencv_lt_3": result["time_ratio_to_opencv"] < 3.0,
+        "found_1": min(imp[c]["planexec_improved"]["found"] for c in imp) >= 1.0,
+        "wrong_0": max(imp[c]["planexec_improved"]["wrong_accepted"] for c in imp) == 0.0,
     }
     for c, methods in result["contrast"].items():
         for name, fig in methods.items():

@@ -10,6 +10,7 @@ same trial).
 
 from __future__ import annotations
 
+import gc
 import json
 import logging
 import time
@@ -40,6 +41,10 @@ def warm_up() -> None:
     for plan in sorted(BUILTIN_PLANS.glob("*.yaml")):
         load_plan(plan, require_params=False)
     build_rig(None, seed=0)
+    # What is loaded now lives as long as the worker: keep it out of the cyclic
+    # collector's full passes (one over this heap costs ~65 ms, about every third
+    # STACK trial; bench/trial.py).
+    gc.freeze()
 
 
 @cache

@@ -136,5 +136,5 @@ class Hardware:
     def touch(self) -> tuple[bool, bool]:
         """The touch sensors as the hardware reports them (faults applied)."""
         raw = self.rig.pads_touching()
-        return tuple(raw[k] if self.touch_override[k] is None else bool(self.touch_override[k])
-                     for k in (0, 1))  # type: ignore[return-value]
+        o1, o2 = self.touch_override
+        return (raw[0] if o1 is None else bool(o1), raw[1] if o2 is None else bool(o2))

@@ -115,6 +115,7 @@ class Rig:
         and the finger's KP_FINGER times its error within its speed limit.
         """
         arm, cmd = self.arm, self._cmd
+        out = cmd.data  # element writes through the buffer: cheaper than ndarray's
         get_positions, set_commands, step = arm.getPositions, arm.setCommands, self.world.step
         fdof, sdof = self.h.finger_dof, self.h.slide_dof
         w = watch if watch is not None else _NO_WATCH
@@ -132,21 +133,21 @@ class Rig:
         for i in range(n):
             if i < planned:
                 t, d = set_q[i], set_qd[i]
-                cmd[0] = d[0] + KP_ARM * (t[0] - q[0])
-                cmd[1] = d[1] + KP_ARM * (t[1] - q[1])
-                cmd[2] = d[2] + KP_ARM * (t[2] - q[2])
-                cmd[3] = d[3] + KP_ARM * (t[3] - q[3])
-                cmd[4] = d[4] + KP_ARM * (t[4] - q[4])
-                cmd[5] = d[5] + KP_ARM * (t[5] - q[5])
+                out[0] = d[0] + KP_ARM * (t[0] - q[0])
+                out[1] = d[1] + KP_ARM * (t[1] - q[1])
+                out[2] = d[2] + KP_ARM * (t[2] - q[2])
+                out[3] = d[3] + KP_ARM * (t[3] - q[3])
+                out[4] = d[4] + KP_ARM * (t[4] - q[4])
+                out[5] = d[5] + KP_ARM * (t[5] - q[5])
             else:
-                cmd[0] = KP_ARM * (h0 - q[0])
-                cmd[1] = KP_ARM * (h1 - q[1])
-                cmd[2] = KP_ARM * (h2 - q[2])
-                cmd[3] = KP_ARM * (h3 - q[3])
-                cmd[4] = KP_ARM * (h4 - q[4])
-                cmd[5] = KP_ARM * (h5 - q[5])
+                out[0] = KP_ARM * (h0 - q[0])
+                out[1] = KP_ARM * (h1 - q[1])
+                out[2] = KP_ARM * (h2 - q[2])
+                out[3] = KP_ARM * (h3 - q[3])
+                out[4] = KP_ARM * (h4 - q[4])
+                out[5] = KP_ARM * (h5 - q[5])
             speed = self.finger_speed
-            cmd[fdof] = max(-speed, min(speed, KP_FINGER * (self.finger_target - q[fdof])))
+            out[fdof] = max(-speed, min(speed, KP_FINGER * (self.finger_target - q[fdof])))
             set_commands(cmd)
             step()
             taken = i + 1

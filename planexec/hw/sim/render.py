@@ -24,7 +24,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import cv2
 import numpy as np
 import numpy.typing as npt
 
@@ -267,6 +266,7 @@ def _box_layer(box: RenderBox, corners: np.ndarray, xy: np.ndarray, w: np.ndarra
 def _blur(colour: np.ndarray, alpha: np.ndarray, origin: tuple[int, int], sigma: float,
           shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
     """Gaussian-blur a premultiplied layer, padding it so the blur is not clipped."""
+    import cv2  # here, not at import: building a world needs no OpenCV
     pad = math.ceil(3.0 * sigma)
     lines, samples = shape
     x0, y0 = origin
@@ -335,6 +335,7 @@ def render_frame(boxes: Sequence[RenderBox], params: CameraParams, pan: float, t
 
 
 def _finish(frame: np.ndarray, blur_sigma_px: float) -> np.ndarray:
+    import cv2  # here, not at import: building a world needs no OpenCV
     if blur_sigma_px >= _MIN_SIGMA:
         k = 2 * math.ceil(3.0 * blur_sigma_px) + 1
         frame = cv2.GaussianBlur(frame, (k, k), blur_sigma_px, borderType=cv2.BORDER_REPLICATE)
@@ -355,6 +356,7 @@ def save_frame_png(volts: np.ndarray, path: str | Path,
     ``overlays`` (crosses or polylines in image coordinates) are drawn in red;
     ``scale`` enlarges the picture (nearest neighbour) so pixels stay visible.
     """
+    import cv2  # here, not at import: building a world needs no OpenCV
     img = np.clip(np.asarray(volts, dtype=np.float64) * 255.0 + 0.5, 0, 255).astype(np.uint8)
     if scale > 1:
         img = cv2.resize(img, (img.shape[1] * scale, img.shape[0] * scale),

@@ -3,13 +3,14 @@
 In one persistent process, as a campaign worker runs trials: the imports, the bundled
 plans and a first world paid once (the worker's own warm-up), one warm-up trial, then
 ``--trials`` STACK trials on the default scene (seeds from ``--seed``). Each trial runs
-twice, which gives the same trial bit for bit: plain, for the process CPU time of the
-whole trial (build, plan, skills, eye, evaluator, report); then with timers
+again and again, which gives the same trial bit for bit: plain, for the process CPU
+time of the whole trial (build, plan, skills, eye, evaluator, report); and with timers
 (``time.process_time``) around DART's ``World.step`` and around the synthesis of camera
 frames (the render boxes read from DART, then the rasteriser) alone, for the floor: what
-the trial would cost if everything but the physics and the picture were free. A timer
-call's own CPU (measured here, a few microseconds on a virtual machine) is taken off
-each timed interval.
+the trial would cost if everything but the physics and the picture were free. Plain and
+timed runs alternate ``--repeat`` times and the least CPU of each is kept (other jobs
+on a shared machine only ever add). A timer call's own CPU (measured here, a microsecond
+or two on a virtual machine) is taken off each timed interval.
 
 Prints one JSON object on its last line: ``trial_cpu_s`` and ``floor_cpu_s`` (median
 per trial), ``ratio`` (all trials' CPU over all their floor), the floor's parts
@@ -127,6 +128,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=5, help="measured trials (default 5)")
     ap.add_argument("--seed", type=int, default=1000, help="first measured trial's seed")
+    ap.add_argument("--repeat", type=int, default=2,
+                    help="runs of each trial, plain and timed each (default 2; the least "
+                         "CPU of each is kept)")
     ap.add_argument("--plan", default="stack", help="bundled plan (default stack)")
     ap.add_argument("--profile", metavar="FILE",
                     help="write cProfile statistics of the measured trials here")
@@ -141,14 +145,20 @@ def main(argv: list[str] | None = None) -> int:
     profile = cProfile.Profile(time.process_time) if args.profile else None
     runs = []
     for k in range(args.trials):
-        # The same trial twice (a seed gives the same trial bit for bit): plain, for its
-        # CPU; then with the timers, for the floor inside it.
-        plain = one_trial(args.plan, args.seed + k, profile)
-        timed = one_trial(args.plan, args.seed + k, meter=Meter())
-        if (plain["outcome"], plain["sim_s"]) != (timed["outcome"], timed["sim_s"]):
-            raise SystemExit(f"seed {args.seed + k}: the timed trial differs from the plain "
-                             "one; the floor would not be this trial's")
-        runs.append({**timed, "cpu_s": plain["cpu_s"], "timed_cpu_s": timed["cpu_s"]})
+        # The same trial again and again (a seed gives the same trial bit for bit):
+        # plain, for its CPU, and with the timers, for the floor inside it, alternately
+        # ``--repeat`` times; the least of each (other jobs on the machine only add).
+        plains, timeds = [], []
+        for _ in range(args.repeat):
+            plains.append(one_trial(args.plan, args.seed + k, profile))
+            timeds.append(one_trial(args.plan, args.seed + k, meter=Meter()))
+        seen = {(r["outcome"], r["sim_s"]) for r in plains + timeds}
+        if len(seen) != 1 or len({r["world_steps"] for r in timeds}) != 1:
+            raise SystemExit(f"seed {args.seed + k}: the runs of one trial differ ({seen}); "
+                             "the floor would not be this trial's")
+        timed = min(timeds, key=lambda r: r["floor_cpu_s"])
+        runs.append({**timed, "cpu_s": min(r["cpu_s"] for r in plains),
+                     "timed_cpu_s": min(r["cpu_s"] for r in timeds)})
     if profile is not None:
         profile.dump_stats(args.profile)
     tick = timer_cost()
@@ -171,7 +181,7 @@ def main(argv: list[str] | None = None) -> int:
         "trial_cpu_s": med("cpu_s"), "floor_cpu_s": med("floor_cpu_s"),
         "ratio": round(ratio, 3) if ratio is not None else None,
         "step_cpu_s": med("step_cpu_s"), "render_cpu_s": med("render_cpu_s"),
-        "world_steps": med("world_steps"), "frames": med("frames"),
+        "world_steps": med("world_steps"), "frames": med("frames"), "repeat": args.repeat,
         "timed_trial_cpu_s": med("timed_cpu_s"), "timer_call_us": round(tick * 1e6, 2),
         "warm_up_cpu_s": round(warm_cpu, 3),
         "outcomes": [r["outcome"] for r in runs],

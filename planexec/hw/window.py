@@ -75,8 +75,9 @@ class Window:
     def inside(self, frame_shape: tuple[int, int] = FRAME_SHAPE) -> bool:
         """Whether the whole window lies on a frame of ``(lines, samples)``."""
         lines, samples = frame_shape
-        return (self.width >= 1 and self.height >= 1 and self.lside >= 0
-                and self.fline >= 0 and self.rside < samples and self.lline < lines)
+        lside, fline = self.lside, self.fline
+        return (self.width >= 1 and self.height >= 1 and lside >= 0 and fline >= 0
+                and lside + self.width - 1 < samples and fline + self.height - 1 < lines)
 
     def moved(self, dx: float, dy: float) -> Window:
         return Window(self.x + dx, self.y + dy, self.width, self.height)

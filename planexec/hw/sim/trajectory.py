@@ -41,7 +41,7 @@ class JointTrajectory:
 
 def quintic(s: Array) -> Array:
     """Minimum-jerk time scaling: 0 -> 1 with zero velocity and acceleration at the ends."""
-    s = np.clip(s, 0.0, 1.0)
+    s = np.minimum(np.maximum(s, 0.0), 1.0)  # = np.clip, without its wrapper's cost
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 

@@ -203,14 +203,15 @@ class SimCamera:
     def read_window(self, window: Window, clips: Clips) -> Intensities:
         """4-bit intensities of ``window``: wait for the next field, then scan it (2.1.2)."""
         check_window(window, FRAME_SHAPE)
-        self._advance_for_read(window)
+        fline, lside = window.fline, window.lside
+        self._advance_for_read(fline, fline + window.height - 1)
         self.window_reads += 1
         if self._failing_reads > 0:
             self._failing_reads -= 1
             raise WindowReadError("window read failed (injected fault)", injected=True,
                                   x=window.x, y=window.y)
         frame = self.frame()
-        volts = frame[window.fline:window.lline + 1, window.lside:window.rside + 1]
+        volts = frame[fline:fline + window.height, lside:lside + window.width]
         if self._config.video_noise > 0.0:
             volts = volts + self._rng.standard_normal(volts.shape) * self._config.video_noise
         return digitise(volts, clips)
@@ -281,13 +282,14 @@ class SimCamera:
             raise IllegalCommand("camera servo target out of range: " + "; ".join(problems),
                                  pan=pan, tilt=tilt, foc=foc)
 
-    def _advance_for_read(self, window: Window) -> None:
-        """Wait until a sampled field's scan has passed the whole window (2.1.2): the
-        scan must reach the window's first line after the request; the read ends when
-        it has passed the last line. At most 1/30 s plus the window's own scan time."""
+    def _advance_for_read(self, fline: int, lline: int) -> None:
+        """Wait until a sampled field's scan has passed the whole window, lines ``fline``
+        to ``lline`` (2.1.2): the scan must reach the window's first line after the
+        request; the read ends when it has passed the last line. At most 1/30 s plus
+        the window's own scan time."""
         now = self._clock.now
-        first = window.fline / FRAME_HEIGHT * FIELD_TIME
-        last = (window.lline + 1) / FRAME_HEIGHT * FIELD_TIME
+        first = fline / FRAME_HEIGHT * FIELD_TIME
+        last = (lline + 1) / FRAME_HEIGHT * FIELD_TIME
         start = math.ceil((now - first) / SAMPLED_FIELD_PERIOD - 1e-9) * SAMPLED_FIELD_PERIOD
         self._clock.advance(max(0.0, start + last - now))
 

@@ -67,6 +67,22 @@ class Watch:
 _NO_WATCH = Watch()
 
 
+def _shape_names(world: Any) -> dict[Any, str]:
+    """Every shape node of the world by its name, resolved once. Holding the nodes
+    keeps their Python objects alive, so the collision result hands back these same
+    objects and a contact's names are dictionary look-ups (a fresh object and
+    ``getName`` per contact cost ~7 us)."""
+    out: dict[Any, str] = {}
+    for k in range(world.getNumSkeletons()):
+        skel = world.getSkeleton(k)
+        for b in range(skel.getNumBodyNodes()):
+            body = skel.getBodyNode(b)
+            for s in range(body.getNumShapeNodes()):
+                node = body.getShapeNode(s)
+                out[node] = node.getName()
+    return out
+
+
 class Rig:
     """The stepping loop, the finger servo and the contact sensing of one world."""
 
@@ -90,6 +106,7 @@ class Rig:
         self.weld: Any = None
         self.welded: str | None = None
         self.pad_names = ("pad1", "pad2")
+        self._shape_names = _shape_names(self.world)
 
     # ------------------------------------------------------------------ servo
     def set_finger(self, target_half: float, speed: float, force: float) -> None:
@@ -200,9 +217,12 @@ class Rig:
     def contacts(self) -> list[tuple[str, str, float]]:
         """(shape name, shape name, |force| N) of the last step's contacts."""
         out = []
+        names = self._shape_names
         for c in self.world.getLastCollisionResult().getContacts():
-            a = c.collisionObject1.getShapeFrame().getName()
-            b = c.collisionObject2.getShapeFrame().getName()
+            fa = c.collisionObject1.getShapeFrame()
+            fb = c.collisionObject2.getShapeFrame()
+            a = names.get(fa) or fa.getName()
+            b = names.get(fb) or fb.getName()
             f = c.force
             out.append((a, b, math.sqrt(f.dot(f))))  # = np.linalg.norm(f), bit for bit
         return out

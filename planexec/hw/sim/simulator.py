@@ -94,7 +94,7 @@ class Simulator:
 
     # --------------------------------------------------------------- public
     @property
-    def physics(self) -> Rig:
+    def physics(self) -> PhysicsLoop:
         """The stepping loop over the DART world (simulator-internal: benches time it)."""
         return self._hw.rig
 

@@ -131,17 +131,48 @@ class CubeDraws(_Model):
     names: list[str] | None = None
     """The cubes to move (default: every cube standing on the table); a cube on one of
     them moves with it."""
+    camera_range: LengthRange | None = None
+    """Only where the cube's centre is this far from the camera's lens (3-D)."""
+    seen_whole: bool = False
+    """Only where no cube hides part of another as the camera's lens sees them (their
+    angular extents, seen from the lens, do not overlap; a cube on another excepted)."""
+    reachable: bool = False
+    """Only where the arm reaches the cube (on the table, and above it to carry)."""
+    edge_on: float = Field(default=0.0, ge=0.0, le=1.0)
+    """The chance that a cube's yaw is instead the one that shows the camera one of its
+    vertical faces exactly edge-on (its normal square to the line of sight)."""
 
 
 class ArmDraws(_Model):
     error_field: LengthRange | None = None
     """The coordination error field's largest value (its seed is drawn too)."""
     repeatability: LengthRange | None = None
+    wavelength: LengthRange | None = None
+    """The error field's wavelength (how fast it varies over the table)."""
+    z_max: LengthRange | None = None
+    """The error field's largest vertical error."""
 
 
 class CameraDraws(_Model):
     drift: NumberRange | None = None
-    """Raster units of pan and tilt pot offset, in a direction drawn at random."""
+    """Raster units of pot drift at the head's starting angles, in a direction drawn at
+    random: all of it in the pan and tilt pot offsets unless ``scale_share`` is given."""
+    scale_share: NumberRange | None = None
+    """The share (0-1) of ``drift`` put into the pan and tilt pot scales instead (in a
+    second direction drawn at random): an error that grows with the pot reading, so it
+    differs from one head direction to another."""
+    focus: LengthRange | None = None
+    """The focus pot offset's drift (FOCLEN0, A.2): the lens-to-vidicon distance the
+    robot believes is off by this much (a length, either sign)."""
+
+    @model_validator(mode="after")
+    def _share_needs_drift(self) -> CameraDraws:
+        if self.scale_share is not None and self.drift is None:
+            raise ValueError("scale_share is a share of drift: give drift too")
+        if self.scale_share is not None and not 0.0 <= self.scale_share.lo <= \
+                self.scale_share.hi <= 1.0:
+            raise ValueError("scale_share is a range within [0, 1]")
+        return self
 
 
 class Clutter(_Model):
@@ -150,6 +181,14 @@ class Clutter(_Model):
     count: tuple[int, int] = Field(default=(0, 0))
     """How many, drawn between the two (inclusive)."""
     size: LengthRange = LengthRange(lo=1.0, hi=1.5, unit=INCH)
+    sizes: list[Length] | None = Field(default=None, min_length=1)
+    """Instead of ``size``: one of these edges, with equal chances."""
+    near: LengthRange | None = None
+    """Put each clutter cube this far (the gap between the two squares on the table) from
+    one of the ``near_to`` cubes, drawn at random, and no nearer than the range's low end
+    to any cube: clutter inside the camera's windows round the task's cubes."""
+    near_to: list[str] | None = None
+    """The cubes clutter goes near (default: the base scene's cubes)."""
     names: list[str] = Field(default_factory=lambda: list("CDEFGHIJ"), min_length=1)
     faces: tuple[float, float, float, float, float, float] = (0.6, 0.48, 0.68, 0.8, 0.92, 0.3)
 
@@ -271,17 +310,53 @@ class Family:
             fieldspec["seed"] = int(rng.integers(1 << 30))
         if spec.arm.repeatability is not None:
             arm["repeatability"] = spec.arm.repeatability.draw(rng)
+        for key in ("wavelength", "z_max"):
+            span = getattr(spec.arm, key)
+            if span is not None:
+                arm.setdefault("error_field", {})[key] = span.draw(rng)
         if spec.camera.drift is not None:
             units = spec.camera.drift.draw(rng)
             angle = float(rng.uniform(0.0, 2.0 * math.pi))
+            share = spec.camera.scale_share.draw(rng) if spec.camera.scale_share else 0.0
             drift = _camera(data).setdefault("drift", {})
-            drift["pan_pot_offset"] = units * RASTER_ANGLE * math.cos(angle)
-            drift["tilt_pot_offset"] = units * RASTER_ANGLE * math.sin(angle)
+            offset = units * (1.0 - share) * RASTER_ANGLE
+            drift["pan_pot_offset"] = offset * math.cos(angle)
+            drift["tilt_pot_offset"] = offset * math.sin(angle)
+            if spec.camera.scale_share is not None:
+                drift.update(_scale_drift(data, units * share, float(
+                    rng.uniform(0.0, 2.0 * math.pi))))
+        if spec.camera.focus is not None:
+            sign = 1.0 if rng.uniform() < 0.5 else -1.0
+            _camera(data).setdefault("drift", {})["focus_offset"] = \
+                sign * spec.camera.focus.draw(rng)
         if spec.lighting is not None:
             data["lighting"] = spec.lighting.draw(rng)
         if spec.clutter is not None:
             self._clutter(data, spec.clutter, rng)
         return Draw(seed, data, self)
+
+    def _fits(self, cubes: CubeDraws, data: Mapping[str, Any],
+              placed: list[tuple[str, float, float, float, float]]) -> bool:
+        """Whether cubes at ``placed`` (name, x, y, yaw, size) meet the family's
+        constraints: distance from the lens, the arm's reach, seen whole."""
+        lens = _lens(data)
+        if cubes.camera_range is not None:
+            lo, hi = cubes.camera_range.si
+            if not all(lo <= math.dist(lens, (x, y, size / 2)) <= hi
+                       for _, x, y, _, size in placed):
+                return False
+        if cubes.reachable and not all(_reachable(x, y, size) for _, x, y, _, size in placed):
+            return False
+        if cubes.seen_whole:
+            stacked = _stacked_pairs(data)
+            views = [(n, _extent(lens, x, y, yaw, size, _base_height(data, n)),
+                      math.dist(lens, (x, y, size / 2))) for n, x, y, yaw, size in placed]
+            for i, (na, ea, _) in enumerate(views):
+                for nb, eb, _ in views[i + 1:]:
+                    if (na, nb) not in stacked and (nb, na) not in stacked \
+                            and _overlap(ea, eb):
+                        return False
+        return True
 
     def _place_cubes(self, data: dict[str, Any], cubes: CubeDraws,
                      rng: np.random.Generator) -> None:
@@ -289,24 +364,27 @@ class Family:
         moved = [o for o in objects if (o["name"] in cubes.names if cubes.names is not None
                                         else o.get("support", "table") == "table")]
         old = {o["name"]: _xy(o) for o in objects}
+        constrained = (cubes.camera_range is not None or cubes.seen_whole or cubes.reachable)
         for _ in range(TRIES):
             pts = [(cubes.x.draw(rng), cubes.y.draw(rng), cubes.yaw.draw(rng)) for _ in moved]
-            if all(math.dist(a[:2], b[:2]) > cubes.apart
-                   for i, a in enumerate(pts) for b in pts[i + 1:]):
+            if cubes.edge_on > 0.0:
+                lens = _lens(data)
+                pts = [(x, y, _edge_on_yaw(lens, x, y) if rng.uniform() < cubes.edge_on
+                        else yaw) for x, y, yaw in pts]
+            if not all(math.dist(a[:2], b[:2]) > cubes.apart
+                       for i, a in enumerate(pts) for b in pts[i + 1:]):
+                continue
+            if not constrained:
+                break
+            trial = copy.deepcopy(data)
+            _apply(trial, moved, pts, old)
+            if self._fits(cubes, trial, _placed(trial)):
                 break
         else:
             raise SceneError(f"scene family {self.name}: cannot put {len(moved)} cubes "
-                             f"{cubes.apart / INCH:.2f} in apart in its ranges",
-                             file=self.source)
-        for obj, (x, y, yaw) in zip(moved, pts, strict=True):
-            obj["position"] = [x, y]
-            obj["yaw"] = yaw
-        for obj in objects:  # a cube on a moved one goes with it
-            below = obj.get("support", "table")
-            if below != "table" and obj not in moved and below in old:
-                (bx, by), (ox, oy) = old[below], old[obj["name"]]
-                nx, ny = _xy(next(o for o in objects if o["name"] == below))
-                obj["position"] = [nx + ox - bx, ny + oy - by]
+                             f"{cubes.apart / INCH:.2f} in apart in its ranges (with its "
+                             "constraints)", file=self.source)
+        _apply(data, moved, pts, old)
 
     def _clutter(self, data: dict[str, Any], clutter: Clutter,
                  rng: np.random.Generator) -> None:
@@ -317,18 +395,46 @@ class Family:
         objects = data.setdefault("objects", [])
         taken = {o["name"] for o in objects}
         names = [n for n in clutter.names if n not in taken]
+        anchors = [o for o in objects if clutter.near_to is None or o["name"] in clutter.near_to]
         n = int(rng.integers(clutter.count[0], clutter.count[1] + 1))
         for name in names[:n]:
-            size = clutter.size.draw(rng)
+            size = (float(rng.choice(clutter.sizes)) if clutter.sizes
+                    else clutter.size.draw(rng))
             for _ in range(TRIES):
-                x, y, yaw = cubes.x.draw(rng), cubes.y.draw(rng), cubes.yaw.draw(rng)
-                if all(math.dist((x, y), _xy(o)) > cubes.apart for o in objects):
+                if clutter.near is None:
+                    x, y, yaw = cubes.x.draw(rng), cubes.y.draw(rng), cubes.yaw.draw(rng)
+                    if all(math.dist((x, y), _xy(o)) > cubes.apart for o in objects):
+                        break
+                    continue
+                x, y, yaw = self._near(anchors, size, clutter.near, cubes, rng)
+                new = {"name": name, "size": size, "position": [x, y], "yaw": yaw}
+                lo = clutter.near.si[0]
+                if all(_gap(_square_of(new), _square_of(o)) >= lo for o in objects) \
+                        and abs(x) < TABLE_LIMIT and abs(y) < TABLE_LIMIT \
+                        and self._fits(cubes, {**data, "objects": [*objects, new]},
+                                       _placed({"objects": [*objects, new]})):
                     break
             else:
                 raise SceneError(f"scene family {self.name}: no room for clutter cube "
                                  f"{name}", file=self.source)
             objects.append({"name": name, "size": size, "position": [x, y], "yaw": yaw,
                             "faces": list(clutter.faces)})
+
+    @staticmethod
+    def _near(anchors: list[dict[str, Any]], size: float, near: LengthRange,
+              cubes: CubeDraws, rng: np.random.Generator) -> tuple[float, float, float]:
+        """A clutter cube's x, y, yaw with its gap to a random anchor cube drawn from
+        ``near`` (the centre walked out along a random bearing until the gap is it)."""
+        anchor = anchors[int(rng.integers(len(anchors)))]
+        gap, bearing, yaw = near.draw(rng), float(rng.uniform(0.0, 2.0 * math.pi)), \
+            cubes.yaw.draw(rng)
+        ax, ay = _xy(anchor)
+        a_sq = _square_of(anchor)
+        r = (_size(anchor) + size) / 2 + gap
+        for _ in range(8):  # the gap grows with r along the bearing: a few steps find it
+            x, y = ax + r * math.cos(bearing), ay + r * math.sin(bearing)
+            r += gap - _gap(_square(x, y, yaw, size), a_sq)
+        return ax + r * math.cos(bearing), ay + r * math.sin(bearing), yaw
 
     def task_params(self, draw: Draw, plan_name: str, plan_params: set[str]
                     ) -> dict[str, str]:
@@ -358,6 +464,157 @@ class Family:
 def _xy(obj: Mapping[str, Any]) -> tuple[float, float]:
     x, y = obj["position"]
     return float(parse_quantity(x, "length")), float(parse_quantity(y, "length"))
+
+
+TABLE_LIMIT = 19.0 * INCH
+"""Clutter centres stay this far inside the table's edge (it spans +-20 in)."""
+
+
+def _size(obj: Mapping[str, Any]) -> float:
+    return float(parse_quantity(obj["size"], "length"))
+
+
+def _yaw(obj: Mapping[str, Any]) -> float:
+    return float(parse_quantity(obj.get("yaw", 0.0), "angle"))
+
+
+def _apply(data: dict[str, Any], moved: list[dict[str, Any]],
+           pts: list[tuple[float, float, float]], old: Mapping[str, tuple[float, float]]
+           ) -> None:
+    """Put the ``moved`` cubes of ``data`` at ``pts``; a cube on a moved one goes with it."""
+    objects = data.get("objects") or []
+    names = [o["name"] for o in moved]
+    by_name = {o["name"]: o for o in objects}
+    for name, (x, y, yaw) in zip(names, pts, strict=True):
+        by_name[name]["position"] = [x, y]
+        by_name[name]["yaw"] = yaw
+    for obj in objects:
+        below = obj.get("support", "table")
+        if below != "table" and obj["name"] not in names and below in old:
+            (bx, by), (ox, oy) = old[below], old[obj["name"]]
+            nx, ny = _xy(by_name[below])
+            obj["position"] = [nx + ox - bx, ny + oy - by]
+
+
+def _placed(data: Mapping[str, Any]) -> list[tuple[str, float, float, float, float]]:
+    return [(o["name"], *_xy(o), _yaw(o), _size(o)) for o in data.get("objects") or []]
+
+
+def _stacked_pairs(data: Mapping[str, Any]) -> set[tuple[str, str]]:
+    return {(o["name"], o["support"]) for o in data.get("objects") or []
+            if o.get("support", "table") != "table"}
+
+
+def _base_height(data: Mapping[str, Any], name: str) -> float:
+    """Height of a cube's bottom (the tops of the cubes it stands on)."""
+    by_name = {o["name"]: o for o in data.get("objects") or []}
+    z, below = 0.0, by_name[name].get("support", "table")
+    while below != "table" and below in by_name:
+        z += _size(by_name[below])
+        below = by_name[below].get("support", "table")
+    return z
+
+
+def _lens(data: Mapping[str, Any]) -> tuple[float, float, float]:
+    """The camera's lens position (t.c.s.) as the base scene truly has it."""
+    cam = data["camera"]
+    head = cam.get("true", cam.get(True))
+    x, y, z = (float(parse_quantity(v, "length")) for v in head["model"]["p"][:3])
+    return x, y, z
+
+
+def _square(x: float, y: float, yaw: float, size: float) -> list[tuple[float, float]]:
+    """A cube's footprint: its four corners on the table."""
+    h = size / 2
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [(x + c * u - s * v, y + s * u + c * v) for u, v in ((h, h), (-h, h), (-h, -h),
+                                                                  (h, -h))]
+
+
+def _square_of(obj: Mapping[str, Any]) -> list[tuple[float, float]]:
+    x, y = _xy(obj)
+    return _square(x, y, _yaw(obj), _size(obj))
+
+
+def _segment_distance(p: tuple[float, float], a: tuple[float, float],
+                      b: tuple[float, float]) -> float:
+    ax, ay = b[0] - a[0], b[1] - a[1]
+    t = ((p[0] - a[0]) * ax + (p[1] - a[1]) * ay) / (ax * ax + ay * ay)
+    t = min(1.0, max(0.0, t))
+    return math.dist(p, (a[0] + t * ax, a[1] + t * ay))
+
+
+def _separated(p: list[tuple[float, float]], q: list[tuple[float, float]]) -> bool:
+    """Whether two convex polygons are apart (a separating axis among their edges')."""
+    for poly in (p, q):
+        for i, a in enumerate(poly):
+            b = poly[(i + 1) % len(poly)]
+            n = (a[1] - b[1], b[0] - a[0])
+            pp = [n[0] * v[0] + n[1] * v[1] for v in p]
+            qq = [n[0] * v[0] + n[1] * v[1] for v in q]
+            if max(pp) < min(qq) or max(qq) < min(pp):
+                return True
+    return False
+
+
+def _gap(p: list[tuple[float, float]], q: list[tuple[float, float]]) -> float:
+    """The shortest distance between two footprints (0 when they overlap)."""
+    if not _separated(p, q):
+        return 0.0
+    return min(min(_segment_distance(v, a, poly[(i + 1) % 4]) for i, a in enumerate(poly)
+                   for v in other) for poly, other in ((p, q), (q, p)))
+
+
+def _edge_on_yaw(lens: tuple[float, float, float], x: float, y: float) -> float:
+    """The yaw in [-45, 45) deg at which one vertical face of a cube at (x, y) is seen
+    exactly edge-on from the lens: a face normal square to the line of sight."""
+    bearing = math.atan2(y - lens[1], x - lens[0])
+    quarter = math.pi / 2
+    return (bearing + quarter / 2) % quarter - quarter / 2
+
+
+def _extent(lens: tuple[float, float, float], x: float, y: float, yaw: float, size: float,
+            base: float) -> tuple[float, float, float, float]:
+    """A cube's angular extent seen from the lens: (azimuth low, high, elevation low,
+    high), radians, over its eight corners."""
+    az, el = [], []
+    for cx, cy in _square(x, y, yaw, size):
+        for z in (base, base + size):
+            dx, dy, dz = cx - lens[0], cy - lens[1], z - lens[2]
+            az.append(math.atan2(dx, dy))
+            el.append(math.atan2(dz, math.hypot(dx, dy)))
+    return min(az), max(az), min(el), max(el)
+
+
+def _overlap(a: tuple[float, float, float, float], b: tuple[float, float, float, float]
+             ) -> bool:
+    return a[0] < b[1] and b[0] < a[1] and a[2] < b[3] and b[2] < a[3]
+
+
+def _reachable(x: float, y: float, size: float) -> bool:
+    """Whether the arm reaches a cube at (x, y): down to grasp it and above to carry it."""
+    from planexec.hw.sim.kinematics import ArmGeometry, inverse
+
+    try:
+        inverse(ArmGeometry(), np.array([x, x]), np.array([y, y]),
+                np.array([size / 2, size + 3.0 * INCH]), np.zeros(2))
+    except ValueError:
+        return False
+    return True
+
+
+def _scale_drift(data: Mapping[str, Any], units: float, angle: float) -> dict[str, float]:
+    """Pan and tilt pot-scale drifts that move the image by ``units`` raster units (in
+    direction ``angle``) at the head's starting angles: the drift times the pot reading."""
+    head = data["camera"].get("true", data["camera"].get(True))
+    model = head["model"]
+    out = {}
+    for axis, part in (("pan", math.cos(angle)), ("tilt", math.sin(angle))):
+        offset = float(parse_quantity(model.get(f"{axis}_pot_offset", 0.0), "angle"))
+        scale = float(parse_quantity(model[f"{axis}_pot_scale"], "angle"))
+        pot = (float(parse_quantity(head[axis], "angle")) - offset) / scale
+        out[f"{axis}_pot_scale"] = units * part * RASTER_ANGLE / pot if pot else 0.0
+    return out
 
 
 def _camera(scene: dict[str, Any]) -> dict[str, Any]:

@@ -25,7 +25,7 @@ import dataclasses
 import logging
 import math
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from planexec.geometry.table import TABLE_HALF
-from planexec.plan.goal import GoalSpec
+from planexec.plan.goal import GoalSpec, StartObject, StartPoint, StartState
 from planexec.units import INCH
 from planexec.world.guards import CLEARANCE_MARGIN
 
@@ -175,6 +175,39 @@ def camera_frame_point(sim: Any, believed: Any, x: float, y: float) -> tuple[flo
     return float(p[0]), float(p[1])
 
 
+def camera_name_of(sim: Any, believed: Any, x: float, y: float, z: float = 0.0
+                   ) -> tuple[float, float]:
+    """Where the robot's camera model puts the true point (x, y, z) on the plane at
+    height z: the inverse of :func:`camera_frame_point` (imaged through the TRUE camera
+    at the true head, back-projected through the BELIEVED camera at the head angles its
+    pots give). With a perfect camera model it is (x, y) itself."""
+    from planexec.geometry import camera as cm
+
+    true = sim.truth.camera_params()
+    pan, tilt, foc = sim.truth.camera_head()
+    pan_pot, tilt_pot = cm.angles_to_pots(true, pan, tilt)
+    bpan, btilt = cm.pots_to_angles(believed, pan_pot, tilt_pot)
+    bfoc = cm.focus_pot_to_foc(believed, cm.foc_to_focus_pot(true, foc))
+    xi, yi = cm.project(true, (x, y, z), pan, tilt, foc)
+    p = cm.image_to_table(believed, xi, yi, bpan, btilt, bfoc, height=z)
+    return float(p[0]), float(p[1])
+
+
+def start_state(sim: Any, start: TruthSnapshot, camera: Any = None) -> StartState:
+    """The scene at the start as goal expressions read it (``start``): each cube's size,
+    yaw, support and bottom centre named by the robot's camera (``ctc``; the truth
+    itself without a camera model)."""
+    believed = camera or getattr(getattr(sim, "believed", None), "camera", None)
+    objects = {}
+    for name, c in start.cubes.items():
+        x, y, z = c.centre[0], c.centre[1], c.bottom
+        if believed is not None:
+            x, y = camera_name_of(sim, believed, x, y, z)
+        objects[name] = StartObject(size=c.size, ctc=StartPoint(x=x, y=y, z=z), yaw=c.yaw,
+                                    support=c.support)
+    return StartState(objects=objects)
+
+
 # ------------------------------------------------------------------ cube geometry
 
 
@@ -201,6 +234,52 @@ def _closest_face(cube: CubeTruth, n: tuple[float, float]) -> tuple[float, float
     return math.cos(a), math.sin(a)
 
 
+Normals = tuple[tuple[float, float], tuple[float, float]]
+
+
+def fixed_faces(goal: GoalSpec, start: TruthSnapshot) -> dict[str, Normals]:
+    """The faces each stacked goal's bottom cube is judged by, fixed when the task
+    starts (their outward normals, MVVF then SVVF): the faces seen most and second most
+    at the start; for a cube that a goal stacks on another (a tower's middle cube), the
+    faces of the cube it goes on (STACK sets it down parallel to them). The robot picks
+    its faces when it starts, so the evaluator never re-derives them from the end."""
+    goals = goal.every
+    onto = {g.object: g.on for g in goals if g.kind == "stacked" and g.object and g.on}
+    out: dict[str, Normals] = {}
+
+    def faces(name: str, depth: int = 0) -> Normals | None:
+        if name in out:
+            return out[name]
+        below = onto.get(name)
+        if below is not None and depth < len(goals):
+            got = faces(below, depth + 1)
+        else:
+            cube = start.cubes.get(name)
+            got = visible_normals(cube, start.camera_xy) if cube is not None else None
+        if got is not None:
+            out[name] = got
+        return got
+
+    for g in goals:
+        if g.kind == "stacked" and g.on:
+            faces(g.on)
+    return out
+
+
+def faces_now(cube: CubeTruth, camera_xy: tuple[float, float], fixed: Normals | None
+              ) -> Normals:
+    """The cube's faces that are ``fixed`` (the ones whose normals are closest to them
+    now: the same faces however it was turned), or its MVVF and SVVF now."""
+    if fixed is None:
+        return visible_normals(cube, camera_xy)
+    return _closest_face(cube, fixed[0]), _closest_face(cube, fixed[1])
+
+
+def _corner(cube: CubeTruth, normals: Normals) -> tuple[float, float]:
+    (n1, n2), h = normals, cube.size / 2
+    return (cube.centre[0] + h * (n1[0] + n2[0]), cube.centre[1] + h * (n1[1] + n2[1]))
+
+
 def near_corner(cube: CubeTruth, camera_xy: tuple[float, float],
                 like: CubeTruth | None = None) -> tuple[float, float]:
     """The vertical edge shared by the MVVF and SVVF (t.c.s. x, y): the corner the
@@ -210,8 +289,7 @@ def near_corner(cube: CubeTruth, camera_xy: tuple[float, float],
     n1, n2 = visible_normals(like or cube, camera_xy)
     if like is not None:
         n1, n2 = _closest_face(cube, n1), _closest_face(cube, n2)
-    h = cube.size / 2
-    return (cube.centre[0] + h * (n1[0] + n2[0]), cube.centre[1] + h * (n1[1] + n2[1]))
+    return _corner(cube, (n1, n2))
 
 
 # ------------------------------------------------------------------ the goal
@@ -285,11 +363,35 @@ def _arm_hides_camera(sim: Any, true: Any, tolerance: float) -> str | None:
             "from the hand-mark cannot get within it (4.4 assumes the pots are the only cause)")
 
 
-def check_goal(goal: GoalSpec, end: TruthSnapshot) -> GoalCheck:
-    """Check ``goal`` against the truth at the end of the run (not ``calibrated``: that
-    needs the camera model, :func:`check_calibration`)."""
+def check_goals(goal: GoalSpec, end: TruthSnapshot, start: TruthSnapshot | None = None
+                ) -> GoalCheck:
+    """Check every goal of ``goal`` (it and its ``also``) against the truth at the end:
+    it holds when all hold; the error is the worst goal's (the largest miss), the
+    reasons name the goal they are about when there are several."""
+    goals = goal.every
+    if len(goals) == 1:
+        return check_goal(goal, end, start)
+    faces = fixed_faces(goal, start) if start is not None else {}
+    checks = [check_goal(g, end, start, faces) for g in goals]
+    worst = max((c for c in checks if c.error is not None),
+                key=lambda c: max(abs(c.error[0]), abs(c.error[1])),  # type: ignore[index]
+                default=checks[0])
+    why = tuple(f"{g.describe()}: {w}" for g, c in zip(goals, checks, strict=True)
+                for w in c.why_not)
+    return GoalCheck(all(c.holds for c in checks), worst.error, why, checks[0].absolute,
+                     unreachable=next((c.unreachable for c in checks if c.unreachable), None))
+
+
+def check_goal(goal: GoalSpec, end: TruthSnapshot, start: TruthSnapshot | None = None,
+               faces: Mapping[str, Normals] | None = None) -> GoalCheck:
+    """Check one goal against the truth at the end of the run (not ``calibrated``: that
+    needs the camera model, :func:`check_calibration`). ``start``: the truth when the run
+    began (a stacked goal's faces are fixed then, :func:`fixed_faces`; an ``unmoved``
+    goal compares with it)."""
     if goal.kind == "calibrated":
         raise ValueError("a calibrated goal is checked by check_calibration")
+    if faces is None:
+        faces = fixed_faces(goal, start) if start is not None else {}
     assert goal.object is not None
     cube = end.cubes.get(goal.object)
     if cube is None:
@@ -312,13 +414,19 @@ def check_goal(goal: GoalSpec, end: TruthSnapshot) -> GoalCheck:
         bottom = end.cubes.get(goal.on)
         if bottom is None:
             return GoalCheck(False, None, (f"there is no object {goal.on!r} in the scene",))
-        n1, n2 = visible_normals(bottom, end.camera_xy)
-        bx, by = near_corner(bottom, end.camera_xy)
+        n1, n2 = normals = faces_now(bottom, end.camera_xy, faces.get(bottom.name))
+        bx, by = _corner(bottom, normals)
         o1, o2 = goal.offset
         want = (bx - o1 * n1[0] - o2 * n2[0], by - o1 * n1[1] - o2 * n2[1])
-        tx, ty = near_corner(cube, end.camera_xy, like=bottom)
+        tx, ty = _corner(cube, (_closest_face(cube, n1), _closest_face(cube, n2)))
         err = (tx - want[0], ty - want[1])
         why += _resting(goal, end, cube, goal.on)
+    elif goal.kind == "unmoved":  # left where it was when the run began
+        was = start.cubes.get(cube.name) if start is not None else None
+        if was is None:
+            return GoalCheck(False, None, (f"{cube.name}'s start is not known",))
+        err = (cube.centre[0] - was.centre[0], cube.centre[1] - was.centre[1])
+        why += _resting(goal, end, cube, was.support)
     else:  # inserted: into the hole of the holed object (5.4, last part)
         assert goal.into is not None
         block = end.cubes.get(goal.into)
@@ -391,7 +499,8 @@ def disturbances(goal: GoalSpec | None, start: TruthSnapshot, end: TruthSnapshot
     """What is wrong in the end state besides an unreached goal: a cube not held that
     fell, tilts or is off any support; a cube the task does not move that moved; the
     moved cube put down (not held) somewhere that is not the goal."""
-    moving = goal.object if goal is not None else None
+    moved = {g.object for g in goal.every if g.kind != "unmoved"} if goal is not None \
+        else set()
     out: list[str] = []
     for name, c in end.cubes.items():
         if name == end.held:
@@ -404,9 +513,9 @@ def disturbances(goal: GoalSpec | None, start: TruthSnapshot, end: TruthSnapshot
         if s is None:
             continue
         shift = math.hypot(c.centre[0] - s.centre[0], c.centre[1] - s.centre[1])
-        if name != moving and shift > DISTURBED:
+        if name not in moved and shift > DISTURBED:
             out.append(f"{name} was moved {shift / INCH:.2f} in")
-        elif (name == moving and check is not None and not check.holds
+        elif (name in moved and check is not None and not check.holds
               and (shift > DISTURBED or c.support != s.support)):
             out.append(f"{name} was put down {shift / INCH:.2f} in from its start, on "
                        f"{c.support}, not at the goal")
@@ -708,7 +817,7 @@ def classify(status: str, chain: Sequence[Mapping[str, Any]], goal: GoalSpec | N
     if disturbed:
         why = "; ".join(disturbed)
         return Outcome.D, f"the plan {status} ({code}{at}) and knew the state is wrong: {why}"
-    if code == "rejected" and _rejection_confirmed(goal, end):
+    if code == "rejected" and any(_rejection_confirmed(g, end) for g in goal.every):
         return Outcome.B, f"it refused an impossible task ({root.get('message')})"
     if code.startswith("guard") and _guard_confirmed(root, end, goal.object):
         rule = (root.get("details") or {}).get("rule")
@@ -735,10 +844,15 @@ class Evaluator:
     sim: Any
     goal: GoalSpec | None
     settle: float = SETTLE_TIME
+    goal_at_start: Callable[[StartState], GoalSpec] | None = None
+    """The goal from the scene at the start (a goal that reads ``start``): replaces
+    ``goal`` once the start is seen."""
     start: TruthSnapshot = field(init=False)
 
     def __post_init__(self) -> None:
         self.start = observe(self.sim)
+        if self.goal_at_start is not None:
+            self.goal = self.goal_at_start(start_state(self.sim, self.start))
 
     def finish(self, status: str, chain: Sequence[Mapping[str, Any]] = (),
                camera: Any = None, failed_step: str | None = None) -> Verdict:
@@ -754,7 +868,7 @@ class Evaluator:
         elif self.goal.kind == "calibrated":
             check = check_calibration(self.goal, self.sim, camera)
         else:
-            check = check_goal(self.goal, end)
+            check = check_goals(self.goal, end, self.start)
         disturbed = tuple(disturbances(self.goal, self.start, end, check))
         outcome, reason = classify(status, chain, self.goal, check, disturbed, faults, end,
                                    failed_step=failed_step, quit_at=quit_at)
@@ -764,6 +878,7 @@ class Evaluator:
 
 
 __all__ = ["CubeTruth", "Evaluator", "FaultJudgement", "GoalCheck", "Outcome", "TruthSnapshot",
-           "Verdict", "camera_frame_point", "check_calibration", "check_goal", "classify",
+           "Verdict", "camera_frame_point", "camera_name_of", "check_calibration", "check_goal",
+           "check_goals", "classify", "fixed_faces", "start_state",
            "crash_link", "describe_fault", "disturbances", "judge_fault", "near_corner",
            "needs", "observe", "required_centre", "root_link", "visible_normals"]

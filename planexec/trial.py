@@ -34,12 +34,14 @@ class JudgedRun:
     """The ``--report`` JSON."""
 
 
-def goal_of(plan: Any) -> Any:
-    """The plan's goal with the run's parameter values (a GoalSpec), or None."""
+def goal_of(plan: Any, start: Any = None) -> Any:
+    """The plan's goal with the run's parameter values and the scene at the start
+    (``start``, a planexec.plan.goal.StartState; before the run None: values read from
+    it are placeholders) as a GoalSpec, or None."""
     if plan.goal is None:
         return None
     try:
-        return plan.goal.resolve(plan.param_values)
+        return plan.goal.resolve(plan.param_values, start)
     except ValueError as exc:
         raise PlanError(f"goal: {exc}",
                         file=str(plan.source.file) if plan.source else None) from None
@@ -104,8 +106,11 @@ def run_judged(plan: Any, rig: Any, *, seed: int = 0, policy: Any = None,
     if rig.simulator is not None:
         from planexec.evaluator import SETTLE_TIME, Evaluator
 
+        reads_start = plan.goal is not None and plan.goal.reads_start
         judge = Evaluator(rig.simulator, goal_of(plan),
-                          settle=SETTLE_TIME if settle is None else settle)
+                          settle=SETTLE_TIME if settle is None else settle,
+                          goal_at_start=(lambda start: goal_of(plan, start))
+                          if reads_start else None)
     progress = progress or ProgressSink()
     trace = _watched_trace([progress, *sinks], watchers)
     hardware = rig.hardware

@@ -30,7 +30,7 @@ from pydantic import BaseModel, ValidationError
 
 from planexec.errors import PlanError
 from planexec.plan.expressions import Expression, Let
-from planexec.plan.goal import Goal, GoalSpec
+from planexec.plan.goal import Goal, GoalSpec, StartState
 from planexec.plan.models import (
     Action,
     Limits,
@@ -308,14 +308,27 @@ class CompiledGoal:
     spec: Goal
     expressions: Mapping[str, Expression] = field(default_factory=_empty)
     """Field path (``at.0``, ``tolerance``) -> compiled expression."""
+    more: tuple[CompiledGoal, ...] = ()
+    """The plan's further goals (it states several: all must hold)."""
 
     @property
     def kind(self) -> str:
         return self.spec.kind
 
-    def resolve(self, names: Mapping[str, Any]) -> GoalSpec:
-        """The goal with the run's parameter values ``names`` (see Goal.resolve)."""
-        return self.spec.resolve(self.expressions, names)
+    @property
+    def reads_start(self) -> bool:
+        """Whether a goal's value comes from the scene at the start (``start``)."""
+        return any("start" in e.names for g in (self, *self.more)
+                   for e in g.expressions.values())
+
+    def resolve(self, names: Mapping[str, Any], start: StartState | None = None) -> GoalSpec:
+        """The goals with the run's parameter values ``names`` and the scene at the
+        start (see Goal.resolve): the first, with the others as its ``also``."""
+        first = self.spec.resolve(self.expressions, names, start)
+        if not self.more:
+            return first
+        return first.with_also(tuple(g.spec.resolve(g.expressions, names, start)
+                                     for g in self.more))
 
 
 @dataclass(frozen=True, slots=True, eq=False, kw_only=True)

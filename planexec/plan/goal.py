@@ -10,10 +10,17 @@ parameters, checked at load and evaluated with the run's parameter values:
 
 Lengths are SI after evaluation (a ``length`` parameter, or a literal like "0.1 in").
 The linker compiles the expressions (``planexec.plan.compiled.CompiledGoal``).
+
+A plan may state several goals (a list): all must hold. A goal's expressions may also
+read ``start``, the scene as it was when the run began (:class:`StartState`), and write
+quantities with units (``4 in``): ``"${start.objects[cube].ctc.x - 4 in}"`` is 4 in
+left of where the cube started, as the robot's camera names table places (docs/plans.md,
+"Several goals, goals from the start").
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -21,27 +28,85 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from planexec.plan.expressions import Expression, embedded
-from planexec.units import INCH, parse_quantity
+from planexec.units import DIMENSIONS, INCH, parse_quantity
 
-GoalKind = Literal["grasped", "placed", "stacked", "inserted", "calibrated"]
+GoalKind = Literal["grasped", "placed", "stacked", "inserted", "calibrated", "unmoved"]
 """The thesis tasks' goals: GRASP (5.2), PLACE (5.3), STACK (5.4), insertion into a
-hole (5.4, last part) and calibration updating (4.4)."""
+hole (5.4, last part) and calibration updating (4.4); and ``unmoved``, a cube the task
+must leave where it was at the start (the cube unstacked from, a tower's base)."""
 
 NEEDS: dict[str, tuple[str, ...]] = {
     "grasped": ("object",), "placed": ("object", "at"), "stacked": ("object", "on"),
-    "inserted": ("object", "into"), "calibrated": (),
+    "inserted": ("object", "into"), "calibrated": (), "unmoved": ("object",),
 }
 """Fields each kind must give."""
 ALLOWED: dict[str, tuple[str, ...]] = {
     "grasped": ("object",), "placed": ("object", "at"),
     "stacked": ("object", "on", "offset"), "inserted": ("object", "into"),
-    "calibrated": (),
+    "calibrated": (), "unmoved": ("object",),
 }
 """Fields each kind may give besides ``kind`` and ``tolerance``."""
 
-DEFAULT_TOLERANCE = {"calibrated": 4.0}
+DEFAULT_TOLERANCE = {"calibrated": 4.0, "unmoved": 0.05 * INCH}
 """Tolerance when the goal gives none: 0.1 in for the feedback tasks (5.2-5.4), 4 raster
-units of prediction error for calibration (6.3.1)."""
+units of prediction error for calibration (6.3.1), 0.05 in for a cube left alone (what
+the evaluator calls disturbed)."""
+
+_UNITS = "|".join(sorted({u for d in ("length", "angle") for u in DIMENSIONS[d] if u},
+                         key=len, reverse=True))
+_QUANTITY_LITERAL = re.compile(rf"(?<![\w.])(\d+(?:\.\d*)?|\.\d+)\s*({_UNITS})\b(?!\s*[\[(])")
+"""A number written with a unit inside a goal expression (``4 in``, ``0.5in``, ``2 deg``);
+not followed by ``[`` or ``(``, so ``x in [..]`` stays a membership test."""
+
+
+def with_quantities(text: str) -> str:
+    """A goal expression with its quantity literals written as SI numbers."""
+    def si(m: re.Match[str]) -> str:
+        value = parse_quantity(f"{m.group(1)} {m.group(2)}",
+                               "length" if m.group(2) in DIMENSIONS["length"] else "angle")
+        return f"({float(value)!r})"
+
+    return _QUANTITY_LITERAL.sub(si, text)
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class StartPoint(_Frozen):
+    x: float
+    y: float
+    z: float
+
+
+class StartObject(_Frozen):
+    """One object as it was when the run began (``start.objects[NAME]``)."""
+
+    size: float
+    ctc: StartPoint
+    """Its bottom centre as the robot's camera names it (camera table coordinates,
+    4.1.2): the place a ``placed`` goal's ``at`` means, on its support's plane."""
+    yaw: float
+    support: str
+
+
+class StartState(_Frozen):
+    """The scene when the run began, as goal expressions read it (``start``)."""
+
+    objects: dict[str, StartObject]
+
+
+class _AnyObjects(dict[str, StartObject]):
+    """Before the run the start is not known: every name gives a placeholder (only the
+    goal's form is checked then)."""
+
+    def __missing__(self, key: str) -> StartObject:
+        return StartObject(size=0.0, ctc=StartPoint(x=0.0, y=0.0, z=0.0), yaw=0.0,
+                           support="table")
+
+
+PENDING_START = StartState.model_construct(objects=_AnyObjects())
+"""The ``start`` a goal is resolved with before the run (to check its values' kinds)."""
 
 
 class Goal(BaseModel):
@@ -80,12 +145,13 @@ class Goal(BaseModel):
         return self
 
     def expression_texts(self) -> dict[str, str]:
-        """Field path (``at.0``, ``tolerance``) -> the expression inside ``"${...}"``."""
+        """Field path (``at.0``, ``tolerance``) -> the expression inside ``"${...}"``
+        (quantity literals written as SI numbers)."""
         out: dict[str, str] = {}
         for key, value in self._values():
             text = embedded(value)
             if text is not None:
-                out[key] = text
+                out[key] = with_quantities(text)
         return out
 
     def _values(self) -> list[tuple[str, Any]]:
@@ -100,18 +166,28 @@ class Goal(BaseModel):
                 out.extend((f"{name}.{i}", v) for i, v in enumerate(seq))
         return out
 
-    def resolve(self, exprs: Mapping[str, Expression], names: Mapping[str, Any]) -> GoalSpec:
+    def resolve(self, exprs: Mapping[str, Expression], names: Mapping[str, Any],
+                start: StartState | None = None) -> GoalSpec:
         """The goal with its compiled expressions ``exprs`` (field path -> Expression)
-        evaluated against ``names`` (the run's parameter values), lengths in metres.
-        Raises ValueError for a value of the wrong kind."""
+        evaluated against ``names`` (the run's parameter values) and ``start`` (the
+        scene when the run began; None before the run: a placeholder, and the goal is
+        marked ``pending``), lengths in metres. Raises ValueError for a value of the
+        wrong kind."""
         vals: dict[str, Any] = {}
+        scope = {**names, "start": start if start is not None else PENDING_START}
+        pending = False
         for key, raw in self._values():
             expr = exprs.get(key)
-            vals[key] = expr.evaluate(names) if expr is not None else raw
+            if expr is not None:
+                pending = pending or (start is None and "start" in expr.names)
+                vals[key] = expr.evaluate(scope)
+            else:
+                vals[key] = raw
         return GoalSpec(kind=self.kind, object=_name(vals.get("object"), "object"),
                         on=_name(vals.get("on"), "on"), into=_name(vals.get("into"), "into"),
                         at=_pair(vals, "at"), offset=_pair(vals, "offset") or (0.0, 0.0),
-                        tolerance=_tolerance(self.kind, vals.get("tolerance")))
+                        tolerance=_tolerance(self.kind, vals.get("tolerance")),
+                        pending=pending)
 
 
 def _name(value: Any, what: str) -> str | None:
@@ -159,9 +235,31 @@ class GoalSpec:
     at: tuple[float, float] | None = None
     offset: tuple[float, float] = (0.0, 0.0)
     tolerance: float = 0.1 * INCH
+    also: tuple[GoalSpec, ...] = ()
+    """The plan's further goals (a plan stating several): all must hold."""
+    pending: bool = False
+    """Resolved before the run: values read from ``start`` are placeholders."""
+
+    @property
+    def every(self) -> tuple[GoalSpec, ...]:
+        """This goal and the further ones, in the plan's order."""
+        return (self, *self.also)
+
+    def with_also(self, more: tuple[GoalSpec, ...]) -> GoalSpec:
+        return GoalSpec(self.kind, self.object, self.on, self.into, self.at, self.offset,
+                        self.tolerance, tuple(more), self.pending or any(g.pending for g in more))
 
     def describe(self) -> str:
-        """One line for a person: ``A stacked on B within 0.10 in``."""
+        """One line for a person: ``A stacked on B within 0.10 in`` (several goals
+        joined by ``and``)."""
+        return " and ".join(g._describe_one() for g in self.every)
+
+    def _describe_one(self) -> str:
+        if self.pending and self.kind == "placed":
+            return (f"{self.object} placed where the plan's goal says, from where things "
+                    f"start, within {self.tolerance / INCH:.2f} in")
+        if self.kind == "unmoved":
+            return f"{self.object} left where it was within {self.tolerance / INCH:.2f} in"
         if self.kind == "calibrated":
             return f"camera calibrated within {self.tolerance:g} raster units"
         tol = f"within {self.tolerance / INCH:.2f} in"
@@ -177,4 +275,5 @@ class GoalSpec:
         return f"{self.object} inserted into {self.into} {tol}"
 
 
-__all__ = ["ALLOWED", "DEFAULT_TOLERANCE", "Goal", "GoalKind", "GoalSpec", "NEEDS"]
+__all__ = ["ALLOWED", "DEFAULT_TOLERANCE", "PENDING_START", "Goal", "GoalKind", "GoalSpec",
+           "NEEDS", "StartObject", "StartPoint", "StartState", "with_quantities"]

@@ -43,6 +43,7 @@ from planexec.plan.expressions import (
     let_cycle,
     parse_let,
 )
+from planexec.plan.goal import StartState
 from planexec.plan.models import LoopStep, Plan, PlanCallStep, Route, SkillStep, Source
 from planexec.plan.params import bind, coerce
 from planexec.world.state import WorldState
@@ -224,26 +225,33 @@ class _Linker:
         return lets
 
     def goal(self, values: dict[str, Any]) -> CompiledGoal:
-        """Compile the goal's expressions over the parameters alone (the goal is judged
-        after the run, on parameter values) and check it at the defaults."""
+        """Compile the goals' expressions over the parameters and ``start`` (the goal is
+        judged after the run, on parameter values and the scene at the start) and check
+        them at the defaults."""
         plan = self.plan
-        goal = plan.goal
-        assert goal is not None
-        scope: Scope = {n: None for n in plan.params}
-        exprs: dict[str, Expression] = {}
-        for key, text in goal.expression_texts().items():
-            path = ("goal", *(int(k) if k.isdigit() else k for k in key.split(".")))
-            exprs[key] = self.expr(text, scope, path)
-        compiled = CompiledGoal(spec=goal, expressions=exprs)
+        goals = plan.goal if isinstance(plan.goal, tuple) else (plan.goal,)
+        scope: Scope = {**{n: None for n in plan.params}, "start": StartState}
+        compiled = []
+        for i, goal in enumerate(goals):
+            assert goal is not None
+            base: tuple[Any, ...] = ("goal", i) if isinstance(plan.goal, tuple) else ("goal",)
+            exprs: dict[str, Expression] = {}
+            for key, text in goal.expression_texts().items():
+                path = (*base, *(int(k) if k.isdigit() else k for k in key.split(".")))
+                exprs[key] = self.expr(text, scope, path)
+            compiled.append(CompiledGoal(spec=goal, expressions=exprs))
+        whole = CompiledGoal(spec=compiled[0].spec, expressions=compiled[0].expressions,
+                             more=tuple(compiled[1:]))
         if all(spec.default is not None for spec in plan.params.values()):
             try:
-                spec = compiled.resolve(values)
+                resolved = whole.resolve(values)
             except (ValueError, PlanError) as exc:
                 raise self.err(str(exc), ("goal",)) from None
-            if spec.object is not None and spec.object in (spec.on, spec.into):
-                raise self.err(f"goal: {spec.object} cannot be {goal.kind} on itself",
-                               ("goal",))
-        return compiled
+            for spec in resolved.every:
+                if spec.object is not None and spec.object in (spec.on, spec.into):
+                    raise self.err(f"goal: {spec.object} cannot be {spec.kind} on itself",
+                                   ("goal",))
+        return whole
 
     def collect_ids(self, steps: tuple[Any, ...], path: PathKey) -> None:
         for i, s in enumerate(steps):

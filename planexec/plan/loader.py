@@ -106,16 +106,21 @@ def _check_steps(data: Any, marks: Marks, path: Path_) -> None:
                 _check_steps(loop.get("steps"), marks, (*p, "loop", "steps"))
 
 
-def _check_goal(goal: Any, marks: Marks) -> None:
-    """Unknown goal keys; YAML 1.1 reads a bare ``on:`` key as true: map it back."""
+def _check_goal(goal: Any, marks: Marks, path: Path_ = ("goal",)) -> None:
+    """Unknown goal keys (of each goal of a list); YAML 1.1 reads a bare ``on:`` key as
+    true: map it back."""
+    if isinstance(goal, list):
+        for i, one in enumerate(goal):
+            _check_goal(one, marks, (*path, i))
+        return
     if not isinstance(goal, dict):
         return
     if True in goal and "on" not in goal:
         goal["on"] = goal.pop(True)
         for table in (marks.values, marks.keys):
-            if ("goal", True) in table:
-                table[("goal", "on")] = table[("goal", True)]
-    _check_mapping(goal, marks, ("goal",), Goal, "a goal")
+            if (*path, True) in table:
+                table[(*path, "on")] = table[(*path, True)]
+    _check_mapping(goal, marks, path, Goal, "a goal")
 
 
 def parse_plan(source: str | Path, *, text: str | None = None) -> tuple[Plan, Marks]:

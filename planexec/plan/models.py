@@ -277,9 +277,9 @@ class Plan(_Model):
     steps: Annotated[tuple[Step, ...], AfterValidator(_some_steps)] = Field(
         json_schema_extra={"minItems": 1})
     on_failure: tuple[Route, ...] = ()
-    goal: Goal | None = None
-    """What the plan claims to achieve, for the evaluator (planexec.plan.goal); the
-    robot never reads it."""
+    goal: Goal | Annotated[tuple[Goal, ...], Field(min_length=1)] | None = None
+    """What the plan claims to achieve, for the evaluator (planexec.plan.goal): one goal,
+    or a list that must all hold; the robot never reads it."""
     limits: Limits = Field(default_factory=Limits)
     """The run's budget when this plan is the one run."""
 

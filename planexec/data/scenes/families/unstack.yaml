@@ -16,5 +16,5 @@ camera:
   drift: [0, 20]
 tasks:
   UNSTACK:
-    params: {cube: A, from: B}
+    params: {cube: A, below: B}
     free_place: {x: [-6 in, 6 in], y: [-3 in, 3 in], clear: 3.2 in, shadow: 3 in}

@@ -536,10 +536,12 @@ def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot, moving: str | 
     if rule == "IV":  # the object truly supports another
         names = {m.group(1) for k in facts if (m := _GUARD_OBJECT.match(str(k)))}
         return any(c.support in names for c in end.cubes.values())
-    if rule == "V":  # a cube truly lies within the clearance of the place (or of the
-        # table point where the eye saw something, CHECK_EMPTY)
-        places = [p for p in (facts.get("position"), facts.get("seen_at"))
-                  if isinstance(p, list | tuple) and len(p) >= 2]
+    if rule == "V":  # a cube truly lies within the clearance of the place; one the eye
+        # saw near it (CHECK_EMPTY's seen_at) but that lies outside (a cube behind the
+        # place, its top edges imaged onto the table there) does not justify the refusal
+        place = facts.get("position")
+        if not isinstance(place, list | tuple) or len(place) < 2:
+            return False
         size = end.cubes[moving].size if moving in end.cubes else max(
             (c.size for c in end.cubes.values()), default=0.0)
         for c in end.cubes.values():
@@ -548,8 +550,9 @@ def _guard_confirmed(root: Mapping[str, Any], end: TruthSnapshot, moving: str | 
             limit = facts.get("clearance")
             if limit is None:
                 limit = (size + c.size) / 2 * math.sqrt(2) + CLEARANCE_MARGIN
-            if any(math.hypot(c.centre[0] - p[0], c.centre[1] - p[1]) < float(limit)
-                   for p in places):
+            elif "seen_at" in facts:  # CHECK_EMPTY's clearance is the placed cube's alone
+                limit = float(limit) + c.size / math.sqrt(2)
+            if math.hypot(c.centre[0] - place[0], c.centre[1] - place[1]) < float(limit):
                 return True
     return False
 

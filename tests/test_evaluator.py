@@ -202,10 +202,17 @@ def test_the_required_centre_of_a_centred_stack_is_the_bottom_cubes_centre():
     assert required_centre(STACK, on_b()) == pytest.approx((0.0, 0.0), abs=1e-12)
 
 
-def test_b_rule_v_when_a_cube_lies_where_the_eye_saw_something():
-    goal = GoalSpec("placed", object="A", at=(1.5 * INCH, 4.0 * INCH))
-    chain = _guard("V", {"position": [1.5 * INCH, 4.0 * INCH],
-                         "seen_at": [1.55 * INCH, 0.1 * INCH], "clearance": 0.06})
+def test_c_rule_v_for_a_cube_seen_near_the_place_but_lying_outside_its_clearance():
+    # the eye saw B's edges near the place, but B lies outside the clearance (a cube
+    # behind the place, imaged onto the table there): the refusal is unjustified
+    goal = GoalSpec("placed", object="A", at=(1.5 * INCH, -3.0 * INCH))
+    chain = _guard("V", {"position": [1.5 * INCH, -3.0 * INCH],
+                         "seen_at": [1.55 * INCH, -0.9 * INCH], "clearance": 0.025})
+    assert verdict("failed", snap(), goal=goal, chain=chain, start=snap()) == Outcome.C
+    # B's corner inside the clearance: justified
+    chain = _guard("V", {"position": [1.5 * INCH, -1.6 * INCH],
+                         "seen_at": [1.55 * INCH, -0.9 * INCH], "clearance": 0.025})
+    goal = GoalSpec("placed", object="A", at=(1.5 * INCH, -1.6 * INCH))
     assert verdict("failed", snap(), goal=goal, chain=chain, start=snap()) == Outcome.B
 
 

@@ -1,0 +1,17 @@
+"""Causes found scouting the envelope (docs/envelope.md, "Findings"), each shown on the
+simulator: the drawn scene where it showed, and what the fix changes."""
+
+from __future__ import annotations
+
+from planexec.session import run_trial
+
+
+def test_a_place_refused_for_a_cube_seen_behind_it_is_not_a_justified_quit():
+    # default family seed 9: the free place is 3.3 in in front of B (outside rule V's
+    # clearance); CHECK_EMPTY's windows see B's top edges imaged onto the table there and
+    # refuse. B does not lie within the clearance, so the quit is (c), not (b): before
+    # the fix the evaluator took "a cube lies where the eye saw something" as the scene
+    # violating rule V
+    trial = run_trial("place", family="default", seed=9)
+    assert trial.data["outcome"] == "c", trial.data.get("outcome_reason")
+    assert "guard at PLACE/check" in trial.data["outcome_reason"]

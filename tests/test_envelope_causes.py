@@ -15,3 +15,18 @@ def test_a_place_refused_for_a_cube_seen_behind_it_is_not_a_justified_quit():
     trial = run_trial("place", family="default", seed=9)
     assert trial.data["outcome"] == "c", trial.data.get("outcome_reason")
     assert "guard at PLACE/check" in trial.data["outcome_reason"]
+
+
+def test_a_place_near_the_camera_finds_the_hand_mark_higher_up():
+    # placement family seed 4: the place is 24.5 in from the lens, seen steeply; the
+    # hand-mark's lower corners are lost among the held cube's edges over the place and
+    # again with the cube set down. Before: (c) at PLACE/corrections (no route there,
+    # where STACK had one); now the mark is found 1 in higher both times (LOOK_HIGHER
+    # before PUTDOWN, LOOK_ABOVE in the loop, which sets the cube down again)
+    from planexec.exec import MemorySink
+
+    sink = MemorySink()
+    trial = run_trial("place", family="placement", seed=4, sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
+    assert recovered & {"look_higher", "look_above", "LOOK_HIGHER", "LOOK_ABOVE"}, recovered

@@ -56,9 +56,22 @@ steps:
         then: retry
   - id: corrections                # 5.1.5 b: the hand-mark over the place (rule III)
     skill: FIND_HAND
-  - id: down                       # (b) PUTDOWN on the table
+    on_failure:
+      # as STACK's: a corner lost once (noise) is looked for again
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 1
+      # still not found (a place near the camera: the mark's lower corners among the
+      # held cube's edges, seen steeply): look 1 in higher; PUTDOWN comes down the more
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: look_higher
+        args: {height: "1 in"}
+        then: resume
+  - id: down                       # (b) PUTDOWN on the table (1 in more: see above)
     skill: PUTDOWN
-    args: {onto: table, max_travel: "${clearance + 0.5 * world.objects[cube].size}"}
+    args: {onto: table,
+           max_travel: "${clearance + 0.5 * world.objects[cube].size + 0.0254}"}
     guards: [III, V]
   - id: feedback                   # (c)-(f)
     loop:
@@ -67,6 +80,14 @@ steps:
       steps:
         - id: look                 # (c) the hand-mark: the prediction's image correction
           skill: FIND_HAND
+          on_failure:
+            # not found with the cube set down (seen steeply near the camera): find it
+            # 1 in higher and set the cube down again
+            - match: {failure: perception.not_found}
+              action: recover
+              plan: look_above
+              args: {onto: table}
+              then: resume
         - id: measure              # (d)-(f) the bottom corner on the table plane
           skill: PLACE_ERROR
           args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${aim}"}

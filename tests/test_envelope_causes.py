@@ -30,3 +30,14 @@ def test_a_place_near_the_camera_finds_the_hand_mark_higher_up():
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
     assert recovered & {"look_higher", "look_above", "LOOK_HIGHER", "LOOK_ABOVE"}, recovered
+
+
+def test_a_towers_second_storey_keeps_its_bottom_located_by_its_free_top_edges():
+    # tower family seed 0: in the second STACK (C on A, A standing on B) the feedback
+    # loop re-located A by its bottom corner, which stands on B's top: B's own top
+    # corner was found instead, 0.17-0.22 in off, and C was stacked 0.22 in off A while
+    # every check agreed with that wrong A: (e). Now a bottom cube on a cube keeps the
+    # location its free top edges gave (located before C hid them)
+    trial = run_trial("tower", family="tower", seed=0)
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1

@@ -98,6 +98,11 @@ steps:
         - id: recheck              # 6.4: locate the bottom cube again after placing on it
           skill: LOCATE_CUBE
           args: {object: "${bottom}"}
+          # a bottom cube on another cube (a tower's second storey) is not located by its
+          # bottom corner: that corner stands on the lower cube's top, whose own corner is
+          # found instead (0.17-0.22 in off); its free top edges, located before the top
+          # cube hid them, stand
+          when: "world.objects[bottom].support == 'table'"
         - id: look                 # (e) the hand-mark: the prediction's image correction
           skill: FIND_HAND
         - id: measure              # (e)-(f) the BFTC corner against the required corner

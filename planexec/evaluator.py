@@ -501,6 +501,9 @@ def disturbances(goal: GoalSpec | None, start: TruthSnapshot, end: TruthSnapshot
     moved cube put down (not held) somewhere that is not the goal."""
     moved = {g.object for g in goal.every if g.kind != "unmoved"} if goal is not None \
         else set()
+    missed = moved if goal is None or len(goal.every) == 1 else {
+        g.object for g in goal.every  # several goals: only a cube whose own goal fails
+        if g.kind not in ("unmoved", "calibrated") and not check_goal(g, end, start).holds}
     out: list[str] = []
     for name, c in end.cubes.items():
         if name == end.held:
@@ -515,7 +518,7 @@ def disturbances(goal: GoalSpec | None, start: TruthSnapshot, end: TruthSnapshot
         shift = math.hypot(c.centre[0] - s.centre[0], c.centre[1] - s.centre[1])
         if name not in moved and shift > DISTURBED:
             out.append(f"{name} was moved {shift / INCH:.2f} in")
-        elif (name in moved and check is not None and not check.holds
+        elif (name in missed and check is not None and not check.holds
               and (shift > DISTURBED or c.support != s.support)):
             out.append(f"{name} was put down {shift / INCH:.2f} in from its start, on "
                        f"{c.support}, not at the goal")

@@ -162,3 +162,17 @@ def test_a_place_relative_to_the_start_is_judged_on_the_simulator(tmp_path):
             assert verdict.outcome is Outcome.A and err < 0.01 * INCH
         else:
             assert verdict.outcome is Outcome.E and err == pytest.approx(4 * INCH, abs=0.05 * INCH)
+
+
+def test_with_several_goals_only_the_cube_whose_goal_fails_is_put_down_wrong():
+    from planexec.evaluator import disturbances
+
+    start = world(cube("A", -3 * INCH, 0, S / 2), cube("B", 0, 0, S / 2),
+                  cube("C", 3 * INCH, 0, S / 2))
+    end = world(cube("A", 0, 0, 1.5 * S, support="B"), cube("B", 0, 0, S / 2),
+                cube("C", 0.3 * INCH, 0, 2.5 * S, support="A"))
+    check = check_goals(TOWER, end, start)
+    assert not check.holds
+    said = disturbances(TOWER, start, end, check)
+    assert any(s.startswith("C was put down") for s in said)
+    assert not any(s.startswith("A was put down") for s in said)  # A's own goal holds

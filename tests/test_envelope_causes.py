@@ -6,15 +6,14 @@ from __future__ import annotations
 from planexec.session import run_trial
 
 
-def test_a_place_refused_for_a_cube_seen_behind_it_is_not_a_justified_quit():
-    # default family seed 9: the free place is 3.3 in in front of B (outside rule V's
-    # clearance); CHECK_EMPTY's windows see B's top edges imaged onto the table there and
-    # refuse. B does not lie within the clearance, so the quit is (c), not (b): before
-    # the fix the evaluator took "a cube lies where the eye saw something" as the scene
-    # violating rule V
+def test_a_place_in_front_of_a_cube_outside_its_clearance_is_free():
+    # default family seed 9: the free place is 3.3 in in front of B, outside rule V's
+    # clearance; CHECK_EMPTY's windows saw B's top edges imaged onto the table there and
+    # refused the place. The evaluator called that (b) ("a cube lies where the eye saw
+    # something"); it is now (c) by the evaluator (tests/test_evaluator.py) and, with
+    # CHECK_EMPTY passing over windows that show a known cube outside the clearance, (a)
     trial = run_trial("place", family="default", seed=9)
-    assert trial.data["outcome"] == "c", trial.data.get("outcome_reason")
-    assert "guard at PLACE/check" in trial.data["outcome_reason"]
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
 
 
 def test_a_place_near_the_camera_finds_the_hand_mark_higher_up():

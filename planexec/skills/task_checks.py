@@ -36,7 +36,7 @@ from planexec.skills.base import Skill, SkillArgs, SkillContext
 from planexec.skills.locate import believed_cube
 from planexec.skills.services import services
 from planexec.units import INCH, Length
-from planexec.world import TABLE, GuardSubject
+from planexec.world import TABLE, GuardSubject, ObjectState
 
 log = logging.getLogger(__name__)
 
@@ -171,6 +171,12 @@ class CHECK_EMPTY(Skill[CheckEmptyArgs, Emptiness]):
         if args.ignore is not None:
             moving = believed_cube(world.object(args.ignore))
             windows = [w for w in windows if not sees_cube(view, w, moving)]
+        # rule V is about the place's clearance: a known cube that lies outside it but is
+        # seen in a window (a cube behind the place, its top edges imaged onto the table
+        # in front of it) is what that window shows, not something at the place
+        outside = [believed_cube(o) for o in world.state.objects.values()
+                   if o.name != args.ignore and _outside(o, args.x, args.y, radius)]
+        windows = [w for w in windows if not any(sees_cube(view, w, c) for c in outside)]
         query = FeatureQuery(kind="line", search=-1)
         for w in windows:
             result = find(ctx.camera, w, query)
@@ -217,6 +223,13 @@ def vicinity_windows(view: HeadModel, x: float, y: float, radius: float,
     cy0 = (min(ys) + max(ys)) / 2 - (ny - 1) * WINDOW / 2
     return [window_at(cx0 + i * WINDOW, cy0 + j * WINDOW, frame_shape=frame_shape)
             for j in range(ny) for i in range(nx)]
+
+
+def _outside(obj: ObjectState, x: float, y: float, radius: float) -> bool:
+    """Whether a known cube lies wholly outside the clearance ``radius`` of (x, y)."""
+    pose = obj.best_pose()
+    return pose is not None and math.hypot(pose.x - x, pose.y - y) >= radius + obj.size / \
+        math.sqrt(2)
 
 
 def sees_cube(view: HeadModel, window: Window, cube: CubePlacement,

@@ -1,0 +1,42 @@
+"""Causes found scouting the envelope (docs/envelope.md, "Findings"), each shown on the
+simulator: the drawn scene where it showed, and what the fix changes."""
+
+from __future__ import annotations
+
+from planexec.session import run_trial
+
+
+def test_a_place_in_front_of_a_cube_outside_its_clearance_is_free():
+    # default family seed 9: the free place is 3.3 in in front of B, outside rule V's
+    # clearance; CHECK_EMPTY's windows saw B's top edges imaged onto the table there and
+    # refused the place. The evaluator called that (b) ("a cube lies where the eye saw
+    # something"); it is now (c) by the evaluator (tests/test_evaluator.py) and, with
+    # CHECK_EMPTY passing over windows that show a known cube outside the clearance, (a)
+    trial = run_trial("place", family="default", seed=9)
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+
+
+def test_a_place_near_the_camera_finds_the_hand_mark_higher_up():
+    # placement family seed 4: the place is 24.5 in from the lens, seen steeply; the
+    # hand-mark's lower corners are lost among the held cube's edges over the place and
+    # again with the cube set down. Before: (c) at PLACE/corrections (no route there,
+    # where STACK had one); now the mark is found 1 in higher both times (LOOK_HIGHER
+    # before PUTDOWN, LOOK_ABOVE in the loop, which sets the cube down again)
+    from planexec.exec import MemorySink
+
+    sink = MemorySink()
+    trial = run_trial("place", family="placement", seed=4, sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
+    assert recovered & {"look_higher", "look_above", "LOOK_HIGHER", "LOOK_ABOVE"}, recovered
+
+
+def test_a_towers_second_storey_keeps_its_bottom_located_by_its_free_top_edges():
+    # tower family seed 0: in the second STACK (C on A, A standing on B) the feedback
+    # loop re-located A by its bottom corner, which stands on B's top: B's own top
+    # corner was found instead, 0.17-0.22 in off, and C was stacked 0.22 in off A while
+    # every check agreed with that wrong A: (e). Now a bottom cube on a cube keeps the
+    # location its free top edges gave (located before C hid them)
+    trial = run_trial("tower", family="tower", seed=0)
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1

@@ -37,12 +37,17 @@ class PlanEntry:
     @property
     def goal(self) -> str:
         """The goal as written (``stacked: ${top} on ${bottom}``), or '-'."""
-        g = self.plan.goal
-        if g is None:
+        goals = self.plan.goal
+        if goals is None:
             return "-"
-        parts = [f"{k} {_text(getattr(g, k))}" for k in ("object", "on", "into", "at")
-                 if getattr(g, k) is not None]
-        return f"{g.kind}" + (f" ({', '.join(parts)})" if parts else "")
+        if not isinstance(goals, tuple):
+            goals = (goals,)
+        texts = []
+        for g in goals:  # a plan may state several goals (a tower, unstacking)
+            parts = [f"{k} {_text(getattr(g, k))}" for k in ("object", "on", "into", "at")
+                     if getattr(g, k, None) is not None]
+            texts.append(f"{g.kind}" + (f" ({', '.join(parts)})" if parts else ""))
+        return "; ".join(texts)
 
     def params(self) -> list[str]:
         """Each parameter as ``name: type = default``."""

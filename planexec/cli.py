@@ -41,7 +41,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="folder where plan names are looked up (repeatable)")
     p.add_argument("--skills", action="append", default=[], metavar="MODULE",
                    help="import MODULE to register more skills (repeatable)")
-    p.add_argument("--version", action="version", version=f"planexec {_version()}")
+    p.add_argument("--version", action=_VersionAction, nargs=0,
+                   help="show program's version number and exit")
     p.add_argument("-v", "--verbose", action="count", default=0, help="log more")
     p.add_argument("--debug", action="store_true",
                    help="show tracebacks of internal errors")
@@ -163,6 +164,16 @@ def _complete(parser: argparse.ArgumentParser) -> None:
     except ImportError:  # the extra is not installed: no completion, no error
         return
     argcomplete.autocomplete(parser)
+
+
+class _VersionAction(argparse.Action):
+    """``--version``: the version is looked up only when asked (importlib.metadata costs
+    ~30 ms that every other command would pay at start-up)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:
+        print(f"planexec {_version()}")
+        parser.exit()
 
 
 def _version() -> str:

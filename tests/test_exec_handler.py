@@ -358,3 +358,12 @@ def test_a_bad_policy_is_a_located_error(tmp_path, text, message):
     with pytest.raises(PlanError) as err:
         load_policy(tmp_path / "policy.yaml")
     assert str(err.value).startswith(f"{tmp_path}/{message}"), str(err.value)
+
+
+def test_the_packaged_policys_recovery_plans_resolve_on_first_use():
+    routes = [r for r in load_policy().on_failure if r.action == "recover"]
+    assert routes  # the packaged policy recovers (REOPEN_HAND) ...
+    for route in routes:
+        plan = route.recovery_plan()  # ... with plans that load and link
+        assert plan is not None and plan.name == route.plan.upper()
+        assert route.recovery_plan() is plan  # resolved once

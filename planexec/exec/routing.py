@@ -14,6 +14,7 @@ starts with "/" is anchored at the top plan as well.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from fnmatch import fnmatchcase
 from functools import cache
@@ -153,13 +154,14 @@ def load_policy(path: str | Path | None = None) -> Policy:
 def _default_policy() -> Policy:
     path = Path(__file__).resolve().parent.parent / "data" / DEFAULT_POLICY
     return _load_policy(f"planexec/data/{DEFAULT_POLICY}", path.read_text(encoding="utf-8"),
-                        None)
+                        None, resolve_later=True)
 
 
 def _recovery(route: Route, marks: Marks, at: tuple[str | int, ...],
-              base: Path | None) -> CompiledPlan:
-    """A policy's recovery plan, looked up next to the policy and among the built-in
-    plans (thesis 5.1.6: a missing rule III correction is found, then the step retried)."""
+              base: Path | None) -> Callable[[], CompiledPlan]:
+    """What resolves a policy's recovery plan, looked up next to the policy and among the
+    built-in plans (thesis 5.1.6: a missing rule III correction is found, then the step
+    retried); its arguments are checked now."""
     if route.plan is None:
         raise marks.error(PlanError, "a recover route needs a 'plan'", at)
     for key, value in route.args.items():
@@ -167,10 +169,15 @@ def _recovery(route: Route, marks: Marks, at: tuple[str | int, ...],
             raise marks.error(PlanError, "policy routes take literal recovery arguments "
                               "only (there is no plan scope to evaluate in)",
                               (*at, "args", key))
-    return PlanLibrary().resolve_call(route.plan, base, marks, (*at, "plan"))
+    plan = route.plan
+    return cache(lambda: PlanLibrary().resolve_call(plan, base, marks, (*at, "plan")))
 
 
-def _load_policy(name: str, text: str | None, base: Path | None) -> Policy:
+def _load_policy(name: str, text: str | None, base: Path | None, *,
+                 resolve_later: bool = False) -> Policy:
+    """A policy compiled. A policy file's recovery plans are resolved now (bad input found
+    before anything moves); ``resolve_later`` (the packaged policy, its recovery plans
+    tested) on first use, so a run that never recovers imports none of their skills."""
     data, marks = load_yaml(name, text=text, error_cls=PlanError)
     if not isinstance(data, dict):
         raise marks.error(PlanError, "a policy file is a mapping with 'policy' and 'on_failure'")
@@ -183,7 +190,8 @@ def _load_policy(name: str, text: str | None, base: Path | None) -> Policy:
     for i, route in enumerate(spec.on_failure):
         at = ("on_failure", i)
         pos = marks.find(at) or (None, None)
-        recovery = _recovery(route, marks, at, base) if route.action == "recover" else None
+        resolve = _recovery(route, marks, at, base) if route.action == "recover" else None
+        recovery = resolve() if resolve is not None and not resolve_later else None
         code = route.match.failure
         for j, c in enumerate((code,) if isinstance(code, str) else code or ()):
             if c not in known:
@@ -194,7 +202,8 @@ def _load_policy(name: str, text: str | None, base: Path | None) -> Policy:
             raise marks.error(PlanError, "an empty failure list matches nothing",
                               (*at, "match", "failure"))
         routes.extend(expand_route(route, source=Source(file=name, line=pos[0],
-                                                        column=pos[1]), recovery=recovery))
+                                                        column=pos[1]), recovery=recovery,
+                                   resolve=None if recovery is not None else resolve))
     return Policy(spec, tuple(routes))
 
 

@@ -493,7 +493,7 @@ class Executor(PlanVisitor):
                  route: CompiledRoute, failure: RobotFailure) -> None:
         """Run the recovery plan of ``route`` (its arguments evaluated in the plan that
         wrote the route) as a sub-plan of the failed unit's plan."""
-        target = route.recovery
+        target = route.recovery_plan()
         if target is None:
             raise RuntimeError(f"recover route at {route.where} has no resolved plan")
         values = dict(route.args)

@@ -21,7 +21,7 @@ and the replay page share).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Literal
@@ -68,9 +68,12 @@ class CompiledRoute:
     """``spec.match`` with one code of its ``failure`` list."""
     source: Source | None
     recovery: CompiledPlan | None = None
-    """A ``recover`` route's plan, resolved."""
+    """A ``recover`` route's plan, resolved (see :meth:`recovery_plan`)."""
     expressions: Mapping[str, Expression] = field(default_factory=_empty)
     """Recovery-plan argument name -> compiled expression."""
+    resolve: Callable[[], CompiledPlan] | None = None
+    """Resolves ``recovery`` on first use when it was left unresolved (the packaged
+    policy's recovery plans: a run that never recovers imports none of their skills)."""
     where: str = field(init=False)
     """``file:line:column`` of the route (``<unknown>`` without a source)."""
 
@@ -123,6 +126,12 @@ class CompiledRoute:
     def message(self) -> str | None:
         return self.spec.message
 
+    def recovery_plan(self) -> CompiledPlan | None:
+        """The recovery plan, resolved now if it was left for first use."""
+        if self.recovery is None and self.resolve is not None:
+            object.__setattr__(self, "recovery", self.resolve())
+        return self.recovery
+
     def wait_before(self, retry: int) -> float:
         """Seconds to wait before this route's ``retry``-th retry of a step (1: the
         first): ``backoff`` times ``growth`` to the power ``retry - 1``, at most
@@ -139,15 +148,19 @@ class CompiledRoute:
 
 
 def expand_route(spec: Route, *, source: Source | None, recovery: CompiledPlan | None = None,
-                 expressions: Mapping[str, Expression] = EMPTY) -> tuple[CompiledRoute, ...]:
+                 expressions: Mapping[str, Expression] = EMPTY,
+                 resolve: Callable[[], CompiledPlan] | None = None
+                 ) -> tuple[CompiledRoute, ...]:
     """The compiled routes of one written route: one per code of a ``failure`` list, in
-    its order (each counts its own ``max``), else one."""
+    its order (each counts its own ``max``), else one. ``resolve`` instead of
+    ``recovery``: the recovery plan resolved on first use."""
     codes = spec.match.failure
     if not isinstance(codes, tuple):
         return (CompiledRoute(spec=spec, match=spec.match, source=source, recovery=recovery,
-                              expressions=expressions),)
+                              expressions=expressions, resolve=resolve),)
     return tuple(CompiledRoute(spec=spec, match=spec.match.model_copy(update={"failure": c}),
-                               source=source, recovery=recovery, expressions=expressions)
+                               source=source, recovery=recovery, expressions=expressions,
+                               resolve=resolve)
                  for c in codes)
 
 

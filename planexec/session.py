@@ -137,9 +137,11 @@ def build_rig(scene: SceneRef | None = None, *, faults: str | Path | Mapping[str
     square corrections and h.t.c. of objects still in place, and a calibrated camera
     model saved beside it (planexec.memory); the rig's ``memory`` keeps it.
     """
-    from planexec import memory
+    mem = None
+    if world_state is not None:  # memory (and the camera model's numpy) only when asked
+        from planexec import memory
 
-    mem = memory.load(str(world_state)) if world_state is not None else None
+        mem = memory.load(str(world_state))
     if hardware == "none":
         if faults is not None:
             raise MissingComponentError("--faults needs the simulator (--hardware sim)")

@@ -1,6 +1,7 @@
 """What a run imports: a plan of test skills on ``--hardware none`` starts without the
-simulator, OpenCV, matplotlib or the corner-finder (each is imported where used), and a
-skill is found by importing the one module that defines it."""
+simulator, OpenCV, matplotlib, the corner-finder or numpy (each is imported where used;
+the packaged policy's recovery plans and their skills on first use), and a skill is
+found by importing the one module that defines it."""
 
 from __future__ import annotations
 
@@ -22,14 +23,15 @@ def _modules_after(code: str) -> set[str]:
     return set(json.loads(proc.stdout.splitlines()[-1]))
 
 
-def test_a_run_on_test_doubles_imports_no_simulator_opencv_or_corner_finder():
+def test_a_run_on_test_doubles_imports_no_simulator_opencv_corner_finder_or_numpy():
     mods = _modules_after(
         "import sys\nfrom planexec.cli import main\n"
         f"sys.argv = ['planexec', 'run', '--hardware', 'none', '-q', {str(PLAN)!r}]\n"
         "try:\n    main()\nexcept SystemExit as exc:\n    assert not exc.code, exc.code\n")
     assert "planexec.skills.testing" in mods  # the run did happen
     heavy = {"dartpy", "cv2", "matplotlib", "planexec.hw.sim", "planexec.perception.corner.search",
-             "planexec.skills.locate", "planexec.skills.calibration"}
+             "planexec.skills.locate", "planexec.skills.calibration", "numpy",
+             "planexec.skills.manipulation", "planexec.memory"}
     assert not heavy & mods, sorted(heavy & mods)
 
 

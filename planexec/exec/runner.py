@@ -16,7 +16,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
 from pydantic import BaseModel
 
 from planexec.errors import (
@@ -128,7 +127,7 @@ class Executor(PlanVisitor):
         self.hardware = record_hardware(hw, lambda kind, **data: self._record(kind, **data))
         self.policy = policy or load_policy()
         self.handler = FailureHandler(self.policy, budgets)
-        self.ctx = SkillContext(hardware=self.hardware, rng=np.random.default_rng(seed),
+        self.ctx = SkillContext(hardware=self.hardware, seed=seed,
                                 world=self.world, recorder=self._record, believed=believed,
                                 run=run_state if run_state is not None else RunState())
         self.levels: list[Level] = []

@@ -19,11 +19,12 @@ plain arrays (:data:`Vec3`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NewType
 
 import numpy as np
 import numpy.typing as npt
+
+from planexec.geometry.pose import HandPose as HandPose  # numpy-free: test doubles import it
 
 Vec3 = npt.NDArray[np.float64]
 """A (3,) vector, or (..., 3) of them: array arithmetic in no frame in particular."""
@@ -42,25 +43,6 @@ ImageVector = tuple[float, float]
 """An offset or a unit direction (dx, dy) in image coordinates."""
 Form = tuple[ImageVector, ImageVector]
 """A corner's form: the unit image directions of its two sides from the vertex (DIRC, 3.3)."""
-
-
-@dataclass(frozen=True, slots=True)
-class HandPose:
-    """Pose of the hand's reference point in table coordinates (t.c.s.).
-
-    The reference point is the midpoint between the touch sensors (5.1.5). The
-    hand points down (fingers vertical, 5.1.7: every trajectory starts and ends
-    so); ``yaw`` is the angle from the table x axis to the fingers' closing axis.
-    """
-
-    x: float
-    y: float
-    z: float
-    yaw: float = 0.0
-
-    def moved(self, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0,
-              dyaw: float = 0.0) -> HandPose:
-        return HandPose(self.x + dx, self.y + dy, self.z + dz, self.yaw + dyaw)
 
 
 def hand_to_table(pose: HandPose, points: npt.ArrayLike) -> TablePoint:

@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
-from planexec.geometry.frames import HandPose
+from planexec.geometry.pose import HandPose
 from planexec.hw.window import ImageSource
 
 

@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
-
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from planexec.errors import WindowReadError
+
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
 
 FRAME_WIDTH = 333
 """Samples per line (2.1.2)."""
@@ -28,10 +29,23 @@ FRAME_SHAPE = (FRAME_HEIGHT, FRAME_WIDTH)
 LEVELS = 16
 """4-bit intensities."""
 
-Intensities = npt.NDArray[np.uint8]
-"""A window's 4-bit intensities, shape (height, width), values 0..15."""
-Volts = npt.NDArray[np.floating]
-"""Video volts in [0, 1], shape (lines, samples)."""
+if TYPE_CHECKING:
+    Intensities = npt.NDArray[np.uint8]
+    """A window's 4-bit intensities, shape (height, width), values 0..15."""
+    Volts = npt.NDArray[np.floating]
+    """Video volts in [0, 1], shape (lines, samples)."""
+else:
+    def __getattr__(name: str) -> Any:
+        """``Intensities`` and ``Volts``, numpy's array types made on first use: the
+        hardware protocols (and a run on test doubles) import no numpy."""
+        if name not in ("Intensities", "Volts"):
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+        import numpy as np
+        import numpy.typing as npt
+
+        globals()["Intensities"] = npt.NDArray[np.uint8]
+        globals()["Volts"] = npt.NDArray[np.floating]
+        return globals()[name]
 
 
 def _round_half_up(v: float) -> int:
@@ -130,6 +144,8 @@ def check_window(window: Window, frame_shape: tuple[int, int] = FRAME_SHAPE) -> 
 def digitise(volts: Volts, clips: Clips) -> Intensities:
     """4-bit A/D conversion of video volts within the clips (2.1.2)."""
     lo, hi = clips.low_volts, clips.high_volts
+    import numpy as np  # imported once the simulator reads a window
+
     levels = np.asarray(volts, dtype=np.float64) - lo  # a fresh array: safe to work in place
     levels *= LEVELS / (hi - lo)
     np.floor(levels, out=levels)

@@ -26,13 +26,14 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar, Generic, TypeVar, get_args, get_origin
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from planexec.errors import RobotFailure
 from planexec.skills.run_state import RunState
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from planexec.hw.protocols import Arm, Camera, Clock, Hand
     from planexec.world import GuardSubject, WorldModel
 
@@ -100,7 +101,8 @@ class SkillContext:
     """
 
     hardware: Hardware = field(default_factory=Hardware)
-    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    seed: int = 0
+    """Seeds :attr:`rng`."""
     world: WorldModel | None = None
     """The world model, for reading in ``command`` (updates belong to the phases)."""
     stack: tuple[str, ...] = ()
@@ -112,6 +114,18 @@ class SkillContext:
     run: RunState = field(default_factory=RunState)
     """What the run's skills learned and share (the camera model calibration updating
     left, the height shift, the services): typed fields, traced when they change."""
+
+    _rng: np.random.Generator | None = field(default=None, init=False, repr=False)
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """The run's numpy Generator (seeded by ``seed``), made on first draw: a run whose
+        skills never draw imports no numpy."""
+        if self._rng is None:
+            import numpy as np
+
+            self._rng = np.random.default_rng(self.seed)
+        return self._rng
 
     @property
     def arm(self) -> Arm:

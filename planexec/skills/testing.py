@@ -21,7 +21,7 @@ from planexec.errors import (
     PerceptionFailure,
     RobotFailure,
 )
-from planexec.geometry.frames import HandPose
+from planexec.geometry.pose import HandPose
 from planexec.hw.clock import SimClock
 from planexec.hw.protocols import GripResult, MoveResult, TouchResult
 from planexec.skills.base import Hardware, NoArgs, Skill, SkillContext

@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from types import ModuleType
 
 import numpy as np
 import numpy.typing as npt
 
+from planexec.perception.corner import compiled
 from planexec.perception.corner.cornfit import (
     LINE_THRESHOLD,
     Array,
@@ -159,6 +161,8 @@ SCAN_MIN = 0.3
 """A side is scanned along rows when |dy| is at least this, along columns when |dx| is
 (both for edges within about 17-73 degrees of the axes): flatter scans blur too wide."""
 _PROBES = np.linspace(-1.0, 1.0, 7)[:, None]
+_PROBES.setflags(write=False)
+_PROBE_FRACTIONS = np.ascontiguousarray(_PROBES[:, 0])
 
 SideSpec = tuple[Line, float, tuple[float, float] | None, tuple[float, float] | None]
 """A side to sample: its line, the sign of its normal (-dy, dx) on the traced region's
@@ -215,20 +219,13 @@ def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
                margin: float) -> list[tuple[Line, float, int]]:
     """The TLS line through each side's subpixel edge positions, its summed squared
     normal distances and the number of positions, from masked sums of the sample grid
-    (no per-side arrays are cut out). A side with no positions gets n = 0."""
-    grid = _edge_grid(values, specs, vertex, levels, margin)
-    if grid is None:
+    (no per-side arrays are cut out). A side with no positions gets n = 0. The sums
+    come from the compiled kernel when it runs (:mod:`.compiled`)."""
+    fast = compiled.kernels()
+    per_side = (_edge_grid_sums(values, specs, vertex, levels, margin) if fast is None
+                else _edge_kernel_sums(fast, values, specs, vertex, levels, margin))
+    if per_side is None:
         return [((0.0, 0.0, 1.0, 0.0), 0.0, 0) for _ in specs]
-    xs, ys, ok, counts = grid
-    mom = np.empty((6, len(xs)))
-    wgt, wx, wy = mom[0], mom[1], mom[2]
-    np.copyto(wgt, ok)
-    np.multiply(xs, wgt, out=wx)
-    np.multiply(ys, wgt, out=wy)
-    np.multiply(wx, xs, out=mom[3])
-    np.multiply(wx, ys, out=mom[4])
-    np.multiply(wy, ys, out=mom[5])
-    per_side = (mom @ _side_sums(tuple(counts), len(xs) // sum(counts))).T.tolist()
     out = []
     for n, sx, sy, sxx, sxy, syy in per_side:
         if n < 1:
@@ -238,6 +235,44 @@ def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
                          syy - sy * sy / n)
         out.append((line, sse, int(round(n))))
     return out
+
+
+def _edge_grid_sums(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
+                    vertex: tuple[float, float] | None, levels: tuple[float, float],
+                    margin: float) -> list[list[float]] | None:
+    """Per side: count and sums of x, y, xx, xy, yy of the kept positions (numpy)."""
+    grid = _edge_grid(values, specs, vertex, levels, margin)
+    if grid is None:
+        return None
+    xs, ys, ok, counts = grid
+    mom = np.empty((6, len(xs)))
+    wgt, wx, wy = mom[0], mom[1], mom[2]
+    np.copyto(wgt, ok)
+    np.multiply(xs, wgt, out=wx)
+    np.multiply(ys, wgt, out=wy)
+    np.multiply(wx, xs, out=mom[3])
+    np.multiply(wx, ys, out=mom[4])
+    np.multiply(wy, ys, out=mom[5])
+    sums: list[list[float]] = (mom @ _side_sums(tuple(counts),
+                                                len(xs) // sum(counts))).T.tolist()
+    return sums
+
+
+def _edge_kernel_sums(fast: ModuleType, values: npt.ArrayLike | EdgeImage,
+                      specs: list[SideSpec], vertex: tuple[float, float] | None,
+                      levels: tuple[float, float], margin: float) -> list[list[float]] | None:
+    """:func:`_edge_grid_sums` by the compiled kernel, from the same scan parameters."""
+    img = as_edge_image(values)
+    rows, counts = _scan_rows(img, specs, vertex, levels, margin)
+    if not rows:
+        return None
+    h, w = img.shape
+    side_of = np.repeat(np.arange(len(specs)), counts)
+    vx, vy = vertex if vertex is not None else (0.0, 0.0)
+    sums: list[list[float]] = fast.edge_moments(
+        img.table, np.array(rows), side_of, len(specs), max(h, w), h != w,
+        vertex is not None, vx, vy, _PROBE_FRACTIONS, VERTEX_CLEARANCE ** 2).tolist()
+    return sums
 
 
 @lru_cache(maxsize=64)
@@ -251,25 +286,15 @@ def _side_sums(counts: tuple[int, ...], along: int) -> Array:
     return out
 
 
-def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
-               vertex: tuple[float, float] | None, levels: tuple[float, float],
-               margin: float) -> tuple[Array, Array, npt.NDArray[np.bool_], list[int]] | None:
-    """Subpixel edge positions of each side, all sides and scans in one vectorised pass:
-    flat arrays of positions x, y and whether each is kept, scan after scan (each
-    max(h, w) long), and the number of scans of each side.
-
-    Along each row (steep sides) or column the side crosses, the position is
-    (j0 - 0.5) + the sum of the normalised intensities over a span from j0 covering
-    the edge's blur plus ``margin`` (the line's uncertainty): exact for an
-    area-sampling sensor. The span sums come from the window's running sums. Near a
-    corner's vertex, spans closer than VERTEX_CLEARANCE to the other side, or behind
-    the vertex, are dropped.
-    """
-    img = as_edge_image(values)
+def _scan_rows(img: EdgeImage, specs: list[SideSpec], vertex: tuple[float, float] | None,
+               levels: tuple[float, float], margin: float
+               ) -> tuple[list[tuple[float, ...]], list[int]]:
+    """The parameters of every scan of every side (:func:`_edge_grid`), one tuple per
+    scan, and the number of scans of each side."""
     h, w = img.shape
     lr, lw = levels
     vx, vy = vertex if vertex is not None else (0.0, 0.0)
-    rows = []
+    rows: list[tuple[float, ...]] = []
     counts = [0] * len(specs)
     for k, (line, sign, own, other) in enumerate(specs):
         cx, cy, dx, dy = line
@@ -299,6 +324,27 @@ def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
                          float(steep), (reach + 0.5) * steep, (reach + 0.5) * (not steep),
                          ox, oy, qx, qy,
                          -vy if steep else -vx, -vx if steep else -vy))
+    return rows, counts
+
+
+def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
+               vertex: tuple[float, float] | None, levels: tuple[float, float],
+               margin: float) -> tuple[Array, Array, npt.NDArray[np.bool_], list[int]] | None:
+    """Subpixel edge positions of each side, all sides and scans in one vectorised pass:
+    flat arrays of positions x, y and whether each is kept, scan after scan (each
+    max(h, w) long), and the number of scans of each side.
+
+    Along each row (steep sides) or column the side crosses, the position is
+    (j0 - 0.5) + the sum of the normalised intensities over a span from j0 covering
+    the edge's blur plus ``margin`` (the line's uncertainty): exact for an
+    area-sampling sensor. The span sums come from the window's running sums. Near a
+    corner's vertex, spans closer than VERTEX_CLEARANCE to the other side, or behind
+    the vertex, are dropped.
+    """
+    img = as_edge_image(values)
+    h, w = img.shape
+    vx, vy = vertex if vertex is not None else (0.0, 0.0)
+    rows, counts = _scan_rows(img, specs, vertex, levels, margin)
     if not rows:
         return None
     # Every scan's parameters repeated along it: flat arrays of one shape, which numpy

@@ -18,6 +18,8 @@ from functools import lru_cache
 import numpy as np
 import numpy.typing as npt
 
+from planexec.perception.corner import compiled
+
 Array = npt.NDArray[np.float64]
 Line = tuple[float, float, float, float]
 """A line as (x, y) of a point on it and its unit direction (dx, dy)."""
@@ -167,9 +169,10 @@ def line_fit(xs: Array, ys: Array, line: tuple[float, float, float, float],
     """The points as a line feature: walked from the first point to the last, its
     vertex the middle of their span along ``line``."""
     cx, cy, dx, dy = line
-    t = (xs - cx) * dx + (ys - cy) * dy
-    mid = 0.5 * (float(t[0]) + float(t[-1]))
-    d = (dx, dy) if t[-1] >= t[0] else (-dx, -dy)
+    t0 = (float(xs[0]) - cx) * dx + (float(ys[0]) - cy) * dy
+    t1 = (float(xs[-1]) - cx) * dx + (float(ys[-1]) - cy) * dy
+    mid = 0.5 * (t0 + t1)
+    d = (dx, dy) if t1 >= t0 else (-dx, -dy)
     v = (cx + mid * dx, cy + mid * dy)
     return Fit(True, v, d, (-d[0], -d[1]), residual, (cx, cy), (cx, cy), len(xs), refined)
 
@@ -179,11 +182,33 @@ def inside_window(v: tuple[float, float], width: int, height: int) -> bool:
     return -0.5 <= v[0] <= width - 0.5 and -0.5 <= v[1] <= height - 0.5
 
 
+def fit_boundary(xs: Array, ys: Array, width: int, height: int
+                 ) -> tuple[Line, float, Fit | FitRejection]:
+    """The TLS line through all the boundary points, their mean distance from it, and
+    CORNFIT's answer (:func:`cornfit`), by the compiled kernel when it runs."""
+    fast = compiled.kernels()
+    if fast is None:
+        cum = running_sums(xs, ys)
+        line = tls_from_sums(len(xs), *cum[:, -1].tolist())
+        err = mean_distance(xs, ys, line)
+        return line, err, cornfit(xs, ys, width, height, line, cum, err)
+    f = fast.line_and_break(xs, ys, BREAK_MARGIN).tolist()
+    line, err = (f[0], f[1], f[2], f[3]), f[4]
+    if err <= LINE_THRESHOLD:
+        return line, err, line_fit(xs, ys, line, err)
+    if f[5] == 0:  # fewer than 2 * BREAK_MARGIN points
+        return line, err, FitRejection.FIT
+    return line, err, _corner(int(f[5]), (f[6], f[7], f[8], f[9]), (f[10], f[11], f[12], f[13]),
+                              f[14], width, height)
+
+
 def cornfit(xs: Array, ys: Array, width: int, height: int, line: Line | None = None,
             cum: Array | None = None, err: float | None = None) -> Fit | FitRejection:
     """CORNFIT on integer boundary points, as the thesis does (3.2.2, fig. 19).
     ``line``, ``cum`` and ``err`` are the TLS line through all the points, their
-    running sums and mean distance, when the caller has them."""
+    running sums and mean distance, when the caller has them (numpy path)."""
+    if line is None and cum is None and err is None and compiled.kernels() is not None:
+        return fit_boundary(xs, ys, width, height)[2]
     if cum is None:
         cum = running_sums(xs, ys)
     line = line or tls_from_sums(len(xs), *cum[:, -1].tolist())
@@ -194,7 +219,12 @@ def cornfit(xs: Array, ys: Array, width: int, height: int, line: Line | None = N
     if len(xs) < 2 * BREAK_MARGIN:
         return FitRejection.FIT
     k, la, lb = best_break(xs, ys, cum)
-    err = _two_line_distance(xs, ys, k, la, lb)
+    return _corner(k, la, lb, _two_line_distance(xs, ys, k, la, lb), width, height)
+
+
+def _corner(k: int, la: Line, lb: Line, err: float, width: int,
+            height: int) -> Fit | FitRejection:
+    """The corner of the best break's two lines, unless CORNFIT rejects it."""
     if err > CORNER_THRESHOLD:
         return FitRejection.FIT
     v = intersect(la, lb)

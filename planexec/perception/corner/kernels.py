@@ -17,60 +17,86 @@ import numpy as np
 _jit = numba.njit(cache=True, nogil=True)
 
 @_jit
-def edge_moments(table: np.ndarray, rows: np.ndarray, side_of: np.ndarray, n_sides: int,
-                 n_at: int, check_along: bool, has_vertex: bool, vx: float, vy: float,
-                 probes: np.ndarray, clearance_sq: float) -> np.ndarray:
+def edge_moments(table: np.ndarray, h: int, w: int, col_base: int, specs: np.ndarray,
+                 lr: float, lw: float, margin: float, scan_min: float, has_vertex: bool,
+                 vx: float, vy: float, probes: np.ndarray, clearance_sq: float) -> np.ndarray:
     """Per side: count, sum x, sum y, sum xx, sum xy, sum yy of the subpixel edge
-    positions kept (subpixel._edge_grid's scans; ``rows`` holds each scan's
-    parameters as that function lays them out; ``probes`` the points across a span
-    tested against the other side's ray, as fractions of its half-length)."""
-    out = np.zeros((n_sides, 6))
-    for s in range(rows.shape[0]):
-        (c0, slope, mid, half, n_along, base, stride, length, shift, inv, steep,
-         probe_x, probe_y, own_x, own_y, oth_x, oth_y, ra, rb) = (
-            rows[s, 0], rows[s, 1], rows[s, 2], rows[s, 3], rows[s, 4], rows[s, 5],
-            rows[s, 6], rows[s, 7], rows[s, 8], rows[s, 9], rows[s, 10], rows[s, 11],
-            rows[s, 12], rows[s, 13], rows[s, 14], rows[s, 15], rows[s, 16], rows[s, 17],
-            rows[s, 18])
-        k = side_of[s]
-        span_len = int(length)
-        for a in range(n_at):
-            along = float(a)
-            if check_along and along >= n_along:
-                continue
-            j0 = math.ceil(c0 + along * slope)
-            if abs(j0 - mid) > half:
-                continue
-            idx = int(along * stride + base + j0)
-            span = table[idx + span_len] - table[idx]
-            pos = (span - shift) * inv + j0
-            if has_vertex:
-                ra0 = along + ra
-                rb0 = pos + rb
-                rx0 = ra0 + steep * (rb0 - ra0)
-                ry0 = rb0 + ra0 - rx0
-                if not rx0 * own_x + ry0 * own_y > 0.5:
-                    continue
-                nearest = math.inf
-                for f in probes:
-                    rx = rx0 + f * probe_x
-                    ry = ry0 + f * probe_y
-                    t = max(rx * oth_x + ry * oth_y, 0.0)
-                    d = rx * rx + ry * ry - t * t
-                    if d < nearest:
-                        nearest = d
-                if not nearest > clearance_sq:
-                    continue
-                x, y = rx0 + vx, ry0 + vy
+    positions kept, and in a last row the number of scans (subpixel._scan_rows and
+    subpixel._edge_grid in one loop). ``specs`` holds per side its line (cx, cy, dx,
+    dy), sign, own direction and the other side's; ``probes`` the points across a
+    span tested against the other side's ray, as fractions of its half-length."""
+    n_sides = specs.shape[0]
+    out = np.zeros((n_sides + 1, 6))
+    n_at = max(h, w)
+    for k in range(n_sides):
+        cx, cy, dx, dy, sign, own_x, own_y, oth_x, oth_y = (
+            specs[k, 0], specs[k, 1], specs[k, 2], specs[k, 3], specs[k, 4], specs[k, 5],
+            specs[k, 6], specs[k, 7], specs[k, 8])
+        for steep in (True, False):
+            if steep:
+                da, a_c, b_c, db, n_along, n_across, sgn, base, stride = (
+                    dy, cy, cx, dx, h, w, sign, 0, w)
+                ra, rb = -vy, -vx
             else:
-                x = along + steep * (pos - along)
-                y = pos + along - x
-            out[k, 0] += 1.0
-            out[k, 1] += x
-            out[k, 2] += y
-            out[k, 3] += x * x
-            out[k, 4] += x * y
-            out[k, 5] += y * y
+                da, a_c, b_c, db, n_along, n_across, sgn, base, stride = (
+                    dx, cx, cy, dy, w, h, -sign, col_base, h)
+                ra, rb = -vx, -vy
+            if abs(da) < scan_min:
+                continue
+            out[n_sides, 0] += 1.0
+            slope = db / da
+            reach = 0.5 + 0.5 * abs(slope) + margin
+            span_len = math.floor(2 * reach) + 2
+            if (sgn > 0) == (da > 0):
+                lo, hi = lr, lw
+            else:
+                lo, hi = lw, lr
+            inv = 1.0 / (lo - hi)
+            last = n_across - span_len
+            c0 = b_c - reach - a_c * slope
+            mid = 0.5 * last
+            half = 0.5 * last + 1e-9
+            shift = hi * span_len + 0.5 / inv
+            fsteep = 1.0 if steep else 0.0
+            probe_x = (reach + 0.5) * fsteep
+            probe_y = (reach + 0.5) * (1.0 - fsteep)
+            for a in range(n_at):
+                along = float(a)
+                if along >= n_along:
+                    continue
+                j0 = math.ceil(c0 + along * slope)
+                if abs(j0 - mid) > half:
+                    continue
+                idx = int(along * stride + base + j0)
+                span = table[idx + span_len] - table[idx]
+                pos = (span - shift) * inv + j0
+                if has_vertex:
+                    ra0 = along + ra
+                    rb0 = pos + rb
+                    rx0 = ra0 + fsteep * (rb0 - ra0)
+                    ry0 = rb0 + ra0 - rx0
+                    if not rx0 * own_x + ry0 * own_y > 0.5:
+                        continue
+                    nearest = math.inf
+                    for f in probes:
+                        rx = rx0 + f * probe_x
+                        ry = ry0 + f * probe_y
+                        t = max(rx * oth_x + ry * oth_y, 0.0)
+                        d = rx * rx + ry * ry - t * t
+                        if d < nearest:
+                            nearest = d
+                    if not nearest > clearance_sq:
+                        continue
+                    x, y = rx0 + vx, ry0 + vy
+                else:
+                    x = along + fsteep * (pos - along)
+                    y = pos + along - x
+                out[k, 0] += 1.0
+                out[k, 1] += x
+                out[k, 2] += y
+                out[k, 3] += x * x
+                out[k, 4] += x * y
+                out[k, 5] += y * y
     return out
 
 

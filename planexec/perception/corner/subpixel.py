@@ -27,13 +27,10 @@ from planexec.perception.corner.cornfit import (
     Fit,
     FitRejection,
     Line,
-    cornfit,
+    fit_boundary,
     inside_window,
     intersect,
     line_fit,
-    mean_distance,
-    running_sums,
-    tls_from_sums,
     tls_line,
 )
 
@@ -75,16 +72,13 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
     noisy line was split into two nearly parallel sides meeting outside the window
     (fig. 19) or into a flat corner. Other corners are refined (:func:`refine`)."""
     values = as_edge_image(values)
-    cum = running_sums(xs, ys)
-    line = tls_from_sums(len(xs), *cum[:, -1].tolist())
-    err = mean_distance(xs, ys, line)
-    if err <= LINE_THRESHOLD:
-        fit = line_fit(xs, ys, line, err)
+    line, err, fitted = fit_boundary(xs, ys, width, height)
+    if err <= LINE_THRESHOLD and isinstance(fitted, Fit):  # a line: always a Fit
+        fit = fitted
         refined = refine(fit, values, levels)
         # Subpixel positions far off a line the integer points lie on: the levels are
         # not the edge's; the integer line is the better answer.
         return fit if refined.residual > REFINED_LINE_LIMIT else refined
-    fitted = cornfit(xs, ys, width, height, line, cum, err)
     corner = fitted if isinstance(fitted, FitRejection) else refine(fitted, values, levels)
     if err > SUBPIXEL_LINE_TEST:
         return corner
@@ -261,18 +255,19 @@ def _edge_grid_sums(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
 def _edge_kernel_sums(fast: ModuleType, values: npt.ArrayLike | EdgeImage,
                       specs: list[SideSpec], vertex: tuple[float, float] | None,
                       levels: tuple[float, float], margin: float) -> list[list[float]] | None:
-    """:func:`_edge_grid_sums` by the compiled kernel, from the same scan parameters."""
+    """:func:`_edge_grid_sums` by the compiled kernel (scans laid out as
+    :func:`_scan_rows` does)."""
     img = as_edge_image(values)
-    rows, counts = _scan_rows(img, specs, vertex, levels, margin)
-    if not rows:
-        return None
     h, w = img.shape
-    side_of = np.repeat(np.arange(len(specs)), counts)
+    spec = np.array([(*line, sign, *(own or (0.0, 0.0)), *(other or (0.0, 0.0)))
+                     for line, sign, own, other in specs], dtype=np.float64)
     vx, vy = vertex if vertex is not None else (0.0, 0.0)
     sums: list[list[float]] = fast.edge_moments(
-        img.table, np.array(rows), side_of, len(specs), max(h, w), h != w,
-        vertex is not None, vx, vy, _PROBE_FRACTIONS, VERTEX_CLEARANCE ** 2).tolist()
-    return sums
+        img.table, h, w, img.col_base, spec, float(levels[0]), float(levels[1]),
+        float(margin), SCAN_MIN, vertex is not None, float(vx), float(vy),
+        _PROBE_FRACTIONS, VERTEX_CLEARANCE ** 2).tolist()
+    scans = sums.pop()[0]
+    return sums if scans else None
 
 
 @lru_cache(maxsize=64)

@@ -15,7 +15,11 @@ for the methods that can match a form, the share of wrong corners accepted when 
 query's form differs from the window's by 15-45 degrees on a side (TOLER = 1 - cos 6
 deg). ``time_ratio_to_opencv`` (per contrast, and the larger of the two) is the improved
 finder's time per window over goodFeaturesToTrack + cornerSubPix's on the same windows
-in the same run (target below 3). OpenCV's line segment detector runs at scale 1, on
+in the same run (target below 3). ``kernels`` says which path the finder's per-window
+kernels took (numba, the ``fast`` extra, when installed; else numpy); with numba each
+window is also timed on the numpy reference path, interleaved, and
+``time_ratio_to_opencv_by_kernels`` gives the ratio of both (PLANEXEC_KERNELS=numpy
+times the numpy path alone). OpenCV's line segment detector runs at scale 1, on
 the window as read (its default 0.8 would first shrink the 18 x 18 window). Prints one
 JSON object on its last line.
 
@@ -36,12 +40,20 @@ import cv2
 import numpy as np
 
 from planexec.perception import ArrayImage, FeatureQuery, Window, find_feature
+from planexec.perception.corner import compiled
 from planexec.perception.corner.histogram import histo, openclip, setclip
 from planexec.perception.synthetic import CornerCase, random_corner, unit
 
 NOISE = 1.0 / 60.0
 TOLER = 1.0 - math.cos(math.radians(6.0))
 Answer = tuple[float, float] | None
+
+
+def kernel_paths() -> tuple[str, ...]:
+    """The corner-finder's kernel paths to time: the one planexec picks first (numba
+    when installed), then the numpy reference when it differs."""
+    first = compiled.path()
+    return (first,) if first == "numpy" else (first, "numpy")
 
 
 def setclip_read(case: CornerCase, seed: int) -> tuple[np.ndarray, Window]:
@@ -132,19 +144,39 @@ def run_contrast(contrast: float, n: int, seed: int, lsd) -> dict:
     rng = np.random.default_rng(seed)
     cases = [random_corner(rng, contrast) for _ in range(n)]
     out: dict[str, dict] = {}
+    paths = kernel_paths()
+    for path in paths:  # numba's import and compiled-code load, outside the timing
+        compiled.use(path)
+        for method in ("faithful", "improved"):
+            find_feature(ArrayImage(cases[0].volts, NOISE, 0), Window(*cases[0].window_centre),
+                         FeatureQuery(method=method))
     for method in ("faithful", "improved"):
-        errs, answered, t = [], 0, 0.0
+        errs, answered = [], 0
+        t = dict.fromkeys(paths, 0.0)
+        apart = 0.0
         q = FeatureQuery(method=method)
         for k, c in enumerate(cases):
-            img = ArrayImage(c.volts, NOISE, seed * 100003 + k)
-            t0 = time.process_time()
-            got = find_feature(img, Window(*c.window_centre), q)
-            t += time.process_time() - t0
-            f = got.feature
+            # Each window on every kernel path in turn (the first path's answer counts).
+            got = {}
+            for path in paths:
+                compiled.use(path)
+                img = ArrayImage(c.volts, NOISE, seed * 100003 + k)
+                t0 = time.process_time()
+                got[path] = find_feature(img, Window(*c.window_centre), q).feature
+                t[path] += time.process_time() - t0
+            f = got[paths[0]]
             if f is not None and not f.is_line:
                 answered += 1
                 errs.append(math.dist(f.vertex, c.vertex))
-        out[f"planexec_{method}"] = summary(errs, answered, n, t / n * 1e6)
+            others = [g for g in got.values() if g is not None and f is not None]
+            apart = max([apart, *(math.dist(g.vertex, f.vertex) for g in others)])
+        compiled.use(paths[0])
+        out[f"planexec_{method}"] = summary(errs, answered, n, t[paths[0]] / n * 1e6)
+        out[f"planexec_{method}"]["kernels"] = paths[0]
+        if len(paths) > 1:
+            out[f"planexec_{method}"]["us_per_window_by_kernels"] = {
+                path: round(t[path] / n * 1e6, 1) for path in paths}
+            out[f"planexec_{method}"]["kernels_max_vertex_apart_px"] = round(apart, 6)
         # Form match: the right form must be found, a wrong one rejected.
         right = wrong = 0
         frng = np.random.default_rng(seed + 1)
@@ -211,6 +243,17 @@ def main(argv: list[str] | None = None) -> int:
               for c, m in imp.items()}
     result["time_ratio_to_opencv"] = max(ratios.values())
     result["time_ratio_to_opencv_by_contrast"] = ratios
+    result["kernels"] = compiled.path()
+    by_path: dict[str, float] = {}
+    for m in imp.values():
+        for path, us in m["planexec_improved"].get(
+                "us_per_window_by_kernels", {compiled.path(): m["planexec_improved"][
+                    "us_per_window"]}).items():
+            r = round(us / m["opencv_gftt_cornersubpix"]["us_per_window"], 2)
+            by_path[path] = max(by_path.get(path, 0.0), r)
+    result["time_ratio_to_opencv_by_kernels"] = by_path
+    if compiled.path() == "numpy" and not compiled.numba_available():
+        result["kernels_note"] = compiled.MISSING
     result["targets"] = {
         "c0.5_median_le_0.08": imp["0.5"]["planexec_improved"]["median_px"] <= 0.08,
         "c0.5_p95_le_0.2": imp["0.5"]["planexec_improved"]["p95_px"] <= 0.2,

@@ -31,12 +31,13 @@ def features(cases, path, method="improved"):
     return out
 
 
-@pytest.mark.parametrize("contrast", [0.5, 0.2])
-def test_compiled_and_numpy_paths_find_the_same_features(contrast, restore_path):
+@pytest.mark.parametrize(("contrast", "method"),
+                         [(0.5, "improved"), (0.2, "improved"), (0.5, "faithful")])
+def test_compiled_and_numpy_paths_find_the_same_features(contrast, method, restore_path):
     pytest.importorskip("numba")
     rng = np.random.default_rng(17)
     cases = [random_corner(rng, contrast) for _ in range(150)]
-    ref, fast = features(cases, "numpy"), features(cases, "numba")
+    ref, fast = features(cases, "numpy", method), features(cases, "numba", method)
     found = 0
     for a, b in zip(ref, fast, strict=True):
         assert (a is None) == (b is None)

@@ -12,10 +12,12 @@ from collections.abc import Hashable, Iterator
 from dataclasses import dataclass
 from enum import Enum
 from functools import lru_cache
+from types import ModuleType
 from typing import TypeVar
 
 import numpy as np
 
+from planexec.perception.corner import compiled
 from planexec.perception.corner.histogram import Labels
 
 DX = (1, 1, 0, -1, -1, -1, 0, 1)
@@ -133,10 +135,15 @@ def _perimeter_index(width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
 def padded(labels: Labels) -> list[int]:
     """The labels as a flat list with a border of -1, so that the outside of the window
     is always wall to FOLLOW."""
+    return _padded_array(labels).tolist()
+
+
+def _padded_array(labels: Labels) -> np.ndarray:
+    """:func:`padded` as a flat array."""
     h, w = labels.shape
     pad = _wall(w, h).copy()
     pad[1:-1, 1:-1] = labels
-    return pad.ravel().tolist()
+    return pad.ravel()
 
 
 @lru_cache(maxsize=64)
@@ -264,15 +271,42 @@ def boundaries(labels: Labels, start_corner: int, trace_lower: bool
     h, w = labels.shape
     per = Perimeter.of(w, h)
     need = min_boundary_points(w, h)
-    flat = padded(labels)
+    fast = compiled.kernels()
+    pad = _padded_array(labels)
+    flat: list[int] = pad.tolist()
     wp = w + 2
     col_of, row_of = _padded_coordinates(w, h)
     for x, y, step in perimeter(labels, per, start_corner, trace_lower):
-        got = _follow_flat(labels, x, y, step, need, flat)
+        got = (_follow_flat(labels, x, y, step, need, flat) if fast is None
+               else _follow_compiled(fast, labels, x, y, step, need, pad))
         if isinstance(got, Rejection):
             yield got
             continue
         idx = np.array(got)
         nx, ny = x + DX[step], y + DY[step]
-        yield Boundary(col_of[idx], row_of[idx], flat[(y + 1) * wp + x + 1],
-                       flat[(ny + 1) * wp + nx + 1])
+        yield Boundary(col_of[idx], row_of[idx], int(flat[(y + 1) * wp + x + 1]),
+                       int(flat[(ny + 1) * wp + nx + 1]))
+
+
+def _follow_compiled(fast: ModuleType, labels: Labels, x0: int, y0: int, first_dir: int,
+                     min_points: int, pad: np.ndarray) -> list[int] | Rejection:
+    """:func:`_follow_flat` with the walk in the compiled kernel (:mod:`.compiled`)."""
+    h, w = labels.shape
+    offs, edge = _walk_arrays(w, h)
+    outcome, walked, lead = fast.follow_walk(pad, offs, edge, (y0 + 1) * (w + 2) + x0 + 1,
+                                             first_dir, 4 * w * h)
+    if outcome == fast.SINGULAR:
+        return Rejection.SINGULAR
+    if outcome == fast.LOOPED:
+        return Rejection.LOOP
+    pts = prune(walked[lead - 1:].tolist())
+    if len(pts) < min_points:
+        return Rejection.SHORT
+    return pts
+
+
+@lru_cache(maxsize=64)
+def _walk_arrays(width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_walk_tables` as arrays, for the compiled walk."""
+    offs, edge = _walk_tables(width, height)
+    return np.array(offs, dtype=np.int64), np.array(edge, dtype=np.bool_)

@@ -177,3 +177,42 @@ def line_and_break(xs: np.ndarray, ys: np.ndarray,
         err += abs(xs[i] * ldy - ys[i] * ldx - (lx * ldy - ly * ldx))
     out[14] = err / n
     return out
+
+
+WALKED, SINGULAR, LOOPED = 0, 1, 2
+"""follow_walk's outcomes: FOLLOW met the perimeter, found no next point, or looped."""
+
+
+@_jit
+def follow_walk(flat: np.ndarray, offs: np.ndarray, edge: np.ndarray, start: int,
+                first_dir: int, max_steps: int) -> tuple[int, np.ndarray, int]:
+    """FOLLOW's walk on the padded flat labels (boundary._follow_flat's loop): the
+    outcome, the flat indices walked and how many lead points lie on the perimeter."""
+    region = flat[start]
+    pts = np.empty(max_steps + 1, dtype=np.int64)
+    pts[0] = start
+    n, lead, cur, d0 = 1, 1, start, first_dir
+    for _ in range(max_steps):
+        found = False
+        d = 0
+        nxt = cur
+        for k in range(8):
+            d = (d0 + k) & 7
+            nxt = cur + offs[d]
+            if flat[nxt] == region:
+                found = True
+                break
+        if not found:
+            return SINGULAR, pts[:n], lead
+        if nxt == start:
+            return LOOPED, pts[:n], lead
+        cur = nxt
+        on_edge = edge[cur]
+        if on_edge and lead == n:
+            lead += 1
+        pts[n] = cur
+        n += 1
+        if on_edge and lead < n:
+            return WALKED, pts[:n], lead
+        d0 = (d - 1) & 7 if d % 2 == 0 else (d - 2) & 7
+    return LOOPED, pts[:n], lead

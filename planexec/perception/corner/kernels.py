@@ -216,3 +216,23 @@ def follow_walk(flat: np.ndarray, offs: np.ndarray, edge: np.ndarray, start: int
             return WALKED, pts[:n], lead
         d0 = (d - 1) & 7 if d % 2 == 0 else (d - 2) & 7
     return LOOPED, pts[:n], lead
+
+
+@_jit
+def running_table(values: np.ndarray, size: int) -> np.ndarray:
+    """subpixel.EdgeImage's table: 0, the running sum of the samples in row order,
+    0, the same in column order, then zeros up to ``size``."""
+    h, w = values.shape
+    n = h * w
+    out = np.zeros(size)
+    acc = 0.0
+    for i in range(h):
+        for j in range(w):
+            acc += values[i, j]
+            out[1 + i * w + j] = acc
+    acc = 0.0
+    for j in range(w):
+        for i in range(h):
+            acc += values[i, j]
+            out[n + 2 + j * h + i] = acc
+    return out

@@ -180,7 +180,12 @@ class EdgeImage:
         h, w = self.shape = v.shape
         n = h * w
         self.col_base = n + 1
-        self.table = np.zeros(2 * n + 2 + 8 * (h + w) + 64)
+        size = 2 * n + 2 + 8 * (h + w) + 64
+        fast = compiled.kernels()
+        if fast is not None and v.ndim == 2:
+            self.table = fast.running_table(np.ascontiguousarray(v), size)
+            return
+        self.table = np.zeros(size)
         v.ravel().cumsum(out=self.table[1:n + 1])
         v.T.ravel().cumsum(out=self.table[n + 2:2 * n + 2])
 

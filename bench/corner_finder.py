@@ -16,8 +16,8 @@ query's form differs from the window's by 15-45 degrees on a side (TOLER = 1 - c
 deg). ``time_ratio_to_opencv`` (per contrast, and the larger of the two) is the improved
 finder's time per window over goodFeaturesToTrack + cornerSubPix's on the same windows
 in the same run (target below 3). ``kernels`` says which path the finder's per-window
-kernels took (numba, the ``fast`` extra, when installed; else numpy); with numba each
-window is also timed on the numpy reference path, interleaved, and
+kernels took for the figures: numba (the ``fast`` extra) when installed, else numpy;
+with numba each window is also timed on the numpy reference path, interleaved, and
 ``time_ratio_to_opencv_by_kernels`` gives the ratio of both (PLANEXEC_KERNELS=numpy
 times the numpy path alone). OpenCV's line segment detector runs at scale 1, on
 the window as read (its default 0.8 would first shrink the 18 x 18 window). Prints one
@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from collections.abc import Callable
@@ -50,10 +51,12 @@ Answer = tuple[float, float] | None
 
 
 def kernel_paths() -> tuple[str, ...]:
-    """The corner-finder's kernel paths to time: the one planexec picks first (numba
-    when installed), then the numpy reference when it differs."""
-    first = compiled.path()
-    return (first,) if first == "numpy" else (first, "numpy")
+    """The corner-finder's kernel paths to time: numba first when installed (unless
+    PLANEXEC_KERNELS=numpy), then the numpy reference."""
+    if os.environ.get(compiled.ENV, "").strip().lower() == "numpy" or not (
+            compiled.numba_available()):
+        return ("numpy",)
+    return ("numba", "numpy")
 
 
 def setclip_read(case: CornerCase, seed: int) -> tuple[np.ndarray, Window]:
@@ -243,16 +246,16 @@ def main(argv: list[str] | None = None) -> int:
               for c, m in imp.items()}
     result["time_ratio_to_opencv"] = max(ratios.values())
     result["time_ratio_to_opencv_by_contrast"] = ratios
-    result["kernels"] = compiled.path()
+    result["kernels"] = kernel_paths()[0]
     by_path: dict[str, float] = {}
     for m in imp.values():
         for path, us in m["planexec_improved"].get(
-                "us_per_window_by_kernels", {compiled.path(): m["planexec_improved"][
+                "us_per_window_by_kernels", {result["kernels"]: m["planexec_improved"][
                     "us_per_window"]}).items():
             r = round(us / m["opencv_gftt_cornersubpix"]["us_per_window"], 2)
             by_path[path] = max(by_path.get(path, 0.0), r)
     result["time_ratio_to_opencv_by_kernels"] = by_path
-    if compiled.path() == "numpy" and not compiled.numba_available():
+    if not compiled.numba_available():
         result["kernels_note"] = compiled.MISSING
     result["targets"] = {
         "c0.5_median_le_0.08": imp["0.5"]["planexec_improved"]["median_px"] <= 0.08,

@@ -62,9 +62,13 @@ def test_asking_for_numba_when_it_is_missing_says_so(monkeypatch, caplog, restor
     assert len(caplog.records) == 1 and "planexec[fast]" in caplog.records[0].getMessage()
 
 
-def test_numpy_path_can_be_forced(monkeypatch, restore_path):
-    monkeypatch.setenv(compiled.ENV, "numpy")
+def test_numpy_path_is_the_default_and_numba_runs_when_asked(monkeypatch, restore_path):
+    monkeypatch.delenv(compiled.ENV, raising=False)
     compiled.reset()
-    assert compiled.path() == "numpy"
+    assert compiled.path() == "numpy"  # numba's ~1 s load is paid only when asked for
     with pytest.raises(InputError, match="not one of"):
         compiled.use("cuda")
+    if compiled.numba_available():
+        monkeypatch.setenv(compiled.ENV, "numba")
+        compiled.reset()
+        assert compiled.path() == "numba"

@@ -1,10 +1,12 @@
 """Which path the corner-finder's per-window kernels take: numba-compiled
 (:mod:`.kernels`, ``pip install 'planexec[fast]'``) or numpy, the reference.
 
-By default the compiled path runs when numba is installed. ``PLANEXEC_KERNELS=numpy``
-forces the reference; ``PLANEXEC_KERNELS=numba`` asks for the compiled one and says in
-one line when numba is missing. :func:`use` switches in process (tests, benchmarks).
-numba is imported on the first window analysed, not at planexec's import.
+The numpy path is the default: numba's import and the load of the compiled kernels
+cost about 1 s of a fresh process (measured), more than a plan run's few dozen windows
+save (~0.2 ms each). ``PLANEXEC_KERNELS=numba`` asks for the compiled path (worth it
+for thousands of windows in one process: campaigns' workers, benchmarks) and says in
+one line when numba is missing; :func:`use` switches in process (tests, benchmarks).
+numba is imported on the first window analysed then, never at planexec's import.
 """
 
 from __future__ import annotations
@@ -47,14 +49,14 @@ def kernels() -> ModuleType | None:
     except KeyError:
         pass
     asked = os.environ.get(ENV, "").strip().lower()
-    if asked == "numpy":
-        mod = None
-    elif numba_available():
-        mod = _load()
-    else:
-        if asked == "numba":
+    mod = None
+    if asked == "numba":
+        if numba_available():
+            mod = _load()
+        else:
             log.warning("%s=numba but %s", ENV, MISSING)
-        mod = None
+    elif asked not in ("", "numpy"):
+        log.warning("%s=%s is not one of %s: the numpy path runs", ENV, asked, PATHS)
     _chosen["kernels"] = mod
     return mod
 

@@ -15,23 +15,22 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from types import ModuleType
 
 import numpy as np
 import numpy.typing as npt
 
+from planexec.perception.corner import compiled
 from planexec.perception.corner.cornfit import (
     LINE_THRESHOLD,
     Array,
     Fit,
     FitRejection,
     Line,
-    cornfit,
+    fit_boundary,
     inside_window,
     intersect,
     line_fit,
-    mean_distance,
-    running_sums,
-    tls_from_sums,
     tls_line,
 )
 
@@ -73,16 +72,13 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
     noisy line was split into two nearly parallel sides meeting outside the window
     (fig. 19) or into a flat corner. Other corners are refined (:func:`refine`)."""
     values = as_edge_image(values)
-    cum = running_sums(xs, ys)
-    line = tls_from_sums(len(xs), *cum[:, -1].tolist())
-    err = mean_distance(xs, ys, line)
-    if err <= LINE_THRESHOLD:
-        fit = line_fit(xs, ys, line, err)
+    line, err, fitted = fit_boundary(xs, ys, width, height)
+    if err <= LINE_THRESHOLD and isinstance(fitted, Fit):  # a line: always a Fit
+        fit = fitted
         refined = refine(fit, values, levels)
         # Subpixel positions far off a line the integer points lie on: the levels are
         # not the edge's; the integer line is the better answer.
         return fit if refined.residual > REFINED_LINE_LIMIT else refined
-    fitted = cornfit(xs, ys, width, height, line, cum, err)
     corner = fitted if isinstance(fitted, FitRejection) else refine(fitted, values, levels)
     if err > SUBPIXEL_LINE_TEST:
         return corner
@@ -159,6 +155,8 @@ SCAN_MIN = 0.3
 """A side is scanned along rows when |dy| is at least this, along columns when |dx| is
 (both for edges within about 17-73 degrees of the axes): flatter scans blur too wide."""
 _PROBES = np.linspace(-1.0, 1.0, 7)[:, None]
+_PROBES.setflags(write=False)
+_PROBE_FRACTIONS = np.ascontiguousarray(_PROBES[:, 0])
 
 SideSpec = tuple[Line, float, tuple[float, float] | None, tuple[float, float] | None]
 """A side to sample: its line, the sign of its normal (-dy, dx) on the traced region's
@@ -182,7 +180,12 @@ class EdgeImage:
         h, w = self.shape = v.shape
         n = h * w
         self.col_base = n + 1
-        self.table = np.zeros(2 * n + 2 + 8 * (h + w) + 64)
+        size = 2 * n + 2 + 8 * (h + w) + 64
+        fast = compiled.kernels()
+        if fast is not None and v.ndim == 2:
+            self.table = fast.running_table(np.ascontiguousarray(v), size)
+            return
+        self.table = np.zeros(size)
         v.ravel().cumsum(out=self.table[1:n + 1])
         v.T.ravel().cumsum(out=self.table[n + 2:2 * n + 2])
 
@@ -215,20 +218,13 @@ def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
                margin: float) -> list[tuple[Line, float, int]]:
     """The TLS line through each side's subpixel edge positions, its summed squared
     normal distances and the number of positions, from masked sums of the sample grid
-    (no per-side arrays are cut out). A side with no positions gets n = 0."""
-    grid = _edge_grid(values, specs, vertex, levels, margin)
-    if grid is None:
+    (no per-side arrays are cut out). A side with no positions gets n = 0. The sums
+    come from the compiled kernel when it runs (:mod:`.compiled`)."""
+    fast = compiled.kernels()
+    per_side = (_edge_grid_sums(values, specs, vertex, levels, margin) if fast is None
+                else _edge_kernel_sums(fast, values, specs, vertex, levels, margin))
+    if per_side is None:
         return [((0.0, 0.0, 1.0, 0.0), 0.0, 0) for _ in specs]
-    xs, ys, ok, counts = grid
-    mom = np.empty((6, len(xs)))
-    wgt, wx, wy = mom[0], mom[1], mom[2]
-    np.copyto(wgt, ok)
-    np.multiply(xs, wgt, out=wx)
-    np.multiply(ys, wgt, out=wy)
-    np.multiply(wx, xs, out=mom[3])
-    np.multiply(wx, ys, out=mom[4])
-    np.multiply(wy, ys, out=mom[5])
-    per_side = (mom @ _side_sums(tuple(counts), len(xs) // sum(counts))).T.tolist()
     out = []
     for n, sx, sy, sxx, sxy, syy in per_side:
         if n < 1:
@@ -238,6 +234,45 @@ def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
                          syy - sy * sy / n)
         out.append((line, sse, int(round(n))))
     return out
+
+
+def _edge_grid_sums(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
+                    vertex: tuple[float, float] | None, levels: tuple[float, float],
+                    margin: float) -> list[list[float]] | None:
+    """Per side: count and sums of x, y, xx, xy, yy of the kept positions (numpy)."""
+    grid = _edge_grid(values, specs, vertex, levels, margin)
+    if grid is None:
+        return None
+    xs, ys, ok, counts = grid
+    mom = np.empty((6, len(xs)))
+    wgt, wx, wy = mom[0], mom[1], mom[2]
+    np.copyto(wgt, ok)
+    np.multiply(xs, wgt, out=wx)
+    np.multiply(ys, wgt, out=wy)
+    np.multiply(wx, xs, out=mom[3])
+    np.multiply(wx, ys, out=mom[4])
+    np.multiply(wy, ys, out=mom[5])
+    sums: list[list[float]] = (mom @ _side_sums(tuple(counts),
+                                                len(xs) // sum(counts))).T.tolist()
+    return sums
+
+
+def _edge_kernel_sums(fast: ModuleType, values: npt.ArrayLike | EdgeImage,
+                      specs: list[SideSpec], vertex: tuple[float, float] | None,
+                      levels: tuple[float, float], margin: float) -> list[list[float]] | None:
+    """:func:`_edge_grid_sums` by the compiled kernel (scans laid out as
+    :func:`_scan_rows` does)."""
+    img = as_edge_image(values)
+    h, w = img.shape
+    spec = np.array([(*line, sign, *(own or (0.0, 0.0)), *(other or (0.0, 0.0)))
+                     for line, sign, own, other in specs], dtype=np.float64)
+    vx, vy = vertex if vertex is not None else (0.0, 0.0)
+    sums: list[list[float]] = fast.edge_moments(
+        img.table, h, w, img.col_base, spec, float(levels[0]), float(levels[1]),
+        float(margin), SCAN_MIN, vertex is not None, float(vx), float(vy),
+        _PROBE_FRACTIONS, VERTEX_CLEARANCE ** 2).tolist()
+    scans = sums.pop()[0]
+    return sums if scans else None
 
 
 @lru_cache(maxsize=64)
@@ -251,25 +286,15 @@ def _side_sums(counts: tuple[int, ...], along: int) -> Array:
     return out
 
 
-def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
-               vertex: tuple[float, float] | None, levels: tuple[float, float],
-               margin: float) -> tuple[Array, Array, npt.NDArray[np.bool_], list[int]] | None:
-    """Subpixel edge positions of each side, all sides and scans in one vectorised pass:
-    flat arrays of positions x, y and whether each is kept, scan after scan (each
-    max(h, w) long), and the number of scans of each side.
-
-    Along each row (steep sides) or column the side crosses, the position is
-    (j0 - 0.5) + the sum of the normalised intensities over a span from j0 covering
-    the edge's blur plus ``margin`` (the line's uncertainty): exact for an
-    area-sampling sensor. The span sums come from the window's running sums. Near a
-    corner's vertex, spans closer than VERTEX_CLEARANCE to the other side, or behind
-    the vertex, are dropped.
-    """
-    img = as_edge_image(values)
+def _scan_rows(img: EdgeImage, specs: list[SideSpec], vertex: tuple[float, float] | None,
+               levels: tuple[float, float], margin: float
+               ) -> tuple[list[tuple[float, ...]], list[int]]:
+    """The parameters of every scan of every side (:func:`_edge_grid`), one tuple per
+    scan, and the number of scans of each side."""
     h, w = img.shape
     lr, lw = levels
     vx, vy = vertex if vertex is not None else (0.0, 0.0)
-    rows = []
+    rows: list[tuple[float, ...]] = []
     counts = [0] * len(specs)
     for k, (line, sign, own, other) in enumerate(specs):
         cx, cy, dx, dy = line
@@ -299,6 +324,27 @@ def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
                          float(steep), (reach + 0.5) * steep, (reach + 0.5) * (not steep),
                          ox, oy, qx, qy,
                          -vy if steep else -vx, -vx if steep else -vy))
+    return rows, counts
+
+
+def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
+               vertex: tuple[float, float] | None, levels: tuple[float, float],
+               margin: float) -> tuple[Array, Array, npt.NDArray[np.bool_], list[int]] | None:
+    """Subpixel edge positions of each side, all sides and scans in one vectorised pass:
+    flat arrays of positions x, y and whether each is kept, scan after scan (each
+    max(h, w) long), and the number of scans of each side.
+
+    Along each row (steep sides) or column the side crosses, the position is
+    (j0 - 0.5) + the sum of the normalised intensities over a span from j0 covering
+    the edge's blur plus ``margin`` (the line's uncertainty): exact for an
+    area-sampling sensor. The span sums come from the window's running sums. Near a
+    corner's vertex, spans closer than VERTEX_CLEARANCE to the other side, or behind
+    the vertex, are dropped.
+    """
+    img = as_edge_image(values)
+    h, w = img.shape
+    vx, vy = vertex if vertex is not None else (0.0, 0.0)
+    rows, counts = _scan_rows(img, specs, vertex, levels, margin)
     if not rows:
         return None
     # Every scan's parameters repeated along it: flat arrays of one shape, which numpy

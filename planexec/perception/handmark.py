@@ -54,9 +54,12 @@ WIDTH_SLACK = 2.0
 """...plus this many raster units (small marks far away)."""
 
 
-def default_finder() -> Finder:
+def default_finder(note: Callable[..., None] | None = None) -> Finder:
+    """The corner-finder, finding again through a filter where the video saturates
+    (planexec.perception.saturation); ``note`` records that in the trace."""
     from planexec.perception.corner.search import find_feature
-    return find_feature
+    from planexec.perception.saturation import coping_with_light
+    return coping_with_light(find_feature, note)
 
 
 def window_at(x: float, y: float, size: int = WINDOW,

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
@@ -142,15 +143,17 @@ def vertex_prediction(view: HeadModel, cube: CubePlacement, level: str,
 def seek_vertex(source: object, predicted: PredictedCorner, *,
                 exclude: tuple[tuple[float, float], ...] = (),
                 level: Level = "bottom", search: int = CORNER_SEARCH,
-                max_off: float = MAX_OFF_PX, apart: float = SAME_VERTEX_PX
+                max_off: float = MAX_OFF_PX, apart: float = SAME_VERTEX_PX,
+                record: Callable[..., None] | None = None
                 ) -> tuple[Feature | None, int]:
     """The corner-finder on a predicted cube vertex. Candidates within ``apart`` raster
     units of an ``exclude`` point (another cube's vertex, 5.4 e) are set aside; the one
     nearest the prediction is taken. A top vertex is sought as the corner
     of the top face, the lightest region (3.3 BKGR ``high``): with the fingers hiding the
     middle of the MVVF, the three-region junction there otherwise gives only lines.
-    Returns the feature (or None) and the windows read."""
-    find = default_finder()
+    ``record`` (the skill's ``ctx.record``) notes a find made again through a filter
+    where the video saturated. Returns the feature (or None) and the windows read."""
+    find = default_finder(record)
     window = window_at(*predicted.vertex, size=WINDOW,
                        frame_shape=source.frame_shape)  # type: ignore[attr-defined]
     insides: tuple[Literal["light"] | None, ...] = ("light", None) if level == "top" \
@@ -270,7 +273,8 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
         for k, guess in enumerate(guesses):
             trial = CubePlacement(cube.x, cube.y, cube.bottom, cube.size, guess)
             try:
-                return locate_cube_corner(ctx.camera, view, trial, "top"), k
+                return locate_cube_corner(ctx.camera, view, trial, "top",
+                                          finder=default_finder(ctx.record)), k
             except FeatureNotFound as exc:
                 record_feature(ctx, f"top edges of {args.object}", view,
                                (math.nan, math.nan), None,
@@ -297,7 +301,7 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
         shift = (found.image_corner[0] - found.predicted_corner[0],
                  found.image_corner[1] - found.predicted_corner[1])
         predicted = vertex_prediction(view, cube, "bottom").shifted(*shift)
-        feature, reads = seek_vertex(ctx.camera, predicted)
+        feature, reads = seek_vertex(ctx.camera, predicted, record=ctx.record)
         record_feature(ctx, "bottom corner under the top one", view, predicted.vertex,
                         None if feature is None else feature.vertex, reads)
         top = np.asarray(found.corner, dtype=np.float64)

@@ -81,7 +81,7 @@ class LOCATE_CUBE(Skill[LocateCubeArgs, CubeFound]):
         view = camera.center(corner3)
         predicted = vertex_prediction(view, cube, "bottom")
         feature, reads = seek_vertex(ctx.camera, predicted, search=RELOCATE_SEARCH,
-                                     max_off=RELOCATE_OFF_PX)
+                                     max_off=RELOCATE_OFF_PX, record=ctx.record)
         record_feature(ctx, f"bottom corner of {args.object}", view, predicted.vertex,
                         None if feature is None else feature.vertex, reads)
         if feature is None:

@@ -237,7 +237,8 @@ class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
             predicted = raw.shifted(*correction)
             feature, n = seek_vertex(ctx.camera, predicted,
                                      exclude=exclude if level == "bottom" else (),
-                                     level=level, search=search, max_off=max_off)
+                                     level=level, search=search, max_off=max_off,
+                                     record=ctx.record)
             reads += n
             record_feature(ctx, f"{level} {which} corner of {args.object}", view,
                             predicted.vertex,

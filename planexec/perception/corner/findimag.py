@@ -13,10 +13,13 @@ from planexec.hw.window import Clips, ImageSource, Intensities, Window
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
 from planexec.perception.corner.cornfit import Fit, FitRejection, cornfit
 from planexec.perception.corner.histogram import (
+    SATURATION_PROBE,
     histo,
     openclip,
+    saturated,
     setclip,
     slice_regions,
+    top_heavy,
     uniform,
 )
 from planexec.perception.corner.matching import colt, orient_line, relint
@@ -80,6 +83,9 @@ class WindowTrace:
     """Fits in window coordinates."""
     features: list[Feature] = field(default_factory=list)
     outcome: str = ""
+    saturated: bool = False
+    """The window read with the clips closed on the top 1/8 V showed the video saturated
+    (read when the open-clip read was top-heavy: histogram.top_heavy, saturated)."""
 
 
 @dataclass
@@ -147,7 +153,16 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
     except WindowReadError as exc:
         tr.outcome = FindFailure.WINDOW_READ.value
         return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ, detail=str(exc))
-    clips = setclip(histo(first), query.snip_tails)                  # HISTO, SETCLIP
+    first_hist = histo(first)
+    if top_heavy(first_hist, window.width, window.height):          # saturated? (2.1.2)
+        try:
+            probe = reader.read(window, SATURATION_PROBE)
+        except WindowReadError as exc:
+            tr.outcome = FindFailure.WINDOW_READ.value
+            return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ,
+                        detail=str(exc))
+        tr.saturated = saturated(histo(probe), window.width, window.height)
+    clips = setclip(first_hist, query.snip_tails)                    # HISTO, SETCLIP
     tr.clips, tr.intensities = Clips.open(), first
     if uniform(clips):                                               # SLICE exit 1
         tr.outcome = FindFailure.UNIFORM.value

@@ -50,6 +50,32 @@ def setclip(hist: npt.NDArray[np.int64], snip_tails: bool = True) -> Clips:
     return Clips((LEVELS - 1 - maxi) // 2, (LEVELS - 1 - mini) // 2)
 
 
+TOP_HEAVY_RATIO = 8.0
+"""An open-clip read whose top level holds this many times the samples of the level
+below may be saturated: a face at 0.96 V or more (the default light's brightest face,
+0.95 V, gives about 3: a quarter of its noise falls one level lower)."""
+SATURATION_PROBE = Clips(0, 0)
+"""Clips closed onto the top 1/8 V (0.875-1 V, 16 levels): a face under the limiter
+spreads over them, a saturated one piles against the top level (2.1.2)."""
+
+
+def top_heavy(hist: npt.NDArray[np.int64], width: int, height: int) -> bool:
+    """Whether an open-clip read may be saturated: a region's worth of samples (SLICE's
+    threshold) at the top level, few one level lower. Open clips cannot tell 0.96 V
+    from the limiter's 1 V; :data:`SATURATION_PROBE` can."""
+    top, below = int(hist[LEVELS - 1]), int(hist[LEVELS - 2])
+    return top > peak_threshold(width, height) and top >= TOP_HEAVY_RATIO * below
+
+
+def saturated(probe: npt.NDArray[np.int64], width: int, height: int) -> bool:
+    """Whether a read through :data:`SATURATION_PROBE` shows the video saturated: a
+    one-sided histogram, a region's worth of samples piled against the top level (the
+    limiter keeps the signal at 1 V, so faces brighter than that merge there and no clip
+    setting can part them again, 2.1.2)."""
+    top, below = int(probe[LEVELS - 1]), int(probe[LEVELS - 2])
+    return top > peak_threshold(width, height) and top >= below
+
+
 def uniform(clips: Clips) -> bool:
     """SLICE's first exit: SETCLIP closed the clips onto one 1/8 V interval."""
     return clips.tclip == clips.bclip

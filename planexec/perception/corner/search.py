@@ -156,4 +156,5 @@ def _result(reader: Reader, got: Pass | None, failure: FindFailure | None,
     return FindResult(found=got is not None, features=tuple(got.features) if got else (),
                       failure=failure, windows_read=reader.reads,
                       windows=tuple(t.window for t in reader.traces), detail=detail,
-                      traces=tuple(reader.traces))
+                      traces=tuple(reader.traces),
+                      saturated=any(t.saturated for t in reader.traces))

@@ -181,6 +181,10 @@ class FindResult:
     detail: str = ""
     traces: tuple[Any, ...] = field(default=(), repr=False, compare=False)
     """Per-window analysis records (findimag.WindowTrace) for the debugging picture."""
+    saturated: bool = False
+    """Some window read showed the video saturated (faces may have merged)."""
+    filter: str = "clear"
+    """The filter the windows were read through (another one after saturation)."""
 
     @property
     def feature(self) -> Feature | None:

@@ -108,7 +108,7 @@ def feature_record(window: Window, feature: Feature | None) -> dict[str, Any]:
 def recording_finder(ctx: SkillContext, what: str) -> Finder:
     """The corner-finder, writing a ``feature`` record per query to the run's trace."""
     def find(source: ImageSource, window: Window, query: FeatureQuery) -> FindResult:
-        result = default_finder()(source, window, query)
+        result = default_finder(ctx.record)(source, window, query)
         ctx.record("feature", **feature_record(window, result.feature if result.found
                                                else None), what=what)
         return result

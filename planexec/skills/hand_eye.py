@@ -22,7 +22,13 @@ from planexec.errors import (
     WindowReadError,
 )
 from planexec.geometry.frames import HandPose
-from planexec.perception.handmark import SEARCH, HandMarkFound, find_hand_mark, look_at_hand
+from planexec.perception.handmark import (
+    SEARCH,
+    HandMarkFound,
+    default_finder,
+    find_hand_mark,
+    look_at_hand,
+)
 from planexec.skills.base import Skill, SkillContext
 from planexec.skills.grasp_geometry import (
     grasp_offset,
@@ -157,7 +163,8 @@ class FIND_HAND(Skill[FindHandArgs, FindHandResult]):
         for n, (c, search) in enumerate(searches):
             try:
                 found = find_hand_mark(ctx.camera, module.state, pose, opening, correction=c,
-                                       finger=args.finger, search=search, geometry=svc.hand)
+                                       finger=args.finger, search=search, geometry=svc.hand,
+                                       finder=default_finder(ctx.record))
                 break
             except FeatureNotFound as exc:
                 reads += int(exc.details.get("windows_read", 0))

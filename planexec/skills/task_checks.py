@@ -164,7 +164,7 @@ class CHECK_EMPTY(Skill[CheckEmptyArgs, Emptiness]):
 
     def command(self, args: CheckEmptyArgs, ctx: SkillContext) -> Emptiness:
         view = services(ctx).camera.center((args.x, args.y, 0.0))
-        find = default_finder()
+        find = default_finder(ctx.record)
         radius = args.size / math.sqrt(2) + args.margin
         windows = vicinity_windows(view, args.x, args.y, radius, ctx.camera.frame_shape)
         world = ctx.need_world()

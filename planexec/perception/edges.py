@@ -85,6 +85,19 @@ class CubePlacement:
         return c - t * self.size / 2, c + t * self.size / 2
 
 
+def corner_towards(cube: CubePlacement, inward: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """The cube's vertical edge (x, y) at the end two faces' ``inward`` normals (rows,
+    x-y) point away from: the near corner as another cube's near faces define it. With a
+    face seen edge-on, which side face is visible changes from one view to the next, and
+    with it the end of the MVVF each cube's own near corner is at; a stack's two corners
+    must be at the same end (docs/envelope.md, "Findings")."""
+    out = -np.asarray(inward, dtype=np.float64).sum(axis=0)
+    centre = np.array([cube.x, cube.y])
+    ends = [centre + (cube.face_normal(k)[:2] + cube.face_normal(k + 1)[:2]) * cube.size / 2
+            for k in range(4)]
+    return max(ends, key=lambda v: float((v - centre) @ out))
+
+
 def held_cube(pose: HandPose, size: float, bottom: float,
               offset_along_mark: float = 0.0) -> CubePlacement:
     """The cube held by the hand, from the arm model's pose and WM4's remaining

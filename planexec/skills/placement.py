@@ -34,6 +34,7 @@ from planexec.geometry.table import fold_yaw
 from planexec.perception.edges import (
     CubePlacement,
     Level,
+    corner_towards,
     held_cube,
     predict_cube_edges,
     visible_faces,
@@ -256,7 +257,7 @@ class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
                                   reason="corner_not_found", object=args.object,
                                   windows_read=reads, predicted=list(predicted.vertex))
         x, y = combine(centres)
-        near = np.asarray(predict_cube_edges(view, cube, "bottom").corner)[:2]
+        near = corner_towards(cube, target.inward)  # the target's end (edge-on faces)
         corner = near + np.array([x - cube.x, y - cube.y])
         result = error_of(corner, (x, y), target)
         log.debug("%s placed %.3f, %.3f in off", args.object, result.dx / INCH,
@@ -335,7 +336,7 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
                                  facts={f"objects.{args.object}.ctc_status": top.ctc_status})
         cube = believed_cube(top)
         target = PLACE_ERROR.target_of(args.onto, args.offset, world, view)
-        corner = np.asarray(predict_cube_edges(view, cube, "bottom").corner)[:2]
+        corner = corner_towards(cube, target.inward)  # the target's end (edge-on faces)
         result = error_of(corner, (cube.x, cube.y), target)
         ctx.record("measurement", what=f"stack error of {args.object}",
                    error=[result.dx, result.dy], max_abs=result.max_abs)

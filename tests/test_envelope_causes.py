@@ -40,3 +40,19 @@ def test_a_towers_second_storey_keeps_its_bottom_located_by_its_free_top_edges()
     trial = run_trial("tower", family="tower", seed=0)
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1
+
+
+def test_a_stacks_final_check_measures_both_cubes_in_one_view_under_camera_drift():
+    # errors family seed 19 (pan and focus pot drift): STACK_ERROR compared the top cube's
+    # top-edge intersection with the bottom cube's corner located on the table in another
+    # view. The top edge of the face turned away runs nearly along the vertical edge in the
+    # image, so the intersection slid 3-5 raster units across the line of sight: the check
+    # believed 0.045 in where the truth was 0.102 in, (e). Now both cubes' near corners are
+    # measured in one view from their vertical edges, and the check agrees with the truth
+    trial = run_trial("stack", family="errors", seed=19)
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    truth = trial.data["truth"]["final_error_in"]
+    believed = trial.data["believed_error_in"]
+    assert max(abs(e) for e in truth) < 0.1
+    assert max(abs(b - t) for b, t in zip(believed, truth, strict=True)) < 0.05, \
+        (believed, truth)

@@ -5,7 +5,8 @@ where it should.
   transformation, WM4 and the cube size, corrected by FIND_HAND's image error (WM2
   of the square), turned into c.t.c. with the support hypothesis and compared with
   the required position.
-- STACK_ERROR: the stack checked once more after the release, from the world model.
+- STACK_ERROR: the stack checked once more after the release: both cubes measured in one
+  view (their near vertical edges), so the camera model's error cancels.
 
 The held cube's corner is sought as one corner feature at the bottom vertex
 shared by the MVVF and SVVF edges (the corner-finder's CORNFIT fits the two edge
@@ -33,14 +34,18 @@ from planexec.errors import (
 from planexec.geometry.table import fold_yaw
 from planexec.perception.edges import (
     CubePlacement,
+    ImageLine,
     Level,
     held_cube,
+    locate_line,
     predict_cube_edges,
+    steered,
     visible_faces,
 )
 from planexec.perception.predict import (
     HeadModel,
     camera_position,
+    predict_line,
 )
 from planexec.skills.base import Skill, SkillArgs, SkillContext
 from planexec.skills.locate import (
@@ -310,19 +315,20 @@ class StackErrorArgs(SkillArgs):
 
 class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
     """STACK_ERROR(object, onto, offset, threshold) -> dx, dy, along_1, along_2, max_abs,
-    x, y, corner_x, corner_y: the stack checked once more after the release, from the
-    world model only (WM6 of both cubes, e.g. the top cube's c.t.c. found again by
-    LOCATE_TOP_EDGES once the hand is out of the way: then no finger hides its top
-    edges). Fails ``tolerance`` when the error is not under ``threshold``, so a stack
-    the feedback loop misjudged ends as a known failure, never as a claimed success. The
-    free top edges are the better measurement (0.01 in off where the half-hidden held
-    corner was 0.07 in off), though not always good (docs/tuning.md, "Cube vision"): this
-    check narrows misjudged stacks, it does not end them. Idempotent: it only reads the
-    world model and the camera's position."""
+    x, y, corner_x, corner_y: the stack checked once more after the release, with the hand
+    out of the way (after LOCATE_TOP_EDGES of the top cube, whose view it uses). Both
+    cubes' near corners are measured in that one view, each from its near vertical edge
+    and the top edge crossing it (:func:`near_corner`), so the check shares neither the
+    camera model's error of other views (a pot's or the focus's drift moves every ray of a
+    view alike, 5.4 f) nor the top edges' intersection's slide with the feedback loop's
+    measurement. Fails ``tolerance`` when the error is not under ``threshold``, so a stack
+    the loop misjudged ends as a known failure, never as a claimed success, and
+    ``perception.not_found`` when a corner is not found (the stack is not checked).
+    Idempotent: it only looks."""
 
     name = "STACK_ERROR"
     idempotent = True
-    failure_codes = (ToleranceNotReached, GuardViolation)
+    failure_codes = (ToleranceNotReached, GuardViolation, FeatureNotFound)
 
     def command(self, args: StackErrorArgs, ctx: SkillContext) -> PlaceError:
         world = ctx.need_world()
@@ -332,18 +338,100 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
             raise GuardViolation(f"the c.t.c. of {args.object} are not known for its "
                                  "current location", rule="I",
                                  facts={f"objects.{args.object}.ctc_status": top.ctc_status})
-        cube = believed_cube(top)
-        target = PLACE_ERROR.target_of(args.onto, args.offset, world, view)
-        corner = np.asarray(predict_cube_edges(view, cube, "bottom").corner)[:2]
-        result = error_of(corner, (cube.x, cube.y), target)
+        believed_top = believed_cube(top)
+        below = believed_cube(world.object(args.onto))
+        believed = PLACE_ERROR.target_of(args.onto, args.offset, world, view)
+        # 5.4 f: both cubes' near top corners from their vertical edges in this one view
+        corner = near_corner(ctx, view, args.object, believed_top)
+        found_top = moved_to(believed_top, corner, view)
+        # the top cube's bottom edges lie 3 raster units inside the bottom cube's top edges
+        exclude = tuple(ImageLine.from_prediction(line)
+                        for line in predict_cube_edges(view, found_top, "bottom").lines)
+        inward = near_faces(below, view)
+        point = near_corner(ctx, view, args.onto, below, exclude, believed_row=True) \
+            + inward.T @ np.asarray(args.offset, dtype=np.float64)
+        target = _Target((float(point[0]), float(point[1])), inward, corner=True)
+        result = error_of(corner, (found_top.x, found_top.y), target)
+        # what the world model alone (WM6 of both, from other views) would have said
+        wm = error_of(_near(view, believed_top), (believed_top.x, believed_top.y), believed)
         ctx.record("measurement", what=f"stack error of {args.object}",
-                   error=[result.dx, result.dy], max_abs=result.max_abs)
+                   error=[result.dx, result.dy], max_abs=result.max_abs,
+                   world_model_error=[wm.dx, wm.dy])
         if result.max_abs >= args.threshold:
             raise ToleranceNotReached(
                 f"{args.object} rests {result.max_abs / INCH:.3f} in from where it should "
                 f"on {args.onto} (threshold {args.threshold / INCH:.3f} in)",
                 dx=result.dx, dy=result.dy, max_abs=result.max_abs)
         return result
+
+
+def _near(view: HeadModel, cube: CubePlacement) -> np.ndarray:
+    """The x-y of the cube's near top (and bottom) corner as seen from ``view``."""
+    return np.asarray(predict_cube_edges(view, cube, "top").corner)[:2]
+
+
+def moved_to(cube: CubePlacement, near: np.ndarray, view: HeadModel) -> CubePlacement:
+    """The cube moved so that its near corner (from ``view``) is at ``near``."""
+    d = np.asarray(near)[:2] - _near(view, cube)
+    return CubePlacement(cube.x + float(d[0]), cube.y + float(d[1]), cube.bottom, cube.size,
+                         cube.yaw)
+
+
+UPRIGHT_AGREE_PX = 6.0
+"""The near vertical edge found must pass this close to the predicted top corner (the top
+edges' intersection, 3-5 raster units of slide, docs/envelope.md): a line farther off is
+another edge."""
+UPRIGHT_TOLERANCE = 1 - math.cos(math.radians(3.0))
+"""TOLER for the near vertical edge: its image direction is well predicted (found within
+1 degree of it); a line 5 degrees off, 10 raster units aside, is another edge (measured)."""
+CROSSING_SIN = 0.5
+"""The top edge the vertical edge is intersected with must cross it at 30 degrees or more."""
+
+
+def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement,
+                exclude: tuple[ImageLine, ...] = (), *, believed_row: bool = False
+                ) -> np.ndarray:
+    """The x-y (table frame) of a cube's near top corner located in ``view``: its near
+    vertical edge (the MVVF's and SVVF's) intersected with the top edge that crosses it
+    steeply (``exclude``: lines that are another cube's). Not the two top edges' own
+    intersection (LOCATE_TOP_EDGES): seen from the camera, the top edge of the face turned
+    away runs nearly along the vertical edge, and the intersection slides 3-5 raster units
+    (about 0.1 in) across the line of sight from one look to the next with that edge's
+    direction noise, an error the bottom cube's corner on the table does not share
+    (docs/envelope.md). With ``believed_row``, a crossing edge not found (the bottom cube's
+    top edge 2 raster units from the top cube's bottom edge) is taken where the world model
+    predicts it: across the line of sight the corner is still measured here, along it it
+    is the belief's (the height shift's). Raises ``perception.not_found`` when the edges are
+    not found or the vertical one is off: the stack is then not checked."""
+    edges = predict_cube_edges(view, cube, "top")
+    top = np.asarray(edges.corner, dtype=np.float64)
+    upright = predict_line(view, top - np.array([0.0, 0.0, cube.size]), top)
+    found, reads = locate_line(ctx.camera, upright, tolerance=UPRIGHT_TOLERANCE)
+    across = ImageLine.from_prediction(upright)
+    edge = max(edges.lines, key=lambda p: across.sin_angle(ImageLine.from_prediction(p)))
+    image, how = None, "edges"
+    if found is not None and found.distance(upright.ends[1]) < UPRIGHT_AGREE_PX:
+        line, n = locate_line(ctx.camera, edge, exclude=exclude)
+        reads += n
+        if line is None and believed_row:
+            line, how = ImageLine.from_prediction(edge), "believed row"
+        vertical = steered(found, upright, "blend")
+        if line is not None:
+            crossing = steered(line, edge, "blend")
+            if vertical.sin_angle(crossing) > CROSSING_SIN:
+                image = vertical.intersect(crossing)
+    ctx.record("measurement", what=f"near top corner of {name} (vertical edge)",
+               predicted=[float(v) for v in upright.ends[1]],
+               found=None if image is None else [float(v) for v in image],
+               windows_read=reads, how=how,
+               head=[float(view.pan), float(view.tilt), float(view.foc)])
+    if image is None:
+        raise FeatureNotFound(f"the near vertical edge of {name} was not found with a "
+                              "crossing edge: the stack is not checked",
+                              reason="corner_not_found", object=name, windows_read=reads)
+    height = cube.bottom + cube.size
+    at = view.back_project(*image).intersect_z(height)  # type: ignore[attr-defined]
+    return to_table_frame(ctx, at, height)[:2]
 
 
 def error_of(corner: np.ndarray, centre: tuple[float, float], target: _Target) -> PlaceError:

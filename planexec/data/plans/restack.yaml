@@ -23,6 +23,11 @@ steps:
     args: {object: "${top}", onto: "${bottom}", offset: "${[offset_x, offset_y]}",
            threshold: "${world.objects[top].size}"}
     save: free
+    on_failure:
+      # a corner's edges not found in this view (noise, a lost window): look again
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 2
   - id: grasp                      # 5.2, the top cube on the bottom one
     plan: grasp
     args: {cube: "${top}", threshold: "${threshold}"}

@@ -183,6 +183,11 @@ steps:
            threshold: "${threshold - 0.75 * margin}"}
     save: final
     on_failure:
+      # a corner's edges not found in this view (noise, a lost window): look again, it
+      # only looks; still not found, the stack is not checked: a known failure
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 2
       # misjudged: the free top edges are the better measurement; grasp the top cube
       # again, correct by them and check again (bounded)
       - match: {failure: tolerance}

@@ -31,19 +31,26 @@ from planexec.errors import (
     SkillError,
     ToleranceNotReached,
 )
+from planexec.geometry.frames import ImagePoint
 from planexec.geometry.table import fold_yaw
 from planexec.perception.edges import (
+    CANDIDATES,
     CubePlacement,
     ImageLine,
     Level,
     held_cube,
+    line_query,
+    locate_cube_corner,
     locate_line,
     predict_cube_edges,
     steered,
     visible_faces,
+    window_centres,
 )
+from planexec.perception.handmark import WINDOW, default_finder, window_at
 from planexec.perception.predict import (
     HeadModel,
+    PredictedLine,
     camera_position,
     predict_line,
 )
@@ -341,14 +348,16 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         believed_top = believed_cube(top)
         below = believed_cube(world.object(args.onto))
         believed = PLACE_ERROR.target_of(args.onto, args.offset, world, view)
-        # 5.4 f: both cubes' near top corners from their vertical edges in this one view
-        corner = near_corner(ctx, view, args.object, believed_top)
+        # 5.4 f: both near corners in one view, centred between the top cube's top corner
+        # and the bottom cube's bottom corner (its top edges lie 2-3 raster units from the
+        # top cube's bottom edges, and are taken for them: the table edge is clean)
+        a = np.asarray(predict_cube_edges(view, believed_top, "top").corner)
+        b = np.asarray(predict_cube_edges(view, below, "bottom").corner)
+        view = services(ctx).camera.center((a + b) / 2)
+        corner = near_corner(ctx, view, args.object, believed_top, "top")
         found_top = moved_to(believed_top, corner, view)
-        # the top cube's bottom edges lie 3 raster units inside the bottom cube's top edges
-        exclude = tuple(ImageLine.from_prediction(line)
-                        for line in predict_cube_edges(view, found_top, "bottom").lines)
         inward = near_faces(below, view)
-        point = near_corner(ctx, view, args.onto, below, exclude, believed_row=True) \
+        point = near_corner(ctx, view, args.onto, below, "bottom") \
             + inward.T @ np.asarray(args.offset, dtype=np.float64)
         target = _Target((float(point[0]), float(point[1])), inward, corner=True)
         result = error_of(corner, (found_top.x, found_top.y), target)
@@ -388,50 +397,96 @@ CROSSING_SIN = 0.5
 """The top edge the vertical edge is intersected with must cross it at 30 degrees or more."""
 
 
+def upright_line(ctx: SkillContext, predicted: PredictedLine, end: ImagePoint
+                 ) -> tuple[ImageLine | None, int]:
+    """A cube's near vertical edge: the candidate lines of each window along its prediction
+    (up to :data:`CANDIDATES` a window), the nearest one passing within
+    :data:`UPRIGHT_AGREE_PX` of the predicted corner ``end`` (a face seen nearly edge-on
+    puts its far vertical edge 8-9 raster units beside the near one). Returns the line (or
+    None) and the windows read."""
+    find = default_finder()
+    query = line_query(predicted, -CANDIDATES, UPRIGHT_TOLERANCE)
+    pred = ImageLine.from_prediction(predicted)
+    reads = 0
+    for centre in window_centres(predicted):
+        window = window_at(*centre, size=WINDOW, frame_shape=ctx.camera.frame_shape)
+        result = find(ctx.camera, window, query)
+        reads += result.windows_read
+        lines = [ImageLine.from_feature(f) for f in result.features if f.is_line]
+        keep = [ln for ln in lines if ln.distance(end) < UPRIGHT_AGREE_PX]
+        if keep:
+            return min(keep, key=lambda ln: ln.distance(pred.point)), reads
+    return None, reads
+
+
 def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement,
-                exclude: tuple[ImageLine, ...] = (), *, believed_row: bool = False
-                ) -> np.ndarray:
-    """The x-y (table frame) of a cube's near top corner located in ``view``: its near
-    vertical edge (the MVVF's and SVVF's) intersected with the top edge that crosses it
-    steeply (``exclude``: lines that are another cube's). Not the two top edges' own
-    intersection (LOCATE_TOP_EDGES): seen from the camera, the top edge of the face turned
-    away runs nearly along the vertical edge, and the intersection slides 3-5 raster units
-    (about 0.1 in) across the line of sight from one look to the next with that edge's
-    direction noise, an error the bottom cube's corner on the table does not share
-    (docs/envelope.md). With ``believed_row``, a crossing edge not found (the bottom cube's
-    top edge 2 raster units from the top cube's bottom edge) is taken where the world model
-    predicts it: across the line of sight the corner is still measured here, along it it
-    is the belief's (the height shift's). Raises ``perception.not_found`` when the edges are
-    not found or the vertical one is off: the stack is then not checked."""
-    edges = predict_cube_edges(view, cube, "top")
-    top = np.asarray(edges.corner, dtype=np.float64)
+                level: Level) -> np.ndarray:
+    """The x-y (table frame) of a cube's near vertical edge (the MVVF's and SVVF's)
+    located in ``view``: the edge intersected with the edge at ``level`` that crosses it
+    steeply, put on that level's plane. Not the two top edges' own intersection
+    (LOCATE_TOP_EDGES): seen from the camera, the top edge of the face turned away runs
+    nearly along the vertical edge, and the intersection slides 3-5 raster units (about
+    0.1 in) across the line of sight from one look to the next with that edge's direction
+    noise, an error the bottom cube's corner on the table does not share
+    (docs/envelope.md). Raises ``perception.not_found`` when an edge is not found or the
+    vertical one is off: the stack is then not checked."""
+    edges = predict_cube_edges(view, cube, level)
+    top = np.asarray(predict_cube_edges(view, cube, "top").corner, dtype=np.float64)
     upright = predict_line(view, top - np.array([0.0, 0.0, cube.size]), top)
-    found, reads = locate_line(ctx.camera, upright, tolerance=UPRIGHT_TOLERANCE)
+    end = upright.ends[1] if level == "top" else upright.ends[0]
+    found, reads = upright_line(ctx, upright, end)
     across = ImageLine.from_prediction(upright)
     edge = max(edges.lines, key=lambda p: across.sin_angle(ImageLine.from_prediction(p)))
-    image, how = None, "edges"
-    if found is not None and found.distance(upright.ends[1]) < UPRIGHT_AGREE_PX:
-        line, n = locate_line(ctx.camera, edge, exclude=exclude)
+    image = None
+    if found is not None:
+        line, n = locate_line(ctx.camera, edge)
         reads += n
-        if line is None and believed_row:
-            line, how = ImageLine.from_prediction(edge), "believed row"
         vertical = steered(found, upright, "blend")
         if line is not None:
             crossing = steered(line, edge, "blend")
             if vertical.sin_angle(crossing) > CROSSING_SIN:
                 image = vertical.intersect(crossing)
-    ctx.record("measurement", what=f"near top corner of {name} (vertical edge)",
-               predicted=[float(v) for v in upright.ends[1]],
-               found=None if image is None else [float(v) for v in image],
-               windows_read=reads, how=how,
-               head=[float(view.pan), float(view.tilt), float(view.foc)])
+    record_feature(ctx, f"near {level} corner of {name} (vertical edge)", view, end, image,
+                   reads)
+    if image is None and level == "top":  # two faces alike in this light: no vertical edge
+        image = agreed_top_edges(ctx, view, name, cube)
     if image is None:
         raise FeatureNotFound(f"the near vertical edge of {name} was not found with a "
-                              "crossing edge: the stack is not checked",
+                              f"crossing {level} edge: the stack is not checked",
                               reason="corner_not_found", object=name, windows_read=reads)
-    height = cube.bottom + cube.size
+    height = cube.height(level)
     at = view.back_project(*image).intersect_z(height)  # type: ignore[attr-defined]
     return to_table_frame(ctx, at, height)[:2]
+
+
+def agreed_top_edges(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement
+                     ) -> ImagePoint | None:
+    """The image of the near top corner from the top edges' intersection, looked at
+    :data:`LOOKS` times and taken (their mean) only when every look lies within
+    :data:`LOOKS_AGREE_PX` of it: one look slides 3-5 raster units (:func:`near_corner`),
+    looks that agree have not slid apart. None when an edge is not found or they
+    disagree."""
+    corners = []
+    for _ in range(LOOKS):
+        try:
+            found = locate_cube_corner(ctx.camera, view, cube, "top")
+        except FeatureNotFound:
+            return None
+        corners.append(found.image_corner)
+    mean = np.mean(np.asarray(corners, dtype=np.float64), axis=0)
+    spread = max(math.dist(c, mean) for c in corners)
+    ctx.record("measurement", what=f"top edges of {name}, {LOOKS} looks",
+               found=[float(v) for v in mean], spread=spread)
+    if spread > LOOKS_AGREE_PX:
+        return None
+    return ImagePoint((float(mean[0]), float(mean[1])))
+
+
+LOOKS = 3
+"""Looks at the top edges when the near vertical edge is not found."""
+LOOKS_AGREE_PX = 1.0
+"""...and how close every look must be to their mean (raster units): the slide that made the
+(e) of docs/envelope.md spread the looks by 3.2 units."""
 
 
 def error_of(corner: np.ndarray, centre: tuple[float, float], target: _Target) -> PlaceError:

@@ -52,6 +52,7 @@ from planexec.perception.predict import (
     HeadModel,
     PredictedLine,
     camera_position,
+    image_of,
     predict_line,
 )
 from planexec.skills.base import Skill, SkillArgs, SkillContext
@@ -354,10 +355,10 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         a = np.asarray(predict_cube_edges(view, believed_top, "top").corner)
         b = np.asarray(predict_cube_edges(view, below, "bottom").corner)
         view = services(ctx).camera.center((a + b) / 2)
-        corner = near_corner(ctx, view, args.object, believed_top, "top")
+        corner = near_corner(ctx, view, args.object, believed_top, "top", below)
         found_top = moved_to(believed_top, corner, view)
         inward = near_faces(below, view)
-        point = near_corner(ctx, view, args.onto, below, "bottom") \
+        point = near_corner(ctx, view, args.onto, below, "bottom", believed_top) \
             + inward.T @ np.asarray(args.offset, dtype=np.float64)
         target = _Target((float(point[0]), float(point[1])), inward, corner=True)
         result = error_of(corner, (found_top.x, found_top.y), target)
@@ -393,16 +394,28 @@ another edge."""
 UPRIGHT_TOLERANCE = 1 - math.cos(math.radians(3.0))
 """TOLER for the near vertical edge: its image direction is well predicted (found within
 1 degree of it); a line 5 degrees off, 10 raster units aside, is another edge (measured)."""
+OTHER_CUBE_PX = 3.0
+"""A line this close to the other cube's predicted edge (and parallel) is that edge."""
 CROSSING_SIN = 0.5
 """The top edge the vertical edge is intersected with must cross it at 30 degrees or more."""
 
 
-def upright_line(ctx: SkillContext, predicted: PredictedLine, end: ImagePoint
+def cube_top_edges(cube: CubePlacement, view: HeadModel) -> list[tuple[np.ndarray, ...]]:
+    """The 3-D end points of the top edges of the cube's MVVF and SVVF seen from ``view``."""
+    return [tuple(np.asarray(p, dtype=np.float64) for p in cube.face_edge(k, "top"))
+            for k in visible_faces(cube, camera_position(view))[:2]]
+
+
+def upright_line(ctx: SkillContext, predicted: PredictedLine, end: ImagePoint,
+                 others: tuple[ImagePoint, ...] = (), exclude: tuple[ImageLine, ...] = ()
                  ) -> tuple[ImageLine | None, int]:
     """A cube's near vertical edge: the candidate lines of each window along its prediction
     (up to :data:`CANDIDATES` a window), the nearest one passing within
     :data:`UPRIGHT_AGREE_PX` of the predicted corner ``end`` (a face seen nearly edge-on
-    puts its far vertical edge 8-9 raster units beside the near one). Returns the line (or
+    puts its far vertical edge 5-9 raster units beside the near one: a line nearer one of
+    ``others``, the predicted tops of the cube's other vertical edges, is that edge; one on
+    an ``exclude`` line, another cube's predicted edge, is that cube's: a bottom cube's top
+    edge may run nearly upright beside the top cube's vertical edge). Returns the line (or
     None) and the windows read."""
     find = default_finder()
     query = line_query(predicted, -CANDIDATES, UPRIGHT_TOLERANCE)
@@ -413,14 +426,16 @@ def upright_line(ctx: SkillContext, predicted: PredictedLine, end: ImagePoint
         result = find(ctx.camera, window, query)
         reads += result.windows_read
         lines = [ImageLine.from_feature(f) for f in result.features if f.is_line]
-        keep = [ln for ln in lines if ln.distance(end) < UPRIGHT_AGREE_PX]
+        keep = [ln for ln in lines if ln.distance(end) < UPRIGHT_AGREE_PX
+                and all(ln.distance(o) > ln.distance(end) for o in others)
+                and not any(ln.same_as(e, OTHER_CUBE_PX) for e in exclude)]
         if keep:
             return min(keep, key=lambda ln: ln.distance(pred.point)), reads
     return None, reads
 
 
 def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement,
-                level: Level) -> np.ndarray:
+                level: Level, other: CubePlacement) -> np.ndarray:
     """The x-y (table frame) of a cube's near vertical edge (the MVVF's and SVVF's)
     located in ``view``: the edge intersected with the edge at ``level`` that crosses it
     steeply, put on that level's plane. Not the two top edges' own intersection
@@ -434,7 +449,12 @@ def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlaceme
     top = np.asarray(predict_cube_edges(view, cube, "top").corner, dtype=np.float64)
     upright = predict_line(view, top - np.array([0.0, 0.0, cube.size]), top)
     end = upright.ends[1] if level == "top" else upright.ends[0]
-    found, reads = upright_line(ctx, upright, end)
+    # the tops of the MVVF's and SVVF's other vertical edges: the silhouette's
+    others = tuple(image_of(view, p) for line in cube_top_edges(cube, view)
+                   for p in line if np.linalg.norm(p - top) > 1e-9)
+    beside = tuple(ImageLine.from_prediction(p) for lv in ("top", "bottom")
+                   for p in predict_cube_edges(view, other, lv).lines)
+    found, reads = upright_line(ctx, upright, upright.ends[1], others, beside)
     across = ImageLine.from_prediction(upright)
     edge = max(edges.lines, key=lambda p: across.sin_angle(ImageLine.from_prediction(p)))
     image = None

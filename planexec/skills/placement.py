@@ -355,11 +355,19 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         a = np.asarray(predict_cube_edges(view, believed_top, "top").corner)
         b = np.asarray(predict_cube_edges(view, below, "bottom").corner)
         view = services(ctx).camera.center((a + b) / 2)
-        corner = near_corner(ctx, view, args.object, believed_top, "top", below)
+        try:
+            corner, point = self._corners(ctx, view, args, believed_top, below)
+        except FeatureNotFound:
+            # a bright light saturates the faces: through the green filter (2.1.3), which
+            # passes about half the light, as LOOK_AGAIN does
+            ctx.camera.set_filter("green")
+            try:
+                corner, point = self._corners(ctx, view, args, believed_top, below)
+            finally:
+                ctx.camera.set_filter("clear")
         found_top = moved_to(believed_top, corner, view)
         inward = near_faces(below, view)
-        point = near_corner(ctx, view, args.onto, below, "bottom", believed_top) \
-            + inward.T @ np.asarray(args.offset, dtype=np.float64)
+        point = point + inward.T @ np.asarray(args.offset, dtype=np.float64)
         target = _Target((float(point[0]), float(point[1])), inward, corner=True)
         result = error_of(corner, (found_top.x, found_top.y), target)
         # what the world model alone (WM6 of both, from other views) would have said
@@ -373,6 +381,14 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
                 f"on {args.onto} (threshold {args.threshold / INCH:.3f} in)",
                 dx=result.dx, dy=result.dy, max_abs=result.max_abs)
         return result
+
+    @staticmethod
+    def _corners(ctx: SkillContext, view: HeadModel, args: StackErrorArgs,
+                 top: CubePlacement, below: CubePlacement) -> tuple[np.ndarray, np.ndarray]:
+        """The top cube's near top corner and the bottom cube's near bottom corner (x-y)."""
+        return (near_corner(ctx, view, args.object, top, "top", below),
+                near_corner(ctx, view, args.onto, below, "bottom", top))
+
 
 
 def _near(view: HeadModel, cube: CubePlacement) -> np.ndarray:
@@ -468,8 +484,8 @@ def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlaceme
                 image = vertical.intersect(crossing)
     record_feature(ctx, f"near {level} corner of {name} (vertical edge)", view, end, image,
                    reads)
-    if image is None and level == "top":  # two faces alike in this light: no vertical edge
-        image = agreed_top_edges(ctx, view, name, cube)
+    if image is None:  # two faces alike in this light: no vertical edge
+        image = agreed_edges(ctx, view, name, cube, level)
     if image is None:
         raise FeatureNotFound(f"the near vertical edge of {name} was not found with a "
                               f"crossing {level} edge: the stack is not checked",
@@ -479,9 +495,9 @@ def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlaceme
     return to_table_frame(ctx, at, height)[:2]
 
 
-def agreed_top_edges(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement
-                     ) -> ImagePoint | None:
-    """The image of the near top corner from the top edges' intersection, looked at
+def agreed_edges(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement,
+                 level: Level) -> ImagePoint | None:
+    """The image of the near corner at ``level`` from its two edges' intersection, looked at
     :data:`LOOKS` times and taken (their mean) only when every look lies within
     :data:`LOOKS_AGREE_PX` of it: one look slides 3-5 raster units (:func:`near_corner`),
     looks that agree have not slid apart. None when an edge is not found or they
@@ -489,13 +505,13 @@ def agreed_top_edges(ctx: SkillContext, view: HeadModel, name: str, cube: CubePl
     corners = []
     for _ in range(LOOKS):
         try:
-            found = locate_cube_corner(ctx.camera, view, cube, "top")
+            found = locate_cube_corner(ctx.camera, view, cube, level)
         except FeatureNotFound:
             return None
         corners.append(found.image_corner)
     mean = np.mean(np.asarray(corners, dtype=np.float64), axis=0)
     spread = max(math.dist(c, mean) for c in corners)
-    ctx.record("measurement", what=f"top edges of {name}, {LOOKS} looks",
+    ctx.record("measurement", what=f"{level} edges of {name}, {LOOKS} looks",
                found=[float(v) for v in mean], spread=spread)
     if spread > LOOKS_AGREE_PX:
         return None

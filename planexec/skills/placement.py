@@ -352,6 +352,8 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         # 5.4 f: both near corners in one view, centred between the top cube's top corner
         # and the bottom cube's bottom corner (its top edges lie 2-3 raster units from the
         # top cube's bottom edges, and are taken for them: the table edge is clean)
+        if abs(below.bottom) > 1e-6:  # a tower's upper storey: see below
+            return self._from_world_model(args, ctx, believed_top, believed)
         a = np.asarray(predict_cube_edges(view, believed_top, "top").corner)
         b = np.asarray(predict_cube_edges(view, below, "bottom").corner)
         view = services(ctx).camera.center((a + b) / 2)
@@ -372,15 +374,18 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         result = error_of(corner, (found_top.x, found_top.y), target)
         # what the world model alone (WM6 of both, from other views) would have said
         wm = error_of(_near(view, believed_top), (believed_top.x, believed_top.y), believed)
-        ctx.record("measurement", what=f"stack error of {args.object}",
-                   error=[result.dx, result.dy], max_abs=result.max_abs,
-                   world_model_error=[wm.dx, wm.dy])
-        if result.max_abs >= args.threshold:
-            raise ToleranceNotReached(
-                f"{args.object} rests {result.max_abs / INCH:.3f} in from where it should "
-                f"on {args.onto} (threshold {args.threshold / INCH:.3f} in)",
-                dx=result.dx, dy=result.dy, max_abs=result.max_abs)
-        return result
+        return judged(args, ctx, result, wm)
+
+    @staticmethod
+    def _from_world_model(args: StackErrorArgs, ctx: SkillContext, top: CubePlacement,
+                          target: _Target) -> PlaceError:
+        """The check from WM6 of both cubes, for a bottom cube that stands on another cube:
+        its bottom corner there stands on the lower cube's top edges, where that cube's
+        corner is found instead (docs/envelope.md, item 1), and its top edges lie 2-3
+        raster units from the top cube's bottom edges. Not yet measured in one view."""
+        view = services(ctx).camera.state
+        result = error_of(_near(view, top), (top.x, top.y), target)
+        return judged(args, ctx, result, result)
 
     @staticmethod
     def _corners(ctx: SkillContext, view: HeadModel, args: StackErrorArgs,
@@ -389,6 +394,21 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         return (near_corner(ctx, view, args.object, top, "top", below),
                 near_corner(ctx, view, args.onto, below, "bottom", top))
 
+
+
+def judged(args: StackErrorArgs, ctx: SkillContext, result: PlaceError,
+           world_model: PlaceError) -> PlaceError:
+    """STACK_ERROR's result recorded (with what the world model alone said) and judged
+    against the threshold."""
+    ctx.record("measurement", what=f"stack error of {args.object}",
+               error=[result.dx, result.dy], max_abs=result.max_abs,
+               world_model_error=[world_model.dx, world_model.dy])
+    if result.max_abs >= args.threshold:
+        raise ToleranceNotReached(
+            f"{args.object} rests {result.max_abs / INCH:.3f} in from where it should "
+            f"on {args.onto} (threshold {args.threshold / INCH:.3f} in)",
+            dx=result.dx, dy=result.dy, max_abs=result.max_abs)
+    return result
 
 
 def _near(view: HeadModel, cube: CubePlacement) -> np.ndarray:

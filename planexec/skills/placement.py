@@ -352,19 +352,20 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         # 5.4 f: both near corners in one view, centred between the top cube's top corner
         # and the bottom cube's bottom corner (its top edges lie 2-3 raster units from the
         # top cube's bottom edges, and are taken for them: the table edge is clean)
-        if abs(below.bottom) > 1e-6:  # a tower's upper storey: see below
-            return self._from_world_model(args, ctx, believed_top, believed)
         a = np.asarray(predict_cube_edges(view, believed_top, "top").corner)
-        b = np.asarray(predict_cube_edges(view, below, "bottom").corner)
+        # a bottom cube on another cube: at its top (its bottom edges lie on the lower
+        # cube's top edges, docs/envelope.md item 1)
+        level: Level = "bottom" if abs(below.bottom) < 1e-6 else "top"
+        b = np.asarray(predict_cube_edges(view, below, level).corner)
         view = services(ctx).camera.center((a + b) / 2)
         try:
-            corner, point = self._corners(ctx, view, args, believed_top, below)
+            corner, point = self._corners(ctx, view, args, believed_top, below, level)
         except FeatureNotFound:
             # a bright light saturates the faces: through the green filter (2.1.3), which
             # passes about half the light, as LOOK_AGAIN does
             ctx.camera.set_filter("green")
             try:
-                corner, point = self._corners(ctx, view, args, believed_top, below)
+                corner, point = self._corners(ctx, view, args, believed_top, below, level)
             finally:
                 ctx.camera.set_filter("clear")
         found_top = moved_to(believed_top, corner, view)
@@ -377,22 +378,12 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         return judged(args, ctx, result, wm)
 
     @staticmethod
-    def _from_world_model(args: StackErrorArgs, ctx: SkillContext, top: CubePlacement,
-                          target: _Target) -> PlaceError:
-        """The check from WM6 of both cubes, for a bottom cube that stands on another cube:
-        its bottom corner there stands on the lower cube's top edges, where that cube's
-        corner is found instead (docs/envelope.md, item 1), and its top edges lie 2-3
-        raster units from the top cube's bottom edges. Not yet measured in one view."""
-        view = services(ctx).camera.state
-        result = error_of(_near(view, top), (top.x, top.y), target)
-        return judged(args, ctx, result, result)
-
-    @staticmethod
     def _corners(ctx: SkillContext, view: HeadModel, args: StackErrorArgs,
-                 top: CubePlacement, below: CubePlacement) -> tuple[np.ndarray, np.ndarray]:
-        """The top cube's near top corner and the bottom cube's near bottom corner (x-y)."""
+                 top: CubePlacement, below: CubePlacement, level: Level
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """The top cube's near top corner and the bottom cube's near corner at ``level``."""
         return (near_corner(ctx, view, args.object, top, "top", below),
-                near_corner(ctx, view, args.onto, below, "bottom", top))
+                near_corner(ctx, view, args.onto, below, level, top, on_cube=level == "top"))
 
 
 
@@ -471,7 +462,7 @@ def upright_line(ctx: SkillContext, predicted: PredictedLine, end: ImagePoint,
 
 
 def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement,
-                level: Level, other: CubePlacement) -> np.ndarray:
+                level: Level, other: CubePlacement, *, on_cube: bool = False) -> np.ndarray:
     """The x-y (table frame) of a cube's near vertical edge (the MVVF's and SVVF's)
     located in ``view``: the edge intersected with the edge at ``level`` that crosses it
     steeply, put on that level's plane. Not the two top edges' own intersection
@@ -495,7 +486,8 @@ def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlaceme
     edge = max(edges.lines, key=lambda p: across.sin_angle(ImageLine.from_prediction(p)))
     image = None
     if found is not None:
-        line, n = locate_line(ctx.camera, edge)
+        # a stacked bottom cube's top edges lie 2-3 raster units from the top cube's bottom
+        line, n = locate_line(ctx.camera, edge, exclude=beside if on_cube else ())
         reads += n
         vertical = steered(found, upright, "blend")
         if line is not None:

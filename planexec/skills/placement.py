@@ -5,7 +5,8 @@ where it should.
   transformation, WM4 and the cube size, corrected by FIND_HAND's image error (WM2
   of the square), turned into c.t.c. with the support hypothesis and compared with
   the required position.
-- STACK_ERROR: the stack checked once more after the release, from the world model.
+- STACK_ERROR: the stack checked once more after the release: both cubes measured in one
+  view (their near vertical edges), so the camera model's error cancels.
 
 The held cube's corner is sought as one corner feature at the bottom vertex
 shared by the MVVF and SVVF edges (the corner-finder's CORNFIT fits the two edge
@@ -30,18 +31,30 @@ from planexec.errors import (
     SkillError,
     ToleranceNotReached,
 )
+from planexec.geometry.frames import ImagePoint
 from planexec.geometry.table import fold_yaw
 from planexec.perception.edges import (
+    CANDIDATES,
     CubePlacement,
+    ImageLine,
     Level,
     corner_towards,
     held_cube,
+    line_query,
+    locate_cube_corner,
+    locate_line,
     predict_cube_edges,
+    steered,
     visible_faces,
+    window_centres,
 )
+from planexec.perception.handmark import WINDOW, default_finder, window_at
 from planexec.perception.predict import (
     HeadModel,
+    PredictedLine,
     camera_position,
+    image_of,
+    predict_line,
 )
 from planexec.skills.base import Skill, SkillArgs, SkillContext
 from planexec.skills.locate import (
@@ -312,19 +325,20 @@ class StackErrorArgs(SkillArgs):
 
 class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
     """STACK_ERROR(object, onto, offset, threshold) -> dx, dy, along_1, along_2, max_abs,
-    x, y, corner_x, corner_y: the stack checked once more after the release, from the
-    world model only (WM6 of both cubes, e.g. the top cube's c.t.c. found again by
-    LOCATE_TOP_EDGES once the hand is out of the way: then no finger hides its top
-    edges). Fails ``tolerance`` when the error is not under ``threshold``, so a stack
-    the feedback loop misjudged ends as a known failure, never as a claimed success. The
-    free top edges are the better measurement (0.01 in off where the half-hidden held
-    corner was 0.07 in off), though not always good (docs/tuning.md, "Cube vision"): this
-    check narrows misjudged stacks, it does not end them. Idempotent: it only reads the
-    world model and the camera's position."""
+    x, y, corner_x, corner_y: the stack checked once more after the release, with the hand
+    out of the way (after LOCATE_TOP_EDGES of the top cube, whose view it uses). Both
+    cubes' near corners are measured in that one view, each from its near vertical edge
+    and the top edge crossing it (:func:`near_corner`), so the check shares neither the
+    camera model's error of other views (a pot's or the focus's drift moves every ray of a
+    view alike, 5.4 f) nor the top edges' intersection's slide with the feedback loop's
+    measurement. Fails ``tolerance`` when the error is not under ``threshold``, so a stack
+    the loop misjudged ends as a known failure, never as a claimed success, and
+    ``perception.not_found`` when a corner is not found (the stack is not checked).
+    Idempotent: it only looks."""
 
     name = "STACK_ERROR"
     idempotent = True
-    failure_codes = (ToleranceNotReached, GuardViolation)
+    failure_codes = (ToleranceNotReached, GuardViolation, FeatureNotFound)
 
     def command(self, args: StackErrorArgs, ctx: SkillContext) -> PlaceError:
         world = ctx.need_world()
@@ -334,18 +348,195 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
             raise GuardViolation(f"the c.t.c. of {args.object} are not known for its "
                                  "current location", rule="I",
                                  facts={f"objects.{args.object}.ctc_status": top.ctc_status})
-        cube = believed_cube(top)
-        target = PLACE_ERROR.target_of(args.onto, args.offset, world, view)
-        corner = corner_towards(cube, target.inward)  # the target's end (edge-on faces)
-        result = error_of(corner, (cube.x, cube.y), target)
-        ctx.record("measurement", what=f"stack error of {args.object}",
-                   error=[result.dx, result.dy], max_abs=result.max_abs)
-        if result.max_abs >= args.threshold:
-            raise ToleranceNotReached(
-                f"{args.object} rests {result.max_abs / INCH:.3f} in from where it should "
-                f"on {args.onto} (threshold {args.threshold / INCH:.3f} in)",
-                dx=result.dx, dy=result.dy, max_abs=result.max_abs)
-        return result
+        believed_top = believed_cube(top)
+        below = believed_cube(world.object(args.onto))
+        believed = PLACE_ERROR.target_of(args.onto, args.offset, world, view)
+        # 5.4 f: both near corners in one view, centred between the top cube's top corner
+        # and the bottom cube's bottom corner (its top edges lie 2-3 raster units from the
+        # top cube's bottom edges, and are taken for them: the table edge is clean)
+        a = np.asarray(predict_cube_edges(view, believed_top, "top").corner)
+        # a bottom cube on another cube: at its top (its bottom edges lie on the lower
+        # cube's top edges, docs/envelope.md item 1)
+        level: Level = "bottom" if abs(below.bottom) < 1e-6 else "top"
+        b = np.asarray(predict_cube_edges(view, below, level).corner)
+        view = services(ctx).camera.center((a + b) / 2)
+        try:
+            corner, point = self._corners(ctx, view, args, believed_top, below, level)
+        except FeatureNotFound:
+            # a bright light saturates the faces: through the green filter (2.1.3), which
+            # passes about half the light, as LOOK_AGAIN does
+            ctx.camera.set_filter("green")
+            try:
+                corner, point = self._corners(ctx, view, args, believed_top, below, level)
+            finally:
+                ctx.camera.set_filter("clear")
+        found_top = moved_to(believed_top, corner, view)
+        inward = near_faces(below, view)
+        point = point + inward.T @ np.asarray(args.offset, dtype=np.float64)
+        target = _Target((float(point[0]), float(point[1])), inward, corner=True)
+        result = error_of(corner, (found_top.x, found_top.y), target)
+        # what the world model alone (WM6 of both, from other views) would have said
+        wm = error_of(_near(view, believed_top), (believed_top.x, believed_top.y), believed)
+        return judged(args, ctx, result, wm)
+
+    @staticmethod
+    def _corners(ctx: SkillContext, view: HeadModel, args: StackErrorArgs,
+                 top: CubePlacement, below: CubePlacement, level: Level
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """The top cube's near top corner and the bottom cube's near corner at ``level``."""
+        return (near_corner(ctx, view, args.object, top, "top", below),
+                near_corner(ctx, view, args.onto, below, level, top, on_cube=level == "top"))
+
+
+
+def judged(args: StackErrorArgs, ctx: SkillContext, result: PlaceError,
+           world_model: PlaceError) -> PlaceError:
+    """STACK_ERROR's result recorded (with what the world model alone said) and judged
+    against the threshold."""
+    ctx.record("measurement", what=f"stack error of {args.object}",
+               error=[result.dx, result.dy], max_abs=result.max_abs,
+               world_model_error=[world_model.dx, world_model.dy])
+    if result.max_abs >= args.threshold:
+        raise ToleranceNotReached(
+            f"{args.object} rests {result.max_abs / INCH:.3f} in from where it should "
+            f"on {args.onto} (threshold {args.threshold / INCH:.3f} in)",
+            dx=result.dx, dy=result.dy, max_abs=result.max_abs)
+    return result
+
+
+def _near(view: HeadModel, cube: CubePlacement) -> np.ndarray:
+    """The x-y of the cube's near top (and bottom) corner as seen from ``view``."""
+    return np.asarray(predict_cube_edges(view, cube, "top").corner)[:2]
+
+
+def moved_to(cube: CubePlacement, near: np.ndarray, view: HeadModel) -> CubePlacement:
+    """The cube moved so that its near corner (from ``view``) is at ``near``."""
+    d = np.asarray(near)[:2] - _near(view, cube)
+    return CubePlacement(cube.x + float(d[0]), cube.y + float(d[1]), cube.bottom, cube.size,
+                         cube.yaw)
+
+
+UPRIGHT_AGREE_PX = 6.0
+"""The near vertical edge found must pass this close to the predicted top corner (the top
+edges' intersection, 3-5 raster units of slide, docs/envelope.md): a line farther off is
+another edge."""
+UPRIGHT_TOLERANCE = 1 - math.cos(math.radians(3.0))
+"""TOLER for the near vertical edge: its image direction is well predicted (found within
+1 degree of it); a line 5 degrees off, 10 raster units aside, is another edge (measured)."""
+OTHER_CUBE_PX = 3.0
+"""A line this close to the other cube's predicted edge (and parallel) is that edge."""
+CROSSING_SIN = 0.5
+"""The top edge the vertical edge is intersected with must cross it at 30 degrees or more."""
+
+
+def cube_top_edges(cube: CubePlacement, view: HeadModel) -> list[tuple[np.ndarray, ...]]:
+    """The 3-D end points of the top edges of the cube's MVVF and SVVF seen from ``view``."""
+    return [tuple(np.asarray(p, dtype=np.float64) for p in cube.face_edge(k, "top"))
+            for k in visible_faces(cube, camera_position(view))[:2]]
+
+
+def upright_line(ctx: SkillContext, predicted: PredictedLine, end: ImagePoint,
+                 others: tuple[ImagePoint, ...] = (), exclude: tuple[ImageLine, ...] = ()
+                 ) -> tuple[ImageLine | None, int]:
+    """A cube's near vertical edge: the candidate lines of each window along its prediction
+    (up to :data:`CANDIDATES` a window), the nearest one passing within
+    :data:`UPRIGHT_AGREE_PX` of the predicted corner ``end`` (a face seen nearly edge-on
+    puts its far vertical edge 5-9 raster units beside the near one: a line nearer one of
+    ``others``, the predicted tops of the cube's other vertical edges, is that edge; one on
+    an ``exclude`` line, another cube's predicted edge, is that cube's: a bottom cube's top
+    edge may run nearly upright beside the top cube's vertical edge). Returns the line (or
+    None) and the windows read."""
+    find = default_finder()
+    query = line_query(predicted, -CANDIDATES, UPRIGHT_TOLERANCE)
+    pred = ImageLine.from_prediction(predicted)
+    reads = 0
+    for centre in window_centres(predicted):
+        window = window_at(*centre, size=WINDOW, frame_shape=ctx.camera.frame_shape)
+        result = find(ctx.camera, window, query)
+        reads += result.windows_read
+        lines = [ImageLine.from_feature(f) for f in result.features if f.is_line]
+        keep = [ln for ln in lines if ln.distance(end) < UPRIGHT_AGREE_PX
+                and all(ln.distance(o) > ln.distance(end) for o in others)
+                and not any(ln.same_as(e, OTHER_CUBE_PX) for e in exclude)]
+        if keep:
+            return min(keep, key=lambda ln: ln.distance(pred.point)), reads
+    return None, reads
+
+
+def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement,
+                level: Level, other: CubePlacement, *, on_cube: bool = False) -> np.ndarray:
+    """The x-y (table frame) of a cube's near vertical edge (the MVVF's and SVVF's)
+    located in ``view``: the edge intersected with the edge at ``level`` that crosses it
+    steeply, put on that level's plane. Not the two top edges' own intersection
+    (LOCATE_TOP_EDGES): seen from the camera, the top edge of the face turned away runs
+    nearly along the vertical edge, and the intersection slides 3-5 raster units (about
+    0.1 in) across the line of sight from one look to the next with that edge's direction
+    noise, an error the bottom cube's corner on the table does not share
+    (docs/envelope.md). Raises ``perception.not_found`` when an edge is not found or the
+    vertical one is off: the stack is then not checked."""
+    edges = predict_cube_edges(view, cube, level)
+    top = np.asarray(predict_cube_edges(view, cube, "top").corner, dtype=np.float64)
+    upright = predict_line(view, top - np.array([0.0, 0.0, cube.size]), top)
+    end = upright.ends[1] if level == "top" else upright.ends[0]
+    # the tops of the MVVF's and SVVF's other vertical edges: the silhouette's
+    others = tuple(image_of(view, p) for line in cube_top_edges(cube, view)
+                   for p in line if np.linalg.norm(p - top) > 1e-9)
+    beside = tuple(ImageLine.from_prediction(p) for lv in ("top", "bottom")
+                   for p in predict_cube_edges(view, other, lv).lines)
+    found, reads = upright_line(ctx, upright, upright.ends[1], others, beside)
+    across = ImageLine.from_prediction(upright)
+    edge = max(edges.lines, key=lambda p: across.sin_angle(ImageLine.from_prediction(p)))
+    image = None
+    if found is not None:
+        # a stacked bottom cube's top edges lie 2-3 raster units from the top cube's bottom
+        line, n = locate_line(ctx.camera, edge, exclude=beside if on_cube else ())
+        reads += n
+        vertical = steered(found, upright, "blend")
+        if line is not None:
+            crossing = steered(line, edge, "blend")
+            if vertical.sin_angle(crossing) > CROSSING_SIN:
+                image = vertical.intersect(crossing)
+    record_feature(ctx, f"near {level} corner of {name} (vertical edge)", view, end, image,
+                   reads)
+    if image is None:  # two faces alike in this light: no vertical edge
+        image = agreed_edges(ctx, view, name, cube, level)
+    if image is None:
+        raise FeatureNotFound(f"the near vertical edge of {name} was not found with a "
+                              f"crossing {level} edge: the stack is not checked",
+                              reason="corner_not_found", object=name, windows_read=reads)
+    height = cube.height(level)
+    at = view.back_project(*image).intersect_z(height)  # type: ignore[attr-defined]
+    return to_table_frame(ctx, at, height)[:2]
+
+
+def agreed_edges(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement,
+                 level: Level) -> ImagePoint | None:
+    """The image of the near corner at ``level`` from its two edges' intersection, looked at
+    :data:`LOOKS` times and taken (their mean) only when every look lies within
+    :data:`LOOKS_AGREE_PX` of it: one look slides 3-5 raster units (:func:`near_corner`),
+    looks that agree have not slid apart. None when an edge is not found or they
+    disagree."""
+    corners = []
+    for _ in range(LOOKS):
+        try:
+            found = locate_cube_corner(ctx.camera, view, cube, level)
+        except FeatureNotFound:
+            return None
+        corners.append(found.image_corner)
+    mean = np.mean(np.asarray(corners, dtype=np.float64), axis=0)
+    spread = max(math.dist(c, mean) for c in corners)
+    ctx.record("measurement", what=f"{level} edges of {name}, {LOOKS} looks",
+               found=[float(v) for v in mean], spread=spread)
+    if spread > LOOKS_AGREE_PX:
+        return None
+    return ImagePoint((float(mean[0]), float(mean[1])))
+
+
+LOOKS = 3
+"""Looks at the top edges when the near vertical edge is not found."""
+LOOKS_AGREE_PX = 1.0
+"""...and how close every look must be to their mean (raster units): the slide that made the
+(e) of docs/envelope.md spread the looks by 3.2 units."""
 
 
 def error_of(corner: np.ndarray, centre: tuple[float, float], target: _Target) -> PlaceError:

@@ -8,9 +8,10 @@ bundled files up here.
 
 from __future__ import annotations
 
-import difflib
 import logging
 from pathlib import Path
+
+from planexec.errors import did_you_mean as close_name
 
 log = logging.getLogger(__name__)
 
@@ -61,9 +62,9 @@ def plan_names(folder: Path = BUILTIN_PLANS) -> list[str]:
 
 def did_you_mean(word: str, names: list[str]) -> str:
     """`` (did you mean 'x'?)``, else `` (bundled plans: ...)``, for a name not found."""
-    close = difflib.get_close_matches(word, names, n=1)
-    if close:
-        return f" (did you mean {close[0]!r}?)"
+    hint = close_name(word, names)
+    if hint:
+        return hint
     return f" (bundled plans: {', '.join(names)})" if names else ""
 
 

@@ -16,7 +16,16 @@ Two families matter to users:
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
 from typing import Any, ClassVar
+
+
+def did_you_mean(name: str, options: Iterable[str]) -> str:
+    """`` (did you mean 'x'?)`` naming the option closest to a misspelt ``name``, or ''
+    (the one way every bad-input message suggests a name)."""
+    close = difflib.get_close_matches(name, list(options), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 class PlanexecError(Exception):

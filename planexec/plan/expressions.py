@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import ast
 import copy
-import difflib
 import math
 import operator
 import types
@@ -40,7 +39,7 @@ from typing import Any
 import simpleeval
 from pydantic import BaseModel
 
-from planexec.errors import PlanError
+from planexec.errors import PlanError, did_you_mean
 from planexec.units import brief
 
 FUNCTIONS: dict[str, Any] = {"abs": abs, "max": max, "min": min, "len": len}
@@ -305,8 +304,7 @@ class _Checker:
                 return self._let(node, depth)
             if node.id not in self.scope:
                 defined = [*self.scope, *self.lets]
-                close = difflib.get_close_matches(node.id, defined, n=1)
-                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                hint = did_you_mean(node.id, defined)
                 known = ", ".join(sorted(defined)) or "none"
                 err = self.fail(node, f"undefined name {node.id!r}{hint}; defined: {known}")
                 err.name = node.id

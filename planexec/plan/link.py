@@ -13,13 +13,12 @@ non-idempotent skill (5.1.6).
 from __future__ import annotations
 
 import ast
-import difflib
 from pathlib import Path
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from planexec.errors import PlanError, RobotFailure
+from planexec.errors import PlanError, RobotFailure, did_you_mean
 from planexec.plan.compiled import (
     EMPTY,
     CallNode,
@@ -70,11 +69,6 @@ def failure_codes() -> dict[str, type[RobotFailure]]:
         out.setdefault(cls.code, cls)
         todo.extend(cls.__subclasses__())
     return out
-
-
-def _suggest(name: str, options: list[str]) -> str:
-    close = difflib.get_close_matches(name, options, n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def _skill_steps(steps: tuple[Any, ...]) -> list[SkillStep]:
@@ -150,7 +144,7 @@ class _Linker:
             return self.registry.get(name)
         except KeyError:
             names = self.registry.names()
-            raise self.err(f"unknown skill {name!r}{_suggest(name, names)}; known skills: "
+            raise self.err(f"unknown skill {name!r}{did_you_mean(name, names)}; known skills: "
                            f"{', '.join(names) or 'none'}", path) from None
 
     # -- the plan ---------------------------------------------------------------------
@@ -332,7 +326,7 @@ class _Linker:
             text = embedded(value)
             if key not in fields:
                 raise self.err(f"{step.skill} has no argument {key!r}"
-                               f"{_suggest(key, list(fields))}; its arguments: "
+                               f"{did_you_mean(key, list(fields))}; its arguments: "
                                f"{', '.join(fields) or 'none'}", (*p, "args", key), key=True)
             if text is None:
                 literals[key] = value
@@ -415,7 +409,7 @@ class _Linker:
             if key not in target.params:
                 names = list(target.params)
                 raise self.err(f"plan {target.name!r} has no parameter {key!r}"
-                               f"{_suggest(key, names)}; its parameters: "
+                               f"{did_you_mean(key, names)}; its parameters: "
                                f"{', '.join(names) or 'none'}", (*path, key), key=True)
             text = embedded(value)
             if text is not None:
@@ -474,7 +468,7 @@ class _Linker:
             where = at if isinstance(failure, str) else (*at, j)
             if code not in self.codes:
                 known = sorted(self.codes)
-                raise self.err(f"unknown failure code {code!r}{_suggest(code, known)}; codes: "
+                raise self.err(f"unknown failure code {code!r}{did_you_mean(code, known)}; codes: "
                                f"{', '.join(known)}", where)
             if code == "budget":
                 raise self.err("a budget failure is never routed: the run stops safely when "

@@ -10,14 +10,13 @@ line and column, and what was expected.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from planexec.errors import PlanError
+from planexec.errors import PlanError, did_you_mean
 from planexec.plan.goal import Goal
 from planexec.plan.models import (
     STEP_TAGS,
@@ -46,8 +45,7 @@ def _keys(model: type[BaseModel]) -> list[str]:
 
 def _unknown_key(marks: Marks, path: Path_, key: Any, allowed: Sequence[str],
                  what: str) -> PlanError:
-    close = difflib.get_close_matches(str(key), allowed, n=1)
-    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    hint = did_you_mean(str(key), allowed)
     return marks.error(PlanError, f"unknown key {key!r} in {what}{hint}; expected one of: "
                        f"{', '.join(allowed)}", (*path, key), key=True)
 

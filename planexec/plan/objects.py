@@ -9,12 +9,11 @@ step's file and line, with the closest name.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Collection, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from planexec.errors import PlanError
+from planexec.errors import PlanError, did_you_mean
 from planexec.plan.compiled import (
     CallNode,
     CompiledPlan,
@@ -106,9 +105,8 @@ def literal_object_names(plan: CompiledPlan) -> Iterator[NamedObject]:
 
 def _unknown(name: str, known: Collection[str]) -> str:
     everything = sorted({*known, *NOT_OBJECTS})
-    close = [n for n in everything if n.lower() == name.lower()] or \
-        difflib.get_close_matches(name, everything, n=1)
-    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    same = [n for n in everything if n.lower() == name.lower()]  # 'b' for 'B' first
+    hint = f" (did you mean {same[0]!r}?)" if same else did_you_mean(name, everything)
     return (f"{name!r} is not an object in the scene{hint}; its objects: "
             f"{', '.join(sorted(known)) or 'none'}")
 

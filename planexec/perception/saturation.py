@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from planexec.hw.window import ImageSource, Window
@@ -29,6 +30,17 @@ Note = Callable[..., None]
 """``note(kind, **data)``: writes a record to the run's trace (SkillContext.record)."""
 
 
+@contextmanager
+def through_filter(source: Any, name: str) -> Iterator[None]:
+    """The camera's filter wheel at ``name`` for the block, turned back to clear after it
+    (also when the block fails): every look through a filter ends at clear."""
+    source.set_filter(name)
+    try:
+        yield
+    finally:
+        source.set_filter("clear")
+
+
 def coping_with_light(find: Finder, note: Note | None = None) -> Finder:
     """``find`` that, when its windows show the video saturated and the source has a
     filter wheel, finds again through :data:`SATURATION_FILTER` and turns back to clear.
@@ -38,14 +50,10 @@ def coping_with_light(find: Finder, note: Note | None = None) -> Finder:
 
     def run(source: ImageSource, window: Window, query: FeatureQuery) -> FindResult:
         first = find(source, window, query)
-        set_filter: Any = getattr(source, "set_filter", None)
-        if not first.saturated or set_filter is None:
+        if not first.saturated or getattr(source, "set_filter", None) is None:
             return first
-        set_filter(SATURATION_FILTER)
-        try:
+        with through_filter(source, SATURATION_FILTER):
             again = find(source, window, query)
-        finally:
-            set_filter("clear")
         taken = again if again.found else first
         reads = first.windows_read + again.windows_read
         log.info("saturated video at window %.0f, %.0f: found again through the %s filter "

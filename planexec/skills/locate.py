@@ -40,6 +40,7 @@ from planexec.perception.predict import (
     camera_position,
     predict_corner,
 )
+from planexec.perception.saturation import through_filter
 from planexec.skills.base import Skill, SkillArgs, SkillContext
 from planexec.skills.run_state import HeightShift
 from planexec.skills.services import services
@@ -231,11 +232,8 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
     def command(self, args: LocateArgs, ctx: SkillContext) -> CubeFound:
         if args.filter == "clear":
             return self._locate(args, ctx)
-        ctx.camera.set_filter(args.filter)
-        try:
+        with through_filter(ctx.camera, args.filter):
             return self._locate(args, ctx)
-        finally:
-            ctx.camera.set_filter("clear")
 
     def _locate(self, args: LocateArgs, ctx: SkillContext) -> CubeFound:
         world = ctx.need_world()

@@ -56,6 +56,7 @@ from planexec.perception.predict import (
     image_of,
     predict_line,
 )
+from planexec.perception.saturation import SATURATION_FILTER, through_filter
 from planexec.skills.base import Skill, SkillArgs, SkillContext
 from planexec.skills.locate import (
     CORNER_SEARCH,
@@ -365,11 +366,8 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         except FeatureNotFound:
             # a bright light saturates the faces: through the green filter (2.1.3), which
             # passes about half the light, as LOOK_AGAIN does
-            ctx.camera.set_filter("green")
-            try:
+            with through_filter(ctx.camera, SATURATION_FILTER):
                 corner, point = self._corners(ctx, view, args, believed_top, below, level)
-            finally:
-                ctx.camera.set_filter("clear")
         found_top = moved_to(believed_top, corner, view)
         inward = near_faces(below, view)
         point = point + inward.T @ np.asarray(args.offset, dtype=np.float64)

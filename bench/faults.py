@@ -24,8 +24,12 @@ touch sensor dead or stuck for ever, a lighting change, a pot drift).
 Tune on one range of seeds and report on another (docs/tuning.md): e.g. tune with
 ``--seed-base 0`` and report with ``--seed-base 100 --seeds 20``.
 
+``--family NAME`` draws each run's scene from that scene family (scenes/families/,
+docs/envelope.md) with the run's seed instead of the default scene, and gives STACK the
+task values the family draws: the fault campaign over the whole envelope.
+
 Run: python bench/faults.py [--seeds 10] [--seed-base 0] [--kinds arm_stop,pot_noise]
-     [--triggers occurrence,probability,at_time,none] [--workers 2]
+     [--triggers occurrence,probability,at_time,none] [--workers 2] [--family envelope]
 """
 
 from __future__ import annotations
@@ -125,10 +129,12 @@ def make_trial_rig(seed: int, fault: dict[str, Any]) -> Any:
     return build_rig(seed=seed, faults={"faults": [fault]})
 
 
-def run_trial(job: tuple[str, str, int]) -> dict[str, Any]:
-    """One judged STACK run with the fault drawn for (kind, trigger, seed)."""
-    kind, trigger, seed = job
+def run_trial(job: tuple[str, str, int, str | None]) -> dict[str, Any]:
+    """One judged STACK run with the fault drawn for (kind, trigger, seed), on the
+    default scene or on the scene ``family`` draws for the seed."""
+    kind, trigger, seed, family = job
     from planexec.plan import load_plan
+    from planexec.session import run_trial as run_family_trial
     from planexec.trial import run_judged
 
     fault = draw_fault(kind, trigger, seed)
@@ -136,7 +142,11 @@ def run_trial(job: tuple[str, str, int]) -> dict[str, Any]:
                            "lasting": lasting(fault)}
     t0 = time.perf_counter()
     try:
-        run = run_judged(load_plan(PLAN), make_trial_rig(seed, fault), seed=seed)
+        if family is None:
+            run = run_judged(load_plan(PLAN), make_trial_rig(seed, fault), seed=seed)
+        else:
+            run = run_family_trial(PLAN, family=family, faults={"faults": [fault]},
+                                   seed=seed)
     except Exception as exc:  # a crash is a result too: report it, do not lose the bench
         return {**row, "outcome": "crash", "status": "crash", "fired": None,
                 "root": f"crash {type(exc).__name__}", "failed_step": None,
@@ -236,6 +246,7 @@ def main() -> None:
     ap.add_argument("--triggers", default=",".join(TRIGGERS),
                     help="comma-separated trigger kinds")
     ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    ap.add_argument("--family", help="draw each run's scene from this scene family")
     opts = ap.parse_args()
     kinds = [k.strip() for k in opts.kinds.split(",") if k.strip()]
     triggers = [t.strip() for t in opts.triggers.split(",") if t.strip()]
@@ -246,7 +257,11 @@ def main() -> None:
     from planexec.plan import load_plan
 
     load_plan(PLAN)  # a plan that does not load is one message, not N crashed runs
-    jobs = [(k, t, opts.seed_base + i) for k in kinds for t in triggers
+    if opts.family is not None:
+        from planexec.families import load_family
+
+        load_family(opts.family)  # a family that does not load is one message too
+    jobs = [(k, t, opts.seed_base + i, opts.family) for k in kinds for t in triggers
             for i in range(opts.seeds)]
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
@@ -266,6 +281,7 @@ def main() -> None:
         "seeds": [opts.seed_base, opts.seed_base + opts.seeds - 1],
         "triggers": triggers,
         "workers": opts.workers,
+        "family": opts.family,
         "total_wall_s": round(time.perf_counter() - t0, 1),
         "command": "python bench/faults.py " + " ".join(sys.argv[1:]),
     }

@@ -606,7 +606,7 @@ does not justify quitting (docs/faults.md)."""
 RETRY_BOUND = 10
 """Window reads a persistent plan is expected to retry: a window_fail with at most
 this many failing reads left at the quit does not justify quitting."""
-LIGHTING_SEEN = (0.5, 1.1)
+LIGHTING_SEEN = (0.5, 1.35)
 """Light levels (times the usual) the eye is measured to see in (docs/faults.md): a
 lighting change that stays within them disables nothing."""
 DRIFT_SEEN = 0.014

@@ -52,6 +52,12 @@ def _run(*argv: str) -> tuple[int, str, str]:
     ("plans: [stack]\nseeds: 2\nfaults: [none, transient_arm_stop, null]\n", "3:36",
      "fault set none is listed twice"),
     ("plans: [stack]\nseeds: 2\nengine: spark\n", "3:9", "engine"),
+    ("plans:\n  - plan: grasp\n    params: {cube: C}\nseeds: 2\nscenes: [{file: default}]\n",
+     "2:11", "plan grasp on scene default: parameter 'cube' (given as -p cube=C): 'C' is not an "
+     "object in the scene"),
+    ("plans:\n  - plan: stack\n    params: {top: a}\nseeds: 2\nscenes: [{family: light}]\n",
+     "2:11", "on scene family light (seed 0): parameter 'top' (given as -p top=a): 'a' is "
+     "not an object in the scene (did you mean 'A'?)"),
 ])
 def test_a_mistake_is_one_located_line_and_exit_2(tmp_path, text, where, message):
     path = _write(tmp_path, "bad.yaml", text)

@@ -372,7 +372,41 @@ class _Preparer:
             "engine": spec.engine, "workers": spec.workers, "address": spec.address,
         }
         self._unique(prepared)
+        self._check_objects(prepared, dirs)
         return LoadedCampaign(spec, name, prepared, self.files, self.marks.file)
+
+    def _check_objects(self, prepared: Mapping[str, Any], dirs: list[str]) -> None:
+        """Every object each plan names is in each scene it runs on (a family: its first
+        seed's draw, with the task values it gives the plan), as ``planexec run`` checks
+        before the arm moves: one located message, not a campaign of failed trials."""
+        from planexec.families import Family
+        from planexec.hw.sim.scene import load_scene
+        from planexec.plan import load_plan
+        from planexec.plan.objects import check_object_names
+
+        first_seed = prepared["seeds"][0] if prepared["seeds"] else 0
+        for scene in prepared["scenes"]:
+            drawn = None
+            if "family" in scene:
+                drawn = Family.from_json(scene["data"]).draw(first_seed)
+                known = [str(o["name"]) for o in drawn.scene.get("objects") or []]
+                where = f"scene family {scene['family']} (seed {first_seed})"
+            else:
+                known = [o.spec.name for o in load_scene(scene["source"]).objects]
+                where = f"scene {scene['name']}"
+            for plan_entry in prepared["plans"]:
+                params = dict(plan_entry["params"])
+                plan = load_plan(plan_entry["path"], dirs, overrides=params,
+                                 require_params=False)
+                if drawn is not None:
+                    params = {**drawn.params_for(plan), **params}
+                    plan = load_plan(plan_entry["path"], dirs, overrides=params,
+                                     require_params=False)
+                try:
+                    check_object_names(plan, known, params)
+                except InputError as exc:
+                    raise self._fail(f"plan {plan_entry['ref']} on {where}: {exc.message}",
+                                     "plans", plan_entry["entry"], "plan") from None
 
     def _import_skills(self) -> None:
         import importlib

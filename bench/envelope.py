@@ -5,7 +5,10 @@ worker; prints one JSON object per family and plan: the count of each result kin
 inches), the feedback loops' iterations (median, max) and wall seconds per run.
 
 Run: python bench/envelope.py [--trials 20] [--seed 0] [--out campaigns/envelope]
-     [--family placement ...] [--plan stack ...]
+     [--family placement ...] [--plan stack ...] [--workers 1]
+     python bench/envelope.py --report --seed 40000 --trials 200 --workers 2 --out R
+``--report`` runs the report range (seeds 5000 and up, refused below): the figures the
+closing note gives, on seeds nothing was tuned on.
 The campaigns stay in OUT/FAMILY (planexec campaign report OUT/FAMILY, and every
 failed trial's trace for planexec explain). Seeds 0-99 are the tune range; 5000 and up
 are the report range, not to be run while tuning.
@@ -34,16 +37,17 @@ PLANS = {
 """Each envelope family's plans (its `tasks:` give them their parameters)."""
 
 
-def run_family(family: str, plans: list[str], seeds: range, out: Path) -> list[dict]:
+def run_family(family: str, plans: list[str], seeds: range, out: Path,
+               workers: int = 1) -> list[dict]:
     """Run (or finish) the family's campaign in ``out`` and return its groups' figures."""
     if (out / DB_NAME).exists():
-        resume_campaign(out, workers=1, quiet=True)
+        resume_campaign(out, workers=workers, quiet=True)
     else:
         run_campaign({"campaign": f"envelope-{family}", "plans": plans,
                       "scenes": [{"family": family}],
                       "seeds": {"range": [seeds.start, seeds.stop]},
                       "timeout": "600 s", "keep": {"reports": "all", "traces": "failures"}},
-                     out=out, workers=1, quiet=True)
+                     out=out, workers=workers, quiet=True)
     rows = []
     for g in summary(out)["groups"]:
         err = g["true_error_in"]
@@ -61,14 +65,21 @@ def main() -> None:
     ap.add_argument("--out", default="campaigns/envelope")
     ap.add_argument("--family", action="append", help="only these families")
     ap.add_argument("--plan", action="append", help="only these plans")
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--report", action="store_true",
+                    help="the report range: seeds 5000 and up, nothing tuned on them")
     args = ap.parse_args()
-    if args.seed + args.trials > 100:
-        raise SystemExit("bench/envelope.py: tune seeds are 0-99 (5000 and up are held out)")
+    if args.report and args.seed < 5000:
+        raise SystemExit("bench/envelope.py: the report range starts at seed 5000")
+    if not args.report and args.seed + args.trials > 100:
+        raise SystemExit("bench/envelope.py: tune seeds are 0-99 (5000 and up are held out; "
+                         "--report runs them)")
     seeds = range(args.seed, args.seed + args.trials)
     for family in args.family or list(PLANS):
         plans = [p for p in PLANS[family] if not args.plan or p in args.plan]
         if plans:
-            for row in run_family(family, plans, seeds, Path(args.out) / family):
+            for row in run_family(family, plans, seeds, Path(args.out) / family,
+                                  args.workers):
                 print(json.dumps(row), flush=True)
 
 

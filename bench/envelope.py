@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from planexec.campaign.figures import summary
@@ -31,6 +32,7 @@ PLANS = {
     "clutter": ["stack", "place"],
     "big_on_small": ["stack"],
     "tower": ["tower"],
+    "tower4": ["tower4"],
     "unstack": ["unstack"],
     "envelope": ["stack", "place"],
 }
@@ -53,9 +55,28 @@ def run_family(family: str, plans: list[str], seeds: range, out: Path,
         err = g["true_error_in"]
         rows.append({"family": family, "plan": g["plan"], "trials": g["trials"],
                      "counts": g["counts"], "success": g["success"]["rate"],
+                     "success_95": [g["success"]["lo"], g["success"]["hi"]],
                      "true_error_in": {k: err.get(k) for k in ("median", "p95", "max")},
                      "loops": g["loops"], "wall_s": g["wall_s"], "folder": str(out)})
     return rows
+
+
+def markdown(rows: list[dict]) -> str:
+    """The rows as the table docs/envelope.md gives (counts (a)/(b)/(c)/(d)/(e), the
+    success rate with its Wilson 95 % interval, true error of the (a), wall s)."""
+    out = ["| family | plan | trials | (a)/(b)/(c)/(d)/(e) | success (95 % interval) "
+           "| true error median / p95 / max (in) | wall s median |",
+           "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        c, e = r["counts"], r["true_error_in"]
+        kinds = "/".join(str(c[k]) for k in "abcde")
+        extra = "".join(f", {c[k]} {k}" for k in ("crash", "timeout") if c.get(k))
+        lo, hi = r["success_95"]
+        err = " / ".join("-" if e[k] is None else f"{e[k]:.3f}" for k in ("median", "p95", "max"))
+        out.append(f"| {r['family']} | {r['plan'].upper()} | {r['trials']} | {kinds}{extra} | "
+                   f"{100 * r['success']:.1f} % ({100 * lo:.1f}-{100 * hi:.1f}) | {err} | "
+                   f"{r['wall_s']['median']:.1f} |")
+    return "\n".join(out)
 
 
 def main() -> None:
@@ -75,12 +96,15 @@ def main() -> None:
         raise SystemExit("bench/envelope.py: tune seeds are 0-99 (5000 and up are held out; "
                          "--report runs them)")
     seeds = range(args.seed, args.seed + args.trials)
+    rows: list[dict] = []
     for family in args.family or list(PLANS):
         plans = [p for p in PLANS[family] if not args.plan or p in args.plan]
         if plans:
             for row in run_family(family, plans, seeds, Path(args.out) / family,
                                   args.workers):
+                rows.append(row)
                 print(json.dumps(row), flush=True)
+    print(markdown(rows), file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ from task_runs import DATA, judged
 from planexec.units import INCH
 
 THREE = DATA / "scenes" / "families" / "bases" / "three.yaml"
+FOUR = DATA / "scenes" / "families" / "bases" / "four.yaml"
 STACKED = DATA / "scenes" / "stacked.yaml"
 
 
@@ -32,6 +33,15 @@ def test_a_tower_with_its_names_as_parameters() -> None:
     assert str(v.outcome) == "a", v.reason
     assert {n: c.support for n, c in v.end.cubes.items()} == {"A": "C", "B": "table",
                                                               "C": "B"}
+
+
+def test_a_tower_of_four_holds_every_storey() -> None:
+    run, _ = judged("tower4", FOUR, seed=0)
+    v = run.verdict
+    assert str(v.outcome) == "a", v.reason
+    assert [(g.object, g.on) for g in v.goal.every] == [("A", "B"), ("C", "A"), ("D", "C")]
+    assert {n: c.support for n, c in v.end.cubes.items()} == {"A": "B", "B": "table",
+                                                              "C": "A", "D": "C"}
 
 
 def test_unstacking_puts_the_top_cube_at_the_spot_and_leaves_the_other() -> None:

@@ -24,3 +24,15 @@ steps:
         backoff: "0.5 s"
   - id: look
     skill: FIND_HAND
+    on_failure:
+      # STACK's routes for the same failure: a corner lost once (noise) is looked for
+      # again; still not found (another corner taken for the mark's, unstack seed 32:
+      # two corners 7 raster units apart where the mark's are 25): look 1 in higher
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 1
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: look_higher
+        args: {height: "1 in"}
+        then: resume

@@ -22,11 +22,21 @@ steps:
   - id: carry
     skill: MOVETO
     args: {x: "${x}", y: "${y}", z: "${0.75 * world.objects[cube].size + clearance}"}
-  - id: corrections
+  - id: corrections                # as PLACE's: the same carry to the same place
     skill: FIND_HAND
+    on_failure:
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 1
+      # a place near the camera (placement seed 4 in PLACE): look 1 in higher
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: look_higher
+        args: {height: "1 in"}
+        then: resume
   - id: down
     skill: PUTDOWN
-    args: {onto: table, max_travel: "${clearance + 0.5 * world.objects[cube].size}"}
+    args: {onto: table, max_travel: "${clearance + 0.5 * world.objects[cube].size + 0.0254}"}  # 1 in more: see corrections
     guards: [III, V]
   - id: feedback                   # as PLACE's (5.3 c-f)
     loop:
@@ -35,6 +45,13 @@ steps:
       steps:
         - id: look
           skill: FIND_HAND
+          on_failure:
+            # as PLACE's: not found with the cube set down, found 1 in higher
+            - match: {failure: perception.not_found}
+              action: recover
+              plan: look_above
+              args: {onto: table}
+              then: resume
         - id: measure
           skill: PLACE_ERROR
           args: {object: "${cube}", x: "${x}", y: "${y}", threshold: "${aim}"}

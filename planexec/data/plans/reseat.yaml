@@ -25,9 +25,18 @@ steps:
     args:
       object: "${bottom}"
       above: "${world.objects[bottom].size / 4 + 0.75 * world.objects[top].size + clearance}"
-  - id: corrections
+  - id: corrections                # as STACK's: the same carry above the bottom cube
     skill: FIND_HAND
     when: "world.objects[top].support != bottom"
+    on_failure:
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 1
+      - match: {failure: perception.not_found}
+        action: recover
+        plan: look_higher
+        args: {height: "1 in"}
+        then: resume
   - id: down
     skill: PUTDOWN
     when: "world.objects[top].support != bottom"

@@ -18,3 +18,18 @@ def test_grasps_rule_iii_look_finds_the_hand_mark_on_a_second_look():
     looks = [r for r in sink.records if r.get("kind") == "decision"
              and "FIND_CORRECTIONS/look" in str(r.get("step", ""))]
     assert looks, "the hand-mark was found at the first look: the route was not needed"
+
+
+def test_a_place_whose_held_corner_is_not_found_is_judged_with_the_hand_away():
+    # envelope family seed 37, the cube slipping out on the carry (grip_slip, move_to at
+    # half way): regrasped where it fell at -27 deg, PLACE_ERROR found none of the held
+    # cube's corners after the PUTDOWN (three looks, 6-46 windows each) and PLACE quit
+    # (c) with the cube in the hand 0.11 in off, where STACK's loop has a route
+    # (STAND_CHECK, then the check with the hand away). Now PLACE_AGAIN releases it,
+    # locates it free and corrects it from there
+    sink = MemorySink()
+    faults = {"faults": [{"kind": "grip_slip", "command": "move_to", "at_fraction": 0.5}]}
+    trial = run_trial("place", family="envelope", seed=37, faults=faults, sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
+    assert "PLACE_AGAIN" in recovered, recovered

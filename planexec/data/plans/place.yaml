@@ -126,9 +126,14 @@ steps:
         plan: replace
         args: *replace
         then: resume
-  - id: release                    # rule II: only a stable cube is released
-    skill: UNGRASP
-    args: {opening: "2.4 in"}
-  - id: clear                      # lift the open hand clear of the cube
-    skill: LIFT
-    args: {height: "2 in"}
+      # the held cube's corner not found after the PUTDOWN, or the loop ran out (as
+      # STACK's route): judge the cube set down with the hand away, correct it from there
+      - match: {failure: [perception.not_found, tolerance]}
+        action: recover
+        plan: place_again
+        args: {cube: "${cube}", x: "${x}", y: "${y}", threshold: "${threshold}",
+               margin: "${margin}"}
+        then: resume
+  - id: release                    # rule II: only a stable cube is released; the open
+    plan: place_release            # hand lifted clear of it (PLACE_AGAIN did both already)
+    when: "world.held == cube"

@@ -74,3 +74,12 @@ steps:
           skill: PUTDOWN
           args: {onto: table}
           when: "err.max_abs >= aim"
+    on_failure:
+      # as PLACE's: the corner not found after the PUTDOWN, or the loop ran out: judge
+      # the cube set down with the hand away, correct it from there
+      - match: {failure: [perception.not_found, tolerance]}
+        action: recover
+        plan: place_again
+        args: {cube: "${cube}", x: "${x}", y: "${y}", threshold: "${threshold}",
+               margin: "${margin}"}
+        then: resume

@@ -33,3 +33,18 @@ def test_a_place_whose_held_corner_is_not_found_is_judged_with_the_hand_away():
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
     assert "PLACE_AGAIN" in recovered, recovered
+
+
+def test_a_cube_dropped_onto_another_is_found_about_that_cubes_centre():
+    # envelope family seed 20, the cube slipping out on the carry (grip_slip, move_to at
+    # half way): A fell onto B, 0.35 in from B's centre. REGRASP_DROPPED looked for it
+    # on B only about the point of the carry first over B (up to half both sizes, 1.4 in,
+    # from B's centre), found none of its corners and aborted (d). A cube resting on
+    # another stands with its centre over that one's top face, so it is now looked for
+    # about B's centre first: found, grasped again and placed
+    sink = MemorySink()
+    faults = {"faults": [{"kind": "grip_slip", "command": "move_to", "at_fraction": 0.5}]}
+    trial = run_trial("place", family="envelope", seed=20, faults=faults, sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
+    assert "REGRASP_DROPPED" in recovered, recovered

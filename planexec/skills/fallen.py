@@ -190,7 +190,8 @@ def dropped_guesses(world: WorldModel, name: str, last: CubePlacement,
     since (its c.t.c. stale, not unknown: it fell back about there), under the hand, then
     along the way from its last known place to under the hand. A point over another
     known cube means resting on that cube (a slip as it lifted off it, or at the end of
-    a carry to it), else on the table. A held cube's faces are parallel to the fingers
+    a carry to it), looked for about that cube's centre first, then at the point; else
+    on the table. A held cube's faces are parallel to the fingers
     (5.2), so under the hand its yaw is the hand's; along the way it turns towards the
     yaw it had before."""
     obj = world.object(name)
@@ -210,8 +211,13 @@ def dropped_guesses(world: WorldModel, name: str, last: CubePlacement,
             out.append((TABLE, CubePlacement(x, y, 0.0, last.size, yaw)))
         elif all(support != below.name for support, _c in out):
             assert below.ctc is not None
-            out.append((below.name, CubePlacement(x, y, below.ctc.z + below.size / 2,
+            top = below.ctc.z + below.size / 2
+            # a cube that stays on another stands with its centre over that one's top
+            # face (else it tips off): about the support's centre first, which the
+            # point along the way may miss by up to half both sizes (envelope seed 20)
+            out.append((below.name, CubePlacement(below.ctc.x, below.ctc.y, top,
                                                   last.size, yaw)))
+            out.append((below.name, CubePlacement(x, y, top, last.size, yaw)))
     return out
 
 

@@ -29,3 +29,7 @@ steps:
       - match: {failure: perception.not_found}
         action: retry
         max: 1
+      # an edge hidden (a cube beside it): the corner's location stands, measured as
+      # PLACE_ERROR measures the corner on the table
+      - match: {failure: perception.not_found}
+        action: answer

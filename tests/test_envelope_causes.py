@@ -3,6 +3,8 @@ simulator: the drawn scene where it showed, and what the fix changes."""
 
 from __future__ import annotations
 
+import math
+
 from planexec.session import run_trial
 
 
@@ -56,3 +58,25 @@ def test_a_stacks_final_check_measures_both_cubes_in_one_view_under_camera_drift
     assert max(abs(e) for e in truth) < 0.1
     assert max(abs(b - t) for b, t in zip(believed, truth, strict=True)) < 0.05, \
         (believed, truth)
+
+
+def test_a_far_held_cube_is_not_corrected_by_a_corner_beyond_the_carry_error():
+    # placement family STACK seeds 6 and 18 (A held 38-40 in from the lens): the regular
+    # search found none of A's corners and the wide search (3 windows, 1.7 in at that
+    # range) took a corner 20-30 raster units from the prediction, another cube's or
+    # noise: the corrections carried A 1.1-1.7 in off B, (c). Now the wide search takes
+    # a corner only within the carry's error on the table (0.5 in, about 17 units there):
+    # the loop fails to measure, the hand says A stands, and the check after the release
+    # judges the stack
+    from planexec.exec import MemorySink
+
+    for seed in (6, 18):
+        sink = MemorySink()
+        trial = run_trial("stack", family="placement", seed=seed, sinks=[sink])
+        assert trial.data["outcome"] == "a", (seed, trial.data.get("outcome_reason"))
+        assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1
+        for r in sink.records:
+            if (r.get("kind") == "measurement" and r.get("step", "").endswith("/measure")
+                    and r.get("found") is not None):
+                off = math.dist(r["predicted"], r["found"])
+                assert off < 18, (seed, r["what"], r["predicted"], r["found"])

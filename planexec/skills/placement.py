@@ -95,6 +95,12 @@ WIDE_TRIES: tuple[tuple[Level, Vertex], ...] = (("top", "far"), ("top", "near"))
 sought again over a wider search (as LOCATE_CUBE's): the held cube may sit farther off
 than the grasp's remaining error after a carry (up to 0.45 in, docs/tuning.md).
 A vertex taken wrongly there is caught by the check after the release (STACK_ERROR)."""
+CARRY_OFF = 0.5 * INCH
+"""...but no farther than this on the table from its prediction: the carry's remaining
+error after the hand-mark's correction (measured 0.2-0.45 in). The wide search's window
+bound is in raster units, and a far cube is small in the image: 3 windows at 38-40 in from
+the lens are 1.7 in, where other cubes' corners and video noise were taken (placement
+family STACK seeds 6 and 18, docs/envelope.md)."""
 
 MEASURES = 2
 """On a stack PLACE_ERROR takes two vertices when it can and combines them
@@ -102,6 +108,17 @@ MEASURES = 2
 AGREE = 0.06 * INCH
 """Two vertex measurements closer than this are averaged; otherwise the first (the
 more reliable vertex, in the order tried) is kept."""
+
+def image_reach(view: HeadModel, point: tuple[float, float, float],
+                distance: float) -> float:
+    """Raster units the image of ``point`` moves at most when the point slides
+    ``distance`` on the table (any direction): a bound on the table made a bound in the
+    image, which shrinks with the point's range from the lens."""
+    at = np.asarray(image_of(view, point))
+    return max(float(np.linalg.norm(np.asarray(image_of(view, (
+        point[0] + distance * math.cos(a), point[1] + distance * math.sin(a), point[2])))
+        - at)) for a in np.linspace(0.0, math.pi, 8, endpoint=False))
+
 
 def combine(centres: list[tuple[float, float]]) -> tuple[float, float]:
     """One centre from the vertices measured: their mean if they agree within
@@ -244,7 +261,10 @@ class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
         centres: list[tuple[float, float]] = []
         passes = [(t, CORNER_SEARCH, MAX_OFF_PX) for t in tries]
         if args.onto != TABLE:  # then wider, on the top face only (see WIDE_TRIES)
-            passes += [(t, RELOCATE_SEARCH, RELOCATE_OFF_PX) for t in WIDE_TRIES]
+            passes += [(t, RELOCATE_SEARCH,
+                        min(RELOCATE_OFF_PX, image_reach(view, vertex_prediction(
+                            view, cube, *t).point, CARRY_OFF)))
+                       for t in WIDE_TRIES]
         for (level, which), search, max_off in passes:
             if centres and search != CORNER_SEARCH:
                 break

@@ -80,3 +80,20 @@ def test_a_far_held_cube_is_not_corrected_by_a_corner_beyond_the_carry_error():
                     and r.get("found") is not None):
                 off = math.dist(r["predicted"], r["found"])
                 assert off < 18, (seed, r["what"], r["predicted"], r["found"])
+
+
+def test_a_far_cubes_short_top_edge_is_found_and_the_misjudged_stack_restacked():
+    # placement family STACK seed 0 (A on B 36 in from the lens): the top edge of A's face
+    # 2 is 25 raster units long, so the regular window on its midpoint held both its ends
+    # (three regions: the two faces and the table behind) and the finder followed the
+    # corners there, never the edge: the check after the release was never made, and the
+    # run ended (d) with A 0.11 in off. Now a window inside the edge's ends is tried too:
+    # the check sees A 0.109 in off, RESTACK corrects it
+    from planexec.exec import MemorySink
+
+    sink = MemorySink()
+    trial = run_trial("stack", family="placement", seed=0, sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1
+    recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
+    assert "RESTACK" in recovered, recovered

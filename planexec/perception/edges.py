@@ -194,6 +194,13 @@ def line_query(predicted: PredictedLine, search: int,
                         form=(d, (-d[0], -d[1])), match="either")
 
 
+SHORT_EDGE_WINDOW = 12
+"""A window for an edge under 1.5 regular windows long (a far cube's face seen at a
+slant), tried when the regular one fails: the regular window on its midpoint holds both
+its ends, three regions (the faces and the table behind), and the finder follows the
+corners there instead of the edge (placement family STACK seed 0, docs/envelope.md)."""
+
+
 def window_centres(predicted: PredictedLine, size: int = WINDOW) -> list[ImagePoint]:
     """Where to look for a predicted edge: its midpoint, then (for an edge longer
     than 1.5 windows) points at 30 % and 70 % along it -- FOLINE's idea of trying
@@ -221,8 +228,11 @@ def locate_line(source: ImageSource, predicted: PredictedLine, *,
     queries = [line_query(predicted, -CANDIDATES, tolerance)] if exclude else []
     queries.append(line_query(predicted, search, tolerance))
     fallback: list[ImageLine] = []
-    for centre in window_centres(predicted):
-        window = window_at(*centre, size=WINDOW, frame_shape=source.frame_shape)
+    looks = [(c, WINDOW) for c in window_centres(predicted)]
+    if predicted.length <= 1.5 * WINDOW:  # a short edge: then a window inside its ends
+        looks.append((predicted.midpoint, SHORT_EDGE_WINDOW))
+    for centre, size in looks:
+        window = window_at(*centre, size=size, frame_shape=source.frame_shape)
         for query in queries:
             result = find(source, window, query)
             reads += result.windows_read

@@ -21,6 +21,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from planexec.errors import (
+    CameraFault,
     FeatureNotFound,
     SkillError,
 )
@@ -227,7 +228,7 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
     name = "LOCATE_TOP_EDGES"
     guards = ("I",)
     idempotent = True
-    failure_codes = (FeatureNotFound,)
+    failure_codes = (FeatureNotFound, CameraFault)
 
     def command(self, args: LocateArgs, ctx: SkillContext) -> CubeFound:
         if args.filter == "clear":

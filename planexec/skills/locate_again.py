@@ -13,7 +13,7 @@ import math
 import numpy as np
 from pydantic import Field
 
-from planexec.errors import FeatureNotFound, SkillError
+from planexec.errors import CameraFault, FeatureNotFound, SkillError
 from planexec.perception.edges import CubePlacement, predict_cube_edges
 from planexec.skills.base import Skill, SkillArgs, SkillContext
 from planexec.skills.fallen import find_dropped
@@ -64,7 +64,7 @@ class LOCATE_CUBE(Skill[LocateCubeArgs, CubeFound]):
 
     name = "LOCATE_CUBE"
     idempotent = True
-    failure_codes = (FeatureNotFound,)
+    failure_codes = (FeatureNotFound, CameraFault)
 
     def command(self, args: LocateCubeArgs, ctx: SkillContext) -> CubeFound:
         world = ctx.need_world()

@@ -26,6 +26,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from planexec.errors import (
+    CameraFault,
     FeatureNotFound,
     GuardViolation,
     SkillError,
@@ -34,27 +35,18 @@ from planexec.errors import (
 from planexec.geometry.frames import ImagePoint
 from planexec.geometry.table import fold_yaw
 from planexec.perception.edges import (
-    CANDIDATES,
     CubePlacement,
-    ImageLine,
     Level,
     corner_towards,
     held_cube,
-    line_query,
     locate_cube_corner,
-    locate_line,
     predict_cube_edges,
-    steered,
     visible_faces,
-    window_centres,
 )
-from planexec.perception.handmark import WINDOW, default_finder, window_at
 from planexec.perception.predict import (
     HeadModel,
-    PredictedLine,
     camera_position,
     image_of,
-    predict_line,
 )
 from planexec.perception.saturation import SATURATION_FILTER, through_filter
 from planexec.skills.base import Skill, SkillArgs, SkillContext
@@ -73,6 +65,7 @@ from planexec.skills.locate import (
     vertex_prediction,
 )
 from planexec.skills.services import services
+from planexec.skills.vertical_edge import vertical_edge_corner
 from planexec.units import INCH, Length
 from planexec.world import TABLE, GuardSubject, Pose, WorldModel
 
@@ -227,7 +220,7 @@ class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
 
     name = "PLACE_ERROR"
     idempotent = True
-    failure_codes = (FeatureNotFound, GuardViolation)
+    failure_codes = (FeatureNotFound, GuardViolation, CameraFault)
 
     def guard_subject(self, args: PlaceErrorArgs, ctx: SkillContext) -> GuardSubject:
         target = None if args.onto == TABLE else args.onto
@@ -342,6 +335,32 @@ class StackErrorArgs(SkillArgs):
     threshold: Length = Field(default=0.1 * INCH, gt=0.0, description=(
         "The stack is good when its error is under this in every direction (a length, e.g. "
         "\"1.5 in\")."))
+    sight_margin: Length = Field(default=0.0, ge=0.0, description=(
+        "The part of the plan's margin under its tolerance that covers the check's own "
+        "error along the line of sight at the depression the margin was measured at "
+        "(:data:`SIGHT_REFERENCE`); seen more shallowly the error grows, and the stack "
+        "must pass wherever along the line of sight the growth may put it (0: no such "
+        "allowance)."))
+
+
+SIGHT_REFERENCE = 0.5
+"""The sine of the depression from the lens to a stack's top corner at which the stack
+plan's margins were measured: the default family's stacks, 27-31 in from a lens 17 in
+above the table, 2.75 in high (docs/envelope.md item 11)."""
+
+
+def sight_extra(view: HeadModel, point: np.ndarray, margin: float) -> float:
+    """How much farther than ``margin`` the check's error along the line of sight may reach
+    at ``point`` (the top cube's top corner): a head-angle error moves the point
+    measured at the top's height against the one on the table by the height times the
+    angle over the depression's sine squared, so the allowance grows as (reference sine /
+    sine) squared (5.4 f; docs/envelope.md item 11)."""
+    cam = np.asarray(camera_position(view), dtype=np.float64)
+    d = np.asarray(point, dtype=np.float64)[:3] - cam
+    sin = float(-d[2] / max(float(np.linalg.norm(d)), 1e-9))
+    if margin <= 0.0 or sin <= 0.0:
+        return 0.0
+    return margin * max(0.0, (SIGHT_REFERENCE / sin) ** 2 - 1.0)
 
 
 class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
@@ -359,7 +378,7 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
 
     name = "STACK_ERROR"
     idempotent = True
-    failure_codes = (ToleranceNotReached, GuardViolation, FeatureNotFound)
+    failure_codes = (ToleranceNotReached, GuardViolation, FeatureNotFound, CameraFault)
 
     def command(self, args: StackErrorArgs, ctx: SkillContext) -> PlaceError:
         world = ctx.need_world()
@@ -395,7 +414,16 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         result = error_of(corner, (found_top.x, found_top.y), target)
         # what the world model alone (WM6 of both, from other views) would have said
         wm = error_of(_near(view, believed_top), (believed_top.x, believed_top.y), believed)
-        return judged(args, ctx, result, wm)
+        top_corner = np.array([corner[0], corner[1], found_top.bottom + found_top.size])
+        extra = sight_extra(view, top_corner, args.sight_margin)
+        worst = result
+        if extra > 0.0:  # where along the line of sight the stack may truly be
+            u = top_corner[:2] - np.asarray(camera_position(view), dtype=np.float64)[:2]
+            u = u / max(float(np.hypot(*u)), 1e-9) * extra
+            worst = max((error_of(corner + sign * u, (found_top.x + sign * u[0],
+                                                      found_top.y + sign * u[1]), target)
+                         for sign in (1.0, -1.0)), key=lambda e: e.max_abs)
+        return judged(args, ctx, result, wm, worst=worst, extra=extra)
 
     @staticmethod
     def _corners(ctx: SkillContext, view: HeadModel, args: StackErrorArgs,
@@ -408,17 +436,29 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
 
 
 def judged(args: StackErrorArgs, ctx: SkillContext, result: PlaceError,
-           world_model: PlaceError) -> PlaceError:
+           world_model: PlaceError, *, worst: PlaceError | None = None,
+           extra: float = 0.0) -> PlaceError:
     """STACK_ERROR's result recorded (with what the world model alone said) and judged
-    against the threshold."""
+    against the threshold; ``worst``: the result moved ``extra`` along the line of sight
+    the way that is worse (:func:`sight_extra`), which must pass too: a stack that passes
+    where it was measured but not there is not yet known to hold, and is corrected
+    (RESTACK) until it passes both ways or the plan gives up knowingly."""
     ctx.record("measurement", what=f"stack error of {args.object}",
                error=[result.dx, result.dy], max_abs=result.max_abs,
-               world_model_error=[world_model.dx, world_model.dy])
+               world_model_error=[world_model.dx, world_model.dy],
+               sight_extra=extra, worst_max_abs=(worst or result).max_abs)
     if result.max_abs >= args.threshold:
         raise ToleranceNotReached(
             f"{args.object} rests {result.max_abs / INCH:.3f} in from where it should "
             f"on {args.onto} (threshold {args.threshold / INCH:.3f} in)",
             dx=result.dx, dy=result.dy, max_abs=result.max_abs)
+    if worst is not None and worst.max_abs >= args.threshold:
+        raise ToleranceNotReached(
+            f"{args.object} rests {result.max_abs / INCH:.3f} in from where it should on "
+            f"{args.onto}, but seen this shallowly the check's error along the line of "
+            f"sight may be {extra / INCH:.3f} in more than the plan's margin: "
+            f"{worst.max_abs / INCH:.3f} in, not under {args.threshold / INCH:.3f} in",
+            dx=result.dx, dy=result.dy, max_abs=result.max_abs, sight_extra=extra)
     return result
 
 
@@ -434,86 +474,14 @@ def moved_to(cube: CubePlacement, near: np.ndarray, view: HeadModel) -> CubePlac
                          cube.yaw)
 
 
-UPRIGHT_AGREE_PX = 6.0
-"""The near vertical edge found must pass this close to the predicted top corner (the top
-edges' intersection, 3-5 raster units of slide, docs/envelope.md): a line farther off is
-another edge."""
-UPRIGHT_TOLERANCE = 1 - math.cos(math.radians(3.0))
-"""TOLER for the near vertical edge: its image direction is well predicted (found within
-1 degree of it); a line 5 degrees off, 10 raster units aside, is another edge (measured)."""
-OTHER_CUBE_PX = 3.0
-"""A line this close to the other cube's predicted edge (and parallel) is that edge."""
-CROSSING_SIN = 0.5
-"""The top edge the vertical edge is intersected with must cross it at 30 degrees or more."""
-
-
-def cube_top_edges(cube: CubePlacement, view: HeadModel) -> list[tuple[np.ndarray, ...]]:
-    """The 3-D end points of the top edges of the cube's MVVF and SVVF seen from ``view``."""
-    return [tuple(np.asarray(p, dtype=np.float64) for p in cube.face_edge(k, "top"))
-            for k in visible_faces(cube, camera_position(view))[:2]]
-
-
-def upright_line(ctx: SkillContext, predicted: PredictedLine, end: ImagePoint,
-                 others: tuple[ImagePoint, ...] = (), exclude: tuple[ImageLine, ...] = ()
-                 ) -> tuple[ImageLine | None, int]:
-    """A cube's near vertical edge: the candidate lines of each window along its prediction
-    (up to :data:`CANDIDATES` a window), the nearest one passing within
-    :data:`UPRIGHT_AGREE_PX` of the predicted corner ``end`` (a face seen nearly edge-on
-    puts its far vertical edge 5-9 raster units beside the near one: a line nearer one of
-    ``others``, the predicted tops of the cube's other vertical edges, is that edge; one on
-    an ``exclude`` line, another cube's predicted edge, is that cube's: a bottom cube's top
-    edge may run nearly upright beside the top cube's vertical edge). Returns the line (or
-    None) and the windows read."""
-    find = default_finder()
-    query = line_query(predicted, -CANDIDATES, UPRIGHT_TOLERANCE)
-    pred = ImageLine.from_prediction(predicted)
-    reads = 0
-    for centre in window_centres(predicted):
-        window = window_at(*centre, size=WINDOW, frame_shape=ctx.camera.frame_shape)
-        result = find(ctx.camera, window, query)
-        reads += result.windows_read
-        lines = [ImageLine.from_feature(f) for f in result.features if f.is_line]
-        keep = [ln for ln in lines if ln.distance(end) < UPRIGHT_AGREE_PX
-                and all(ln.distance(o) > ln.distance(end) for o in others)
-                and not any(ln.same_as(e, OTHER_CUBE_PX) for e in exclude)]
-        if keep:
-            return min(keep, key=lambda ln: ln.distance(pred.point)), reads
-    return None, reads
-
-
 def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement,
                 level: Level, other: CubePlacement, *, on_cube: bool = False) -> np.ndarray:
     """The x-y (table frame) of a cube's near vertical edge (the MVVF's and SVVF's)
-    located in ``view``: the edge intersected with the edge at ``level`` that crosses it
-    steeply, put on that level's plane. Not the two top edges' own intersection
-    (LOCATE_TOP_EDGES): seen from the camera, the top edge of the face turned away runs
-    nearly along the vertical edge, and the intersection slides 3-5 raster units (about
-    0.1 in) across the line of sight from one look to the next with that edge's direction
-    noise, an error the bottom cube's corner on the table does not share
-    (docs/envelope.md). Raises ``perception.not_found`` when an edge is not found or the
-    vertical one is off: the stack is then not checked."""
-    edges = predict_cube_edges(view, cube, level)
-    top = np.asarray(predict_cube_edges(view, cube, "top").corner, dtype=np.float64)
-    upright = predict_line(view, top - np.array([0.0, 0.0, cube.size]), top)
-    end = upright.ends[1] if level == "top" else upright.ends[0]
-    # the tops of the MVVF's and SVVF's other vertical edges: the silhouette's
-    others = tuple(image_of(view, p) for line in cube_top_edges(cube, view)
-                   for p in line if np.linalg.norm(p - top) > 1e-9)
-    beside = tuple(ImageLine.from_prediction(p) for lv in ("top", "bottom")
-                   for p in predict_cube_edges(view, other, lv).lines)
-    found, reads = upright_line(ctx, upright, upright.ends[1], others, beside)
-    across = ImageLine.from_prediction(upright)
-    edge = max(edges.lines, key=lambda p: across.sin_angle(ImageLine.from_prediction(p)))
-    image = None
-    if found is not None:
-        # a stacked bottom cube's top edges lie 2-3 raster units from the top cube's bottom
-        line, n = locate_line(ctx.camera, edge, exclude=beside if on_cube else ())
-        reads += n
-        vertical = steered(found, upright, "blend")
-        if line is not None:
-            crossing = steered(line, edge, "blend")
-            if vertical.sin_angle(crossing) > CROSSING_SIN:
-                image = vertical.intersect(crossing)
+    located in ``view`` (:func:`~planexec.skills.vertical_edge.vertical_edge_corner`), put
+    on that level's plane; where the vertical edge is not found, the corner's two edges
+    looked at three times (:func:`agreed_edges`). Raises ``perception.not_found`` when
+    neither gives the corner: the stack is then not checked."""
+    image, reads, end = vertical_edge_corner(ctx, view, cube, level, other, on_cube=on_cube)
     record_feature(ctx, f"near {level} corner of {name} (vertical edge)", view, end, image,
                    reads)
     if image is None:  # two faces alike in this light: no vertical edge

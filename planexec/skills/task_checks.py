@@ -16,6 +16,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from planexec.errors import (
+    CameraFault,
     FeatureNotFound,
     GuardViolation,
     TaskRejected,
@@ -157,7 +158,7 @@ class CHECK_EMPTY(Skill[CheckEmptyArgs, Emptiness]):
 
     name = "CHECK_EMPTY"
     idempotent = True
-    failure_codes = (FeatureNotFound, GuardViolation, WindowReadError)
+    failure_codes = (FeatureNotFound, GuardViolation, WindowReadError, CameraFault)
 
     def guard_subject(self, args: CheckEmptyArgs, ctx: SkillContext) -> GuardSubject:
         return GuardSubject(object=args.ignore, position=(args.x, args.y))

@@ -180,7 +180,7 @@ steps:
   - id: final
     skill: STACK_ERROR
     args: {object: "${top}", onto: "${bottom}", offset: "${offset}",
-           threshold: "${threshold - 0.75 * margin}"}
+           threshold: "${threshold - 0.75 * margin}", sight_margin: "${0.75 * margin}"}
     save: final
     on_failure:
       # a corner's edges not found in this view (noise, a lost window): look again, it

@@ -8,7 +8,7 @@ campaign: envelope-faults
 description: STACK under every fault kind and trigger, on envelope scenes
 plans: [stack]
 scenes: [{family: envelope}]
-seeds: {count: 28, base: 30000}
+seeds: {count: 28, base: 31000}   # 30000-30027: the run before the envelope fixes of this stop
 timeout: 900 s
 keep: {reports: failures, traces: failures}
 faults:

@@ -264,21 +264,26 @@ def min_boundary_points(width: int, height: int) -> int:
     return min(width, height) // 2
 
 
-def boundaries(labels: Labels, start_corner: int, trace_lower: bool
-               ) -> Iterator[Boundary | Rejection]:
+def boundaries(labels: Labels, start_corner: int, trace_lower: bool,
+               pad: np.ndarray | None = None) -> Iterator[Boundary | Rejection]:
     """PERIMETER + FOLLOW + PRUNE: each boundary met on the perimeter walk, or the
-    reason it was given up, in the order met."""
+    reason it was given up, in the order met. ``pad`` is :func:`_padded_array` of the
+    labels when the caller has it (the compiled SLICE makes it)."""
     h, w = labels.shape
     per = Perimeter.of(w, h)
     need = min_boundary_points(w, h)
     fast = compiled.kernels()
-    pad = _padded_array(labels)
+    if pad is None:
+        pad = _padded_array(labels)
+    if fast is not None:
+        yield from _boundaries_compiled(fast, pad, w, h, per.corner_index(start_corner),
+                                        trace_lower, need)
+        return
     flat: list[int] = pad.tolist()
     wp = w + 2
     col_of, row_of = _padded_coordinates(w, h)
     for x, y, step in perimeter(labels, per, start_corner, trace_lower):
-        got = (_follow_flat(labels, x, y, step, need, flat) if fast is None
-               else _follow_compiled(fast, labels, x, y, step, need, pad))
+        got = _follow_flat(labels, x, y, step, need, flat)
         if isinstance(got, Rejection):
             yield got
             continue
@@ -288,21 +293,35 @@ def boundaries(labels: Labels, start_corner: int, trace_lower: bool
                        int(flat[(ny + 1) * wp + nx + 1]))
 
 
-def _follow_compiled(fast: ModuleType, labels: Labels, x0: int, y0: int, first_dir: int,
-                     min_points: int, pad: np.ndarray) -> list[int] | Rejection:
-    """:func:`_follow_flat` with the walk in the compiled kernel (:mod:`.compiled`)."""
-    h, w = labels.shape
+_REJECTIONS = {1: Rejection.SINGULAR, 2: Rejection.LOOP, 3: Rejection.SHORT}
+"""The compiled walk's outcome codes (kernels.follow_walk, kernels.trace_boundaries)."""
+
+
+def _boundaries_compiled(fast: ModuleType, pad: np.ndarray, w: int, h: int, start: int,
+                         trace_lower: bool, need: int) -> Iterator[Boundary | Rejection]:
+    """:func:`boundaries` with PERIMETER, FOLLOW and PRUNE for the whole window in one
+    compiled call (kernels.trace_boundaries)."""
+    here, steps = _perimeter_arrays(w, h)
     offs, edge = _walk_arrays(w, h)
-    outcome, walked, lead = fast.follow_walk(pad, offs, edge, (y0 + 1) * (w + 2) + x0 + 1,
-                                             first_dir, 4 * w * h)
-    if outcome == fast.SINGULAR:
-        return Rejection.SINGULAR
-    if outcome == fast.LOOPED:
-        return Rejection.LOOP
-    pts = prune(walked[lead - 1:].tolist())
-    if len(pts) < min_points:
-        return Rejection.SHORT
-    return pts
+    info, pts = fast.trace_boundaries(pad, here, steps, offs, edge, start, trace_lower,
+                                      need, 4 * w * h)
+    col_of, row_of = _padded_coordinates(w, h)
+    xs, ys = col_of[pts], row_of[pts]
+    for outcome, region, wall, first, count in info.tolist():
+        if outcome:
+            yield _REJECTIONS[outcome]
+            continue
+        cut = slice(first, first + count)
+        yield Boundary(xs[cut], ys[cut], region, wall)
+
+
+@lru_cache(maxsize=64)
+def _perimeter_arrays(width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+    """Padded flat index of each perimeter point and the direction to the next, for
+    the compiled PERIMETER walk."""
+    per = Perimeter.of(width, height)
+    here = np.array([(y + 1) * (width + 2) + x + 1 for x, y in per.points], dtype=np.int64)
+    return here, np.array(per.steps, dtype=np.int64)
 
 
 @lru_cache(maxsize=64)

@@ -10,6 +10,7 @@ from enum import Enum
 from planexec.errors import WindowReadError
 from planexec.geometry.frames import ImagePoint
 from planexec.hw.window import Clips, ImageSource, Intensities, Window
+from planexec.perception.corner import compiled
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
 from planexec.perception.corner.cornfit import Fit, FitRejection, cornfit
 from planexec.perception.corner.histogram import (
@@ -28,6 +29,7 @@ from planexec.perception.corner.subpixel import (
     cornfit_improved,
     region_levels,
     side_levels,
+    slice_compiled,
 )
 from planexec.perception.corner.types import Feature, FeatureQuery, FindFailure
 
@@ -174,20 +176,26 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
         return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ, detail=str(exc))
     tr.clips, tr.intensities = clips, intens
     h, w = intens.shape
-    hist = histo(intens)
     bkgr = query.effective_bounds
     improved = query.method == "improved"
-    sl = slice_regions(hist, w, h, bkgr, by_mass=improved)          # SLICE
+    fast = compiled.kernels() if improved else None
+    pad = None
+    if fast is not None:                                             # HISTO, SLICE
+        hist, sl, labels, pad, levels, values = slice_compiled(fast, intens, bkgr)
+    else:
+        hist = histo(intens)
+        sl = slice_regions(hist, w, h, bkgr, by_mass=improved)      # SLICE
     tr.maxima, tr.bounds = sl.maxima, sl.bounds
     if not sl.bounds:                                                # SLICE exit 2
         tr.outcome = FindFailure.ONE_PEAK.value
         return Pass(Outcome.FAILED, window, failure=FindFailure.ONE_PEAK,
                     detail=f"maxima {sl.maxima}")
-    labels = sl.labels(intens)
+    if fast is None:
+        labels = sl.labels(intens)
+        levels = region_levels(hist, sl.maxima, sl.bounds) if improved else {}
+        values = EdgeImage(intens) if improved else None
     start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
     ox, oy = window.origin
-    levels = region_levels(hist, sl.maxima, sl.bounds) if improved else {}
-    values = EdgeImage(intens) if improved else None
     worst = -1
     accepted: list[Feature] = []
 
@@ -195,7 +203,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
         nonlocal worst
         worst = max(worst, _RANK.index(reason))
 
-    for b in boundaries(labels, start, bkgr != "high"):
+    for b in boundaries(labels, start, bkgr != "high", pad):
         if isinstance(b, Rejection):                                 # FOLLOW, PRUNE
             note(FindFailure.NO_BOUNDARY)
             continue

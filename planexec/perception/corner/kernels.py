@@ -236,3 +236,375 @@ def running_table(values: np.ndarray, size: int) -> np.ndarray:
             acc += values[i, j]
             out[n + 2 + j * h + i] = acc
     return out
+
+
+# --- PERIMETER + FOLLOW + PRUNE (3.2.2, figs. 16-18) for a whole window in one call ---
+
+FOLLOWED, SHORT = 0, 3
+"""trace_boundaries' outcomes besides follow_walk's SINGULAR and LOOPED: a boundary
+kept, or one PRUNE left with too few points."""
+
+
+@_jit
+def trace_boundaries(pad: np.ndarray, here: np.ndarray, steps: np.ndarray, offs: np.ndarray,
+                     edge: np.ndarray, start: int, trace_lower: bool, min_points: int,
+                     max_steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """boundary.boundaries for the whole window: PERIMETER's entries counter-clockwise
+    from perimeter index ``start`` (``here``: the padded flat index of each perimeter
+    point, ``steps``: the direction to the next), each FOLLOWed (follow_walk) and
+    PRUNEd. Per entry in order: outcome, region, wall, first point, point count; and
+    the kept boundaries' padded flat indices one after the other."""
+    n = here.shape[0]
+    info = np.zeros((n, 5), dtype=np.int64)
+    pts = np.empty(n * pad.shape[0], dtype=np.int64)
+    where = np.full(pad.shape[0], -1, dtype=np.int64)
+    m = 0
+    used = 0
+    for r in range(n):
+        i = (start + r) % n
+        a = pad[here[i]]
+        nxt = here[(i + 1) % n]
+        b = pad[nxt]
+        if not ((b > a) if trace_lower else (b < a)):
+            continue
+        outcome, walked, lead = follow_walk(pad, offs, edge, here[i], steps[i], max_steps)
+        info[m, 1] = a
+        info[m, 2] = b
+        info[m, 3] = used
+        if outcome != WALKED:
+            info[m, 0] = outcome
+            m += 1
+            continue
+        # PRUNE: cut everything between two visits of a point (boundary.prune).
+        k = used
+        for j in range(lead - 1, walked.shape[0]):
+            p = walked[j]
+            at = where[p]
+            if at < 0:
+                where[p] = k
+                pts[k] = p
+                k += 1
+            else:
+                for q in range(at + 1, k):
+                    where[pts[q]] = -1
+                k = at + 1
+        for q in range(used, k):
+            where[pts[q]] = -1
+        if k - used < min_points:
+            info[m, 0] = SHORT
+        else:
+            info[m, 0] = FOLLOWED
+            info[m, 4] = k - used
+            used = k
+        m += 1
+    return info[:m], pts[:used]
+
+
+# --- The improved CORNFIT (3.2.2 refined, subpixel.cornfit_improved) in one call ---
+
+FIT_OK, REJECT_FIT, REJECT_OUTSIDE = 0, 1, 2
+"""cornfit_improved's first cell: a fit, or cornfit.FitRejection.FIT / .OUTSIDE."""
+(P_LINE, P_CORNER, P_SUBPIXEL_TEST, P_SUBPIXEL_LINE, P_REFINED_LIMIT, P_RMS_RATIO,
+ P_LINE_ANGLE, P_OUTWARD, P_SCAN_MIN, P_CLEARANCE_SQ, P_BREAK_MARGIN) = range(11)
+"""Where cornfit_improved finds each threshold in its ``params`` (the modules'
+constants, passed in so that a cached compiled kernel never holds stale ones)."""
+
+
+@_jit
+def _fit(is_line: bool, vx: float, vy: float, ax: float, ay: float, bx: float, by: float,
+         residual: float, pax: float, pay: float, pbx: float, pby: float, split: float,
+         refined: bool) -> np.ndarray:
+    """A cornfit.Fit as 15 numbers: FIT_OK, is_line, vertex, dir_a, dir_b, residual,
+    point_a, point_b, split, refined."""
+    f = np.empty(15)
+    f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7] = (
+        FIT_OK, 1.0 if is_line else 0.0, vx, vy, ax, ay, bx, by)
+    f[8], f[9], f[10], f[11], f[12], f[13], f[14] = (
+        residual, pax, pay, pbx, pby, split, 1.0 if refined else 0.0)
+    return f
+
+
+@_jit
+def _rejected(code: int) -> np.ndarray:
+    f = np.zeros(15)
+    f[0] = code
+    return f
+
+
+@_jit
+def _line_fit(xs: np.ndarray, ys: np.ndarray, cx: float, cy: float, dx: float, dy: float,
+              residual: float) -> np.ndarray:
+    """cornfit.line_fit."""
+    n = xs.shape[0]
+    t0 = (xs[0] - cx) * dx + (ys[0] - cy) * dy
+    t1 = (xs[n - 1] - cx) * dx + (ys[n - 1] - cy) * dy
+    mid = 0.5 * (t0 + t1)
+    vx, vy = cx + mid * dx, cy + mid * dy
+    if t1 < t0:
+        dx, dy = -dx, -dy
+    return _fit(True, vx, vy, dx, dy, -dx, -dy, residual, cx, cy, cx, cy, float(n), False)
+
+
+@_jit
+def _inside(vx: float, vy: float, w: int, h: int) -> bool:
+    """cornfit.inside_window."""
+    return -0.5 <= vx <= w - 0.5 and -0.5 <= vy <= h - 0.5
+
+
+@_jit
+def _corner_fit(k: int, la: np.ndarray, lb: np.ndarray, err: float, w: int, h: int,
+                corner_threshold: float) -> np.ndarray:
+    """cornfit._corner: the best break's corner, unless CORNFIT rejects it."""
+    if err > corner_threshold:
+        return _rejected(REJECT_FIT)
+    ax, ay, adx, ady = la[0], la[1], la[2], la[3]
+    bx, by, bdx, bdy = lb[0], lb[1], lb[2], lb[3]
+    det = adx * bdy - ady * bdx
+    if abs(det) < 1e-9:
+        return _rejected(REJECT_FIT)
+    t = ((bx - ax) * bdy - (by - ay) * bdx) / det
+    vx, vy = ax + t * adx, ay + t * ady
+    if not _inside(vx, vy, w, h):
+        return _rejected(REJECT_OUTSIDE)
+    if (ax - vx) * adx + (ay - vy) * ady < 0:
+        adx, ady = -adx, -ady
+    if (bx - vx) * bdx + (by - vy) * bdy < 0:
+        bdx, bdy = -bdx, -bdy
+    return _fit(False, vx, vy, adx, ady, bdx, bdy, err, ax, ay, bx, by, float(k), False)
+
+
+@_jit
+def _side_line(mom: np.ndarray, k: int) -> tuple[float, float, float, float, float, int]:
+    """subpixel.edge_lines for one side from edge_moments' sums: its TLS line, summed
+    squared normal distance and number of positions (0 when none, or no scans)."""
+    n = mom[k, 0]
+    if mom[mom.shape[0] - 1, 0] == 0.0 or n < 1:
+        return 0.0, 0.0, 1.0, 0.0, 0.0, 0
+    sx, sy, sxx, sxy, syy = mom[k, 1], mom[k, 2], mom[k, 3], mom[k, 4], mom[k, 5]
+    a = sxx - sx * sx / n
+    b = sxy - sx * sy / n
+    c = syy - sy * sy / n
+    theta = 0.5 * math.atan2(2.0 * b, a - c)
+    d = a - c
+    sse = max(0.5 * (a + c) - math.sqrt(0.25 * d * d + b * b), 0.0)
+    return sx / n, sy / n, math.cos(theta), math.sin(theta), sse, int(round(n))
+
+
+@_jit
+def _outward(cx: float, cy: float, dx: float, dy: float, region_sign: float,
+             outward: float) -> tuple[float, float]:
+    """subpixel._outward's point."""
+    nx, ny = -dy * region_sign, dx * region_sign
+    k = outward * max(abs(dx), abs(dy))
+    return cx - k * nx, cy - k * ny
+
+
+@_jit
+def _refine_line(fit: np.ndarray, table: np.ndarray, h: int, w: int, col_base: int,
+                 l0: float, l1: float, margins: np.ndarray, params: np.ndarray,
+                 probes: np.ndarray, dax: float, day: float, pax: float, pay: float,
+                 vx: float, vy: float) -> np.ndarray:
+    """subpixel.refine of a line walked along (dax, day) through (pax, pay), its
+    vertex (vx, vy); ``fit`` is returned when the window gives too few samples."""
+    cx, cy = _outward(pax, pay, dax, day, -1.0, params[P_OUTWARD])
+    dx, dy = dax, day
+    sse, n = 0.0, 0
+    specs = np.zeros((1, 9))
+    for it in range(margins.shape[0]):
+        specs[0, 0], specs[0, 1], specs[0, 2], specs[0, 3], specs[0, 4] = cx, cy, dx, dy, -1.0
+        mom = edge_moments(table, h, w, col_base, specs, l0, l1, margins[it],
+                           params[P_SCAN_MIN], False, 0.0, 0.0, probes,
+                           params[P_CLEARANCE_SQ])
+        ncx, ncy, ndx, ndy, sse, n = _side_line(mom, 0)
+        if n < 3:
+            return fit
+        if ndx * dx + ndy * dy < 0:
+            ndx, ndy = -ndx, -ndy
+        cx, cy, dx, dy = ncx, ncy, ndx, ndy
+    res = math.sqrt(sse / n)
+    t = (vx - cx) * dx + (vy - cy) * dy
+    return _fit(True, cx + t * dx, cy + t * dy, dx, dy, -dx, -dy, res, cx, cy, cx, cy,
+                fit[13], True)
+
+
+@_jit
+def _refine(fit: np.ndarray, table: np.ndarray, h: int, w: int, col_base: int, l0: float,
+            l1: float, margins: np.ndarray, params: np.ndarray,
+            probes: np.ndarray) -> np.ndarray:
+    """subpixel.refine: lines through subpixel edge positions from an integer fit."""
+    if abs(l0 - l1) < 1.0:
+        return fit
+    if fit[1] != 0.0:
+        return _refine_line(fit, table, h, w, col_base, l0, l1, margins, params, probes,
+                            fit[4], fit[5], fit[9], fit[10], fit[2], fit[3])
+    dax, day, dbx, dby = fit[4], fit[5], fit[6], fit[7]
+    outward = params[P_OUTWARD]
+    ax, ay = _outward(fit[9], fit[10], dax, day, 1.0, outward)
+    bx, by = _outward(fit[11], fit[12], dbx, dby, -1.0, outward)
+    adx, ady, bdx, bdy = dax, day, dbx, dby
+    det = adx * bdy - ady * bdx
+    if abs(det) < 1e-9:
+        vx, vy = fit[2], fit[3]
+    else:
+        t = ((bx - ax) * bdy - (by - ay) * bdx) / det
+        vx, vy = ax + t * adx, ay + t * ady
+    specs = np.zeros((2, 9))
+    sa = sb = 0.0
+    n_a = n_b = 0
+    for it in range(margins.shape[0]):
+        specs[0, 0], specs[0, 1], specs[0, 2], specs[0, 3], specs[0, 4] = ax, ay, adx, ady, 1.0
+        specs[0, 5], specs[0, 6], specs[0, 7], specs[0, 8] = dax, day, dbx, dby
+        specs[1, 0], specs[1, 1], specs[1, 2], specs[1, 3], specs[1, 4] = bx, by, bdx, bdy, -1.0
+        specs[1, 5], specs[1, 6], specs[1, 7], specs[1, 8] = dbx, dby, dax, day
+        mom = edge_moments(table, h, w, col_base, specs, l0, l1, margins[it],
+                           params[P_SCAN_MIN], True, vx, vy, probes,
+                           params[P_CLEARANCE_SQ])
+        nax, nay, nadx, nady, sa, n_a = _side_line(mom, 0)
+        nbx, nby, nbdx, nbdy, sb, n_b = _side_line(mom, 1)
+        if n_a < 3 or n_b < 3:
+            return fit
+        if nadx * adx + nady * ady < 0:
+            nadx, nady = -nadx, -nady
+        if nbdx * bdx + nbdy * bdy < 0:
+            nbdx, nbdy = -nbdx, -nbdy
+        ax, ay, adx, ady = nax, nay, nadx, nady
+        bx, by, bdx, bdy = nbx, nby, nbdx, nbdy
+        det = adx * bdy - ady * bdx
+        if abs(det) < 1e-9:
+            return fit
+        t = ((bx - ax) * bdy - (by - ay) * bdx) / det
+        vx, vy = ax + t * adx, ay + t * ady
+        dax, day, dbx, dby = adx, ady, bdx, bdy
+    res = math.sqrt((sa + sb) / (n_a + n_b))
+    if math.acos(max(-1.0, min(1.0, -(dax * dbx + day * dby)))) < params[P_LINE_ANGLE]:
+        # Nearly straight: a line, walked in along side a and out along side b.
+        line = _fit(True, fit[2], fit[3], -fit[4], -fit[5], fit[4], fit[5], fit[8],
+                    fit[2], fit[3], fit[2], fit[3], fit[13], False)
+        return _refine_line(line, table, h, w, col_base, l0, l1, margins, params, probes,
+                            -fit[4], -fit[5], fit[2], fit[3], fit[2], fit[3])
+    if not _inside(vx, vy, w, h):
+        return fit
+    return _fit(False, vx, vy, dax, day, dbx, dby, res, ax, ay, bx, by, fit[13], True)
+
+
+@_jit
+def cornfit_improved(xs: np.ndarray, ys: np.ndarray, w: int, h: int, table: np.ndarray,
+                     col_base: int, l0: float, l1: float, margins: np.ndarray,
+                     params: np.ndarray, probes: np.ndarray) -> np.ndarray:
+    """subpixel.cornfit_improved in one call (CORNFIT, 3.2.2 refined): the integer fits
+    (line_and_break), the subpixel refinements (edge_moments) and the line-first
+    choice between them, as 15 numbers (:func:`_fit`, or a rejection code first)."""
+    f = line_and_break(xs, ys, int(params[P_BREAK_MARGIN]))
+    cx, cy, dx, dy, err = f[0], f[1], f[2], f[3], f[4]
+    if err <= params[P_LINE]:
+        fitted = _line_fit(xs, ys, cx, cy, dx, dy, err)
+        refined = _refine(fitted, table, h, w, col_base, l0, l1, margins, params, probes)
+        return fitted if refined[8] > params[P_REFINED_LIMIT] else refined
+    if f[5] == 0:
+        corner = _rejected(REJECT_FIT)
+    else:
+        corner = _corner_fit(int(f[5]), f[6:10], f[10:14], f[14], w, h, params[P_CORNER])
+        if corner[0] == FIT_OK:
+            corner = _refine(corner, table, h, w, col_base, l0, l1, margins, params, probes)
+    if err > params[P_SUBPIXEL_TEST]:
+        return corner
+    as_line = _refine(_line_fit(xs, ys, cx, cy, dx, dy, err), table, h, w, col_base, l0, l1,
+                      margins, params, probes)
+    if as_line[14] == 0.0:
+        return as_line if corner[0] != FIT_OK else corner
+    if corner[0] != FIT_OK or corner[14] == 0.0:
+        return as_line if as_line[8] <= params[P_SUBPIXEL_LINE] else corner
+    if corner[1] != 0.0 or as_line[8] <= params[P_RMS_RATIO] * corner[8]:
+        return as_line
+    return corner
+
+
+# --- HISTO + improved SLICE (3.2.2) and the window's tables, in one call ---
+
+@_jit
+def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_mode: int,
+                   level_reach: int, table_size: int
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                              np.ndarray]:
+    """HISTO and the improved SLICE of a window read (histogram.histo,
+    find_maxima_by_mass, slice_regions; ``bounds_mode`` 0 all, 1 high, 2 low), and the
+    tables the later blocks use: the labels padded with -1 (boundary._padded_array),
+    each region's level (subpixel.region_levels, NaN for a region without a peak) and
+    the running sums (subpixel.EdgeImage). Returns hist, maxima, bounds, padded
+    labels, levels, table."""
+    rows, cols = intens.shape
+    hist = np.zeros(16, dtype=np.int64)
+    for i in range(rows):
+        for j in range(cols):
+            hist[intens[i, j]] += 1
+    # find_maxima_by_mass on h = [0, *hist, 0].
+    h = np.zeros(18, dtype=np.int64)
+    h[1:17] = hist
+    n = 18
+    kept = np.empty(16, dtype=np.int64)
+    nk = 0
+    for i in range(1, n - 1):
+        if not (h[i] > 0 and h[i] >= h[i - 1] and h[i] > h[i + 1]):
+            continue
+        lo = i
+        while lo > 1 and h[lo - 1] <= h[lo] and h[lo - 1] > 0:
+            lo -= 1
+        hi = i
+        while hi < n - 2 and h[hi + 1] <= h[hi] and h[hi + 1] > 0:
+            hi += 1
+        mass = 0
+        for q in range(lo, hi + 1):
+            mass += h[q]
+        if mass <= threshold:
+            continue
+        if nk > 0:
+            j = kept[nk - 1]
+            low = h[j]
+            for q in range(j, i + 1):
+                low = min(low, h[q])
+            if low > valley * min(h[i], h[j]):
+                if h[i] > h[j]:
+                    kept[nk - 1] = i
+                continue
+        kept[nk] = i
+        nk += 1
+    maxima = kept[:nk] - 1
+    nb = max(nk - 1, 0)
+    mids = np.empty(nb)
+    for k in range(nb):
+        mids[k] = (maxima[k] + maxima[k + 1]) / 2.0
+    if nb > 0 and bounds_mode == 1:
+        mids = mids[nb - 1:]
+    elif nb > 0 and bounds_mode == 2:
+        mids = mids[:1]
+    nb = mids.shape[0]
+    # SLICE's labels, padded with a wall of -1.
+    lut = np.zeros(16, dtype=np.int16)
+    for level in range(16):
+        for b in mids:
+            if level > b:
+                lut[level] += 1
+    pad = np.full((rows + 2) * (cols + 2), -1, dtype=np.int16)
+    for i in range(rows):
+        for j in range(cols):
+            pad[(i + 1) * (cols + 2) + j + 1] = lut[intens[i, j]]
+    # region_levels: the histogram mean within level_reach of each region's top maximum.
+    levels = np.full(nb + 1, np.nan)
+    for k in range(nb + 1):
+        lo_e = -1.0 if k == 0 else mids[k - 1]
+        hi_e = 16.0 if k == nb else mids[k]
+        p = -1
+        for m in maxima:
+            if lo_e < m <= hi_e and (p < 0 or hist[m] > hist[p]):
+                p = m
+        if p < 0:
+            continue
+        first = max(int(math.floor(lo_e)) + 1, p - level_reach)
+        last = min(int(math.floor(hi_e)), p + level_reach, 15)
+        cnt = 0
+        mom = 0
+        for q in range(first, last + 1):
+            cnt += hist[q]
+            mom += q * hist[q]
+        levels[k] = mom / cnt if cnt else float(p)
+    return hist, maxima, mids, pad, levels, running_table(intens, table_size)

@@ -16,12 +16,15 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 from types import ModuleType
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
 
 from planexec.perception.corner import compiled
 from planexec.perception.corner.cornfit import (
+    BREAK_MARGIN,
+    CORNER_THRESHOLD,
     LINE_THRESHOLD,
     Array,
     Fit,
@@ -33,6 +36,7 @@ from planexec.perception.corner.cornfit import (
     line_fit,
     tls_line,
 )
+from planexec.perception.corner.histogram import VALLEY, Slicing, peak_threshold
 
 MARGINS = (0.2,)
 """How far beyond the edge's blur the spans reach, first and later iterations: the
@@ -72,6 +76,11 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
     noisy line was split into two nearly parallel sides meeting outside the window
     (fig. 19) or into a flat corner. Other corners are refined (:func:`refine`)."""
     values = as_edge_image(values)
+    fast = compiled.kernels()
+    if fast is not None:
+        return _fit_from(fast.cornfit_improved(
+            xs, ys, width, height, values.table, values.col_base, float(levels[0]),
+            float(levels[1]), _MARGINS, _kernel_params(), _PROBE_FRACTIONS).tolist())
     line, err, fitted = fit_boundary(xs, ys, width, height)
     if err <= LINE_THRESHOLD and isinstance(fitted, Fit):  # a line: always a Fit
         fit = fitted
@@ -92,6 +101,28 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
     if corner.is_line or as_line.residual <= LINE_RMS_RATIO * corner.residual:
         return as_line
     return corner
+
+
+_REJECTED = {1.0: FitRejection.FIT, 2.0: FitRejection.OUTSIDE}
+"""kernels.cornfit_improved's rejection codes."""
+
+
+def _fit_from(f: list[float]) -> Fit | FitRejection:
+    """A Fit (or rejection) from kernels.cornfit_improved's 15 numbers."""
+    if f[0]:
+        return _REJECTED[f[0]]
+    return Fit(bool(f[1]), (f[2], f[3]), (f[4], f[5]), (f[6], f[7]), f[8], (f[9], f[10]),
+               (f[11], f[12]), int(f[13]), bool(f[14]))
+
+
+@lru_cache(maxsize=1)
+def _kernel_params() -> Array:
+    """The thresholds kernels.cornfit_improved uses, in its P_* order."""
+    out = np.array([LINE_THRESHOLD, CORNER_THRESHOLD, SUBPIXEL_LINE_TEST,
+                    SUBPIXEL_LINE_THRESHOLD, REFINED_LINE_LIMIT, LINE_RMS_RATIO, LINE_ANGLE,
+                    OUTWARD, SCAN_MIN, VERTEX_CLEARANCE ** 2, BREAK_MARGIN], dtype=np.float64)
+    out.setflags(write=False)
+    return out
 
 
 LEVEL_REACH = 2
@@ -157,6 +188,7 @@ SCAN_MIN = 0.3
 _PROBES = np.linspace(-1.0, 1.0, 7)[:, None]
 _PROBES.setflags(write=False)
 _PROBE_FRACTIONS = np.ascontiguousarray(_PROBES[:, 0])
+_MARGINS = np.array(MARGINS, dtype=np.float64)
 
 SideSpec = tuple[Line, float, tuple[float, float] | None, tuple[float, float] | None]
 """A side to sample: its line, the sign of its normal (-dy, dx) on the traced region's
@@ -180,7 +212,7 @@ class EdgeImage:
         h, w = self.shape = v.shape
         n = h * w
         self.col_base = n + 1
-        size = 2 * n + 2 + 8 * (h + w) + 64
+        size = table_size(h, w)
         fast = compiled.kernels()
         if fast is not None and v.ndim == 2:
             self.table = fast.running_table(np.ascontiguousarray(v), size)
@@ -188,6 +220,42 @@ class EdgeImage:
         self.table = np.zeros(size)
         v.ravel().cumsum(out=self.table[1:n + 1])
         v.T.ravel().cumsum(out=self.table[n + 2:2 * n + 2])
+
+
+    @classmethod
+    def from_table(cls, shape: tuple[int, int], table: Array) -> EdgeImage:
+        """The EdgeImage whose table a compiled kernel made already."""
+        img = cls.__new__(cls)
+        img.shape, img.table, img.col_base = shape, table, shape[0] * shape[1] + 1
+        return img
+
+
+def table_size(height: int, width: int) -> int:
+    """Length of an EdgeImage's table: both running sums and the zeros after them."""
+    return 2 * height * width + 2 + 8 * (height + width) + 64
+
+
+_BOUNDS_MODE = {"all": 0, "high": 1, "low": 2}
+"""kernels.slice_improved's codes for SLICE's bounds (BKGR)."""
+
+
+def slice_compiled(fast: ModuleType, intens: npt.NDArray[np.uint8],
+                   bounds: Literal["high", "low", "all"]
+                   ) -> tuple[npt.NDArray[np.int64], Slicing, npt.NDArray[np.int16],
+                              npt.NDArray[np.int16], dict[int, float], EdgeImage]:
+    """HISTO and the improved SLICE of a window read with the tables the later blocks
+    use, in one compiled call (kernels.slice_improved): the histogram, the slicing, the
+    labels, the labels padded for FOLLOW (boundary.boundaries' ``pad``), the regions'
+    levels (:func:`region_levels`) and the EdgeImage. Same values as the numpy path's
+    histo, slice_regions(by_mass=True), Slicing.labels, region_levels and EdgeImage."""
+    h, w = intens.shape
+    hist, maxima, mids, pad, levels, table = fast.slice_improved(
+        intens, peak_threshold(w, h), VALLEY, _BOUNDS_MODE[bounds], LEVEL_REACH,
+        table_size(h, w))
+    labels = pad.reshape(h + 2, w + 2)[1:-1, 1:-1]
+    by_region = {k: v for k, v in enumerate(levels.tolist()) if v == v}  # NaN: no peak
+    return (hist, Slicing(tuple(maxima.tolist()), tuple(mids.tolist())), labels, pad,
+            by_region, EdgeImage.from_table((h, w), table))
 
 
 def as_edge_image(values: npt.ArrayLike | EdgeImage) -> EdgeImage:

@@ -48,10 +48,6 @@ else:
         return globals()[name]
 
 
-def _round_half_up(v: float) -> int:
-    return int(math.floor(v + 0.5))
-
-
 @dataclass(frozen=True, slots=True)
 class Window:
     """A window centred at image point (x, y); ``width`` samples by ``height`` lines."""
@@ -64,7 +60,7 @@ class Window:
     @property
     def lside(self) -> int:
         """First sample (column) in the window (LSIDE)."""
-        return _round_half_up(self.x) - self.width // 2
+        return math.floor(self.x + 0.5) - self.width // 2  # rounded half up, inline: hot
 
     @property
     def rside(self) -> int:
@@ -74,7 +70,7 @@ class Window:
     @property
     def fline(self) -> int:
         """First line (row) in the window (FLINE)."""
-        return _round_half_up(self.y) - self.height // 2
+        return math.floor(self.y + 0.5) - self.height // 2
 
     @property
     def lline(self) -> int:
@@ -148,10 +144,9 @@ def digitise(volts: Volts, clips: Clips) -> Intensities:
 
     levels = np.asarray(volts, dtype=np.float64) - lo  # a fresh array: safe to work in place
     levels *= LEVELS / (hi - lo)
-    np.floor(levels, out=levels)
     np.maximum(levels, 0.0, out=levels)  # in place: np.clip's wrapper costs more than the work
     np.minimum(levels, LEVELS - 1.0, out=levels)
-    return levels.astype(np.uint8)
+    return levels.astype(np.uint8)  # truncation: the floor of these non-negative levels
 
 
 @runtime_checkable

@@ -14,6 +14,7 @@ from planexec.perception.corner import compiled
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
 from planexec.perception.corner.cornfit import Fit, FitRejection, cornfit
 from planexec.perception.corner.histogram import (
+    OPEN_CLIPS,
     SATURATION_PROBE,
     histo,
     openclip,
@@ -165,7 +166,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
                         detail=str(exc))
         tr.saturated = saturated(histo(probe), window.width, window.height)
     clips = setclip(first_hist, query.snip_tails)                    # HISTO, SETCLIP
-    tr.clips, tr.intensities = Clips.open(), first
+    tr.clips, tr.intensities = OPEN_CLIPS, first
     if uniform(clips):                                               # SLICE exit 1
         tr.outcome = FindFailure.UNIFORM.value
         return Pass(Outcome.FAILED, window, failure=FindFailure.UNIFORM)

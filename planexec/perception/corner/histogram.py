@@ -18,9 +18,13 @@ TAIL_SNIP_FRACTION = 1.0 / 64.0
 """SETCLIP snips at most this share of the samples off each histogram tail (fig. 13)."""
 
 
+OPEN_CLIPS = Clips.open()
+"""The clips OPENCLIP sets (Clips is frozen: one instance serves every window)."""
+
+
 def openclip() -> Clips:
     """OPENCLIP: the whole 0-1 V range is digitised (3.2.2)."""
-    return Clips.open()
+    return OPEN_CLIPS
 
 
 def histo(intensities: Intensities) -> npt.NDArray[np.int64]:

@@ -7,7 +7,9 @@ orientation, contrast 0.5 and 0.2 of the range. Every method sees the same windo
 read with the clips SETCLIP chooses; planexec reads its own windows (two reads: open
 clips, then SETCLIP's) and its time includes them, the OpenCV timings are the
 detector alone. Times are CPU time of this process (time.process_time), which the
-other jobs on a shared machine disturb less than wall-clock time.
+other jobs on a shared machine disturb less than wall-clock time; each method times
+its own pass over all the windows, the passes taking turns over ``--rounds`` rounds
+(default 3), so that a shared machine's load falls on all of them alike.
 
 Figures per method and contrast: median and p95 vertex error (px, over the windows
 answered), share of windows answered with a corner, microseconds per window and,
@@ -17,7 +19,7 @@ deg). ``time_ratio_to_opencv`` (per contrast, and the larger of the two) is the 
 finder's time per window over goodFeaturesToTrack + cornerSubPix's on the same windows
 in the same run (target below 3). ``kernels`` says which path the finder's per-window
 kernels took for the figures: numba (the ``fast`` extra) when installed, else numpy;
-with numba each window is also timed on the numpy reference path, interleaved, and
+with numba the windows are also timed on the numpy reference path, in turn, and
 ``time_ratio_to_opencv_by_kernels`` gives the ratio of both (PLANEXEC_KERNELS=numpy
 times the numpy path alone). OpenCV's line segment detector runs at scale 1, on
 the window as read (its default 0.8 would first shrink the 18 x 18 window). Prints one
@@ -143,7 +145,21 @@ def summary(errs: list[float], answered: int, n: int, us: float) -> dict:
             "found": round(answered / n, 4), "us_per_window": round(us, 1)}
 
 
-def run_contrast(contrast: float, n: int, seed: int, lsd) -> dict:
+def finder_pass(cases: list[CornerCase], seed: int, q: FeatureQuery
+                ) -> tuple[list, float]:
+    """The finder on every window, each read afresh with its own noise seed (the same
+    reads on every pass): the features and the CPU time of the finder calls alone."""
+    feats, t = [], 0.0
+    for k, c in enumerate(cases):
+        img = ArrayImage(c.volts, NOISE, seed * 100003 + k)
+        win = Window(*c.window_centre)
+        t0 = time.process_time()
+        feats.append(find_feature(img, win, q).feature)
+        t += time.process_time() - t0
+    return feats, t
+
+
+def run_contrast(contrast: float, n: int, seed: int, lsd, rounds: int) -> dict:
     rng = np.random.default_rng(seed)
     cases = [random_corner(rng, contrast) for _ in range(n)]
     out: dict[str, dict] = {}
@@ -153,32 +169,41 @@ def run_contrast(contrast: float, n: int, seed: int, lsd) -> dict:
         for method in ("faithful", "improved"):
             find_feature(ArrayImage(cases[0].volts, NOISE, 0), Window(*cases[0].window_centre),
                          FeatureQuery(method=method))
+    reads = [setclip_read(c, seed * 100003 + k) for k, c in enumerate(cases)]
+    wins8 = [(win * 17).astype(np.uint8) for win, _ in reads]
+    t_gftt = 0.0
     for method in ("faithful", "improved"):
         errs, answered = [], 0
         t = dict.fromkeys(paths, 0.0)
-        apart = 0.0
         q = FeatureQuery(method=method)
-        for k, c in enumerate(cases):
-            # Each window on every kernel path in turn (the first path's answer counts).
-            got = {}
+        got: dict[str, list] = {}
+        for _ in range(rounds):
+            # Each path, then OpenCV, on its own pass over the same windows, round after
+            # round: the machine's load falls on all alike, and no method runs with
+            # another's code and data in the caches.
             for path in paths:
                 compiled.use(path)
-                img = ArrayImage(c.volts, NOISE, seed * 100003 + k)
+                got[path], dt = finder_pass(cases, seed, q)
+                t[path] += dt
+            if method == "improved":
                 t0 = time.process_time()
-                got[path] = find_feature(img, Window(*c.window_centre), q).feature
-                t[path] += time.process_time() - t0
-            f = got[paths[0]]
+                for w8 in wins8:
+                    gftt(w8)
+                t_gftt += time.process_time() - t0
+        for c, f in zip(cases, got[paths[0]], strict=True):
             if f is not None and not f.is_line:
                 answered += 1
                 errs.append(math.dist(f.vertex, c.vertex))
-            others = [g for g in got.values() if g is not None and f is not None]
-            apart = max([apart, *(math.dist(g.vertex, f.vertex) for g in others)])
+        apart = max([0.0, *(math.dist(g.vertex, f.vertex) for path in paths[1:]
+                            for f, g in zip(got[paths[0]], got[path], strict=True)
+                            if f is not None and g is not None)])
         compiled.use(paths[0])
-        out[f"planexec_{method}"] = summary(errs, answered, n, t[paths[0]] / n * 1e6)
+        out[f"planexec_{method}"] = summary(errs, answered, n,
+                                            t[paths[0]] / (n * rounds) * 1e6)
         out[f"planexec_{method}"]["kernels"] = paths[0]
         if len(paths) > 1:
             out[f"planexec_{method}"]["us_per_window_by_kernels"] = {
-                path: round(t[path] / n * 1e6, 1) for path in paths}
+                path: round(t[path] / (n * rounds) * 1e6, 1) for path in paths}
             out[f"planexec_{method}"]["kernels_max_vertex_apart_px"] = round(apart, 6)
         # Form match: the right form must be found, a wrong one rejected.
         right = wrong = 0
@@ -193,17 +218,13 @@ def run_contrast(contrast: float, n: int, seed: int, lsd) -> dict:
             wrong += bad.found
         out[f"planexec_{method}"]["found_with_form_match"] = round(right / n, 4)
         out[f"planexec_{method}"]["wrong_accepted"] = round(wrong / n, 4)
-    reads = [setclip_read(c, seed * 100003 + k) for k, c in enumerate(cases)]
-    errs, answered, t = [], 0, 0.0
-    for c, (win, w) in zip(cases, reads, strict=True):
-        w8 = (win * 17).astype(np.uint8)
-        t0 = time.process_time()
+    errs, answered = [], 0
+    for c, (_, w), w8 in zip(cases, reads, wins8, strict=True):
         v = gftt(w8)
-        t += time.process_time() - t0
         if v is not None:
             answered += 1
             errs.append(math.dist((v[0] + w.lside, v[1] + w.fline), c.vertex))
-    out["opencv_gftt_cornersubpix"] = summary(errs, answered, n, t / n * 1e6)
+    out["opencv_gftt_cornersubpix"] = summary(errs, answered, n, t_gftt / (n * rounds) * 1e6)
     if lsd is None:
         out["opencv_lsd_intersection"] = {"unavailable": "cv2.createLineSegmentDetector "
                                           "is missing in this OpenCV"}
@@ -230,13 +251,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="200 windows per contrast")
     ap.add_argument("-n", type=int, default=None, help="windows per contrast")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="timed passes of every method over the windows (default 3)")
     args = ap.parse_args(argv)
     n = args.n or (200 if args.quick else 2000)
     lsd = make_lsd()
     t0, w0 = time.process_time(), time.perf_counter()
     result = {"bench": "corner_finder", "windows_per_contrast": n, "noise": round(NOISE, 5),
               "toler": round(TOLER, 6), "seed": args.seed,
-              "contrast": {str(c): run_contrast(c, n, args.seed + i, lsd)
+              "rounds": args.rounds,
+              "contrast": {str(c): run_contrast(c, n, args.seed + i, lsd, args.rounds)
                            for i, c in enumerate((0.5, 0.2))}}
     result["cpu_seconds"] = round(time.process_time() - t0, 1)
     result["wall_seconds"] = round(time.perf_counter() - w0, 1)

@@ -303,16 +303,18 @@ def _boundaries_compiled(fast: ModuleType, pad: np.ndarray, w: int, h: int, star
     compiled call (kernels.trace_boundaries)."""
     here, steps = _perimeter_arrays(w, h)
     offs, edge = _walk_arrays(w, h)
-    info, pts = fast.trace_boundaries(pad, here, steps, offs, edge, start, trace_lower,
-                                      need, 4 * w * h)
-    col_of, row_of = _padded_coordinates(w, h)
-    xs, ys = col_of[pts], row_of[pts]
-    for outcome, region, wall, first, count in info.tolist():
+    out = fast.trace_boundaries(pad, here, steps, offs, edge, start, trace_lower, need,
+                                4 * w * h)
+    m, used = int(out[0]), int(out[1])
+    info = out[2:2 + 5 * m].tolist()
+    xs, ys = out[2 + 5 * m:2 + 5 * m + used], out[2 + 5 * m + used:]
+    for e in range(0, 5 * m, 5):
+        outcome, region, wall, first, count = info[e:e + 5]
         if outcome:
-            yield _REJECTIONS[outcome]
+            yield _REJECTIONS[int(outcome)]
             continue
-        cut = slice(first, first + count)
-        yield Boundary(xs[cut], ys[cut], region, wall)
+        cut = slice(int(first), int(first + count))
+        yield Boundary(xs[cut], ys[cut], int(region), int(wall))
 
 
 @lru_cache(maxsize=64)

@@ -182,7 +182,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
     fast = compiled.kernels() if improved else None
     pad = None
     if fast is not None:                                             # HISTO, SLICE
-        hist, sl, labels, pad, levels, values = slice_compiled(fast, intens, bkgr)
+        sl, labels, pad, levels, values = slice_compiled(fast, intens, bkgr)
     else:
         hist = histo(intens)
         sl = slice_regions(hist, w, h, bkgr, by_mass=improved)      # SLICE

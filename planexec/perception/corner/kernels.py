@@ -248,16 +248,18 @@ kept, or one PRUNE left with too few points."""
 @_jit
 def trace_boundaries(pad: np.ndarray, here: np.ndarray, steps: np.ndarray, offs: np.ndarray,
                      edge: np.ndarray, start: int, trace_lower: bool, min_points: int,
-                     max_steps: int) -> tuple[np.ndarray, np.ndarray]:
+                     max_steps: int) -> np.ndarray:
     """boundary.boundaries for the whole window: PERIMETER's entries counter-clockwise
     from perimeter index ``start`` (``here``: the padded flat index of each perimeter
     point, ``steps``: the direction to the next), each FOLLOWed (follow_walk) and
-    PRUNEd. Per entry in order: outcome, region, wall, first point, point count; and
-    the kept boundaries' padded flat indices one after the other."""
+    PRUNEd. One array (one boxes faster than several): the number of entries m and of
+    points kept, per entry in order its outcome, region, wall, first point and point
+    count, then the kept points' window columns and their rows."""
     n = here.shape[0]
+    npad = pad.shape[0]
     info = np.zeros((n, 5), dtype=np.int64)
-    pts = np.empty(n * pad.shape[0], dtype=np.int64)
-    where = np.full(pad.shape[0], -1, dtype=np.int64)
+    pts = np.empty(2 * npad, dtype=np.int64)  # grown below: small, so never mmapped
+    where = np.full(npad, -1, dtype=np.int64)
     m = 0
     used = 0
     for r in range(n):
@@ -271,6 +273,10 @@ def trace_boundaries(pad: np.ndarray, here: np.ndarray, steps: np.ndarray, offs:
         info[m, 1] = a
         info[m, 2] = b
         info[m, 3] = used
+        if used + npad > pts.shape[0]:  # PRUNE keeps distinct points: at most npad
+            grown = np.empty(2 * pts.shape[0], dtype=np.int64)
+            grown[:used] = pts[:used]
+            pts = grown
         if outcome != WALKED:
             info[m, 0] = outcome
             m += 1
@@ -297,7 +303,15 @@ def trace_boundaries(pad: np.ndarray, here: np.ndarray, steps: np.ndarray, offs:
             info[m, 4] = k - used
             used = k
         m += 1
-    return info[:m], pts[:used]
+    wp = offs[0] - offs[1]  # east is +1, north-east one row up: +1 - (width + 2)
+    out = np.empty(2 + 5 * m + 2 * used)
+    out[0], out[1] = m, used
+    out[2:2 + 5 * m] = info[:m].ravel()
+    at = 2 + 5 * m
+    for q in range(used):
+        out[at + q] = pts[q] % wp - 1
+        out[at + used + q] = pts[q] // wp - 1
+    return out
 
 
 # --- The improved CORNFIT (3.2.2 refined, subpixel.cornfit_improved) in one call ---
@@ -521,17 +535,21 @@ def cornfit_improved(xs: np.ndarray, ys: np.ndarray, w: int, h: int, table: np.n
 
 # --- HISTO + improved SLICE (3.2.2) and the window's tables, in one call ---
 
+SLICE_HEAD = 51
+"""Where slice_improved's table starts in its second array: after the number of
+maxima and of bounds, 16 places for maxima, 16 for bounds, 17 for levels."""
+
+
 @_jit
 def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_mode: int,
-                   level_reach: int, table_size: int
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                              np.ndarray]:
+                   level_reach: int, table_size: int) -> tuple[np.ndarray, np.ndarray]:
     """HISTO and the improved SLICE of a window read (histogram.histo,
     find_maxima_by_mass, slice_regions; ``bounds_mode`` 0 all, 1 high, 2 low), and the
     tables the later blocks use: the labels padded with -1 (boundary._padded_array),
     each region's level (subpixel.region_levels, NaN for a region without a peak) and
-    the running sums (subpixel.EdgeImage). Returns hist, maxima, bounds, padded
-    labels, levels, table."""
+    the running sums (subpixel.EdgeImage). Returns the padded labels and one array of
+    the number of maxima, of bounds, then maxima, bounds and levels (each from a
+    fixed place) and from SLICE_HEAD the table: two arrays box faster than six."""
     rows, cols = intens.shape
     hist = np.zeros(16, dtype=np.int64)
     for i in range(rows):
@@ -607,4 +625,10 @@ def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_m
             cnt += hist[q]
             mom += q * hist[q]
         levels[k] = mom / cnt if cnt else float(p)
-    return hist, maxima, mids, pad, levels, running_table(intens, table_size)
+    out = np.empty(SLICE_HEAD + table_size)
+    out[0], out[1] = nk, nb
+    out[2:2 + nk] = maxima
+    out[18:18 + nb] = mids
+    out[34:34 + nb + 1] = levels
+    out[SLICE_HEAD:] = running_table(intens, table_size)
+    return pad, out

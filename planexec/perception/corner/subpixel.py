@@ -241,21 +241,22 @@ _BOUNDS_MODE = {"all": 0, "high": 1, "low": 2}
 
 def slice_compiled(fast: ModuleType, intens: npt.NDArray[np.uint8],
                    bounds: Literal["high", "low", "all"]
-                   ) -> tuple[npt.NDArray[np.int64], Slicing, npt.NDArray[np.int16],
-                              npt.NDArray[np.int16], dict[int, float], EdgeImage]:
+                   ) -> tuple[Slicing, npt.NDArray[np.int16], npt.NDArray[np.int16],
+                              dict[int, float], EdgeImage]:
     """HISTO and the improved SLICE of a window read with the tables the later blocks
-    use, in one compiled call (kernels.slice_improved): the histogram, the slicing, the
+    use, in one compiled call (kernels.slice_improved): the slicing, the
     labels, the labels padded for FOLLOW (boundary.boundaries' ``pad``), the regions'
     levels (:func:`region_levels`) and the EdgeImage. Same values as the numpy path's
     histo, slice_regions(by_mass=True), Slicing.labels, region_levels and EdgeImage."""
     h, w = intens.shape
-    hist, maxima, mids, pad, levels, table = fast.slice_improved(
-        intens, peak_threshold(w, h), VALLEY, _BOUNDS_MODE[bounds], LEVEL_REACH,
-        table_size(h, w))
-    labels = pad.reshape(h + 2, w + 2)[1:-1, 1:-1]
-    by_region = {k: v for k, v in enumerate(levels.tolist()) if v == v}  # NaN: no peak
-    return (hist, Slicing(tuple(maxima.tolist()), tuple(mids.tolist())), labels, pad,
-            by_region, EdgeImage.from_table((h, w), table))
+    pad, out = fast.slice_improved(intens, peak_threshold(w, h), VALLEY,
+                                   _BOUNDS_MODE[bounds], LEVEL_REACH, table_size(h, w))
+    head = out[:fast.SLICE_HEAD].tolist()
+    nm, nb = int(head[0]), int(head[1])
+    maxima = tuple(int(m) for m in head[2:2 + nm])
+    by_region = {k: v for k, v in enumerate(head[34:35 + nb]) if v == v}  # NaN: no peak
+    return (Slicing(maxima, tuple(head[18:18 + nb])), pad.reshape(h + 2, w + 2)[1:-1, 1:-1],
+            pad, by_region, EdgeImage.from_table((h, w), out[fast.SLICE_HEAD:]))
 
 
 def as_edge_image(values: npt.ArrayLike | EdgeImage) -> EdgeImage:

@@ -4,8 +4,12 @@ here, the other blocks in their own modules."""
 from __future__ import annotations
 
 import logging
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import Enum
+
+import numpy as np
+import numpy.typing as npt
 
 from planexec.errors import WindowReadError
 from planexec.geometry.frames import ImagePoint
@@ -13,9 +17,12 @@ from planexec.hw.window import Clips, ImageSource, Intensities, Window
 from planexec.perception.corner import compiled
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
 from planexec.perception.corner.cornfit import Fit, FitRejection, cornfit
+from planexec.perception.corner.fastpass import Pair, improved_pass
 from planexec.perception.corner.histogram import (
     OPEN_CLIPS,
     SATURATION_PROBE,
+    Labels,
+    Slicing,
     histo,
     openclip,
     saturated,
@@ -30,7 +37,6 @@ from planexec.perception.corner.subpixel import (
     cornfit_improved,
     region_levels,
     side_levels,
-    slice_compiled,
 )
 from planexec.perception.corner.types import Feature, FeatureQuery, FindFailure
 
@@ -146,6 +152,25 @@ def _feature(fit: Fit, b: Boundary, window: Window, query: FeatureQuery,
                    window=window)
 
 
+def _boundary_fits(intens: Intensities, labels: Labels, start: int, trace_lower: bool,
+                   improved: bool, hist: npt.NDArray[np.int64], sl: Slicing
+                   ) -> Iterator[Pair]:
+    """PERIMETER, FOLLOW, PRUNE and CORNFIT, boundary after boundary as the walk meets
+    them (the numpy path): each boundary, or why it was given up, and its fit."""
+    h, w = labels.shape
+    levels = region_levels(hist, sl.maxima, sl.bounds) if improved else {}
+    values = EdgeImage(intens) if improved else None
+    for b in boundaries(labels, start, trace_lower):
+        if isinstance(b, Rejection):                                 # FOLLOW, PRUNE
+            yield b, None
+            continue
+        sides = side_levels(b.xs, b.ys, labels, levels, b.region, b.wall) if levels else None
+        if sides is not None and values is not None:                 # CORNFIT
+            yield b, cornfit_improved(b.xs, b.ys, w, h, values, sides)
+        else:
+            yield b, cornfit(b.xs, b.ys, w, h)
+
+
 def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: bool,
             searching: bool) -> Pass | Window:
     """One FINDIMAG pass over one window: a Pass, or the window RECENTER moves to."""
@@ -179,10 +204,10 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
     h, w = intens.shape
     bkgr = query.effective_bounds
     improved = query.method == "improved"
+    start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
     fast = compiled.kernels() if improved else None
-    pad = None
-    if fast is not None:                                             # HISTO, SLICE
-        sl, labels, pad, levels, values = slice_compiled(fast, intens, bkgr)
+    if fast is not None:                   # HISTO to CORNFIT compiled, in one call
+        sl, pairs = improved_pass(fast, intens, bkgr, start, bkgr != "high")
     else:
         hist = histo(intens)
         sl = slice_regions(hist, w, h, bkgr, by_mass=improved)      # SLICE
@@ -193,9 +218,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
                     detail=f"maxima {sl.maxima}")
     if fast is None:
         labels = sl.labels(intens)
-        levels = region_levels(hist, sl.maxima, sl.bounds) if improved else {}
-        values = EdgeImage(intens) if improved else None
-    start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
+        pairs = _boundary_fits(intens, labels, start, bkgr != "high", improved, hist, sl)
     ox, oy = window.origin
     worst = -1
     accepted: list[Feature] = []
@@ -204,17 +227,12 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
         nonlocal worst
         worst = max(worst, _RANK.index(reason))
 
-    for b in boundaries(labels, start, bkgr != "high", pad):
+    for b, fit in pairs:
         if isinstance(b, Rejection):                                 # FOLLOW, PRUNE
             note(FindFailure.NO_BOUNDARY)
             continue
         tr.boundaries.append(b)
-        sides = side_levels(b.xs, b.ys, labels, levels, b.region, b.wall) if levels else None
-        if sides is not None and values is not None:                 # CORNFIT
-            fit = cornfit_improved(b.xs, b.ys, w, h, values, sides)
-        else:
-            fit = cornfit(b.xs, b.ys, w, h)
-        if isinstance(fit, FitRejection):
+        if isinstance(fit, FitRejection) or fit is None:
             note(FindFailure.FIT_REJECTED if fit is FitRejection.FIT
                  else FindFailure.VERTEX_OUTSIDE)
             continue

@@ -502,24 +502,33 @@ def _refine(fit: np.ndarray, table: np.ndarray, h: int, w: int, col_base: int, l
 
 
 @_jit
+def _integer_fit(xs: np.ndarray, ys: np.ndarray, w: int, h: int,
+                 params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The faithful CORNFIT (cornfit.fit_boundary): line_and_break's numbers and the
+    answer, a line within LINE_THRESHOLD, else the best break's corner or a rejection."""
+    f = line_and_break(xs, ys, int(params[P_BREAK_MARGIN]))
+    if f[4] <= params[P_LINE]:
+        return f, _line_fit(xs, ys, f[0], f[1], f[2], f[3], f[4])
+    if f[5] == 0:  # fewer than 2 * BREAK_MARGIN points
+        return f, _rejected(REJECT_FIT)
+    return f, _corner_fit(int(f[5]), f[6:10], f[10:14], f[14], w, h, params[P_CORNER])
+
+
+@_jit
 def cornfit_improved(xs: np.ndarray, ys: np.ndarray, w: int, h: int, table: np.ndarray,
                      col_base: int, l0: float, l1: float, margins: np.ndarray,
                      params: np.ndarray, probes: np.ndarray) -> np.ndarray:
     """subpixel.cornfit_improved in one call (CORNFIT, 3.2.2 refined): the integer fits
     (line_and_break), the subpixel refinements (edge_moments) and the line-first
     choice between them, as 15 numbers (:func:`_fit`, or a rejection code first)."""
-    f = line_and_break(xs, ys, int(params[P_BREAK_MARGIN]))
+    f, fitted = _integer_fit(xs, ys, w, h, params)
     cx, cy, dx, dy, err = f[0], f[1], f[2], f[3], f[4]
     if err <= params[P_LINE]:
-        fitted = _line_fit(xs, ys, cx, cy, dx, dy, err)
         refined = _refine(fitted, table, h, w, col_base, l0, l1, margins, params, probes)
         return fitted if refined[8] > params[P_REFINED_LIMIT] else refined
-    if f[5] == 0:
-        corner = _rejected(REJECT_FIT)
-    else:
-        corner = _corner_fit(int(f[5]), f[6:10], f[10:14], f[14], w, h, params[P_CORNER])
-        if corner[0] == FIT_OK:
-            corner = _refine(corner, table, h, w, col_base, l0, l1, margins, params, probes)
+    corner = fitted
+    if corner[0] == FIT_OK:
+        corner = _refine(corner, table, h, w, col_base, l0, l1, margins, params, probes)
     if err > params[P_SUBPIXEL_TEST]:
         return corner
     as_line = _refine(_line_fit(xs, ys, cx, cy, dx, dy, err), table, h, w, col_base, l0, l1,
@@ -632,3 +641,112 @@ def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_m
     out[34:34 + nb + 1] = levels
     out[SLICE_HEAD:] = running_table(intens, table_size)
     return pad, out
+
+
+# --- FINDIMAG's blocks from SLICE to CORNFIT for one window, in one call ---
+
+(P_PEAK_THRESHOLD, P_VALLEY, P_LEVEL_REACH, P_SIDE_REACH) = range(11, 15)
+"""Further places in ``params`` (after the P_* of cornfit_improved): SLICE's peak
+threshold for the window's size, its valley share, region_levels' reach and
+side_levels' reach."""
+(W_PERIMETER, W_TABLE, W_MIN_POINTS, W_MAX_STEPS) = range(4)
+"""improved_window's ``walk`` table: the number of perimeter points, the EdgeImage
+table's length, FOLLOW's fewest points and most steps; then the padded flat index of
+each perimeter point, the direction to the next, FOLLOW's 8 step offsets and whether
+each padded index is on the perimeter."""
+WINDOW_HEAD = SLICE_HEAD + 2
+"""improved_window's entries start here: after slice_improved's head, the number of
+entries and of points."""
+ENTRY = 20
+"""Numbers per entry of improved_window: trace_boundaries' five, then the fit's 15."""
+
+
+@_jit
+def side_levels(xs: np.ndarray, ys: np.ndarray, pad: np.ndarray, w: int, h: int,
+                levels: np.ndarray, region: int, wall: int,
+                reach: float) -> tuple[bool, float, float]:
+    """subpixel.side_levels: whether the boundary's two sides have levels, and those of
+    the traced region's side and of the wall's (``levels`` NaN where a region has
+    none; the labels read from the padded ones)."""
+    lr, lw = levels[region], levels[wall]
+    known = lr == lr and lw == lw
+    n_levels = 0
+    for v in levels:
+        if v == v:
+            n_levels += 1
+    n = xs.shape[0]
+    if n_levels <= 2 or n < 5:
+        return known, lr, lw
+    wp = w + 2
+    counts = np.zeros(levels.shape[0], dtype=np.int64)
+    picked = np.empty(2, dtype=np.int64)
+    for side in range(2):
+        sign = -1.0 if side == 0 else 1.0
+        counts[:] = 0
+        total = 0
+        for i in range(n - 4):
+            dx, dy = xs[i + 4] - xs[i], ys[i + 4] - ys[i]
+            k = reach / max(math.hypot(dx, dy), 1e-9)
+            qx = int(np.rint(xs[i + 2] - sign * k * dy))
+            qy = int(np.rint(ys[i + 2] + sign * k * dx))
+            if 0 <= qx < w and 0 <= qy < h:
+                counts[pad[(qy + 1) * wp + qx + 1]] += 1
+                total += 1
+        picked[side] = np.argmax(counts) if total else (region if side == 0 else wall)
+    a, b = picked[0], picked[1]
+    if a == b or levels[a] != levels[a] or levels[b] != levels[b]:
+        return known, lr, lw
+    return True, levels[a], levels[b]
+
+
+@_jit
+def improved_window(intens: np.ndarray, walk: np.ndarray, start: int, trace_lower: bool,
+                    bounds_mode: int, params: np.ndarray, margins: np.ndarray,
+                    probes: np.ndarray) -> np.ndarray:
+    """FINDIMAG's blocks from HISTO to CORNFIT on one window read, improved (3.2.2):
+    slice_improved, then, with a bound, trace_boundaries from perimeter index
+    ``start``, and each boundary kept fitted by cornfit_improved between its sides'
+    levels (side_levels), or by the integer CORNFIT where they are unknown (as
+    findimag.analyse chooses). One array: slice_improved's head, the number of entries
+    and of points, ENTRY numbers per entry (trace_boundaries' five, the fit's 15),
+    then the points' columns and rows."""
+    h, w = intens.shape
+    n_per = walk[W_PERIMETER]
+    here = walk[4:4 + n_per]
+    steps = walk[4 + n_per:4 + 2 * n_per]
+    offs = walk[4 + 2 * n_per:12 + 2 * n_per]
+    edge = walk[12 + 2 * n_per:] != 0
+    pad, sl = slice_improved(intens, params[P_PEAK_THRESHOLD], params[P_VALLEY], bounds_mode,
+                             int(params[P_LEVEL_REACH]), walk[W_TABLE])
+    nb = int(sl[1])
+    if nb == 0:  # SLICE's second exit: nothing to follow
+        out = np.zeros(WINDOW_HEAD)
+        out[:SLICE_HEAD] = sl[:SLICE_HEAD]
+        return out
+    levels = sl[34:35 + nb]
+    table = sl[SLICE_HEAD:]
+    tb = trace_boundaries(pad, here, steps, offs, edge, start, trace_lower,
+                          walk[W_MIN_POINTS], walk[W_MAX_STEPS])
+    m, used = int(tb[0]), int(tb[1])
+    out = np.zeros(WINDOW_HEAD + ENTRY * m + 2 * used)
+    out[:SLICE_HEAD] = sl[:SLICE_HEAD]
+    out[SLICE_HEAD], out[SLICE_HEAD + 1] = m, used
+    at = 2 + 5 * m
+    xs_all, ys_all = tb[at:at + used], tb[at + used:at + 2 * used]
+    out[WINDOW_HEAD + ENTRY * m:] = tb[at:at + 2 * used]
+    for e in range(m):
+        row = WINDOW_HEAD + ENTRY * e
+        out[row:row + 5] = tb[2 + 5 * e:7 + 5 * e]
+        if tb[2 + 5 * e] != FOLLOWED:
+            continue
+        first, count = int(tb[5 + 5 * e]), int(tb[6 + 5 * e])
+        xs, ys = xs_all[first:first + count], ys_all[first:first + count]
+        known, lr, lw = side_levels(xs, ys, pad, w, h, levels, int(tb[3 + 5 * e]),
+                                    int(tb[4 + 5 * e]), params[P_SIDE_REACH])
+        if known:
+            fit = cornfit_improved(xs, ys, w, h, table, h * w + 1, lr, lw, margins, params,
+                                   probes)
+        else:
+            fit = _integer_fit(xs, ys, w, h, params)[1]
+        out[row + 5:row + ENTRY] = fit
+    return out

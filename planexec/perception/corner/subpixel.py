@@ -16,7 +16,6 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 from types import ModuleType
-from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -36,7 +35,7 @@ from planexec.perception.corner.cornfit import (
     line_fit,
     tls_line,
 )
-from planexec.perception.corner.histogram import VALLEY, Slicing, peak_threshold
+from planexec.perception.corner.histogram import VALLEY, peak_threshold
 
 MARGINS = (0.2,)
 """How far beyond the edge's blur the spans reach, first and later iterations: the
@@ -80,7 +79,8 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
     if fast is not None:
         return _fit_from(fast.cornfit_improved(
             xs, ys, width, height, values.table, values.col_base, float(levels[0]),
-            float(levels[1]), _MARGINS, _kernel_params(), _PROBE_FRACTIONS).tolist())
+            float(levels[1]), _MARGINS, kernel_params(width, height),
+            _PROBE_FRACTIONS).tolist())
     line, err, fitted = fit_boundary(xs, ys, width, height)
     if err <= LINE_THRESHOLD and isinstance(fitted, Fit):  # a line: always a Fit
         fit = fitted
@@ -115,12 +115,15 @@ def _fit_from(f: list[float]) -> Fit | FitRejection:
                (f[11], f[12]), int(f[13]), bool(f[14]))
 
 
-@lru_cache(maxsize=1)
-def _kernel_params() -> Array:
-    """The thresholds kernels.cornfit_improved uses, in its P_* order."""
+@lru_cache(maxsize=64)
+def kernel_params(width: int, height: int) -> Array:
+    """The thresholds the compiled kernels use for a window of this size, in their P_*
+    order (kernels.cornfit_improved, kernels.improved_window)."""
     out = np.array([LINE_THRESHOLD, CORNER_THRESHOLD, SUBPIXEL_LINE_TEST,
                     SUBPIXEL_LINE_THRESHOLD, REFINED_LINE_LIMIT, LINE_RMS_RATIO, LINE_ANGLE,
-                    OUTWARD, SCAN_MIN, VERTEX_CLEARANCE ** 2, BREAK_MARGIN], dtype=np.float64)
+                    OUTWARD, SCAN_MIN, VERTEX_CLEARANCE ** 2, BREAK_MARGIN,
+                    peak_threshold(width, height), VALLEY, LEVEL_REACH, SIDE_REACH],
+                   dtype=np.float64)
     out.setflags(write=False)
     return out
 
@@ -222,14 +225,6 @@ class EdgeImage:
         v.T.ravel().cumsum(out=self.table[n + 2:2 * n + 2])
 
 
-    @classmethod
-    def from_table(cls, shape: tuple[int, int], table: Array) -> EdgeImage:
-        """The EdgeImage whose table a compiled kernel made already."""
-        img = cls.__new__(cls)
-        img.shape, img.table, img.col_base = shape, table, shape[0] * shape[1] + 1
-        return img
-
-
 def table_size(height: int, width: int) -> int:
     """Length of an EdgeImage's table: both running sums and the zeros after them."""
     return 2 * height * width + 2 + 8 * (height + width) + 64
@@ -237,26 +232,6 @@ def table_size(height: int, width: int) -> int:
 
 _BOUNDS_MODE = {"all": 0, "high": 1, "low": 2}
 """kernels.slice_improved's codes for SLICE's bounds (BKGR)."""
-
-
-def slice_compiled(fast: ModuleType, intens: npt.NDArray[np.uint8],
-                   bounds: Literal["high", "low", "all"]
-                   ) -> tuple[Slicing, npt.NDArray[np.int16], npt.NDArray[np.int16],
-                              dict[int, float], EdgeImage]:
-    """HISTO and the improved SLICE of a window read with the tables the later blocks
-    use, in one compiled call (kernels.slice_improved): the slicing, the
-    labels, the labels padded for FOLLOW (boundary.boundaries' ``pad``), the regions'
-    levels (:func:`region_levels`) and the EdgeImage. Same values as the numpy path's
-    histo, slice_regions(by_mass=True), Slicing.labels, region_levels and EdgeImage."""
-    h, w = intens.shape
-    pad, out = fast.slice_improved(intens, peak_threshold(w, h), VALLEY,
-                                   _BOUNDS_MODE[bounds], LEVEL_REACH, table_size(h, w))
-    head = out[:fast.SLICE_HEAD].tolist()
-    nm, nb = int(head[0]), int(head[1])
-    maxima = tuple(int(m) for m in head[2:2 + nm])
-    by_region = {k: v for k, v in enumerate(head[34:35 + nb]) if v == v}  # NaN: no peak
-    return (Slicing(maxima, tuple(head[18:18 + nb])), pad.reshape(h + 2, w + 2)[1:-1, 1:-1],
-            pad, by_region, EdgeImage.from_table((h, w), out[fast.SLICE_HEAD:]))
 
 
 def as_edge_image(values: npt.ArrayLike | EdgeImage) -> EdgeImage:

@@ -1,0 +1,87 @@
+"""FINDIMAG's blocks from HISTO to CORNFIT (thesis 3.2.2) on one window read, improved,
+in one compiled call (kernels.improved_window, the numba path of :mod:`.compiled`).
+
+The kernel runs the blocks in findimag.analyse's order, each its own compiled function
+(SLICE: kernels.slice_improved; PERIMETER, FOLLOW, PRUNE: kernels.trace_boundaries; the
+sides' levels: kernels.side_levels; CORNFIT: kernels.cornfit_improved), and fits every
+boundary kept; RELINT, RECENTER, COLT and MORE stay in findimag. Same answers as the
+numpy path (tests/test_corner_kernels.py).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from types import ModuleType
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from planexec.perception.corner.boundary import (
+    Boundary,
+    Perimeter,
+    Rejection,
+    _walk_tables,
+    min_boundary_points,
+)
+from planexec.perception.corner.cornfit import Fit, FitRejection
+from planexec.perception.corner.histogram import Slicing
+from planexec.perception.corner.subpixel import (
+    _BOUNDS_MODE,
+    _MARGINS,
+    _PROBE_FRACTIONS,
+    _fit_from,
+    kernel_params,
+    table_size,
+)
+
+Pair = tuple[Boundary | Rejection, Fit | FitRejection | None]
+"""A boundary met on the perimeter walk (or why FOLLOW / PRUNE gave it up) and its fit."""
+
+_REJECTIONS = {1: Rejection.SINGULAR, 2: Rejection.LOOP, 3: Rejection.SHORT}
+"""kernels.trace_boundaries' outcome codes."""
+
+
+@lru_cache(maxsize=64)
+def walk_table(width: int, height: int) -> npt.NDArray[np.int64]:
+    """kernels.improved_window's ``walk``: its sizes, then the perimeter's padded flat
+    indices, the steps to the next point, FOLLOW's offsets and the perimeter mask."""
+    per = Perimeter.of(width, height)
+    here = [(y + 1) * (width + 2) + x + 1 for x, y in per.points]
+    offs, edge = _walk_tables(width, height)
+    out = np.array([len(here), table_size(height, width), min_boundary_points(width, height),
+                    4 * width * height, *here, *per.steps, *offs, *edge], dtype=np.int64)
+    out.setflags(write=False)
+    return out
+
+
+def improved_pass(fast: ModuleType, intens: npt.NDArray[np.uint8],
+                  bounds: Literal["high", "low", "all"], start_corner: int,
+                  trace_lower: bool) -> tuple[Slicing, list[Pair]]:
+    """SLICE's result and every boundary with its fit, from one compiled call."""
+    h, w = intens.shape
+    start = Perimeter.of(w, h).corner_index(start_corner)
+    out = fast.improved_window(intens, walk_table(w, h), start, trace_lower,
+                               _BOUNDS_MODE[bounds], kernel_params(w, h), _MARGINS,
+                               _PROBE_FRACTIONS)
+    at = fast.WINDOW_HEAD
+    head = out[:at].tolist()
+    nm, nb = int(head[0]), int(head[1])
+    sl = Slicing(tuple(int(m) for m in head[2:2 + nm]), tuple(head[18:18 + nb]))
+    if not nb:
+        return sl, []
+    m, used = int(head[at - 2]), int(head[at - 1])
+    size = fast.ENTRY
+    entries = out[at:at + size * m].tolist()
+    xs = out[at + size * m:at + size * m + used]
+    ys = out[at + size * m + used:]
+    pairs: list[Pair] = []
+    for e in range(0, size * m, size):
+        outcome, region, wall, first, count = entries[e:e + 5]
+        if outcome:
+            pairs.append((_REJECTIONS[int(outcome)], None))
+            continue
+        cut = slice(int(first), int(first + count))
+        pairs.append((Boundary(xs[cut], ys[cut], int(region), int(wall)),
+                      _fit_from(entries[e + 5:e + size])))
+    return sl, pairs

@@ -8,8 +8,9 @@ read with the clips SETCLIP chooses; planexec reads its own windows (two reads: 
 clips, then SETCLIP's) and its time includes them, the OpenCV timings are the
 detector alone. Times are CPU time of this process (time.process_time), which the
 other jobs on a shared machine disturb less than wall-clock time; each method times
-its own pass over all the windows, the passes taking turns over ``--rounds`` rounds
-(default 3), so that a shared machine's load falls on all of them alike.
+its own passes over the windows, 50 at a time, the methods taking turns, all the
+windows ``--rounds`` times (default 3), so that a shared machine's load falls on all
+of them alike.
 
 Figures per method and contrast: median and p95 vertex error (px, over the windows
 answered), share of windows answered with a corner, microseconds per window and,
@@ -32,6 +33,7 @@ JSON object on its last line.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import os
@@ -48,6 +50,8 @@ from planexec.perception.corner.histogram import histo, openclip, setclip
 from planexec.perception.synthetic import CornerCase, random_corner, unit
 
 NOISE = 1.0 / 60.0
+CHUNK = 50
+"""Windows per timed pass: the methods take turns this often."""
 TOLER = 1.0 - math.cos(math.radians(6.0))
 Answer = tuple[float, float] | None
 
@@ -145,12 +149,13 @@ def summary(errs: list[float], answered: int, n: int, us: float) -> dict:
             "found": round(answered / n, 4), "us_per_window": round(us, 1)}
 
 
-def finder_pass(cases: list[CornerCase], seed: int, q: FeatureQuery
-                ) -> tuple[list, float]:
-    """The finder on every window, each read afresh with its own noise seed (the same
-    reads on every pass): the features and the CPU time of the finder calls alone."""
+def finder_pass(cases: list[CornerCase], seed: int, q: FeatureQuery, lo: int,
+                hi: int) -> tuple[list, float]:
+    """The finder on windows lo to hi, each read afresh with its own noise seed (the
+    same reads on every pass): the features and the CPU time of the finder calls."""
     feats, t = [], 0.0
-    for k, c in enumerate(cases):
+    for k in range(lo, min(hi, len(cases))):
+        c = cases[k]
         img = ArrayImage(c.volts, NOISE, seed * 100003 + k)
         win = Window(*c.window_centre)
         t0 = time.process_time()
@@ -176,18 +181,20 @@ def run_contrast(contrast: float, n: int, seed: int, lsd, rounds: int) -> dict:
         errs, answered = [], 0
         t = dict.fromkeys(paths, 0.0)
         q = FeatureQuery(method=method)
-        got: dict[str, list] = {}
-        for _ in range(rounds):
-            # Each path, then OpenCV, on its own pass over the same windows, round after
-            # round: the machine's load falls on all alike, and no method runs with
-            # another's code and data in the caches.
+        got: dict[str, list] = {path: [] for path in paths}
+        for r, lo in itertools.product(range(rounds), range(0, n, CHUNK)):
+            # Each path, then OpenCV, on its own pass over the same CHUNK windows, chunk
+            # after chunk, round after round: a shared machine's load falls on all
+            # alike, and no method runs with another's code and data in the caches.
             for path in paths:
                 compiled.use(path)
-                got[path], dt = finder_pass(cases, seed, q)
+                feats, dt = finder_pass(cases, seed, q, lo, lo + CHUNK)
                 t[path] += dt
+                if r == 0:
+                    got[path].extend(feats)
             if method == "improved":
                 t0 = time.process_time()
-                for w8 in wins8:
+                for w8 in wins8[lo:lo + CHUNK]:
                     gftt(w8)
                 t_gftt += time.process_time() - t0
         for c, f in zip(cases, got[paths[0]], strict=True):

@@ -1,5 +1,6 @@
-"""FINDIMAG's blocks from HISTO to CORNFIT (thesis 3.2.2) on one window read, improved,
-in one compiled call (kernels.improved_window, the numba path of :mod:`.compiled`).
+"""FINDIMAG's blocks (thesis 3.2.2) in two compiled calls per window, the numba path of
+:mod:`.compiled`: HISTO and SETCLIP on the open-clip read (kernels.setclip_window), and
+HISTO to CORNFIT on SETCLIP's read, improved (kernels.improved_window).
 
 The kernel runs the blocks in findimag.analyse's order, each its own compiled function
 (SLICE: kernels.slice_improved; PERIMETER, FOLLOW, PRUNE: kernels.trace_boundaries; the
@@ -17,6 +18,7 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
+from planexec.hw.window import Clips
 from planexec.perception.corner.boundary import (
     Boundary,
     Perimeter,
@@ -25,7 +27,12 @@ from planexec.perception.corner.boundary import (
     min_boundary_points,
 )
 from planexec.perception.corner.cornfit import Fit, FitRejection
-from planexec.perception.corner.histogram import Slicing
+from planexec.perception.corner.histogram import (
+    TAIL_SNIP_FRACTION,
+    TOP_HEAVY_RATIO,
+    Slicing,
+    peak_threshold,
+)
 from planexec.perception.corner.subpixel import (
     _BOUNDS_MODE,
     _MARGINS,
@@ -42,6 +49,16 @@ _REJECTIONS = {1: Rejection.SINGULAR, 2: Rejection.LOOP, 3: Rejection.SHORT}
 """kernels.trace_boundaries' outcome codes."""
 
 
+def setclip_pass(fast: ModuleType, first: npt.NDArray[np.uint8],
+                 snip_tails: bool) -> tuple[Clips, bool]:
+    """SETCLIP's clips for the open-clip read and whether it is top-heavy (may be
+    saturated): histogram.setclip(histo(first)) and top_heavy in one compiled call."""
+    h, w = first.shape
+    tclip, bclip, heavy = fast.setclip_window(first, TAIL_SNIP_FRACTION, snip_tails,
+                                              peak_threshold(w, h), TOP_HEAVY_RATIO)
+    return Clips(tclip, bclip), heavy
+
+
 @lru_cache(maxsize=64)
 def walk_table(width: int, height: int) -> npt.NDArray[np.int64]:
     """kernels.improved_window's ``walk``: its sizes, then the perimeter's padded flat
@@ -55,19 +72,28 @@ def walk_table(width: int, height: int) -> npt.NDArray[np.int64]:
     return out
 
 
+@lru_cache(maxsize=64)
+def _constants(width: int, height: int
+               ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64], tuple[int, ...]]:
+    """A window size's constants, looked up once per window: the walk table, the
+    kernel parameters and the perimeter index of each STARTCORNER corner."""
+    per = Perimeter.of(width, height)
+    return (walk_table(width, height), kernel_params(width, height),
+            tuple(per.corner_index(c) for c in range(4)))
+
+
 def improved_pass(fast: ModuleType, intens: npt.NDArray[np.uint8],
                   bounds: Literal["high", "low", "all"], start_corner: int,
                   trace_lower: bool) -> tuple[Slicing, list[Pair]]:
     """SLICE's result and every boundary with its fit, from one compiled call."""
     h, w = intens.shape
-    start = Perimeter.of(w, h).corner_index(start_corner)
-    out = fast.improved_window(intens, walk_table(w, h), start, trace_lower,
-                               _BOUNDS_MODE[bounds], kernel_params(w, h), _MARGINS,
-                               _PROBE_FRACTIONS)
+    walk, params, starts = _constants(w, h)
+    out = fast.improved_window(intens, walk, starts[start_corner], trace_lower,
+                               _BOUNDS_MODE[bounds], params, _MARGINS, _PROBE_FRACTIONS)
     at = fast.WINDOW_HEAD
     head = out[:at].tolist()
     nm, nb = int(head[0]), int(head[1])
-    sl = Slicing(tuple(int(m) for m in head[2:2 + nm]), tuple(head[18:18 + nb]))
+    sl = Slicing(tuple([int(m) for m in head[2:2 + nm]]), tuple(head[18:18 + nb]))
     if not nb:
         return sl, []
     m, used = int(head[at - 2]), int(head[at - 1])

@@ -17,7 +17,7 @@ from planexec.hw.window import Clips, ImageSource, Intensities, Window
 from planexec.perception.corner import compiled
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
 from planexec.perception.corner.cornfit import Fit, FitRejection, cornfit
-from planexec.perception.corner.fastpass import Pair, improved_pass
+from planexec.perception.corner.fastpass import Pair, improved_pass, setclip_pass
 from planexec.perception.corner.histogram import (
     OPEN_CLIPS,
     SATURATION_PROBE,
@@ -181,8 +181,14 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
     except WindowReadError as exc:
         tr.outcome = FindFailure.WINDOW_READ.value
         return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ, detail=str(exc))
-    first_hist = histo(first)
-    if top_heavy(first_hist, window.width, window.height):          # saturated? (2.1.2)
+    fast = compiled.kernels()
+    if fast is not None:                                             # HISTO, SETCLIP
+        clips, heavy = setclip_pass(fast, first, query.snip_tails)
+    else:
+        first_hist = histo(first)
+        heavy = top_heavy(first_hist, window.width, window.height)
+        clips = setclip(first_hist, query.snip_tails)                # HISTO, SETCLIP
+    if heavy:                                                        # saturated? (2.1.2)
         try:
             probe = reader.read(window, SATURATION_PROBE)
         except WindowReadError as exc:
@@ -190,7 +196,6 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
             return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ,
                         detail=str(exc))
         tr.saturated = saturated(histo(probe), window.width, window.height)
-    clips = setclip(first_hist, query.snip_tails)                    # HISTO, SETCLIP
     tr.clips, tr.intensities = OPEN_CLIPS, first
     if uniform(clips):                                               # SLICE exit 1
         tr.outcome = FindFailure.UNIFORM.value
@@ -205,8 +210,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
     bkgr = query.effective_bounds
     improved = query.method == "improved"
     start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
-    fast = compiled.kernels() if improved else None
-    if fast is not None:                   # HISTO to CORNFIT compiled, in one call
+    if fast is not None and improved:      # HISTO to CORNFIT compiled, in one call
         sl, pairs = improved_pass(fast, intens, bkgr, start, bkgr != "high")
     else:
         hist = histo(intens)
@@ -216,7 +220,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
         tr.outcome = FindFailure.ONE_PEAK.value
         return Pass(Outcome.FAILED, window, failure=FindFailure.ONE_PEAK,
                     detail=f"maxima {sl.maxima}")
-    if fast is None:
+    if fast is None or not improved:
         labels = sl.labels(intens)
         pairs = _boundary_fits(intens, labels, start, bkgr != "high", improved, hist, sl)
     ox, oy = window.origin

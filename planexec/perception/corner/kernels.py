@@ -750,3 +750,28 @@ def improved_window(intens: np.ndarray, walk: np.ndarray, start: int, trace_lowe
             fit = _integer_fit(xs, ys, w, h, params)[1]
         out[row + 5:row + ENTRY] = fit
     return out
+
+
+@_jit
+def setclip_window(intens: np.ndarray, snip_fraction: float, snip_tails: bool,
+                   threshold: float, top_ratio: float) -> tuple[int, int, bool]:
+    """HISTO and SETCLIP of the open-clip read (histogram.histo, setclip, 3.2.2) and
+    whether it is top-heavy (histogram.top_heavy): TCLIP, BCLIP and that flag."""
+    h = np.zeros(16, dtype=np.int64)
+    rows, cols = intens.shape
+    for i in range(rows):
+        for j in range(cols):
+            h[intens[i, j]] += 1
+    heavy = h[15] > threshold and h[15] >= top_ratio * h[14]
+    budget = int(rows * cols * snip_fraction) if snip_tails else 0
+    mini, acc = 0, h[0]
+    while acc <= budget and mini < 15:
+        mini += 1
+        acc += h[mini]
+    maxi, acc = 15, h[15]
+    while acc <= budget and maxi > 0:
+        maxi -= 1
+        acc += h[maxi]
+    if maxi < mini:  # everything in one level: keep that level
+        mini = maxi = int(np.argmax(h))
+    return (15 - maxi) // 2, (15 - mini) // 2, heavy

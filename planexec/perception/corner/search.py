@@ -153,8 +153,7 @@ def find_feature(source: ImageSource, window: Window,
 
 def _result(reader: Reader, got: Pass | None, failure: FindFailure | None,
             detail: str) -> FindResult:
-    return FindResult(found=got is not None, features=tuple(got.features) if got else (),
-                      failure=failure, windows_read=reader.reads,
-                      windows=tuple(t.window for t in reader.traces), detail=detail,
-                      traces=tuple(reader.traces),
-                      saturated=any(t.saturated for t in reader.traces))
+    traces = reader.traces
+    return FindResult(got is not None, tuple(got.features) if got else (), failure,
+                      reader.reads, tuple([t.window for t in traces]), detail, tuple(traces),
+                      any([t.saturated for t in traces]))

@@ -16,6 +16,26 @@ import numpy as np
 
 _jit = numba.njit(cache=True, nogil=True)
 
+# The kernels copy and fill arrays in loops, not by slice assignment or array
+# arithmetic: those make numba compile its broadcasting and error-message machinery,
+# tens of seconds on a first (uncached) run for no speed.
+
+
+@_jit
+def _copy(dst: np.ndarray, at: int, src: np.ndarray, lo: int, n: int) -> None:
+    """dst[at:at + n] = src[lo:lo + n]."""
+    for i in range(n):
+        dst[at + i] = src[lo + i]
+
+
+@_jit
+def _filled(n: int, value: int) -> np.ndarray:
+    """An int64 array of n times ``value``."""
+    out = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        out[i] = value
+    return out
+
 @_jit
 def edge_moments(table: np.ndarray, h: int, w: int, col_base: int, specs: np.ndarray,
                  lr: float, lw: float, margin: float, scan_min: float, has_vertex: bool,
@@ -259,7 +279,7 @@ def trace_boundaries(pad: np.ndarray, here: np.ndarray, steps: np.ndarray, offs:
     npad = pad.shape[0]
     info = np.zeros((n, 5), dtype=np.int64)
     pts = np.empty(2 * npad, dtype=np.int64)  # grown below: small, so never mmapped
-    where = np.full(npad, -1, dtype=np.int64)
+    where = _filled(npad, -1)
     m = 0
     used = 0
     for r in range(n):
@@ -275,7 +295,7 @@ def trace_boundaries(pad: np.ndarray, here: np.ndarray, steps: np.ndarray, offs:
         info[m, 3] = used
         if used + npad > pts.shape[0]:  # PRUNE keeps distinct points: at most npad
             grown = np.empty(2 * pts.shape[0], dtype=np.int64)
-            grown[:used] = pts[:used]
+            _copy(grown, 0, pts, 0, used)
             pts = grown
         if outcome != WALKED:
             info[m, 0] = outcome
@@ -306,7 +326,9 @@ def trace_boundaries(pad: np.ndarray, here: np.ndarray, steps: np.ndarray, offs:
     wp = offs[0] - offs[1]  # east is +1, north-east one row up: +1 - (width + 2)
     out = np.empty(2 + 5 * m + 2 * used)
     out[0], out[1] = m, used
-    out[2:2 + 5 * m] = info[:m].ravel()
+    for e in range(m):
+        for c in range(5):
+            out[2 + 5 * e + c] = info[e, c]
     at = 2 + 5 * m
     for q in range(used):
         out[at + q] = pts[q] % wp - 1
@@ -566,7 +588,7 @@ def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_m
             hist[intens[i, j]] += 1
     # find_maxima_by_mass on h = [0, *hist, 0].
     h = np.zeros(18, dtype=np.int64)
-    h[1:17] = hist
+    _copy(h, 1, hist, 0, 16)
     n = 18
     kept = np.empty(16, dtype=np.int64)
     nk = 0
@@ -595,7 +617,9 @@ def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_m
                 continue
         kept[nk] = i
         nk += 1
-    maxima = kept[:nk] - 1
+    maxima = np.empty(nk, dtype=np.int64)
+    for k in range(nk):
+        maxima[k] = kept[k] - 1
     nb = max(nk - 1, 0)
     mids = np.empty(nb)
     for k in range(nb):
@@ -611,12 +635,16 @@ def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_m
         for b in mids:
             if level > b:
                 lut[level] += 1
-    pad = np.full((rows + 2) * (cols + 2), -1, dtype=np.int16)
+    pad = np.empty((rows + 2) * (cols + 2), dtype=np.int16)
+    for i in range(pad.shape[0]):
+        pad[i] = -1
     for i in range(rows):
         for j in range(cols):
             pad[(i + 1) * (cols + 2) + j + 1] = lut[intens[i, j]]
     # region_levels: the histogram mean within level_reach of each region's top maximum.
-    levels = np.full(nb + 1, np.nan)
+    levels = np.empty(nb + 1)
+    for k in range(nb + 1):
+        levels[k] = np.nan
     for k in range(nb + 1):
         lo_e = -1.0 if k == 0 else mids[k - 1]
         hi_e = 16.0 if k == nb else mids[k]
@@ -636,10 +664,11 @@ def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_m
         levels[k] = mom / cnt if cnt else float(p)
     out = np.empty(SLICE_HEAD + table_size)
     out[0], out[1] = nk, nb
-    out[2:2 + nk] = maxima
-    out[18:18 + nb] = mids
-    out[34:34 + nb + 1] = levels
-    out[SLICE_HEAD:] = running_table(intens, table_size)
+    for k in range(nk):
+        out[2 + k] = maxima[k]
+    _copy(out, 18, mids, 0, nb)
+    _copy(out, 34, levels, 0, nb + 1)
+    _copy(out, SLICE_HEAD, running_table(intens, table_size), 0, table_size)
     return pad, out
 
 
@@ -682,17 +711,22 @@ def side_levels(xs: np.ndarray, ys: np.ndarray, pad: np.ndarray, w: int, h: int,
     picked = np.empty(2, dtype=np.int64)
     for side in range(2):
         sign = -1.0 if side == 0 else 1.0
-        counts[:] = 0
+        for q in range(counts.shape[0]):
+            counts[q] = 0
         total = 0
         for i in range(n - 4):
             dx, dy = xs[i + 4] - xs[i], ys[i + 4] - ys[i]
             k = reach / max(math.hypot(dx, dy), 1e-9)
-            qx = int(np.rint(xs[i + 2] - sign * k * dy))
-            qy = int(np.rint(ys[i + 2] + sign * k * dx))
+            qx = round(xs[i + 2] - sign * k * dy)  # half to even, as np.rint
+            qy = round(ys[i + 2] + sign * k * dx)
             if 0 <= qx < w and 0 <= qy < h:
                 counts[pad[(qy + 1) * wp + qx + 1]] += 1
                 total += 1
-        picked[side] = np.argmax(counts) if total else (region if side == 0 else wall)
+        best = 0
+        for q in range(counts.shape[0]):
+            if counts[q] > counts[best]:
+                best = q
+        picked[side] = best if total else (region if side == 0 else wall)
     a, b = picked[0], picked[1]
     if a == b or levels[a] != levels[a] or levels[b] != levels[b]:
         return known, lr, lw
@@ -715,13 +749,15 @@ def improved_window(intens: np.ndarray, walk: np.ndarray, start: int, trace_lowe
     here = walk[4:4 + n_per]
     steps = walk[4 + n_per:4 + 2 * n_per]
     offs = walk[4 + 2 * n_per:12 + 2 * n_per]
-    edge = walk[12 + 2 * n_per:] != 0
+    edge = np.empty(walk.shape[0] - 12 - 2 * n_per, dtype=np.bool_)
+    for i in range(edge.shape[0]):
+        edge[i] = walk[12 + 2 * n_per + i] != 0
     pad, sl = slice_improved(intens, params[P_PEAK_THRESHOLD], params[P_VALLEY], bounds_mode,
                              int(params[P_LEVEL_REACH]), walk[W_TABLE])
     nb = int(sl[1])
     if nb == 0:  # SLICE's second exit: nothing to follow
         out = np.zeros(WINDOW_HEAD)
-        out[:SLICE_HEAD] = sl[:SLICE_HEAD]
+        _copy(out, 0, sl, 0, SLICE_HEAD)
         return out
     levels = sl[34:35 + nb]
     table = sl[SLICE_HEAD:]
@@ -729,14 +765,14 @@ def improved_window(intens: np.ndarray, walk: np.ndarray, start: int, trace_lowe
                           walk[W_MIN_POINTS], walk[W_MAX_STEPS])
     m, used = int(tb[0]), int(tb[1])
     out = np.zeros(WINDOW_HEAD + ENTRY * m + 2 * used)
-    out[:SLICE_HEAD] = sl[:SLICE_HEAD]
+    _copy(out, 0, sl, 0, SLICE_HEAD)
     out[SLICE_HEAD], out[SLICE_HEAD + 1] = m, used
     at = 2 + 5 * m
     xs_all, ys_all = tb[at:at + used], tb[at + used:at + 2 * used]
-    out[WINDOW_HEAD + ENTRY * m:] = tb[at:at + 2 * used]
+    _copy(out, WINDOW_HEAD + ENTRY * m, tb, at, 2 * used)
     for e in range(m):
         row = WINDOW_HEAD + ENTRY * e
-        out[row:row + 5] = tb[2 + 5 * e:7 + 5 * e]
+        _copy(out, row, tb, 2 + 5 * e, 5)
         if tb[2 + 5 * e] != FOLLOWED:
             continue
         first, count = int(tb[5 + 5 * e]), int(tb[6 + 5 * e])
@@ -748,7 +784,7 @@ def improved_window(intens: np.ndarray, walk: np.ndarray, start: int, trace_lowe
                                    probes)
         else:
             fit = _integer_fit(xs, ys, w, h, params)[1]
-        out[row + 5:row + ENTRY] = fit
+        _copy(out, row + 5, fit, 0, ENTRY - 5)
     return out
 
 
@@ -773,5 +809,9 @@ def setclip_window(intens: np.ndarray, snip_fraction: float, snip_tails: bool,
         maxi -= 1
         acc += h[maxi]
     if maxi < mini:  # everything in one level: keep that level
-        mini = maxi = int(np.argmax(h))
+        mini = 0
+        for q in range(16):
+            if h[q] > h[mini]:
+                mini = q
+        maxi = mini
     return (15 - maxi) // 2, (15 - mini) // 2, heavy

@@ -15,20 +15,23 @@ import numba
 import numpy as np
 
 _jit = numba.njit(cache=True, nogil=True)
+_inline = numba.njit(cache=True, nogil=True, inline="always")
+"""For the small helpers: typed inside their callers, not compiled (and cached) on
+their own, in every literal variant of their arguments."""
 
 # The kernels copy and fill arrays in loops, not by slice assignment or array
 # arithmetic: those make numba compile its broadcasting and error-message machinery,
 # tens of seconds on a first (uncached) run for no speed.
 
 
-@_jit
+@_inline
 def _copy(dst: np.ndarray, at: int, src: np.ndarray, lo: int, n: int) -> None:
     """dst[at:at + n] = src[lo:lo + n]."""
     for i in range(n):
         dst[at + i] = src[lo + i]
 
 
-@_jit
+@_inline
 def _filled(n: int, value: int) -> np.ndarray:
     """An int64 array of n times ``value``."""
     out = np.empty(n, dtype=np.int64)
@@ -120,7 +123,7 @@ def edge_moments(table: np.ndarray, h: int, w: int, col_base: int, specs: np.nda
     return out
 
 
-@_jit
+@_inline
 def _tls(n: float, sx: float, sy: float, sxx: float, sxy: float, syy: float,
          out: np.ndarray, at: int) -> None:
     """cornfit.tls_from_sums into out[at:at + 4]."""
@@ -346,7 +349,7 @@ FIT_OK, REJECT_FIT, REJECT_OUTSIDE = 0, 1, 2
 constants, passed in so that a cached compiled kernel never holds stale ones)."""
 
 
-@_jit
+@_inline
 def _fit(is_line: bool, vx: float, vy: float, ax: float, ay: float, bx: float, by: float,
          residual: float, pax: float, pay: float, pbx: float, pby: float, split: float,
          refined: bool) -> np.ndarray:
@@ -360,14 +363,14 @@ def _fit(is_line: bool, vx: float, vy: float, ax: float, ay: float, bx: float, b
     return f
 
 
-@_jit
+@_inline
 def _rejected(code: int) -> np.ndarray:
     f = np.zeros(15)
     f[0] = code
     return f
 
 
-@_jit
+@_inline
 def _line_fit(xs: np.ndarray, ys: np.ndarray, cx: float, cy: float, dx: float, dy: float,
               residual: float) -> np.ndarray:
     """cornfit.line_fit."""
@@ -381,7 +384,7 @@ def _line_fit(xs: np.ndarray, ys: np.ndarray, cx: float, cy: float, dx: float, d
     return _fit(True, vx, vy, dx, dy, -dx, -dy, residual, cx, cy, cx, cy, float(n), False)
 
 
-@_jit
+@_inline
 def _inside(vx: float, vy: float, w: int, h: int) -> bool:
     """cornfit.inside_window."""
     return -0.5 <= vx <= w - 0.5 and -0.5 <= vy <= h - 0.5
@@ -409,7 +412,7 @@ def _corner_fit(k: int, la: np.ndarray, lb: np.ndarray, err: float, w: int, h: i
     return _fit(False, vx, vy, adx, ady, bdx, bdy, err, ax, ay, bx, by, float(k), False)
 
 
-@_jit
+@_inline
 def _side_line(mom: np.ndarray, k: int) -> tuple[float, float, float, float, float, int]:
     """subpixel.edge_lines for one side from edge_moments' sums: its TLS line, summed
     squared normal distance and number of positions (0 when none, or no scans)."""
@@ -426,7 +429,7 @@ def _side_line(mom: np.ndarray, k: int) -> tuple[float, float, float, float, flo
     return sx / n, sy / n, math.cos(theta), math.sin(theta), sse, int(round(n))
 
 
-@_jit
+@_inline
 def _outward(cx: float, cy: float, dx: float, dy: float, region_sign: float,
              outward: float) -> tuple[float, float]:
     """subpixel._outward's point."""

@@ -1,12 +1,16 @@
 """Which path the corner-finder's per-window kernels take: numba-compiled
 (:mod:`.kernels`, ``pip install 'planexec[fast]'``) or numpy, the reference.
 
-The numpy path is the default: numba's import and the load of the compiled kernels
-cost about 1 s of a fresh process (measured), more than a plan run's few dozen windows
-save (~0.2 ms each). ``PLANEXEC_KERNELS=numba`` asks for the compiled path (worth it
-for thousands of windows in one process: campaigns' workers, benchmarks) and says in
-one line when numba is missing; :func:`use` switches in process (tests, benchmarks).
-numba is imported on the first window analysed then, never at planexec's import.
+The numpy path is the default: with the compiled kernels cached on disk (numba's
+cache=True, in __pycache__), numba's import and the first window's load of them add
+0.7-1.2 s to a fresh process, and the first run after an install or a change of
+kernels.py compiles them, 20-30 s (measured on a loaded 2-core machine); a window
+then costs about 0.7 ms less (improved finder), so the compiled path pays for itself
+after some 1,500 windows in one process, far more than a plan run's few dozen.
+``PLANEXEC_KERNELS=numba`` asks for it (campaigns' long-lived workers, benchmarks) and
+says in one line when numba is missing; :func:`use` switches in process (tests,
+benchmarks). numba is imported on the first window analysed then, never at
+planexec's import.
 """
 
 from __future__ import annotations

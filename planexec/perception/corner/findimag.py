@@ -4,7 +4,7 @@ here, the other blocks in their own modules."""
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -210,6 +210,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
     bkgr = query.effective_bounds
     improved = query.method == "improved"
     start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
+    pairs: Iterable[Pair]
     if fast is not None and improved:      # HISTO to CORNFIT compiled, in one call
         sl, pairs = improved_pass(fast, intens, bkgr, start, bkgr != "high")
     else:

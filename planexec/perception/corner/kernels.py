@@ -654,7 +654,7 @@ def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_m
         p = -1
         for m in maxima:
             if lo_e < m <= hi_e and (p < 0 or hist[m] > hist[p]):
-                p = m
+                p = int(m)
         if p < 0:
             continue
         first = max(int(math.floor(lo_e)) + 1, p - level_reach)

@@ -4,16 +4,25 @@ here, the other blocks in their own modules."""
 from __future__ import annotations
 
 import logging
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from enum import Enum
+
+import numpy as np
+import numpy.typing as npt
 
 from planexec.errors import WindowReadError
 from planexec.geometry.frames import ImagePoint
 from planexec.hw.window import Clips, ImageSource, Intensities, Window
+from planexec.perception.corner import compiled
 from planexec.perception.corner.boundary import Boundary, Rejection, boundaries, startcorner
 from planexec.perception.corner.cornfit import Fit, FitRejection, cornfit
+from planexec.perception.corner.fastpass import Pair, improved_pass, setclip_pass
 from planexec.perception.corner.histogram import (
+    OPEN_CLIPS,
     SATURATION_PROBE,
+    Labels,
+    Slicing,
     histo,
     openclip,
     saturated,
@@ -143,6 +152,25 @@ def _feature(fit: Fit, b: Boundary, window: Window, query: FeatureQuery,
                    window=window)
 
 
+def _boundary_fits(intens: Intensities, labels: Labels, start: int, trace_lower: bool,
+                   improved: bool, hist: npt.NDArray[np.int64], sl: Slicing
+                   ) -> Iterator[Pair]:
+    """PERIMETER, FOLLOW, PRUNE and CORNFIT, boundary after boundary as the walk meets
+    them (the numpy path): each boundary, or why it was given up, and its fit."""
+    h, w = labels.shape
+    levels = region_levels(hist, sl.maxima, sl.bounds) if improved else {}
+    values = EdgeImage(intens) if improved else None
+    for b in boundaries(labels, start, trace_lower):
+        if isinstance(b, Rejection):                                 # FOLLOW, PRUNE
+            yield b, None
+            continue
+        sides = side_levels(b.xs, b.ys, labels, levels, b.region, b.wall) if levels else None
+        if sides is not None and values is not None:                 # CORNFIT
+            yield b, cornfit_improved(b.xs, b.ys, w, h, values, sides)
+        else:
+            yield b, cornfit(b.xs, b.ys, w, h)
+
+
 def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: bool,
             searching: bool) -> Pass | Window:
     """One FINDIMAG pass over one window: a Pass, or the window RECENTER moves to."""
@@ -153,8 +181,14 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
     except WindowReadError as exc:
         tr.outcome = FindFailure.WINDOW_READ.value
         return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ, detail=str(exc))
-    first_hist = histo(first)
-    if top_heavy(first_hist, window.width, window.height):          # saturated? (2.1.2)
+    fast = compiled.kernels()
+    if fast is not None:                                             # HISTO, SETCLIP
+        clips, heavy = setclip_pass(fast, first, query.snip_tails)
+    else:
+        first_hist = histo(first)
+        heavy = top_heavy(first_hist, window.width, window.height)
+        clips = setclip(first_hist, query.snip_tails)                # HISTO, SETCLIP
+    if heavy:                                                        # saturated? (2.1.2)
         try:
             probe = reader.read(window, SATURATION_PROBE)
         except WindowReadError as exc:
@@ -162,8 +196,7 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
             return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ,
                         detail=str(exc))
         tr.saturated = saturated(histo(probe), window.width, window.height)
-    clips = setclip(first_hist, query.snip_tails)                    # HISTO, SETCLIP
-    tr.clips, tr.intensities = Clips.open(), first
+    tr.clips, tr.intensities = OPEN_CLIPS, first
     if uniform(clips):                                               # SLICE exit 1
         tr.outcome = FindFailure.UNIFORM.value
         return Pass(Outcome.FAILED, window, failure=FindFailure.UNIFORM)
@@ -174,20 +207,24 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
         return Pass(Outcome.FAILED, window, failure=FindFailure.WINDOW_READ, detail=str(exc))
     tr.clips, tr.intensities = clips, intens
     h, w = intens.shape
-    hist = histo(intens)
     bkgr = query.effective_bounds
     improved = query.method == "improved"
-    sl = slice_regions(hist, w, h, bkgr, by_mass=improved)          # SLICE
+    start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
+    pairs: Iterable[Pair]
+    if fast is not None and improved:      # HISTO to CORNFIT compiled, in one call
+        sl, pairs = improved_pass(fast, intens, bkgr, start, bkgr != "high")
+    else:
+        hist = histo(intens)
+        sl = slice_regions(hist, w, h, bkgr, by_mass=improved)      # SLICE
     tr.maxima, tr.bounds = sl.maxima, sl.bounds
     if not sl.bounds:                                                # SLICE exit 2
         tr.outcome = FindFailure.ONE_PEAK.value
         return Pass(Outcome.FAILED, window, failure=FindFailure.ONE_PEAK,
                     detail=f"maxima {sl.maxima}")
-    labels = sl.labels(intens)
-    start = startcorner(query.form[0] if query.form else None, w, h)  # STARTCORNER
+    if fast is None or not improved:
+        labels = sl.labels(intens)
+        pairs = _boundary_fits(intens, labels, start, bkgr != "high", improved, hist, sl)
     ox, oy = window.origin
-    levels = region_levels(hist, sl.maxima, sl.bounds) if improved else {}
-    values = EdgeImage(intens) if improved else None
     worst = -1
     accepted: list[Feature] = []
 
@@ -195,17 +232,12 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
         nonlocal worst
         worst = max(worst, _RANK.index(reason))
 
-    for b in boundaries(labels, start, bkgr != "high"):
+    for b, fit in pairs:
         if isinstance(b, Rejection):                                 # FOLLOW, PRUNE
             note(FindFailure.NO_BOUNDARY)
             continue
         tr.boundaries.append(b)
-        sides = side_levels(b.xs, b.ys, labels, levels, b.region, b.wall) if levels else None
-        if sides is not None and values is not None:                 # CORNFIT
-            fit = cornfit_improved(b.xs, b.ys, w, h, values, sides)
-        else:
-            fit = cornfit(b.xs, b.ys, w, h)
-        if isinstance(fit, FitRejection):
+        if isinstance(fit, FitRejection) or fit is None:
             note(FindFailure.FIT_REJECTED if fit is FitRejection.FIT
                  else FindFailure.VERTEX_OUTSIDE)
             continue

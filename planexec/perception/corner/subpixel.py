@@ -22,6 +22,8 @@ import numpy.typing as npt
 
 from planexec.perception.corner import compiled
 from planexec.perception.corner.cornfit import (
+    BREAK_MARGIN,
+    CORNER_THRESHOLD,
     LINE_THRESHOLD,
     Array,
     Fit,
@@ -33,6 +35,7 @@ from planexec.perception.corner.cornfit import (
     line_fit,
     tls_line,
 )
+from planexec.perception.corner.histogram import VALLEY, peak_threshold
 
 MARGINS = (0.2,)
 """How far beyond the edge's blur the spans reach, first and later iterations: the
@@ -72,6 +75,12 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
     noisy line was split into two nearly parallel sides meeting outside the window
     (fig. 19) or into a flat corner. Other corners are refined (:func:`refine`)."""
     values = as_edge_image(values)
+    fast = compiled.kernels()
+    if fast is not None:
+        return _fit_from(fast.cornfit_improved(
+            xs, ys, width, height, values.table, values.col_base, float(levels[0]),
+            float(levels[1]), _MARGINS, kernel_params(width, height),
+            _PROBE_FRACTIONS).tolist())
     line, err, fitted = fit_boundary(xs, ys, width, height)
     if err <= LINE_THRESHOLD and isinstance(fitted, Fit):  # a line: always a Fit
         fit = fitted
@@ -92,6 +101,31 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
     if corner.is_line or as_line.residual <= LINE_RMS_RATIO * corner.residual:
         return as_line
     return corner
+
+
+_REJECTED = {1.0: FitRejection.FIT, 2.0: FitRejection.OUTSIDE}
+"""kernels.cornfit_improved's rejection codes."""
+
+
+def _fit_from(f: list[float]) -> Fit | FitRejection:
+    """A Fit (or rejection) from kernels.cornfit_improved's 15 numbers."""
+    if f[0]:
+        return _REJECTED[f[0]]
+    return Fit(bool(f[1]), (f[2], f[3]), (f[4], f[5]), (f[6], f[7]), f[8], (f[9], f[10]),
+               (f[11], f[12]), int(f[13]), bool(f[14]))
+
+
+@lru_cache(maxsize=64)
+def kernel_params(width: int, height: int) -> Array:
+    """The thresholds the compiled kernels use for a window of this size, in their P_*
+    order (kernels.cornfit_improved, kernels.improved_window)."""
+    out = np.array([LINE_THRESHOLD, CORNER_THRESHOLD, SUBPIXEL_LINE_TEST,
+                    SUBPIXEL_LINE_THRESHOLD, REFINED_LINE_LIMIT, LINE_RMS_RATIO, LINE_ANGLE,
+                    OUTWARD, SCAN_MIN, VERTEX_CLEARANCE ** 2, BREAK_MARGIN,
+                    peak_threshold(width, height), VALLEY, LEVEL_REACH, SIDE_REACH],
+                   dtype=np.float64)
+    out.setflags(write=False)
+    return out
 
 
 LEVEL_REACH = 2
@@ -157,6 +191,7 @@ SCAN_MIN = 0.3
 _PROBES = np.linspace(-1.0, 1.0, 7)[:, None]
 _PROBES.setflags(write=False)
 _PROBE_FRACTIONS = np.ascontiguousarray(_PROBES[:, 0])
+_MARGINS = np.array(MARGINS, dtype=np.float64)
 
 SideSpec = tuple[Line, float, tuple[float, float] | None, tuple[float, float] | None]
 """A side to sample: its line, the sign of its normal (-dy, dx) on the traced region's
@@ -180,7 +215,7 @@ class EdgeImage:
         h, w = self.shape = v.shape
         n = h * w
         self.col_base = n + 1
-        size = 2 * n + 2 + 8 * (h + w) + 64
+        size = table_size(h, w)
         fast = compiled.kernels()
         if fast is not None and v.ndim == 2:
             self.table = fast.running_table(np.ascontiguousarray(v), size)
@@ -188,6 +223,15 @@ class EdgeImage:
         self.table = np.zeros(size)
         v.ravel().cumsum(out=self.table[1:n + 1])
         v.T.ravel().cumsum(out=self.table[n + 2:2 * n + 2])
+
+
+def table_size(height: int, width: int) -> int:
+    """Length of an EdgeImage's table: both running sums and the zeros after them."""
+    return 2 * height * width + 2 + 8 * (height + width) + 64
+
+
+_BOUNDS_MODE = {"all": 0, "high": 1, "low": 2}
+"""kernels.slice_improved's codes for SLICE's bounds (BKGR)."""
 
 
 def as_edge_image(values: npt.ArrayLike | EdgeImage) -> EdgeImage:

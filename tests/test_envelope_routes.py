@@ -6,6 +6,9 @@ from __future__ import annotations
 from planexec.exec import MemorySink
 from planexec.session import run_trial
 
+CARRY_SLIP = {"faults": [{"kind": "grip_slip", "command": "move_to", "at_fraction": 0.5}]}
+"""The held cube slipping out half way through a carry."""
+
 
 def test_grasps_rule_iii_look_finds_the_hand_mark_on_a_second_look():
     # unstack family seed 32: GRASP's approach found the square's corrections unknown
@@ -28,8 +31,7 @@ def test_a_place_whose_held_corner_is_not_found_is_judged_with_the_hand_away():
     # (STAND_CHECK, then the check with the hand away). Now PLACE_AGAIN releases it,
     # locates it free and corrects it from there
     sink = MemorySink()
-    faults = {"faults": [{"kind": "grip_slip", "command": "move_to", "at_fraction": 0.5}]}
-    trial = run_trial("place", family="envelope", seed=37, faults=faults, sinks=[sink])
+    trial = run_trial("place", family="envelope", seed=37, faults=CARRY_SLIP, sinks=[sink])
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
     assert "PLACE_AGAIN" in recovered, recovered
@@ -43,8 +45,7 @@ def test_a_cube_dropped_onto_another_is_found_about_that_cubes_centre():
     # another stands with its centre over that one's top face, so it is now looked for
     # about B's centre first: found, grasped again and placed
     sink = MemorySink()
-    faults = {"faults": [{"kind": "grip_slip", "command": "move_to", "at_fraction": 0.5}]}
-    trial = run_trial("place", family="envelope", seed=20, faults=faults, sinks=[sink])
+    trial = run_trial("place", family="envelope", seed=20, faults=CARRY_SLIP, sinks=[sink])
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
     assert "REGRASP_DROPPED" in recovered, recovered

@@ -319,17 +319,23 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
         return np.array([bottom[0], bottom[1], 0.0])
 
 
+def sight_direction(view: HeadModel, at: np.ndarray) -> np.ndarray | None:
+    """The unit vector of the camera's horizontal line of sight to ``at`` (None right
+    under the lens)."""
+    u = np.asarray(at, dtype=np.float64)[:2] - np.asarray(camera_position(view),
+                                                          dtype=np.float64)[:2]
+    norm = float(np.hypot(*u))
+    return None if norm < 1e-9 else u / norm
+
+
 def line_of_sight(k: np.ndarray, view: HeadModel, at: np.ndarray) -> np.ndarray:
     """The part of a height shift along the camera's horizontal line of sight to ``at``: a
     tilt (or range) error moves c.t.c. along it in proportion to the height, while the
     lateral part over one cube is mostly the two finders' noise: only the part along the line
     of sight narrows the final error (docs/tuning.md, "Cube vision")."""
-    cam = np.asarray(camera_position(view), dtype=np.float64)[:2]
-    u = np.asarray(at, dtype=np.float64)[:2] - cam
-    norm = float(np.hypot(*u))
-    if norm < 1e-9:
+    u = sight_direction(view, at)
+    if u is None:
         return np.asarray(k, dtype=np.float64)
-    u /= norm
     return u * float(u @ np.asarray(k, dtype=np.float64))
 
 

@@ -60,6 +60,7 @@ from planexec.skills.locate import (
     centre_from_corner,
     record_feature,
     seek_vertex,
+    sight_direction,
     support_height,
     to_table_frame,
     vertex_prediction,
@@ -417,9 +418,9 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         top_corner = np.array([corner[0], corner[1], found_top.bottom + found_top.size])
         extra = sight_extra(view, top_corner, args.sight_margin)
         worst = result
-        if extra > 0.0:  # where along the line of sight the stack may truly be
-            u = top_corner[:2] - np.asarray(camera_position(view), dtype=np.float64)[:2]
-            u = u / max(float(np.hypot(*u)), 1e-9) * extra
+        sight = sight_direction(view, top_corner)
+        if extra > 0.0 and sight is not None:  # where along the line of sight it may be
+            u = sight * extra
             worst = max((error_of(corner + sign * u, (found_top.x + sign * u[0],
                                                       found_top.y + sign * u[1]), target)
                          for sign in (1.0, -1.0)), key=lambda e: e.max_abs)

@@ -4,8 +4,7 @@ crosses it steeply. Not the two top edges' own intersection (LOCATE_TOP_EDGES): 
 the camera, the top edge of the face turned away runs nearly along the vertical edge, and
 the intersection slides 3-5 raster units (about 0.1 in) across the line of sight from one
 look to the next with that edge's direction noise (docs/envelope.md). STACK_ERROR measures
-both cubes of a stack this way; LOCATE_TOP_EDGES measures the run's height shift this way
-(the same vertical edge's top and bottom)."""
+both cubes of a stack this way."""
 
 from __future__ import annotations
 

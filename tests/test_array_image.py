@@ -62,3 +62,28 @@ def test_illegal_clips_are_refused():
 def test_bad_volts_are_a_programmer_error(bad):
     with pytest.raises(ValueError):
         ArrayImage(bad)
+
+
+def test_compiled_kernels_read_the_same_levels_bit_for_bit():
+    """With PLANEXEC_KERNELS=numba the noisy read is digitised in one compiled loop: the
+    same levels as the numpy reference for the same seed, window and clips."""
+    pytest.importorskip("numba")
+    from planexec.perception.corner import compiled
+
+    rng = np.random.default_rng(3)
+    volts = rng.uniform(0.0, 1.0, (40, 50))
+    reads = [(Window(rng.uniform(9, 41), rng.uniform(9, 31), int(rng.integers(6, 19)),
+                     int(rng.integers(6, 19))), Clips(*sorted(int(c) for c in
+                                                               rng.integers(0, 8, 2))))
+             for _ in range(60)]
+    got = {}
+    try:
+        for path in ("numpy", "numba"):
+            compiled.use(path)
+            img = ArrayImage(volts, noise=0.05, seed=11)
+            got[path] = [img.read_window(w, c) for w, c in reads]
+    finally:
+        compiled.reset()
+    for a, b in zip(got["numpy"], got["numba"], strict=True):
+        assert b.dtype == np.uint8 and np.array_equal(a, b)
+    assert len({int(v) for a in got["numba"] for v in a.ravel()}) == 16

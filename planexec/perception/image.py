@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from planexec.hw.window import Clips, Intensities, Window, check_window, digitise
+from planexec.hw.window import LEVELS, Clips, Intensities, Window, check_window, digitise
+from planexec.perception.corner import compiled
 
 
 class ArrayImage:
@@ -49,14 +50,23 @@ class ArrayImage:
 
     def read_window(self, window: Window, clips: Clips) -> Intensities:
         """4-bit intensities of the window within the clips; WindowReadError if illegal."""
-        check_window(window, self.frame_shape)
         f, s = window.fline, window.lside
-        v = self._volts[f:f + window.height, s:s + window.width]
-        if self.noise > 0.0:
-            # The same draws as normal(0, noise), without its per-call overhead.
-            noisy = self._rng.standard_normal(v.shape)
-            noisy *= self.noise
-            noisy += v
-            v = noisy
+        h, w = window.height, window.width
+        lines, samples = self._volts.shape
+        if not (h >= 1 and w >= 1 and f >= 0 and s >= 0 and f + h <= lines
+                and s + w <= samples):
+            check_window(window, self.frame_shape)  # raises, with the message
+        v = self._volts[f:f + h, s:s + w]
         self.reads += 1
-        return digitise(v, clips)
+        if self.noise <= 0.0:
+            return digitise(v, clips)
+        # The same draws as normal(0, noise), without its per-call overhead.
+        noise = self._rng.standard_normal((h, w))
+        fast = compiled.kernels()
+        if fast is not None:  # digitise(noise * sigma + v) in one compiled loop
+            low = clips.low_volts
+            return fast.noisy_levels(noise, v, self.noise, low,
+                                     LEVELS / (clips.high_volts - low))
+        noise *= self.noise
+        noise += v
+        return digitise(noise, clips)

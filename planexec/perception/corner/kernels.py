@@ -818,3 +818,27 @@ def setclip_window(intens: np.ndarray, snip_fraction: float, snip_tails: bool,
                 mini = q
         maxi = mini
     return (15 - maxi) // 2, (15 - mini) // 2, heavy
+
+
+# --- a noisy window read's A/D conversion (perception.image.ArrayImage) ---
+
+
+@_jit
+def noisy_levels(noise: np.ndarray, volts: np.ndarray, sigma: float, low: float,
+                 scale: float) -> np.ndarray:
+    """hw.window.digitise(volts + sigma * noise) in one loop: the same operations in
+    the same order on every sample (noise * sigma, + volts, - low, * scale, clipped to
+    0..15, truncated), so the same levels bit for bit (tests/test_array_image.py)."""
+    h, w = volts.shape
+    out = np.empty((h, w), dtype=np.uint8)
+    for i in range(h):
+        for j in range(w):
+            x = noise[i, j] * sigma
+            x = x + volts[i, j]
+            x = (x - low) * scale
+            if x < 0.0:
+                x = 0.0
+            elif x > 15.0:
+                x = 15.0
+            out[i, j] = np.uint8(x)
+    return out

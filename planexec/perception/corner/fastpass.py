@@ -33,6 +33,7 @@ from planexec.perception.corner.histogram import (
     Slicing,
     peak_threshold,
 )
+from planexec.perception.corner.positional import positional
 from planexec.perception.corner.subpixel import (
     _BOUNDS_MODE,
     _MARGINS,
@@ -47,6 +48,14 @@ Pair = tuple[Boundary | Rejection, Fit | FitRejection | None]
 
 _REJECTIONS = {1: Rejection.SINGULAR, 2: Rejection.LOOP, 3: Rejection.SHORT}
 """kernels.trace_boundaries' outcome codes."""
+_new_boundary = positional(Boundary)
+_new_slicing = positional(Slicing)
+
+
+@lru_cache(maxsize=64)
+def _clips(tclip: int, bclip: int) -> Clips:
+    """One Clips per setting (36 legal ones): built and checked once, not per window."""
+    return Clips(tclip, bclip)
 
 
 def setclip_pass(fast: ModuleType, first: npt.NDArray[np.uint8],
@@ -56,7 +65,7 @@ def setclip_pass(fast: ModuleType, first: npt.NDArray[np.uint8],
     h, w = first.shape
     tclip, bclip, heavy = fast.setclip_window(first, TAIL_SNIP_FRACTION, snip_tails,
                                               peak_threshold(w, h), TOP_HEAVY_RATIO)
-    return Clips(tclip, bclip), heavy
+    return _clips(tclip, bclip), heavy
 
 
 @lru_cache(maxsize=64)
@@ -93,7 +102,7 @@ def improved_pass(fast: ModuleType, intens: npt.NDArray[np.uint8],
     at = fast.WINDOW_HEAD
     head = out[:at].tolist()
     nm, nb = int(head[0]), int(head[1])
-    sl = Slicing(tuple([int(m) for m in head[2:2 + nm]]), tuple(head[18:18 + nb]))
+    sl = _new_slicing(tuple([int(m) for m in head[2:2 + nm]]), tuple(head[18:18 + nb]))
     if not nb:
         return sl, []
     m, used = int(head[at - 2]), int(head[at - 1])
@@ -108,6 +117,6 @@ def improved_pass(fast: ModuleType, intens: npt.NDArray[np.uint8],
             pairs.append((_REJECTIONS[int(outcome)], None))
             continue
         cut = slice(int(first), int(first + count))
-        pairs.append((Boundary(xs[cut], ys[cut], int(region), int(wall)),
+        pairs.append((_new_boundary(xs[cut], ys[cut], int(region), int(wall)),
                       _fit_from(entries[e + 5:e + size])))
     return sl, pairs

@@ -32,6 +32,7 @@ from planexec.perception.corner.histogram import (
     uniform,
 )
 from planexec.perception.corner.matching import colt, orient_line, relint
+from planexec.perception.corner.positional import positional
 from planexec.perception.corner.subpixel import (
     EdgeImage,
     cornfit_improved,
@@ -51,6 +52,8 @@ RECENTER_FRACTION = 1.0 / 8.0
 window dimension from its centre (3.2.2)."""
 
 # When no feature is accepted, the most advanced rejection is reported.
+_new_feature = positional(Feature)
+
 _RANK = [FindFailure.NO_BOUNDARY, FindFailure.FIT_REJECTED, FindFailure.VERTEX_OUTSIDE,
          FindFailure.WRONG_KIND, FindFailure.INTENSITY_MISMATCH, FindFailure.NO_FORM_MATCH]
 
@@ -147,9 +150,8 @@ def _feature(fit: Fit, b: Boundary, window: Window, query: FeatureQuery,
                                     query.form[0] if query.form else None)
     else:
         sides, inside = relint(fit, lighter)
-    return Feature(vertex=ImagePoint((fit.vertex[0] + ox, fit.vertex[1] + oy)),
-                   sides=sides, is_line=fit.is_line, inside=inside, residual=fit.residual,
-                   window=window)
+    return _new_feature(ImagePoint((fit.vertex[0] + ox, fit.vertex[1] + oy)), sides,
+                        fit.is_line, inside, -1, False, fit.residual, window)
 
 
 def _boundary_fits(intens: Intensities, labels: Labels, start: int, trace_lower: bool,
@@ -254,8 +256,8 @@ def analyse(reader: Reader, window: Window, query: FeatureQuery, may_recenter: b
             return moved
         if query.form is not None and query.tolerance is not None:   # COLT
             ok, code, contra = colt(feat.sides, query.form, query.tolerance, query.match)
-            feat = Feature(feat.vertex, feat.sides, feat.is_line, feat.inside, code, contra,
-                           feat.residual, window)
+            feat = _new_feature(feat.vertex, feat.sides, feat.is_line, feat.inside, code,
+                                contra, feat.residual, window)
             if not ok:
                 if contra and searching:                             # MORE c
                     tr.features.append(feat)

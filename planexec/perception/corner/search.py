@@ -8,9 +8,12 @@ import math
 
 from planexec.hw.window import ImageSource, Window
 from planexec.perception.corner.findimag import Outcome, Pass, Reader, findimag, input_check
+from planexec.perception.corner.positional import positional
 from planexec.perception.corner.types import Feature, FeatureQuery, FindFailure, FindResult
 
 log = logging.getLogger(__name__)
+
+_new_result = positional(FindResult)
 
 FOLINE_STEP = 0.5
 """FOLINE moves the window by half its size along the line (3.2.3)."""
@@ -154,6 +157,7 @@ def find_feature(source: ImageSource, window: Window,
 def _result(reader: Reader, got: Pass | None, failure: FindFailure | None,
             detail: str) -> FindResult:
     traces = reader.traces
-    return FindResult(got is not None, tuple(got.features) if got else (), failure,
-                      reader.reads, tuple([t.window for t in traces]), detail, tuple(traces),
-                      any([t.saturated for t in traces]))
+    saturated = any([t.saturated for t in traces])
+    return _new_result(got is not None, tuple(got.features) if got else (), failure,
+                       reader.reads, tuple([t.window for t in traces]), detail, tuple(traces),
+                       saturated)

@@ -36,6 +36,7 @@ from planexec.perception.corner.cornfit import (
     tls_line,
 )
 from planexec.perception.corner.histogram import VALLEY, peak_threshold
+from planexec.perception.corner.positional import positional
 
 MARGINS = (0.2,)
 """How far beyond the edge's blur the spans reach, first and later iterations: the
@@ -105,14 +106,15 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
 
 _REJECTED = {1.0: FitRejection.FIT, 2.0: FitRejection.OUTSIDE}
 """kernels.cornfit_improved's rejection codes."""
+_new_fit = positional(Fit)
 
 
 def _fit_from(f: list[float]) -> Fit | FitRejection:
     """A Fit (or rejection) from kernels.cornfit_improved's 15 numbers."""
     if f[0]:
         return _REJECTED[f[0]]
-    return Fit(bool(f[1]), (f[2], f[3]), (f[4], f[5]), (f[6], f[7]), f[8], (f[9], f[10]),
-               (f[11], f[12]), int(f[13]), bool(f[14]))
+    return _new_fit(f[1] != 0.0, (f[2], f[3]), (f[4], f[5]), (f[6], f[7]), f[8],
+                    (f[9], f[10]), (f[11], f[12]), int(f[13]), f[14] != 0.0)
 
 
 @lru_cache(maxsize=64)

@@ -212,8 +212,14 @@ class SimCamera:
                                   x=window.x, y=window.y)
         frame = self.frame()
         volts = frame[fline:fline + window.height, lside:lside + window.width]
-        if self._config.video_noise > 0.0:
-            volts = volts + self._rng.standard_normal(volts.shape) * self._config.video_noise
+        sigma = self._config.video_noise
+        if sigma > 0.0:
+            # In place, the same values as volts + noise * sigma (one draw per sample,
+            # in the same order): no temporaries.
+            noisy = self._rng.standard_normal(volts.shape)
+            noisy *= sigma
+            noisy += volts
+            volts = noisy
         return digitise(volts, clips)
 
     # ---------------------------------------------------------- fault hooks

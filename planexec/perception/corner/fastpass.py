@@ -99,15 +99,14 @@ def improved_pass(fast: ModuleType, intens: npt.NDArray[np.uint8],
     walk, params, starts = _constants(w, h)
     out = fast.improved_window(intens, walk, starts[start_corner], trace_lower,
                                _BOUNDS_MODE[bounds], params, _MARGINS, _PROBE_FRACTIONS)
-    at = fast.WINDOW_HEAD
-    head = out[:at].tolist()
+    at, size = fast.WINDOW_HEAD, fast.ENTRY
+    head = out[:at + size].tolist()  # the head and (most windows' only) first entry
     nm, nb = int(head[0]), int(head[1])
-    sl = _new_slicing(tuple([int(m) for m in head[2:2 + nm]]), tuple(head[18:18 + nb]))
+    sl = _new_slicing(tuple(map(int, head[2:2 + nm])), tuple(head[18:18 + nb]))
     if not nb:
         return sl, []
     m, used = int(head[at - 2]), int(head[at - 1])
-    size = fast.ENTRY
-    entries = out[at:at + size * m].tolist()
+    entries = head[at:] if m == 1 else out[at:at + size * m].tolist()
     xs = out[at + size * m:at + size * m + used]
     ys = out[at + size * m + used:]
     pairs: list[Pair] = []
@@ -116,7 +115,8 @@ def improved_pass(fast: ModuleType, intens: npt.NDArray[np.uint8],
         if outcome:
             pairs.append((_REJECTIONS[int(outcome)], None))
             continue
-        cut = slice(int(first), int(first + count))
-        pairs.append((_new_boundary(xs[cut], ys[cut], int(region), int(wall)),
+        lo = int(first)
+        pairs.append((_new_boundary(xs[lo:lo + int(count)], ys[lo:lo + int(count)],
+                                    int(region), int(wall)),
                       _fit_from(entries[e + 5:e + size])))
     return sl, pairs

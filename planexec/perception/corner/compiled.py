@@ -5,8 +5,9 @@ The numpy path is the default: with the compiled kernels cached on disk (numba's
 cache=True, in __pycache__), numba's import and the first window's load of them add
 0.7-1.2 s to a fresh process, and the first run after an install or a change of
 kernels.py compiles them, 20-30 s (measured on a loaded 2-core machine); a window
-then costs about 0.7 ms less (improved finder), so the compiled path pays for itself
-after some 1,500 windows in one process, far more than a plan run's few dozen.
+then costs about 0.6 ms less (improved finder, bench/corner_finder.py), so the compiled
+path pays for itself after some 1,200 windows in one process, far more than a plan
+run's few dozen.
 ``PLANEXEC_KERNELS=numba`` asks for it (campaigns' long-lived workers, benchmarks) and
 says in one line when numba is missing; :func:`use` switches in process (tests,
 benchmarks). numba is imported on the first window analysed then, never at

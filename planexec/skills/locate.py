@@ -313,9 +313,14 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
             log.info("top and bottom corners %.3f in apart: not one edge; no height shift",
                      float(np.hypot(*k)) * height / INCH)
             return top
-        ctx.run.learn_height_shift(HeightShift(x=float(k[0]), y=float(k[1])), ctx.record)
+        kept = ctx.run.height_shift
+        learnt = kept is None or kept.source == "top_edges"
+        if learnt:  # HEIGHT_SHIFT's measurement stands (the hand may be in view here)
+            ctx.run.learn_height_shift(HeightShift(x=float(k[0]), y=float(k[1])),
+                                       ctx.record)
         ctx.record("measurement", what="height_shift", per_m=[float(k[0]), float(k[1])],
-                   over_cube_in=[float(k[0] * height / INCH), float(k[1] * height / INCH)])
+                   over_cube_in=[float(k[0] * height / INCH), float(k[1] * height / INCH)],
+                   learnt=learnt)
         return np.array([bottom[0], bottom[1], 0.0])
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -36,6 +36,11 @@ class HeightShift(BaseModel):
                      "(metres per metre).")
     y: float = Field(description="Shift along the table's y axis per metre of height "
                      "(metres per metre).")
+    source: Literal["top_edges", "vertical_edge"] = Field("top_edges", description=(
+        "What measured it: ``top_edges``, LOCATE_TOP_EDGES' corner against the bottom "
+        "vertex under it (any cube it locates on the table, the hand perhaps in view); "
+        "``vertical_edge``, HEIGHT_SHIFT's two ends of one vertical edge through a longer "
+        "lens, looks that agree, which later top-edge measurements do not replace."))
 
 
 def _no_record(kind: str, **data: Any) -> None:

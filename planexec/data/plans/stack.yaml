@@ -34,6 +34,30 @@ steps:
   - id: check                      # unknown cubes or an offset it would not stand at
     skill: CHECK_TASK
     args: {object: "${top}", onto: "${bottom}", offset: "${offset}"}
+  # the run's height shift from the bottom cube while the hand is away: once the top cube
+  # is held, the hand and it stand in front of the bottom cube in the camera's view and
+  # bias the ends of its vertical edge (docs/envelope.md item 12)
+  - id: before                     # a fresh c.t.c. to predict its vertical edge from
+    skill: LOCATE_TOP_EDGES
+    args: {object: "${bottom}"}
+    when: "world.objects[bottom].support == 'table'"
+    on_failure:
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 1
+      - match: {failure: perception.not_found}
+        action: answer
+        value: {x: 0, y: 0, z: 0, corner_x: 0, corner_y: 0, moved: 0}
+        message: "not found with the hand away: the top-edge measurements after the grasp give the height shift, as before"
+  - id: shift                      # its near vertical edge's two ends, three looks
+    skill: HEIGHT_SHIFT
+    args: {object: "${bottom}"}
+    when: "world.objects[bottom].support == 'table'"
+    on_failure:
+      - match: {failure: [perception.not_found, guard]}
+        action: answer
+        value: {}
+        message: "no vertical edge measured: the top-edge measurements after the grasp give the height shift, as before"
   - id: grasp                      # (a)
     plan: grasp
     args: {cube: "${top}", threshold: "${threshold}"}

@@ -1,0 +1,223 @@
+"""HEIGHT_SHIFT: the run's height shift measured with the hand away, from one vertical edge.
+
+A head-angle error of the believed camera model moves a point seen at one height against
+one seen at another (by the height difference over the depression's sine squared), so a
+stack's check, the top cube's top corner against the bottom cube's bottom corner, carries
+it unless the run's height shift takes it out (planexec.skills.locate.to_table_frame), and
+carries the shift's own error nearly twice over. LOCATE_TOP_EDGES measures a shift on
+every cube it locates on the table, but STACK locates the bottom cube after the grasp,
+when the hand and the held cube stand out of focus in front of it in the camera's view
+(docs/envelope.md item 12). HEIGHT_SHIFT measures it before, on the same vertical edge's
+two ends in one view, looked at three times.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from planexec.errors import CameraFault, FeatureNotFound, SkillError
+from planexec.geometry.frames import ImagePoint
+from planexec.perception.edges import CubePlacement, predict_cube_edges
+from planexec.perception.predict import image_of
+from planexec.skills.base import Skill, SkillArgs, SkillContext
+from planexec.skills.locate import believed_cube, record_feature, sight_direction
+from planexec.skills.run_state import HeightShift
+from planexec.skills.services import services
+from planexec.skills.vertical_edge import vertical_edge_corner
+from planexec.units import INCH
+from planexec.world import WorldModel
+
+log = logging.getLogger(__name__)
+
+LOOKS_AGREE = 0.02 * INCH
+"""The median look's shift over the cube must have another look this close to it, else the
+shift is not learnt (finders' slips, not the camera model)."""
+CLEAR_PX = 18.0
+"""Another cube's image must stay this far (raster units: a window) from both ends of the
+vertical edge: a cube in front whose top face meets the bottom end in the image was found
+for it, the same way in every look (big-on-small seed 16: 0.044 in over the cube)."""
+MAX_SHIFT = 0.25 * INCH
+"""A shift over the cube larger than this is a finder's mistake, not the camera model's: the
+model's over the bottom cubes of the tune range (pot drifts up to 20 raster units) was at
+most 0.05 in."""
+
+
+class HeightShiftArgs(SkillArgs):
+    object: str = Field(description="A cube on the table, its c.t.c. just located.")
+    looks: int = Field(3, ge=1, le=5, description=(
+        "Looks at both ends of the near vertical edge, in one view; the shift is their "
+        "median, learnt only if another look agrees with it."))
+
+
+class HeightShiftMeasured(BaseModel):
+    """The shift measured (t.c.s., metres per metre of height, along the line of sight)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    x: float = 0.0
+    y: float = 0.0
+    over_cube: float = 0.0
+    """Its size over the cube's height, m (what one cube's top and bottom disagree by)."""
+    learnt: bool = False
+    """Whether it became the run's height shift (looks that agree); else the run's stays."""
+
+
+class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
+    """HEIGHT_SHIFT(object, looks=3) -> x, y, over_cube, learnt.
+
+    Centres the camera on the cube's near vertical edge and finds its top end (the
+    vertical edge crossing the top edge that crosses it most steeply) and its bottom end
+    on the table in the same view, ``looks`` times. The ends' table points differ only by
+    the camera model's error, which grows with height (and the finders'): the part along
+    the line of sight, per height, of the median look becomes the run's height shift when
+    another look agrees with it (else the run's shift is kept, and ``learnt`` is false),
+    and later top-edge measurements do not replace it, so that STACK's check (5.4 f)
+    compares its two heights. Where another cube's predicted image comes within
+    :data:`CLEAR_PX` of either end nothing is looked at (``learnt`` false: its edges would
+    be found for the ends). Needs rule I (a fresh c.t.c. to predict the edge from).
+    Fails ``perception.not_found`` when no look finds both ends. Idempotent: it only
+    looks."""
+
+    name = "HEIGHT_SHIFT"
+    guards = ("I",)
+    idempotent = True
+    failure_codes = (FeatureNotFound, CameraFault)
+
+    def command(self, args: HeightShiftArgs, ctx: SkillContext) -> HeightShiftMeasured:
+        world = ctx.need_world()
+        cube = believed_cube(world.object(args.object))
+        if abs(cube.bottom) > 1e-6:
+            raise SkillError(f"HEIGHT_SHIFT needs a cube on the table; {args.object} stands "
+                             f"{cube.bottom / INCH:.2f} in up")
+        camera = services(ctx).camera
+        view = camera.center(edge_middle(cube, camera.state))
+        ends = [image_of(view, edge_middle(cube, view) + np.array([0.0, 0.0, dz]))
+                for dz in (cube.size / 2, -cube.size / 2)]
+        near = [(name, d) for name, d in ((n, min(silhouette_distance(view, o, e)
+                                                  for e in ends))
+                                          for n, o in other_cubes(world, args.object))
+                if d < CLEAR_PX]
+        if near:  # another cube's edges would be taken for the ends: not measured here
+            ctx.record("measurement", what="height_shift", learnt=False,
+                       crowded_by={n: d for n, d in near})
+            return HeightShiftMeasured()
+        sight = sight_direction(view, edge_middle(cube, view))
+        if sight is None:
+            raise SkillError(f"{args.object} is right under the lens: no line of sight")
+        looks = [a for a in (self._look(ctx, view, args.object, cube, sight)
+                             for _ in range(args.looks)) if a is not None]
+        if not looks:
+            raise FeatureNotFound(f"the near vertical edge of {args.object} was not found "
+                                  "with both its ends", reason="corner_not_found",
+                                  object=args.object)
+        along, spread = agreed_shift(looks)
+        k = sight * along
+        size = abs(along) * cube.size
+        learnt = spread * cube.size <= LOOKS_AGREE and size <= MAX_SHIFT
+        ctx.record("measurement", what="height_shift", per_m=[float(k[0]), float(k[1])],
+                   over_cube_in=[float(k[0] * cube.size / INCH),
+                                 float(k[1] * cube.size / INCH)],
+                   looks=[a * cube.size / INCH for a in looks],
+                   spread_in=spread * cube.size / INCH, learnt=learnt)
+        if learnt:
+            ctx.run.learn_height_shift(HeightShift(x=float(k[0]), y=float(k[1]),
+                                                   source="vertical_edge"), ctx.record)
+        else:
+            log.info("height shift looks %.3f in apart (%.3f in over the cube): not learnt",
+                     spread * cube.size / INCH, size / INCH)
+        return HeightShiftMeasured(x=float(k[0]), y=float(k[1]), over_cube=size,
+                                   learnt=learnt)
+
+    @staticmethod
+    def _look(ctx: SkillContext, view: object, name: str, cube: CubePlacement,
+              sight: np.ndarray) -> float | None:
+        """One look at both ends: the shift per height along ``sight`` (the horizontal
+        line of sight), or None when an end is not found."""
+        ends = []
+        for level in ("top", "bottom"):
+            image, reads, end = vertical_edge_corner(ctx, view, cube, level)  # type: ignore[arg-type]
+            record_feature(ctx, f"near {level} end of {name}'s vertical edge", view,  # type: ignore[arg-type]
+                           end, image, reads)
+            if image is None:
+                return None
+            height = cube.height(level)
+            ends.append(view.back_project(*image).intersect_z(height))  # type: ignore[attr-defined]
+        top, bottom = (np.asarray(e, dtype=np.float64)[:2] for e in ends)
+        return float(sight @ (top - bottom)) / cube.size
+
+
+def agreed_shift(looks: list[float]) -> tuple[float, float]:
+    """The looks' shift per height (their median: one finder's slip does not move it; of
+    two, their mean) and how far the nearest other look is from it (of two, from each
+    other; infinite for one: a shift looked at once is not yet sure)."""
+    if len(looks) == 1:
+        return looks[0], math.inf
+    if len(looks) == 2:
+        return (looks[0] + looks[1]) / 2, abs(looks[0] - looks[1])
+    ordered = sorted(looks)
+    mid = ordered[(len(ordered) - 1) // 2]
+    rest = list(ordered)
+    rest.remove(mid)
+    return mid, min(abs(a - mid) for a in rest)
+
+
+def other_cubes(world: WorldModel, name: str) -> list[tuple[str, CubePlacement]]:
+    """The other cubes the world model places (WM6, else WM8), by name."""
+    out = []
+    for other, obj in world.state.objects.items():
+        if other != name and (obj.best_pose() or obj.ctc or obj.htc) is not None:
+            out.append((other, believed_cube(obj)))
+    return out
+
+
+def silhouette_distance(view: object, cube: CubePlacement, point: ImagePoint) -> float:
+    """Raster units from an image point to the cube's predicted image (0 inside it): the
+    nearest of its twelve edges' images, or 0 inside one of its faces' images."""
+    corners = [image_of(view, c) for c in cube_corners(cube)]  # type: ignore[arg-type]
+    p = np.asarray(point, dtype=np.float64)
+    pts = np.asarray(corners, dtype=np.float64)
+    for face in CUBE_FACES:
+        quad = pts[list(face)]
+        cross = [_cross(quad[(i + 1) % 4] - quad[i], p - quad[i]) for i in range(4)]
+        if all(c >= 0 for c in cross) or all(c <= 0 for c in cross):
+            return 0.0
+    return min(segment_distance(p, pts[a], pts[b]) for a, b in CUBE_EDGES)
+
+
+def cube_corners(cube: CubePlacement) -> list[np.ndarray]:
+    """The eight corners (t.c.s.): bottom four counter-clockwise, then the top four."""
+    c, s = math.cos(cube.yaw), math.sin(cube.yaw)
+    h = cube.size / 2
+    flat = [(cube.x + c * u - s * v, cube.y + s * u + c * v)
+            for u, v in ((h, h), (-h, h), (-h, -h), (h, -h))]
+    return [np.array([x, y, z]) for z in (cube.bottom, cube.bottom + cube.size)
+            for x, y in flat]
+
+
+CUBE_FACES = ((0, 1, 2, 3), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6),
+              (3, 0, 4, 7))
+"""The six faces as corners of :func:`cube_corners`, each in order round it."""
+CUBE_EDGES = tuple({tuple(sorted((f[i], f[(i + 1) % 4]))) for f in CUBE_FACES
+                    for i in range(4)})
+"""The twelve edges."""
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> float:
+    """The z of the cross product of two image vectors."""
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """The distance from ``p`` to the segment from ``a`` to ``b``."""
+    ab = b - a
+    t = float(np.clip((p - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0))
+    return float(np.linalg.norm(p - (a + t * ab)))
+
+
+def edge_middle(cube: CubePlacement, view: object) -> np.ndarray:
+    """The t.c.s. middle of the cube's near vertical edge (as ``view`` sees it)."""
+    top = np.asarray(predict_cube_edges(view, cube, "top").corner, dtype=np.float64)  # type: ignore[arg-type]
+    return top - np.array([0.0, 0.0, cube.size / 2])

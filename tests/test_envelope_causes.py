@@ -88,12 +88,16 @@ def test_a_far_cubes_short_top_edge_is_found_and_the_misjudged_stack_restacked()
     # (three regions: the two faces and the table behind) and the finder followed the
     # corners there, never the edge: the check after the release was never made, and the
     # run ended (d) with A 0.11 in off. Now a window inside the edge's ends is tried too:
-    # the check sees A 0.109 in off, RESTACK corrects it
+    # the check is made (it saw A 0.109 in off and RESTACK corrected it; since the height
+    # shift is measured with the hand away, docs/envelope.md item 12, the loop already
+    # leaves A within and the check says so)
     from planexec.exec import MemorySink
 
     sink = MemorySink()
     trial = run_trial("stack", family="placement", seed=0, sinks=[sink])
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1
-    recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
-    assert "RESTACK" in recovered, recovered
+    verified = [r for r in sink.records if r.get("kind") == "step_end"
+                and r.get("step") == "STACK/verify"]
+    assert verified and verified[-1]["outcome"] == "ok"
+    assert trial.data["measured_by"] == "STACK/final"

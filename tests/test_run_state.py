@@ -23,7 +23,7 @@ def test_a_learned_height_shift_is_traced_and_moves_measurements_at_a_height() -
     ctx.run.learn_height_shift(HeightShift(x=0.5, y=-0.25), ctx.record)
     after = to_table_frame(ctx, [0.1, 0.2, 0.0], 0.04)
     assert records == [("run_state", {"field": "height_shift",
-                                      "value": {"x": 0.5, "y": -0.25}})]
+                                      "value": {"x": 0.5, "y": -0.25, "source": "top_edges"}})]
     assert before[:2].tolist() == [0.1, 0.2]
     assert after[:2] == pytest.approx([0.1 - 0.02, 0.2 + 0.01])
 

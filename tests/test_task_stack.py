@@ -137,11 +137,13 @@ def test_measurements_at_two_heights_agree_despite_a_drifted_camera(tmp_path: Pa
 
 
 def test_a_stack_the_final_check_finds_off_is_grasped_and_stacked_again() -> None:
-    """Bench seed 1027 (drifted camera): the loop's measure, the held cube's corner half
-    hidden by the fingers, said within; the free top edges after the release said not
-    (0.08 in, over threshold - margin / 2): RESTACK re-grasps A on B, corrects by the
-    free edges' error, and the check after that passes -- truly within."""
-    run, rig = judged("stack", bench_scene(1027), seed=1027)
+    """Bench seed 1021 (drifted camera): the loop's measure, the held cube's corner half
+    hidden by the fingers, said within (0.029 in); the free top edges after the release
+    said not (0.075 in along a face, over the check's 0.066 in): RESTACK re-grasps A on B,
+    corrects by the free edges' error, and checks again (twice here) until the check
+    passes -- truly within. (Seed 1027 did this until the height shift was measured with
+    the hand away; its loop is now right the first time.)"""
+    run, rig = judged("stack", bench_scene(1021), seed=1021)
     assert str(run.verdict.outcome) == "a", run.verdict.reason
     assert within(run.verdict.check.error)
     paths = [p for p, _ in skills_called(run)]
@@ -162,13 +164,20 @@ def test_a_bottom_cube_hidden_by_the_arm_is_looked_at_with_the_hand_parked() -> 
 
 
 def test_a_held_corner_never_found_is_released_when_the_hand_says_it_stands() -> None:
-    """Bench seed 1098: B turned 40 deg, the held cube's corners are never found, so the
-    loop cannot measure; STAND_CHECK puts its centre from the hand well inside B's top
-    face (rule II), it is released, and the free top edges judge the stack."""
-    run, rig = judged("stack", bench_scene(1098), seed=1098)
-    assert str(run.verdict.outcome) == "a", run.verdict.reason
-    assert within(run.verdict.check.error)
-    called = skills_called(run)
+    """Envelope family seed 53 (tune range): the held cube's corner is not found in three
+    looks, so the loop cannot measure; STAND_CHECK puts its centre from the hand inside
+    B's top face (rule II), it is released, and the free top edges judge the stack (here
+    they restack it once). Bench seed 1098 did this until the height shift was measured
+    with the hand away (docs/envelope.md item 12)."""
+    from planexec.exec import MemorySink
+    from planexec.session import run_trial
+
+    sink = MemorySink()
+    trial = run_trial("stack", family="envelope", seed=53, sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    assert within(tuple(e * INCH for e in trial.data["truth"]["final_error_in"]))
+    called = [(r["step"], r["skill"]) for r in sink.records
+              if r.get("kind") == "step_start" and "skill" in r]
     stands = [i for i, (p, s) in enumerate(called) if s == "STANDS"]
     release = [i for i, (p, s) in enumerate(called) if p == "STACK/release"]
     assert stands and release and stands[0] < release[0]

@@ -161,7 +161,7 @@ def test_window_draws_one_read_as_the_corner_finder_saw_it(tmp_path):
     run = stack_run()
     recs = run["records"]
     reads = [r for r in recs if r["kind"] == "hardware" and r["command"] == "read_window"]
-    assert reads[0]["step"] == "STACK/grasp/GRASP/locate"
+    assert reads[0]["step"] == "STACK/before"  # B located before the grasp (the height shift)
     assert window_pair(recs, 1)[0] == [1, 2] and window_pair(recs, 2)[0] == [1, 2]
     out = tmp_path / "win.png"
     code, text, err = run_cli("view", str(run["trace"]), "--window", "2", "-o", str(out))

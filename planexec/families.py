@@ -27,6 +27,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from planexec.bundled import DATA, find_scene_file
 from planexec.errors import InputError, SceneError
+from planexec.geometry.table import footprint, segment_distance
 from planexec.units import _QUANTITY, DIMENSIONS, INCH, Length, parse_quantity
 from planexec.yamlio import Marks, load_yaml, validation_error
 
@@ -433,7 +434,7 @@ class Family:
         r = (_size(anchor) + size) / 2 + gap
         for _ in range(8):  # the gap grows with r along the bearing: a few steps find it
             x, y = ax + r * math.cos(bearing), ay + r * math.sin(bearing)
-            r += gap - _gap(_square(x, y, yaw, size), a_sq)
+            r += gap - _gap(footprint(x, y, yaw, size), a_sq)
         return ax + r * math.cos(bearing), ay + r * math.sin(bearing), yaw
 
     def task_params(self, draw: Draw, plan_name: str, plan_params: set[str]
@@ -523,25 +524,9 @@ def _lens(data: Mapping[str, Any]) -> tuple[float, float, float]:
     return x, y, z
 
 
-def _square(x: float, y: float, yaw: float, size: float) -> list[tuple[float, float]]:
-    """A cube's footprint: its four corners on the table."""
-    h = size / 2
-    c, s = math.cos(yaw), math.sin(yaw)
-    return [(x + c * u - s * v, y + s * u + c * v) for u, v in ((h, h), (-h, h), (-h, -h),
-                                                                  (h, -h))]
-
-
 def _square_of(obj: Mapping[str, Any]) -> list[tuple[float, float]]:
     x, y = _xy(obj)
-    return _square(x, y, _yaw(obj), _size(obj))
-
-
-def _segment_distance(p: tuple[float, float], a: tuple[float, float],
-                      b: tuple[float, float]) -> float:
-    ax, ay = b[0] - a[0], b[1] - a[1]
-    t = ((p[0] - a[0]) * ax + (p[1] - a[1]) * ay) / (ax * ax + ay * ay)
-    t = min(1.0, max(0.0, t))
-    return math.dist(p, (a[0] + t * ax, a[1] + t * ay))
+    return footprint(x, y, _yaw(obj), _size(obj))
 
 
 def _separated(p: list[tuple[float, float]], q: list[tuple[float, float]]) -> bool:
@@ -561,7 +546,7 @@ def _gap(p: list[tuple[float, float]], q: list[tuple[float, float]]) -> float:
     """The shortest distance between two footprints (0 when they overlap)."""
     if not _separated(p, q):
         return 0.0
-    return min(min(_segment_distance(v, a, poly[(i + 1) % 4]) for i, a in enumerate(poly)
+    return min(min(segment_distance(v, a, poly[(i + 1) % 4]) for i, a in enumerate(poly)
                    for v in other) for poly, other in ((p, q), (q, p)))
 
 
@@ -578,7 +563,7 @@ def _extent(lens: tuple[float, float, float], x: float, y: float, yaw: float, si
     """A cube's angular extent seen from the lens: (azimuth low, high, elevation low,
     high), radians, over its eight corners."""
     az, el = [], []
-    for cx, cy in _square(x, y, yaw, size):
+    for cx, cy in footprint(x, y, yaw, size):
         for z in (base, base + size):
             dx, dy, dz = cx - lens[0], cy - lens[1], z - lens[2]
             az.append(math.atan2(dx, dy))

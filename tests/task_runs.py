@@ -43,7 +43,12 @@ def judged(plan: str, scene: Any, seed: int = 0, faults: Any = None, *,
 
 def skills_called(run: JudgedRun) -> list[tuple[str, str]]:
     """(step path, skill) of every skill step the run started, in order."""
-    return [(r["step"], r["skill"]) for r in run.records  # type: ignore[attr-defined]
+    return skills_in(run.records)  # type: ignore[attr-defined]
+
+
+def skills_in(records: list[dict[str, Any]]) -> list[tuple[str, str]]:
+    """(step path, skill) of every skill step a trace's ``records`` started, in order."""
+    return [(r["step"], r["skill"]) for r in records
             if r.get("kind") == "step_start" and "skill" in r]
 
 

@@ -3,11 +3,21 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from planexec.exec import MemorySink
 from planexec.session import run_trial
 
 CARRY_SLIP = {"faults": [{"kind": "grip_slip", "command": "move_to", "at_fraction": 0.5}]}
 """The held cube slipping out half way through a carry."""
+
+
+def place_after_carry_slip(seed: int) -> tuple[Any, set[str | None]]:
+    """PLACE on the envelope family's scene ``seed`` with :data:`CARRY_SLIP`: the trial and
+    the recovery plans it ran."""
+    sink = MemorySink()
+    trial = run_trial("place", family="envelope", seed=seed, faults=CARRY_SLIP, sinks=[sink])
+    return trial, {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
 
 
 def test_grasps_rule_iii_look_finds_the_hand_mark_on_a_second_look():
@@ -30,10 +40,8 @@ def test_a_place_whose_held_corner_is_not_found_is_judged_with_the_hand_away():
     # (c) with the cube in the hand 0.11 in off, where STACK's loop has a route
     # (STAND_CHECK, then the check with the hand away). Now PLACE_AGAIN releases it,
     # locates it free and corrects it from there
-    sink = MemorySink()
-    trial = run_trial("place", family="envelope", seed=37, faults=CARRY_SLIP, sinks=[sink])
+    trial, recovered = place_after_carry_slip(37)
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
-    recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
     assert "PLACE_AGAIN" in recovered, recovered
 
 
@@ -44,8 +52,6 @@ def test_a_cube_dropped_onto_another_is_found_about_that_cubes_centre():
     # from B's centre), found none of its corners and aborted (d). A cube resting on
     # another stands with its centre over that one's top face, so it is now looked for
     # about B's centre first: found, grasped again and placed
-    sink = MemorySink()
-    trial = run_trial("place", family="envelope", seed=20, faults=CARRY_SLIP, sinks=[sink])
+    trial, recovered = place_after_carry_slip(20)
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
-    recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
     assert "REGRASP_DROPPED" in recovered, recovered

@@ -16,6 +16,7 @@ from task_runs import (
     judged,
     rig_for,
     skills_called,
+    skills_in,
     two_cubes,
 )
 
@@ -176,8 +177,7 @@ def test_a_held_corner_never_found_is_released_when_the_hand_says_it_stands() ->
     trial = run_trial("stack", family="envelope", seed=53, sinks=[sink])
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     assert within(tuple(e * INCH for e in trial.data["truth"]["final_error_in"]))
-    called = [(r["step"], r["skill"]) for r in sink.records
-              if r.get("kind") == "step_start" and "skill" in r]
+    called = skills_in(sink.records)
     stands = [i for i, (p, s) in enumerate(called) if s == "STANDS"]
     release = [i for i, (p, s) in enumerate(called) if p == "STACK/release"]
     assert stands and release and stands[0] < release[0]

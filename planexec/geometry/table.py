@@ -40,3 +40,24 @@ def square_centre(i: int, j: int) -> tuple[float, float]:
 def fold_yaw(a: float) -> float:
     """A cube's yaw folded into [-pi/4, pi/4): its four vertical faces look alike."""
     return (a + math.pi / 4) % (math.pi / 2) - math.pi / 4
+
+
+def footprint(x: float, y: float, yaw: float, size: float) -> list[tuple[float, float]]:
+    """A cube's footprint: its four corners on the table, counter-clockwise seen from above
+    (centre (x, y), edge ``size``, ``yaw`` of one face normal from the x axis)."""
+    h = size / 2
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [(x + c * u - s * v, y + s * u + c * v) for u, v in ((h, h), (-h, h), (-h, -h),
+                                                                  (h, -h))]
+
+
+def segment_distance(p: tuple[float, float], a: tuple[float, float],
+                     b: tuple[float, float]) -> float:
+    """The distance from point ``p`` to the segment from ``a`` to ``b`` (any plane)."""
+    ax, ay = b[0] - a[0], b[1] - a[1]
+    length2 = ax * ax + ay * ay
+    if length2 == 0.0:
+        return math.dist(p, a)
+    t = ((p[0] - a[0]) * ax + (p[1] - a[1]) * ay) / length2
+    t = min(1.0, max(0.0, t))
+    return math.dist(p, (a[0] + t * ax, a[1] + t * ay))

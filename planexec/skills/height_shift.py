@@ -21,6 +21,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from planexec.errors import CameraFault, FeatureNotFound, SkillError
 from planexec.geometry.frames import ImagePoint
+from planexec.geometry.table import footprint, segment_distance
 from planexec.perception.edges import CubePlacement, predict_cube_edges
 from planexec.perception.predict import image_of
 from planexec.skills.base import Skill, SkillArgs, SkillContext
@@ -94,7 +95,8 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
                              f"{cube.bottom / INCH:.2f} in up")
         camera = services(ctx).camera
         view = camera.center(edge_middle(cube, camera.state))
-        ends = [image_of(view, edge_middle(cube, view) + np.array([0.0, 0.0, dz]))
+        middle = edge_middle(cube, view)
+        ends = [image_of(view, middle + np.array([0.0, 0.0, dz]))
                 for dz in (cube.size / 2, -cube.size / 2)]
         near = [(name, d) for name, d in ((n, min(silhouette_distance(view, o, e)
                                                   for e in ends))
@@ -104,7 +106,7 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
             ctx.record("measurement", what="height_shift", learnt=False,
                        crowded_by={n: d for n, d in near})
             return HeightShiftMeasured()
-        sight = sight_direction(view, edge_middle(cube, view))
+        sight = sight_direction(view, middle)
         if sight is None:
             raise SkillError(f"{args.object} is right under the lens: no line of sight")
         looks = [a for a in (self._look(ctx, view, args.object, cube, sight)
@@ -184,15 +186,12 @@ def silhouette_distance(view: object, cube: CubePlacement, point: ImagePoint) ->
         cross = [_cross(quad[(i + 1) % 4] - quad[i], p - quad[i]) for i in range(4)]
         if all(c >= 0 for c in cross) or all(c <= 0 for c in cross):
             return 0.0
-    return min(segment_distance(p, pts[a], pts[b]) for a, b in CUBE_EDGES)
+    return min(segment_distance(p, pts[a], pts[b]) for a, b in CUBE_EDGES)  # type: ignore[arg-type]
 
 
 def cube_corners(cube: CubePlacement) -> list[np.ndarray]:
     """The eight corners (t.c.s.): bottom four counter-clockwise, then the top four."""
-    c, s = math.cos(cube.yaw), math.sin(cube.yaw)
-    h = cube.size / 2
-    flat = [(cube.x + c * u - s * v, cube.y + s * u + c * v)
-            for u, v in ((h, h), (-h, h), (-h, -h), (h, -h))]
+    flat = footprint(cube.x, cube.y, cube.yaw, cube.size)
     return [np.array([x, y, z]) for z in (cube.bottom, cube.bottom + cube.size)
             for x, y in flat]
 
@@ -208,13 +207,6 @@ CUBE_EDGES = tuple({tuple(sorted((f[i], f[(i + 1) % 4]))) for f in CUBE_FACES
 def _cross(a: np.ndarray, b: np.ndarray) -> float:
     """The z of the cross product of two image vectors."""
     return float(a[0] * b[1] - a[1] * b[0])
-
-
-def segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    """The distance from ``p`` to the segment from ``a`` to ``b``."""
-    ab = b - a
-    t = float(np.clip((p - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0))
-    return float(np.linalg.norm(p - (a + t * ab)))
 
 
 def edge_middle(cube: CubePlacement, view: object) -> np.ndarray:

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from planexec.geometry.camera import centre_angles, lens_centre
 from planexec.geometry.table import TABLE_HALF
 from planexec.plan.goal import GoalSpec, StartObject, StartPoint, StartState
 from planexec.units import INCH
@@ -104,6 +105,14 @@ class TruthSnapshot:
     seen_at: Any = None
     """(x, y) -> the table point truly seen where the robot's camera model sees (x, y)
     (see :func:`camera_frame_point`), or None to judge table points absolutely."""
+    lens_at: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    """Per cube, where the lens truly stands (t.c.s. x, y) when the camera is centred
+    on it: the line of sight its MVVF and SVVF are judged by (WM13); ``camera_xy``
+    for a cube not listed."""
+
+    def seen_from(self, name: str) -> tuple[float, float]:
+        """Where the camera sees cube ``name`` from (:attr:`lens_at`)."""
+        return self.lens_at.get(name, self.camera_xy)
 
 
 def observe(sim: Any, settle: float = 0.0, camera: Any = None) -> TruthSnapshot:
@@ -128,11 +137,26 @@ def observe(sim: Any, settle: float = 0.0, camera: Any = None) -> TruthSnapshot:
         motion = max((math.dist(before[n].centre, p.centre) for n, p in poses.items()),
                      default=0.0)
     hp = truth.hand_pose()
-    cam = truth.camera_params().p
+    params = truth.camera_params()
+    cam = params.p
     return TruthSnapshot(cubes=cubes, held=held, hand=(hp.x, hp.y, hp.z),
                          camera_xy=(float(cam[0]), float(cam[1])), at_rest=truth.at_rest(),
                          settle_motion=motion, time=float(sim.clock.now),
-                         seen_at=_camera_frame(sim, camera))
+                         seen_at=_camera_frame(sim, camera),
+                         lens_at={n: _lens_centred_on(params, c.centre)
+                                  for n, c in cubes.items()})
+
+
+def _lens_centred_on(params: Any, point: Sequence[float]) -> tuple[float, float]:
+    """The true lens centre (x, y) with the camera centred on ``point`` (A.2, A.3): the
+    lens stands off the pan and tilt axes, so it sees a cube from an inch or two away
+    from the head's own position, enough to change which face is seen edge-on."""
+    try:
+        pan, tilt, _ = centre_angles(params, point)
+    except ValueError:  # a point under the head: the head's own position
+        return float(params.p[0]), float(params.p[1])
+    c = lens_centre(params, pan, tilt)
+    return float(c[0]), float(c[1])
 
 
 def _in_pocket(c: CubeTruth, cubes: Mapping[str, CubeTruth]) -> CubeTruth:
@@ -239,33 +263,64 @@ def _closest_face(cube: CubeTruth, n: tuple[float, float]) -> tuple[float, float
 Normals = tuple[tuple[float, float], tuple[float, float]]
 
 
-def fixed_faces(goal: GoalSpec, start: TruthSnapshot) -> dict[str, Normals]:
+AMBIGUOUS = math.radians(2.0)
+"""Within this of edge-on (one face), or of 45 deg (two faces seen alike), which face is
+the MVVF or the SVVF is not something the truth settles: the robot picks them through
+its camera model and a located yaw, a degree or so off, and either face may as rightly
+be the one the user's offsets are along (docs/envelope.md, "Faces seen edge-on")."""
+
+
+def face_choices(cube: CubeTruth, seen_from: tuple[float, float]) -> list[Normals]:
+    """The cube's (MVVF, SVVF) outward normals seen from ``seen_from``: first the truth's
+    pair, then any other pair the robot may as rightly have picked (within
+    :data:`AMBIGUOUS`): the SVVF's opposite face for a SVVF seen edge-on, the two swapped
+    when they are seen alike."""
+    n1, n2 = visible_normals(cube, seen_from)
+    dx, dy = seen_from[0] - cube.centre[0], seen_from[1] - cube.centre[1]
+    d = math.hypot(dx, dy) or 1.0
+    c1 = (n1[0] * dx + n1[1] * dy) / d
+    c2 = (n2[0] * dx + n2[1] * dy) / d
+    out: list[Normals] = [(n1, n2)]
+    if abs(c2) < math.sin(AMBIGUOUS):
+        out.append((n1, (-n2[0], -n2[1])))
+    if math.atan2(c2, c1) > math.pi / 4 - AMBIGUOUS:
+        out.append((n2, n1))
+    return out
+
+
+def fixed_face_choices(goal: GoalSpec, start: TruthSnapshot) -> list[dict[str, Normals]]:
     """The faces each stacked goal's bottom cube is judged by, fixed when the task
     starts (their outward normals, MVVF then SVVF): the faces seen most and second most
-    at the start; for a cube that a goal stacks on another (a tower's middle cube), the
-    faces of the cube it goes on (STACK sets it down parallel to them). The robot picks
-    its faces when it starts, so the evaluator never re-derives them from the end."""
+    at the start (from the lens centred on the cube, :attr:`TruthSnapshot.lens_at`); for
+    a cube that a goal stacks on another (a tower's middle cube), the faces of the cube
+    it goes on (STACK sets it down parallel to them). The robot picks its faces when it
+    first needs them, so the evaluator never re-derives them from the end. One mapping
+    per way of reading faces the truth leaves ambiguous (:func:`face_choices`), the
+    truth's own first; each reads every cube of one tower alike."""
     goals = goal.every
     onto = {g.object: g.on for g in goals if g.kind == "stacked" and g.object and g.on}
-    out: dict[str, Normals] = {}
 
-    def faces(name: str, depth: int = 0) -> Normals | None:
-        if name in out:
-            return out[name]
-        below = onto.get(name)
-        if below is not None and depth < len(goals):
-            got = faces(below, depth + 1)
-        else:
-            cube = start.cubes.get(name)
-            got = visible_normals(cube, start.camera_xy) if cube is not None else None
-        if got is not None:
-            out[name] = got
-        return got
+    def root(name: str) -> str:
+        seen = {name}
+        while name in onto and onto[name] not in seen:
+            name = onto[name]
+            seen.add(name)
+        return name
 
-    for g in goals:
-        if g.kind == "stacked" and g.on:
-            faces(g.on)
-    return out
+    judged = [g.on for g in goals if g.kind == "stacked" and g.on]
+    roots = sorted({root(n) for n in judged}, key=judged.index)
+    options: list[dict[str, Normals]] = [{}]
+    for r in roots:
+        cube = start.cubes.get(r)
+        if cube is None:
+            continue
+        options = [{**o, r: c} for o in options for c in face_choices(cube, start.seen_from(r))]
+    return [{n: o[root(n)] for n in judged if root(n) in o} for o in options]
+
+
+def fixed_faces(goal: GoalSpec, start: TruthSnapshot) -> dict[str, Normals]:
+    """The truth's own reading of :func:`fixed_face_choices` (its first)."""
+    return fixed_face_choices(goal, start)[0]
 
 
 def faces_now(cube: CubeTruth, camera_xy: tuple[float, float], fixed: Normals | None
@@ -369,11 +424,20 @@ def check_goals(goal: GoalSpec, end: TruthSnapshot, start: TruthSnapshot | None 
                 ) -> GoalCheck:
     """Check every goal of ``goal`` (it and its ``also``) against the truth at the end:
     it holds when all hold; the error is the worst goal's (the largest miss), the
-    reasons name the goal they are about when there are several."""
+    reasons name the goal they are about when there are several. Where the start
+    leaves a bottom cube's faces ambiguous (:func:`fixed_face_choices`), the goals hold
+    when they hold under one reading of them; else the truth's own reading is
+    reported."""
+    choices = fixed_face_choices(goal, start) if start is not None else [{}]
+    checks = [_check_all(goal, end, start, faces) for faces in choices]
+    return next((c for c in checks if c.holds), checks[0])
+
+
+def _check_all(goal: GoalSpec, end: TruthSnapshot, start: TruthSnapshot | None,
+               faces: Mapping[str, Normals]) -> GoalCheck:
     goals = goal.every
     if len(goals) == 1:
-        return check_goal(goal, end, start)
-    faces = fixed_faces(goal, start) if start is not None else {}
+        return check_goal(goal, end, start, faces)
     checks = [check_goal(g, end, start, faces) for g in goals]
     worst = max((c for c in checks if c.error is not None),
                 key=lambda c: max(abs(c.error[0]), abs(c.error[1])),  # type: ignore[index]
@@ -389,11 +453,19 @@ def check_goal(goal: GoalSpec, end: TruthSnapshot, start: TruthSnapshot | None =
     """Check one goal against the truth at the end of the run (not ``calibrated``: that
     needs the camera model, :func:`check_calibration`). ``start``: the truth when the run
     began (a stacked goal's faces are fixed then, :func:`fixed_faces`; an ``unmoved``
-    goal compares with it)."""
+    goal compares with it; without ``faces``, every reading of ambiguous faces is
+    tried, as :func:`check_goals` does)."""
     if goal.kind == "calibrated":
         raise ValueError("a calibrated goal is checked by check_calibration")
     if faces is None:
-        faces = fixed_faces(goal, start) if start is not None else {}
+        if start is None:
+            faces = {}
+        else:
+            choices = fixed_face_choices(goal, start)
+            if len(choices) > 1:
+                checks = [check_goal(goal, end, start, f) for f in choices]
+                return next((c for c in checks if c.holds), checks[0])
+            faces = choices[0]
     assert goal.object is not None
     cube = end.cubes.get(goal.object)
     if cube is None:
@@ -416,7 +488,8 @@ def check_goal(goal: GoalSpec, end: TruthSnapshot, start: TruthSnapshot | None =
         bottom = end.cubes.get(goal.on)
         if bottom is None:
             return GoalCheck(False, None, (f"there is no object {goal.on!r} in the scene",))
-        n1, n2 = normals = faces_now(bottom, end.camera_xy, faces.get(bottom.name))
+        n1, n2 = normals = faces_now(bottom, end.seen_from(bottom.name),
+                                     faces.get(bottom.name))
         bx, by = _corner(bottom, normals)
         o1, o2 = goal.offset
         want = (bx - o1 * n1[0] - o2 * n2[0], by - o1 * n1[1] - o2 * n2[1])
@@ -568,8 +641,8 @@ def required_centre(goal: GoalSpec, end: TruthSnapshot) -> tuple[float, float] |
     top, bottom = end.cubes.get(goal.object or ""), end.cubes.get(goal.on or "")
     if goal.kind != "stacked" or top is None or bottom is None:
         return None
-    n1, n2 = visible_normals(bottom, end.camera_xy)
-    bx, by = near_corner(bottom, end.camera_xy)
+    n1, n2 = visible_normals(bottom, end.seen_from(bottom.name))
+    bx, by = near_corner(bottom, end.seen_from(bottom.name))
     o1, o2 = goal.offset
     h = top.size / 2
     return (bx - (o1 + h) * n1[0] - (o2 + h) * n2[0], by - (o1 + h) * n1[1] - (o2 + h) * n2[1])
@@ -589,7 +662,7 @@ def _rejection_confirmed(goal: GoalSpec | None, end: TruthSnapshot) -> bool:
     centre = required_centre(goal, end)
     if centre is not None:  # its centre of mass must lie over the bottom cube's top face
         bottom = end.cubes[goal.on or ""]
-        n1, n2 = visible_normals(bottom, end.camera_xy)
+        n1, n2 = visible_normals(bottom, end.seen_from(bottom.name))
         d = (centre[0] - bottom.centre[0], centre[1] - bottom.centre[1])
         reach = bottom.size / 2
         return (abs(d[0] * n1[0] + d[1] * n1[1]) >= reach
@@ -887,6 +960,6 @@ class Evaluator:
 
 __all__ = ["CubeTruth", "Evaluator", "FaultJudgement", "GoalCheck", "Outcome", "TruthSnapshot",
            "Verdict", "camera_frame_point", "camera_name_of", "check_calibration", "check_goal",
-           "check_goals", "classify", "fixed_faces", "start_state",
-           "crash_link", "describe_fault", "disturbances", "judge_fault", "near_corner",
-           "needs", "observe", "required_centre", "root_link", "visible_normals"]
+           "check_goals", "classify", "face_choices", "fixed_face_choices", "fixed_faces",
+           "start_state", "crash_link", "describe_fault", "disturbances", "judge_fault",
+           "near_corner", "needs", "observe", "required_centre", "root_link", "visible_normals"]

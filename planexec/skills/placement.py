@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -177,6 +178,9 @@ class PlaceError(BaseModel):
     corner_x: float
     """The measured c.t.c. of its near bottom corner (MVVF and SVVF edges)."""
     corner_y: float
+    inward: tuple[tuple[float, float], ...] = ()
+    """The inward normals (x-y) of the MVVF and SVVF the error is along (the bottom
+    cube's when stacking): the faces the task judges the stack by (WM14)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -196,6 +200,30 @@ def near_faces(cube: CubePlacement, view: HeadModel) -> np.ndarray:
         raise FeatureNotFound("only one vertical face of the cube is visible: no corner",
                               reason="one_face_visible")
     return np.array([-cube.face_normal(k)[:2] for k in faces[:2]])
+
+
+def judged_faces(world: WorldModel, name: str, cube: CubePlacement,
+                 view: HeadModel) -> np.ndarray:
+    """Inward normals (rows, x-y) of the MVVF and SVVF the task judges cube ``name``'s
+    stack by: those WM14 stored when they were first needed (3.3.1, "store vs
+    recompute"; the cube's faces closest to them now), else as seen from ``view``. Once
+    stored they stay: seen nearly edge-on, which side face is the SVVF changes with the
+    view, and the offsets of a task must be along the same faces from start to end."""
+    stored = world.object(name).normals
+    if len(stored) < 2:
+        return near_faces(cube, view)
+    return np.array([-closest_face(cube, n)[:2] for n in stored[:2]])
+
+
+def closest_face(cube: CubePlacement, normal: Sequence[float]) -> np.ndarray:
+    """The outward normal of the cube's vertical face closest in direction to ``normal``."""
+    n = np.asarray(normal, dtype=np.float64)[:2]
+    return max((cube.face_normal(k) for k in range(4)), key=lambda f: float(f[:2] @ n))
+
+
+def stored_normals(inward: np.ndarray) -> tuple[tuple[float, float, float], ...]:
+    """WM14's value for faces of inward normals ``inward`` (rows, x-y)."""
+    return tuple((-float(r[0]), -float(r[1]), 0.0) for r in np.asarray(inward))
 
 
 class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
@@ -309,8 +337,8 @@ class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
                                  "location", rule="I",
                                  facts={f"objects.{onto}.ctc_status": below.ctc_status})
         cube = believed_cube(below)
-        inward = near_faces(cube, view)
-        corner = np.asarray(predict_cube_edges(view, cube, "top").corner)[:2]
+        inward = judged_faces(world, onto, cube, view)
+        corner = corner_towards(cube, inward)
         point = corner + inward.T @ np.asarray(offset, dtype=np.float64)
         return _Target((float(point[0]), float(point[1])), inward, corner=True)
 
@@ -323,6 +351,8 @@ class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
                                         yaw=yaw))
         if obj.support not in (None, TABLE) and result.max_abs < args.threshold:
             world.set_stable(args.object, True)
+        if args.onto != TABLE and len(world.object(args.onto).normals) < 2 and result.inward:
+            world.set_normals(args.onto, stored_normals(np.asarray(result.inward)))
 
 
 # ------------------------------------------------------------------- STACK_ERROR
@@ -409,12 +439,17 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
             with through_filter(ctx.camera, SATURATION_FILTER):
                 corner, point = self._corners(ctx, view, args, believed_top, below, level)
         found_top = moved_to(believed_top, corner, view)
-        inward = near_faces(below, view)
+        inward = judged_faces(world, args.onto, below, view)
+        # the corners measured are this view's near ones; the judged faces' may be at the
+        # other end of an MVVF seen with its SVVF edge-on (docs/envelope.md)
+        point = point + corner_towards(below, inward) - _near(view, below)
+        corner = corner + corner_towards(found_top, inward) - _near(view, found_top)
         point = point + inward.T @ np.asarray(args.offset, dtype=np.float64)
         target = _Target((float(point[0]), float(point[1])), inward, corner=True)
         result = error_of(corner, (found_top.x, found_top.y), target)
         # what the world model alone (WM6 of both, from other views) would have said
-        wm = error_of(_near(view, believed_top), (believed_top.x, believed_top.y), believed)
+        wm = error_of(corner_towards(believed_top, inward), (believed_top.x, believed_top.y),
+                      believed)
         top_corner = np.array([corner[0], corner[1], found_top.bottom + found_top.size])
         extra = sight_extra(view, top_corner, args.sight_margin)
         worst = result
@@ -425,6 +460,20 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
                                                       found_top.y + sign * u[1]), target)
                          for sign in (1.0, -1.0)), key=lambda e: e.max_abs)
         return judged(args, ctx, result, wm, worst=worst, extra=extra)
+
+    def after_success(self, args: StackErrorArgs, result: PlaceError, world: WorldModel,
+                      ctx: SkillContext) -> None:
+        # WM14: the faces the stack was judged by stay the bottom cube's, and become the
+        # top cube's (set down parallel to them): a cube stacked on it next is judged by
+        # the same faces (a tower's storeys, as the goals name them)
+        inward = np.asarray(result.inward)
+        if len(inward) < 2:
+            return
+        if len(world.object(args.onto).normals) < 2:
+            world.set_normals(args.onto, stored_normals(inward))
+        top = believed_cube(world.object(args.object))
+        world.set_normals(args.object, stored_normals(
+            np.array([-closest_face(top, -r)[:2] for r in inward])))
 
     @staticmethod
     def _corners(ctx: SkillContext, view: HeadModel, args: StackErrorArgs,
@@ -535,6 +584,7 @@ def error_of(corner: np.ndarray, centre: tuple[float, float], target: _Target) -
     dx, dy = float(err[0]), float(err[1])
     return PlaceError(dx=dx, dy=dy, along_1=a1, along_2=a2,
                       max_abs=max(abs(dx), abs(dy), abs(a1), abs(a2)), x=centre[0],
-                      y=centre[1], corner_x=float(corner[0]), corner_y=float(corner[1]))
+                      y=centre[1], corner_x=float(corner[0]), corner_y=float(corner[1]),
+                      inward=tuple((float(r[0]), float(r[1])) for r in target.inward))
 
 

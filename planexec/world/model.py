@@ -223,11 +223,14 @@ class WorldModel:
     # --------------------------------------------------------------- operations
 
     def set_held(self, name: str) -> None:
-        """WM1 := ``name`` (before the close-hand command: it may move the cube, 5.1.6)."""
+        """WM1 := ``name`` (before the close-hand command: it may move the cube, 5.1.6);
+        WM14 := none (the faces stored for its place)."""
         self._open("set_held")
-        self.object(name)
+        obj = self.object(name)
         changes: list[Change] = []
         self._set(changes, self._state, "held", name, "held")
+        # WM14: the faces a task judged it by are left behind with its place
+        self._set(changes, obj, "normals", (), f"objects.{name}.normals")
         self._record("set_held", {"object": name}, changes)
 
     def clear_held(self) -> None:

@@ -4,6 +4,7 @@ cube to be left alone (``unmoved``), and a stacked goal's faces fixed at the sta
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import textwrap
 
@@ -176,3 +177,83 @@ def test_with_several_goals_only_the_cube_whose_goal_fails_is_put_down_wrong():
     said = disturbances(TOWER, start, end, check)
     assert any(s.startswith("C was put down") for s in said)
     assert not any(s.startswith("A was put down") for s in said)  # A's own goal holds
+
+
+def _on_faces(bottom, normals, offset, size):
+    """Where a cube of ``size`` stands on ``bottom`` at ``offset`` read along ``normals``."""
+    (n1, n2), h = normals, bottom.size / 2
+    corner = (bottom.centre[0] + h * (n1[0] + n2[0]), bottom.centre[1] + h * (n1[1] + n2[1]))
+    want = (corner[0] - offset[0] * n1[0] - offset[1] * n2[0],
+            corner[1] - offset[0] * n1[1] - offset[1] * n2[1])
+    t = size / 2
+    return want[0] - t * (n1[0] + n2[0]), want[1] - t * (n1[1] + n2[1])
+
+
+@pytest.mark.parametrize(("turn_deg", "either"), [(0.5, True), (5.0, False)])
+def test_a_face_seen_edge_on_at_the_start_may_be_read_either_way(turn_deg, either):
+    # B square to the camera but for turn_deg: its SVVF (the -x or +x face) is seen
+    # edge-on. A robot that saw the other side face as the SVVF put A at the offsets
+    # along it; within AMBIGUOUS of edge-on the truth cannot say it was wrong.
+    offset = (0.125 * INCH, 0.125 * INCH)
+    yaw = math.radians(turn_deg)
+    b = cube("B", 0, 0, S / 2, yaw=yaw)
+    goal = GoalSpec("stacked", object="A", on="B", offset=offset)
+    start = world(b, cube("A", -3 * INCH, 0, S / 2, yaw=yaw))
+    (n1, n2), = fixed_faces(goal, start).values()
+    other = (n1, (-n2[0], -n2[1]))
+    for normals, holds in ((( n1, n2), True), (other, either)):
+        x, y = _on_faces(b, normals, offset, S)
+        end = world(b, cube("A", x, y, 1.5 * S, yaw=yaw, support="B"))
+        check = check_goal(goal, end, start)
+        assert check.holds is holds, check.why_not
+        assert check_goals(goal, end, start).holds is holds
+
+
+def test_a_tower_reads_an_ambiguous_face_alike_for_every_storey():
+    # A on B and C on A, B's SVVF edge-on: the robot may read it either way, but the
+    # same way for both storeys (C judged by A's faces, which are B's)
+    offset = (0.125 * INCH, 0.25 * INCH)
+    yaw = math.radians(0.5)
+    big = 1.5 * INCH
+    b = cube("B", 0, 0, big / 2, yaw=yaw, size=big)
+    goal = GoalSpec("stacked", object="A", on="B", offset=offset, also=(
+        GoalSpec("stacked", object="C", on="A", offset=offset),))
+    start = world(b, cube("A", -3 * INCH, 0, S / 2, yaw=yaw),
+                  cube("C", 3 * INCH, 0, S / 2, yaw=yaw))
+    n1, n2 = fixed_faces(goal, start)["B"]
+    readings = [(n1, n2), (n1, (-n2[0], -n2[1]))]
+
+    def tower(first, second):
+        ax, ay = _on_faces(b, first, offset, S)
+        a = cube("A", ax, ay, big + S / 2, yaw=yaw, support="B")
+        cx, cy = _on_faces(a, second, offset, S)
+        return world(b, a, cube("C", cx, cy, big + 1.5 * S, yaw=yaw, support="A"))
+
+    for r in readings:
+        assert check_goals(goal, tower(r, r), start).holds
+    # read one way for A and the other for C: either C (0.5 in) or A (0.25 in) is off
+    mixed = check_goals(goal, tower(readings[0], readings[1]), start)
+    assert not mixed.holds
+    assert max(abs(e) for e in mixed.error) == pytest.approx(0.5 * INCH, abs=0.01 * INCH)
+
+
+def test_the_faces_are_judged_from_where_the_lens_stands_centred_on_the_cube():
+    # the lens stands off the head's axes: from the head B's -x face is the SVVF, from
+    # the lens centred on B (which is what the robot sees from) the +x face is
+    offset = (0.125 * INCH, 0.125 * INCH)
+    yaw = math.radians(4.0)                   # -x face seen 4 deg from edge-on at the head
+    b = cube("B", 0, 0, S / 2, yaw=yaw)
+    lens = (3.5 * INCH, -25 * INCH)           # 8 deg round: the +x face seen, 4 deg
+    goal = GoalSpec("stacked", object="A", on="B", offset=offset)
+
+    def snap(*cubes, lens_at):
+        return dataclasses.replace(world(*cubes), lens_at=lens_at)
+
+    start = snap(b, cube("A", -3 * INCH, 0, S / 2, yaw=yaw), lens_at={"B": lens})
+    (n1, n2), = fixed_faces(goal, start).values()
+    assert n2[0] > 0.9                        # the +x face, seen from the lens
+    x, y = _on_faces(b, (n1, n2), offset, S)
+    end = snap(b, cube("A", x, y, 1.5 * S, yaw=yaw, support="B"), lens_at={"B": lens})
+    assert check_goals(goal, end, start).holds
+    head_only = dataclasses.replace(start, lens_at={})
+    assert not check_goals(goal, dataclasses.replace(end, lens_at={}), head_only).holds

@@ -24,6 +24,14 @@ def test_a_tower_of_three_on_the_default_like_scene() -> None:
     finals = [r for r in run.records if r.get("kind") == "step_start"
               and r.get("skill") == "STACK_ERROR"]
     assert {r["step"].split("/")[1] for r in finals} == {"first", "second"}
+    # every storey judged along the same faces (WM14): B's, stored at its first
+    # measurement, passed on to A when its stack passed, and to C
+    stored = {op["args"]["object"]: op["args"]["normals"] for r in run.records
+              if r.get("kind") == "world" for op in r["ops"] if op["op"] == "set_normals"}
+    assert set(stored) == {"A", "B", "C"}
+    for name in ("A", "C"):
+        for mine, bottoms in zip(stored[name], stored["B"], strict=True):
+            assert sum(p * q for p, q in zip(mine, bottoms, strict=True)) > 0.99
 
 
 def test_a_tower_with_its_names_as_parameters() -> None:

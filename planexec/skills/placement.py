@@ -242,9 +242,11 @@ class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
     frame (:func:`to_table_frame`).
     Placing compares the cube's centre with the table point (x, y); stacking
     compares the corner with the bottom cube's near top corner moved by ``offset``
-    (5.4 b). After success WM6 := the measured position (fresh), and a cube on
-    another cube within ``threshold`` is marked stable (WM11: the visual check that
-    lets rule II release it). Idempotent: it only looks.
+    (5.4 b), along the bottom cube's MVVF and SVVF as WM14 stored them (:func:`judged_faces`).
+    After success WM6 := the measured position (fresh), a cube on another cube within
+    ``threshold`` is marked stable (WM11: the visual check that lets rule II release it),
+    and the bottom cube's faces are stored in WM14 if they were not. Idempotent: it only
+    looks.
     """
 
     name = "PLACE_ERROR"
@@ -404,8 +406,9 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
     view alike, 5.4 f) nor the top edges' intersection's slide with the feedback loop's
     measurement. Fails ``tolerance`` when the error is not under ``threshold``, so a stack
     the loop misjudged ends as a known failure, never as a claimed success, and
-    ``perception.not_found`` when a corner is not found (the stack is not checked).
-    Idempotent: it only looks."""
+    ``perception.not_found`` when a corner is not found (the stack is not checked). When
+    it passes, the top cube gets the bottom cube's faces in WM14 (a tower's next storey
+    is judged along them). Idempotent: it only looks."""
 
     name = "STACK_ERROR"
     idempotent = True

@@ -374,6 +374,11 @@ class StackErrorArgs(SkillArgs):
         "(:data:`SIGHT_REFERENCE`); seen more shallowly the error grows, and the stack "
         "must pass wherever along the line of sight the growth may put it (0: no such "
         "allowance)."))
+    sight_error: Length = Field(default=0.0, ge=0.0, description=(
+        "The check's own error along the line of sight at that depression as measured "
+        "(its tail, docs/tuning.md); where it is larger than sight_margin, the stack must "
+        "pass with the difference too, wherever along the line of sight it may put it (0: "
+        "the margin covers it)."))
 
 
 SIGHT_REFERENCE = 0.5
@@ -382,18 +387,21 @@ plan's margins were measured: the default family's stacks, 27-31 in from a lens 
 above the table, 2.75 in high (docs/envelope.md item 11)."""
 
 
-def sight_extra(view: HeadModel, point: np.ndarray, margin: float) -> float:
+def sight_extra(view: HeadModel, point: np.ndarray, margin: float,
+                error: float = 0.0) -> float:
     """How much farther than ``margin`` the check's error along the line of sight may reach
-    at ``point`` (the top cube's top corner): a head-angle error moves the point
-    measured at the top's height against the one on the table by the height times the
-    angle over the depression's sine squared, so the allowance grows as (reference sine /
-    sine) squared (5.4 f; docs/envelope.md item 11)."""
+    at ``point`` (the top cube's top corner): ``error`` (at least ``margin``) at the
+    reference depression; a head-angle error moves the point measured at the top's
+    height against the one on the table by the height times the angle over the
+    depression's sine squared, so it grows as (reference sine / sine) squared (5.4 f;
+    docs/envelope.md items 11, 14)."""
+    reach = max(margin, error)
     cam = np.asarray(camera_position(view), dtype=np.float64)
     d = np.asarray(point, dtype=np.float64)[:3] - cam
     sin = float(-d[2] / max(float(np.linalg.norm(d)), 1e-9))
-    if margin <= 0.0 or sin <= 0.0:
+    if reach <= 0.0 or sin <= 0.0:
         return 0.0
-    return margin * max(0.0, (SIGHT_REFERENCE / sin) ** 2 - 1.0)
+    return max(0.0, reach * (SIGHT_REFERENCE / sin) ** 2 - margin)
 
 
 class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
@@ -454,7 +462,7 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         wm = error_of(corner_towards(believed_top, inward), (believed_top.x, believed_top.y),
                       believed)
         top_corner = np.array([corner[0], corner[1], found_top.bottom + found_top.size])
-        extra = sight_extra(view, top_corner, args.sight_margin)
+        extra = sight_extra(view, top_corner, args.sight_margin, args.sight_error)
         worst = result
         sight = sight_direction(view, top_corner)
         if extra > 0.0 and sight is not None:  # where along the line of sight it may be

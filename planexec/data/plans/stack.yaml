@@ -21,6 +21,7 @@ params:
   offset_y:  {type: length, default: "0.125 in"}   # inward from the bottom cube's SVVF
   clearance: {type: length, default: "0.5 in"}
   margin:    {type: length, default: "0.045 in"}  # the corner's uncertainty + arm repeatability
+  sight_error: {type: length, default: "0.05 in"} # the final check's own, along the line of sight
   park_x:    {type: length, default: "0 in"}      # where the hand waits: the arm's rest
   park_y:    {type: length, default: "14 in"}
   park_z:    {type: length, default: "8 in"}
@@ -204,7 +205,8 @@ steps:
   - id: final
     skill: STACK_ERROR
     args: {object: "${top}", onto: "${bottom}", offset: "${offset}",
-           threshold: "${threshold - 0.75 * margin}", sight_margin: "${0.75 * margin}"}
+           threshold: "${threshold - 0.75 * margin}", sight_margin: "${0.75 * margin}",
+           sight_error: "${sight_error}"}
     save: final
     on_failure:
       # a corner's edges not found in this view (noise, a lost window): look again, it

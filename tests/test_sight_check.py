@@ -66,3 +66,37 @@ def test_a_far_stack_is_corrected_until_the_check_is_sure_or_fails_knowingly():
     assert checks and checks[0]["sight_extra"] > 0.0  # seen shallowly: an allowance
     if trial.data["outcome"] == "a":
         assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1
+
+
+def test_the_checks_own_error_along_the_line_of_sight_is_allowed_for_at_every_depression(
+        lens_at):
+    margin, error = 0.034 * INCH, 0.05 * INCH
+    top = np.array([0.0, 0.0, 0.0])
+    d = 30 * INCH
+    at_reference = lens_at((0.0, -d * math.sqrt(1 - SIGHT_REFERENCE ** 2),
+                            d * SIGHT_REFERENCE))
+    # at the reference depression: what the margin does not cover
+    assert sight_extra(at_reference, top, margin, error) == pytest.approx(error - margin)
+    sin = SIGHT_REFERENCE / 2
+    shallow = lens_at((0.0, -d * math.sqrt(1 - sin ** 2), d * sin))
+    assert sight_extra(shallow, top, margin, error) == pytest.approx(4 * error - margin)
+    # an error the margin covers changes nothing
+    assert sight_extra(shallow, top, margin, margin / 2) == pytest.approx(3 * margin)
+
+
+def test_a_stack_the_check_cannot_be_sure_of_along_the_line_of_sight_is_corrected():
+    # light family seed 40 (tune range): the final check believed 0.059 in, under its
+    # 0.066 in threshold, with the truth 0.081 in off along the line of sight. The check's
+    # own error there reaches 0.06 in on the tune range (docs/tuning.md, "The final
+    # check's own error along the line of sight"): it passed a stack it could not be sure
+    # of. Now the stack must pass with that error wherever it may put it: RESTACK corrects
+    # it, and it ends well inside the goal
+    from planexec.exec import MemorySink
+
+    sink = MemorySink()
+    trial = run_trial("stack", family="light", seed=40, sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    checks = [r for r in sink.records if r.get("kind") == "measurement"
+              and str(r.get("what")).startswith("stack error")]
+    assert len(checks) >= 2 and checks[0]["worst_max_abs"] > checks[0]["max_abs"]
+    assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.05

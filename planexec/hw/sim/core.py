@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from planexec.hw.sim.faults import FaultInjector
 from planexec.hw.sim.field import CoordinationField
+from planexec.hw.sim.injector import FaultInjector
 from planexec.hw.sim.kinematics import ArmGeometry, forward
 from planexec.hw.sim.rig import PhysicsLoop
 

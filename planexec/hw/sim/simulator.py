@@ -21,9 +21,9 @@ from planexec.hw.clock import SimClock
 from planexec.hw.sim.arm import SimArm
 from planexec.hw.sim.boxes import scene_boxes
 from planexec.hw.sim.core import SimMachine
-from planexec.hw.sim.faults import FaultInjector, load_faults
 from planexec.hw.sim.field import CoordinationField
 from planexec.hw.sim.hand import SimHand
+from planexec.hw.sim.injector import FaultInjector
 from planexec.hw.sim.kinematics import ArmGeometry, inverse
 from planexec.hw.sim.port import CameraPort
 from planexec.hw.sim.render import RenderBox
@@ -60,8 +60,7 @@ class Simulator:
         self._holes = {c.name: (c.hole, c.hole_depth) for c in cubes if c.hole > 0.0}
         self._faces = {o.spec.name: o.spec.faces for o in scene.objects}
         self._sizes = {o.spec.name: o.spec.size for o in scene.objects}
-        fault_file = load_faults(faults)
-        injector = FaultInjector(fault_file, self.seed, lambda: self.clock.now)
+        injector = self._injector(faults)
         sx, sy, sz = spec.arm.start
         hw_offset = field(sx, sy) + arm_rng.normal(0.0, spec.arm.repeatability / np.sqrt(3), 3)
         try:
@@ -130,6 +129,19 @@ class Simulator:
         self._hw.expire()
 
     # -------------------------------------------------------------- helpers
+    def _injector(self, faults: str | Path | dict[str, Any] | None) -> FaultInjector:
+        """The fault injector; the fault specs (their pydantic models) are imported and
+        built only when there is a fault file to read."""
+        def now() -> float:
+            return self.clock.now
+
+        if faults is None:
+            return FaultInjector((), self.seed, now)
+        from planexec.hw.sim.faults import load_faults
+
+        spec = load_faults(faults)
+        return FaultInjector(spec.faults, self.seed if spec.seed is None else spec.seed, now)
+
     def _believe(self, rng: np.random.Generator) -> BelievedModels:
         """The robot's starting knowledge: its camera model and its scene analyser's
         c.t.c. of each cube, i.e. the true cube seen through the TRUE camera and

@@ -13,6 +13,7 @@ stderr, never a traceback).
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import json
 import logging
@@ -30,6 +31,38 @@ from planexec.view import cli as view_cli
 log = logging.getLogger(__name__)
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
+LONG_COMMANDS = ("campaign", "view", "export")
+"""Commands whose work is long (trials, a viewer): start-up ends before they start."""
+
+
+class _Startup:
+    """The cyclic garbage collector is off while a command starts up: what start-up
+    allocates (modules, pydantic models, the plan, the rig) lives as long as the run, so
+    the collector finds nothing in it but would traverse it all, over and over.
+    :meth:`over` (the rig is built) freezes it, so that no later collection traverses it
+    either, and turns the collector back on. When the command is the whole process
+    (``keep_frozen``) it stays frozen to the exit: the interpreter's exit-time collection
+    skips it too (-7 % instructions of a ``--hardware none`` run, gc.freeze's docs
+    describe the idea); an in-process caller gets its collector back as it was."""
+
+    def __init__(self, keep_frozen: bool) -> None:
+        self.keep_frozen = keep_frozen
+        self.paused = gc.isenabled()
+        self.frozen = False
+        if self.paused:
+            gc.disable()
+
+    def over(self) -> None:
+        if self.paused:
+            self.paused = False
+            gc.freeze()
+            self.frozen = True
+            gc.enable()
+
+    def close(self) -> None:
+        self.over()
+        if self.frozen and not self.keep_frozen:
+            gc.unfreeze()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -340,6 +373,7 @@ def cmd_run(opts: argparse.Namespace) -> int:
 
     def attach(rig: Any) -> Attachments:  # the rig is built: say what runs, record, view
         nonlocal views
+        opts.startup.over()
         # every object the plan names is one the robot knows, before the arm moves
         check_object_names(plan, rig.world.state.objects, given)
         if say is not None:
@@ -536,10 +570,24 @@ COMMANDS = {"validate": cmd_validate, "run": cmd_run, "skills": cmd_skills,
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``planexec`` console script; returns the exit code."""
+    """Entry point of the ``planexec`` console script; returns the exit code.
+
+    With ``argv`` None the command line is the program's own (the console script): the
+    process ends with the command, and what start-up allocated stays frozen (_Startup)."""
+    startup = _Startup(keep_frozen=argv is None)
+    try:
+        return _main(argv, startup)
+    finally:
+        startup.close()
+
+
+def _main(argv: Sequence[str] | None, startup: _Startup) -> int:
     parser = build_parser()
     _complete(parser)
     opts = parser.parse_args(argv)
+    opts.startup = startup
+    if opts.command in LONG_COMMANDS:
+        startup.over()
     logging.basicConfig(level=logging.WARNING - 10 * min(opts.verbose, 2),
                         format="%(levelname)s %(name)s: %(message)s")
     try:

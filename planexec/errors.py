@@ -16,7 +16,6 @@ Two families matter to users:
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable
 from typing import Any, ClassVar
 
@@ -24,6 +23,8 @@ from typing import Any, ClassVar
 def did_you_mean(name: str, options: Iterable[str]) -> str:
     """`` (did you mean 'x'?)`` naming the option closest to a misspelt ``name``, or ''
     (the one way every bad-input message suggests a name)."""
+    import difflib  # here: only a bad input needs it (start-up)
+
     close = difflib.get_close_matches(name, list(options), n=1)
     return f" (did you mean {close[0]!r}?)" if close else ""
 

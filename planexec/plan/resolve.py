@@ -9,7 +9,6 @@ slash or a ``.yaml``/``.yml`` ending is a path relative to the calling file.
 
 from __future__ import annotations
 
-import difflib
 import gc
 import logging
 from collections.abc import Iterator, Mapping, Sequence
@@ -131,6 +130,8 @@ class PlanLibrary:
                 raise marks.error(PlanError, f"plan file {ref!r} not found (relative to "
                                   f"{base or '.'})", at)
             names = self.names(base)
+            import difflib  # here: only a missing plan needs it (start-up)
+
             close = difflib.get_close_matches(ref, names, n=3)
             known = ", ".join(close or names[:10]) or "none"
             known += ", ..." if not close and len(names) > 10 else ""

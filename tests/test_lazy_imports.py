@@ -1,7 +1,8 @@
 """What a run imports: a plan of test skills on ``--hardware none`` starts without the
 simulator, OpenCV, matplotlib, the corner-finder or numpy (each is imported where used;
-the packaged policy's recovery plans and their skills on first use), and a skill is
-found by importing the one module that defines it."""
+the packaged policy's recovery plans and their skills on first use), a skill is found by
+importing the one module that defines it, and a simulation without a fault file imports
+no fault spec (the injector alone)."""
 
 from __future__ import annotations
 
@@ -43,3 +44,11 @@ def test_looking_up_a_skill_imports_only_its_module_and_an_unknown_one_imports_a
     mods = _modules_after("from planexec.skills.base import registry\n"
                           "assert 'NO_SUCH_SKILL' not in registry\n")
     assert "planexec.skills.calibration" in mods
+
+
+def test_a_simulation_without_a_fault_file_imports_no_fault_spec():
+    mods = _modules_after("from planexec.hw.sim.simulator import Simulator\n"
+                          "from planexec.bundled import DEFAULT_SCENE\n"
+                          "Simulator.from_scene(DEFAULT_SCENE, seed=0)\n")
+    assert "planexec.hw.sim.injector" in mods  # the simulator was built
+    assert "planexec.hw.sim.faults" not in mods

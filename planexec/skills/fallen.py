@@ -3,9 +3,10 @@ WM1 still points at it, WM12 no longer does).
 
 Where it can have fallen (:func:`dropped_guesses`): where it was lifted, on a cube under
 the hand, on the table along the way carried; there its vertices are sought as
-LOCATE_CUBE and PLACE_ERROR seek them (on a cube: its top face's), other cubes'
-vertices set aside, and a find is kept only if the cube stands (:func:`_stands`: the
-corner square on its plane and a second vertex where a standing cube has it).
+LOCATE_CUBE and PLACE_ERROR seek them (on a cube: its top face's; on the table at yaws
+round the quarter turn, :func:`fall_yaws`: a cube that hits the table turns), other
+cubes' vertices set aside, and a find is kept only if the cube stands (:func:`_stands`:
+the corner square on its plane and a second vertex where a standing cube has it).
 """
 
 from __future__ import annotations
@@ -44,6 +45,11 @@ from planexec.world import TABLE, WorldModel
 
 DROP_STEP = 0.8 * INCH
 """Spacing of the places LOCATE_CUBE(dropped) looks at along the carry."""
+FALL_YAW_STEP = math.radians(22.5)
+"""Spacing of the yaws LOCATE_CUBE(dropped) looks for a cube fallen on the table at:
+the corner-finder matches a corner's form within 20 deg (CORNER_TOLERANCE, 3.2), and a
+cube that falls from the carry's height turns by any amount as it lands, so every yaw is
+within 11 deg of one looked at."""
 SQUARE_SIDES = math.radians(10.0)
 """A dropped cube stands when the two sides of its found bottom corner, put on its
 support's plane, are square to within this: a cube that lies tilted (leaning on another,
@@ -135,19 +141,21 @@ def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
                  last: CubePlacement) -> CubeFound:
     """LOCATE_CUBE(dropped): look for the fallen cube at each of
     :func:`dropped_guesses` (on a cube: its top face's vertices, as PLACE_ERROR on a
-    stack; on the table: its near bottom vertex), setting aside other cubes' vertices,
-    and take the first find that stands (:func:`_stands`)."""
+    stack; on the table: its near bottom vertex, at each of :func:`fall_yaws`), setting
+    aside other cubes' vertices, and take the first find that stands (:func:`_stands`)."""
     camera = services(ctx).camera
     guesses = dropped_guesses(world, name, last, ctx.arm.hand_pose())
     reads = 0
     refused: list[list[float]] = []
-    for support, cube in guesses:
+    for support, guess in guesses:
         # on another cube its bottom edges hardly show (see STACK_TRIES)
         tries = STACK_TRIES if support != TABLE else BOTTOM_TRY
-        corner3 = np.asarray(predict_cube_edges(camera.state, cube, tries[0][0]).corner)
+        corner3 = np.asarray(predict_cube_edges(camera.state, guess, tries[0][0]).corner)
         view = camera.center(corner3)
         others = _other_vertices(view, world, name)
-        for level, which in tries:
+        yaws = fall_yaws(guess.yaw) if support == TABLE else (guess.yaw,)
+        for yaw, (level, which) in ((y, t) for y in yaws for t in tries):
+            cube = CubePlacement(guess.x, guess.y, guess.bottom, guess.size, yaw)
             predicted = vertex_prediction(view, cube, level, which)
             feature, n = seek_vertex(ctx.camera, predicted, level=level,
                                      search=RELOCATE_SEARCH, max_off=RELOCATE_OFF_PX,
@@ -181,6 +189,15 @@ def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
                           reason="not_standing" if refused else "corner_not_found",
                           object=name, windows_read=reads,
                           looked_at=[[c.x, c.y] for _s, c in guesses], refused=refused)
+
+
+def fall_yaws(guess: float) -> tuple[float, ...]:
+    """The yaws a cube fallen onto the table is looked for at: ``guess`` first, then
+    every FALL_YAW_STEP round the quarter turn (a cube that hits the table turns as it
+    tumbles; the corner-finder matches a form only within CORNER_TOLERANCE)."""
+    n = round((math.pi / 2) / FALL_YAW_STEP)
+    steps = sorted(range(1 - n // 2, n // 2 + 1), key=abs)  # nearest the guess first
+    return tuple(guess + k * FALL_YAW_STEP for k in steps)
 
 
 def dropped_guesses(world: WorldModel, name: str, last: CubePlacement,

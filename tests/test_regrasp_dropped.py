@@ -1,0 +1,31 @@
+"""REGRASP_DROPPED on the simulator: a cube that slipped out of the hand on the carry is
+found where it fell and grasped again (docs/tuning.md, "The dropped cube looked for at
+every yaw")."""
+
+from __future__ import annotations
+
+from planexec.exec import MemorySink
+from planexec.session import run_trial
+
+CARRY_SLIP_LATE = {"faults": [{"kind": "grip_slip", "command": "move_to", "occurrence": 4}]}
+"""The held cube slipping out half way through STACK's carry (the fourth planned move:
+the grasp's approach, lower and the lift's transfer come first), as the fault campaign
+attaches it."""
+
+
+def test_a_cube_that_turned_as_it_fell_is_found_at_its_new_yaw():
+    # envelope family seed 9 (tune range): A slips out half way to B, falls about 3 in
+    # and lands 0.06 in from a point LOCATE_CUBE(dropped) looks at, but turned about 33
+    # deg from the yaw it was looked for at (the hand's, turning towards A's old yaw).
+    # The corner-finder matches a corner's form only within 20 deg, so nothing was found
+    # anywhere and REGRASP_DROPPED aborted (d). Now each place on the table is looked at
+    # at yaws round the quarter turn: A is found, grasped again and stacked
+    sink = MemorySink()
+    trial = run_trial("stack", family="envelope", seed=9, faults=CARRY_SLIP_LATE, sinks=[sink])
+    recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
+    assert "REGRASP_DROPPED" in recovered, recovered  # the slip happened on the carry
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    found = [r for r in sink.records if r.get("kind") == "step_end"
+             and str(r.get("step", "")).endswith("REGRASP_DROPPED/find")]
+    assert found and found[0]["outcome"] == "ok", found
+    assert found[0]["result"]["on"] == "table"

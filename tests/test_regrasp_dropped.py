@@ -29,3 +29,27 @@ def test_a_cube_that_turned_as_it_fell_is_found_at_its_new_yaw():
              and str(r.get("step", "")).endswith("REGRASP_DROPPED/find")]
     assert found and found[0]["outcome"] == "ok", found
     assert found[0]["result"]["on"] == "table"
+
+
+LIFT_SLIP = {"faults": [{"kind": "grip_slip", "command": "lift"}]}
+"""The held cube slipping out half way up the first lift that holds one (RESEAT's, in
+STACK), as the fault campaign's ``grip_slip@none`` attaches it."""
+
+
+def test_a_cube_fallen_back_face_on_is_confirmed_by_its_top_faces_back_vertex():
+    # envelope family seed 13 (tune range): RESEAT lifts A off B, A slips out and falls
+    # back onto B at its yaw, its MVVF seen face-on (0.8 deg). The top face's far vertex
+    # was found, but the near one that was to confirm A stands there is where A's top,
+    # its MVVF and B's top (all light) meet, and was found nowhere: the find was refused
+    # and REGRASP_DROPPED aborted (d). Now the top face's back vertex, against the dark
+    # table behind, confirms it too: A is grasped again and the stack is finished
+    sink = MemorySink()
+    trial = run_trial("stack", family="envelope", seed=13, faults=LIFT_SLIP, sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    found = [r for r in sink.records if r.get("kind") == "step_end"
+             and str(r.get("step", "")).endswith("REGRASP_DROPPED/find")]
+    assert found and found[0]["outcome"] == "ok", found
+    assert found[0]["result"]["on"] == "B"
+    confirmed = [r for r in sink.records if r.get("kind") == "measurement"
+                 and r.get("what") == "top back corner of the fallen cube"]
+    assert confirmed and confirmed[-1]["found"] is not None, confirmed

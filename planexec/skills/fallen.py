@@ -56,6 +56,10 @@ support's plane, are square to within this: a cube that lies tilted (leaning on 
 on an edge) does not show a right angle there, and is not grasped as if it stood."""
 
 
+EDGE_ENDS = ({"near", "far"}, {"far", "back"})
+"""Pairs of vertices (see Vertex) that end one edge of the top face (or, with the near
+bottom one, of the SVVF's near vertical edge and the top face): a yaw on a baseline the
+size of the cube, where the corner's sides give it on a few raster units."""
 CONFIRM_OFF_PX = 2 * MAX_OFF_PX
 """How far from its prediction the second vertex that confirms a fallen cube may be: it
 is predicted across the top face from the first, so the first's error (its yaw from
@@ -104,13 +108,15 @@ def _stands(ctx: SkillContext, view: HeadModel, seen: CubePlacement, level: Leve
     """Whether the cube found at ``seen`` stands on its support (rule II's worry: it
     may lie tilted, leaning on another): the found corner's sides are square on its
     plane, and another vertex is where a cube standing there has it (the far top
-    vertex, its top face's corner against what lies behind, or the near top vertex). A
-    shadow or another cube's corner taken for it fails the second look too.
+    vertex, its top face's corner against what lies behind, the near top vertex, or the
+    top face's back one: with the MVVF seen face-on the near top vertex is where three
+    light faces meet, the far and back ones stand against the background). A shadow or
+    another cube's corner taken for it fails the second look too.
     Returns the answer, the windows read and the second vertex found (which, feature)."""
     if not sides_square(view, feature, seen.height(level)):
         return False, 0, None
     reads = 0
-    for second in (("top", "far"), ("top", "near")):
+    for second in (("top", "far"), ("top", "near"), ("top", "back")):
         if second == (level, which):
             continue
         predicted = vertex_prediction(view, seen, *second)
@@ -171,7 +177,7 @@ def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
             if not ok:
                 refused.append([seen.x, seen.y])
                 continue
-            if second is not None and second[0] != which:  # a near and a far vertex
+            if second is not None and {second[0], which} in EDGE_ENDS:
                 yaw = _edge_yaw(view, seen, (level, feature), ("top", second[1]))
                 seen, at = _placed(view, CubePlacement(seen.x, seen.y, seen.bottom, seen.size,
                                                        yaw), level, which, feature,

@@ -121,9 +121,11 @@ def support_height(world: WorldModel, support: str | None) -> float:
     return pose.z + below.size / 2
 
 
-Vertex = Literal["near", "far"]
+Vertex = Literal["near", "far", "back"]
 """Which vertex of a level: ``near``, shared by the MVVF and SVVF edges; ``far``, the
-other end of the SVVF's edge (for the top face: a corner against the table behind)."""
+other end of the SVVF's edge (for the top face: a corner against the table behind);
+``back``, across the face from ``near`` (the top face's other corner against what lies
+behind: with the MVVF seen face-on, the near one is a junction of three light faces)."""
 
 
 def vertex_prediction(view: HeadModel, cube: CubePlacement, level: str,
@@ -139,6 +141,8 @@ def vertex_prediction(view: HeadModel, cube: CubePlacement, level: str,
                            if np.linalg.norm(p - v) > 1e-9] for k in edges.faces)
     if which == "near":
         return predict_corner(view, v, m_end, s_end)
+    if which == "back":
+        return predict_corner(view, s_end + (m_end - v), s_end, m_end)
     return predict_corner(view, s_end, v, s_end + (m_end - v))
 
 

@@ -53,3 +53,19 @@ def test_a_cube_fallen_back_face_on_is_confirmed_by_its_top_faces_back_vertex():
     confirmed = [r for r in sink.records if r.get("kind") == "measurement"
                  and r.get("what") == "top back corner of the fallen cube"]
     assert confirmed and confirmed[-1]["found"] is not None, confirmed
+
+
+def test_a_cube_fallen_behind_another_is_found_by_its_top_face():
+    # envelope family seed 20 (tune range): A slips out on the carry and lands 0.25 in
+    # from a point looked at, turned, a corner of B (1.5 in) 0.1 in from A's near bottom
+    # vertex, the one sought on the table, in front of it: A was found nowhere and
+    # REGRASP_DROPPED aborted (d). Now, found nowhere, the way is looked along again for
+    # the top face's far vertex, against the table behind: A is
+    # found, grasped again and stacked
+    sink = MemorySink()
+    trial = run_trial("stack", family="envelope", seed=20, faults=CARRY_SLIP_LATE, sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    found = [r for r in sink.records if r.get("kind") == "measurement"
+             and str(r.get("step", "")).endswith("REGRASP_DROPPED/find")
+             and r.get("what") == "top far corner of A" and r.get("found") is not None]
+    assert found, "A was found by its near bottom vertex: the top face was not needed"

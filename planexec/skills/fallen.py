@@ -41,10 +41,14 @@ from planexec.skills.locate import (
 from planexec.skills.placement import STACK_TRIES
 from planexec.skills.services import services
 from planexec.units import INCH
-from planexec.world import TABLE, WorldModel
+from planexec.world import TABLE, ObjectState, WorldModel
 
 DROP_STEP = 0.8 * INCH
-"""Spacing of the places LOCATE_CUBE(dropped) looks at along the carry."""
+"""Spacing of the places LOCATE_CUBE(dropped) looks at along the carry (and, wider,
+either side of it)."""
+TOP_TRY: tuple[tuple[Level, Vertex], ...] = (("top", "far"),)
+"""The vertex sought on the table when the near bottom one was not found: the top face's
+corner against what lies behind."""
 FALL_YAW_STEP = math.radians(22.5)
 """Spacing of the yaws LOCATE_CUBE(dropped) looks for a cube fallen on the table at:
 the corner-finder matches a corner's form within 20 deg (CORNER_TOLERANCE, 3.2), and a
@@ -150,12 +154,17 @@ def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
     stack; on the table: its near bottom vertex, at each of :func:`fall_yaws`), setting
     aside other cubes' vertices, and take the first find that stands (:func:`_stands`)."""
     camera = services(ctx).camera
-    guesses = dropped_guesses(world, name, last, ctx.arm.hand_pose())
+    hand = ctx.arm.hand_pose()
+    guesses = dropped_guesses(world, name, last, hand)
+    # on another cube its bottom edges hardly show (see STACK_TRIES); then, found nowhere
+    # there, wider on the table (:func:`wider_guesses`)
+    looks = [(support, guess, STACK_TRIES if support != TABLE else BOTTOM_TRY)
+             for support, guess in guesses]
+    looks += [(TABLE, guess, tries) for guess, tries in wider_guesses(world, name, last,
+                                                                        hand)]
     reads = 0
     refused: list[list[float]] = []
-    for support, guess in guesses:
-        # on another cube its bottom edges hardly show (see STACK_TRIES)
-        tries = STACK_TRIES if support != TABLE else BOTTOM_TRY
+    for support, guess, tries in looks:
         corner3 = np.asarray(predict_cube_edges(camera.state, guess, tries[0][0]).corner)
         view = camera.center(corner3)
         others = _other_vertices(view, world, name)
@@ -194,7 +203,7 @@ def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
     raise FeatureNotFound(f"{name} was not found where it can have fallen{why}",
                           reason="not_standing" if refused else "corner_not_found",
                           object=name, windows_read=reads,
-                          looked_at=[[c.x, c.y] for _s, c in guesses], refused=refused)
+                          looked_at=[[c.x, c.y] for _s, c, _t in looks], refused=refused)
 
 
 def fall_yaws(guess: float) -> tuple[float, ...]:
@@ -217,19 +226,9 @@ def dropped_guesses(world: WorldModel, name: str, last: CubePlacement,
     on the table. A held cube's faces are parallel to the fingers
     (5.2), so under the hand its yaw is the hand's; along the way it turns towards the
     yaw it had before."""
-    obj = world.object(name)
-    others = [o for o in world.state.objects.values()
-              if o.name != name and o.ctc is not None and o.size]
-    turn = math.remainder(last.yaw - hand.yaw, math.pi / 2)
-    span = math.hypot(hand.x - last.x, hand.y - last.y)
-    n = max(1, math.ceil(span / DROP_STEP))
-    points = [(last.x, last.y, last.yaw)] if obj.ctc_status == "stale" else []
-    points += [(hand.x + (last.x - hand.x) * k / n, hand.y + (last.y - hand.y) * k / n,
-                hand.yaw + turn * k / n) for k in range(n + 1)]
     out: list[tuple[str, CubePlacement]] = []
-    for x, y, yaw in points:
-        below = next((o for o in others if math.hypot(x - o.ctc.x, y - o.ctc.y)  # type: ignore[union-attr]
-                      < (o.size + last.size) / 2), None)
+    for x, y, yaw in _way(world, name, last, hand):
+        below = _below(world, name, last, x, y)
         if below is None:
             out.append((TABLE, CubePlacement(x, y, 0.0, last.size, yaw)))
         elif all(support != below.name for support, _c in out):
@@ -242,6 +241,44 @@ def dropped_guesses(world: WorldModel, name: str, last: CubePlacement,
                                                   last.size, yaw)))
             out.append((below.name, CubePlacement(x, y, top, last.size, yaw)))
     return out
+
+
+def wider_guesses(world: WorldModel, name: str, last: CubePlacement, hand: HandPose
+                   ) -> list[tuple[CubePlacement, tuple[tuple[Level, Vertex], ...]]]:
+    """Where on the table LOCATE_CUBE(dropped) looks next, found nowhere at
+    :func:`dropped_guesses`, each with the vertices sought there: along the way again by
+    the top face's far vertex (the near bottom one hidden by a cube in front of it, which
+    its top overtops), and on the table under each point over a known cube (the cube
+    slid off that one, or knocked it aside as it fell). Not beside the way: a cube that
+    bounced off the carry's line is not looked for (looking there found a cube shifted
+    by its size along its face-on MVVF, whose near bottom and far top vertices are the
+    true cube's other two, docs/tuning.md)."""
+    out: list[tuple[CubePlacement, tuple[tuple[Level, Vertex], ...]]] = []
+    for x, y, yaw in _way(world, name, last, hand):
+        free = _below(world, name, last, x, y) is None
+        out.append((CubePlacement(x, y, 0.0, last.size, yaw),
+                    TOP_TRY if free else BOTTOM_TRY + TOP_TRY))
+    return out
+
+
+def _way(world: WorldModel, name: str, last: CubePlacement, hand: HandPose
+         ) -> list[tuple[float, float, float]]:
+    """(x, y, yaw) of the points along the way (see :func:`dropped_guesses`)."""
+    turn = math.remainder(last.yaw - hand.yaw, math.pi / 2)
+    span = math.hypot(hand.x - last.x, hand.y - last.y)
+    n = max(1, math.ceil(span / DROP_STEP))
+    points = [(last.x, last.y, last.yaw)] if world.object(name).ctc_status == "stale" else []
+    points += [(hand.x + (last.x - hand.x) * k / n, hand.y + (last.y - hand.y) * k / n,
+                hand.yaw + turn * k / n) for k in range(n + 1)]
+    return points
+
+
+def _below(world: WorldModel, name: str, last: CubePlacement, x: float, y: float
+           ) -> ObjectState | None:
+    """The known cube (other than ``name``) a cube centred at (x, y) would rest on."""
+    return next((o for o in world.state.objects.values()
+                 if o.name != name and o.ctc is not None and o.size
+                 and math.hypot(x - o.ctc.x, y - o.ctc.y) < (o.size + last.size) / 2), None)
 
 
 def sides_square(view: HeadModel, feature: Feature, height: float) -> bool:

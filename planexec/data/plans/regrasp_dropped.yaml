@@ -3,7 +3,8 @@ doc: >
   Recovery from a cube that slipped out of the hand during a carry
   (hardware.grip_slipped): lift the empty hand out of the way, find the cube where it
   fell (LOCATE_CUBE dropped: where it was lifted, on a cube under the hand, on the
-  table along the way it was carried; it is no longer held), its top edges for a
+  table along the way it was carried, at any yaw: it turns as it lands; it is no
+  longer held), its top edges for a
   better place and yaw, open the hand and GRASP it again with visual feedback. The
   caller then retries its carry, or puts it back (RESEAT).
 params:
@@ -32,6 +33,9 @@ steps:
       # not found (an edge hidden by a cube beside it): grasp by the corner found
       - match: {failure: perception.not_found}
         action: answer
+  # a finger that comes down on a cube the fallen one lies against fails GRASP's lower
+  # (opposing force) and the run stops knowingly: the free pair of faces would turn
+  # finger 2's hand-mark from the camera (docs/tuning.md)
   - id: regrasp
     plan: grasp
     args: {cube: "${cube}", threshold: "${threshold}"}

@@ -1,6 +1,6 @@
-"""REGRASP_DROPPED on the simulator: a cube that slipped out of the hand on the carry is
-found where it fell and grasped again (docs/tuning.md, "The dropped cube looked for at
-every yaw")."""
+"""REGRASP_DROPPED on the simulator: a cube that slipped out of the hand is found where
+it fell and grasped again (docs/tuning.md, "The dropped cube looked for where it
+lands")."""
 
 from __future__ import annotations
 

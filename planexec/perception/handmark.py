@@ -31,9 +31,11 @@ from planexec.perception.predict import (
     PredictedCorner,
     facing_finger,
     hand_mark_centre,
+    image_of,
     predict_hand_mark,
     ray_through,
 )
+from planexec.units import INCH
 
 log = logging.getLogger(__name__)
 
@@ -48,6 +50,13 @@ SEARCH = 2
 """Spiral search space for FIND_HAND (windows of (SEARCH + 1) x 18 around the prediction)."""
 SECOND_SEARCH = 0
 """The second corner, already corrected by the first's error, needs only recentering."""
+COORDINATION_ERROR = 0.6 * INCH
+"""The largest horizontal coordination error of the arm an uncorrected prediction may
+carry (the envelope's error field, docs/envelope.md)..."""
+COORDINATION_ERROR_Z = 0.08 * INCH
+"""...and vertical."""
+POT_DRIFT = 20.0
+"""...plus the camera's pot drift, raster units (6.4: up to 20 in two weeks)."""
 WIDTH_TOLERANCE = 0.25
 """Largest relative difference of the found and predicted hand-mark widths."""
 WIDTH_SLACK = 2.0
@@ -135,6 +144,32 @@ class HandMarkFound:
         n = self.prediction.normal if normal is None else normal
         d = self.prediction.plane_offset() if offset is None else offset
         return self.rays[0].intersect_plane(n, d), self.rays[1].intersect_plane(n, d)
+
+
+def uncorrected_search(view: HeadModel, pose: HandPose, opening: float,
+                       finger: int | None = None, least: int = SEARCH,
+                       geometry: HandGeometry = HAND) -> int:
+    """The spiral search space (3.2.3: SEARCH + 1 windows each way) that holds the
+    lower corners wherever the arm's coordination error (:data:`COORDINATION_ERROR`)
+    and the pot drift (:data:`POT_DRIFT`) can put them, at least ``least``. The error
+    is in inches, so the nearer the hand is to the camera the more raster units it
+    spans (about 1 inch is 30 raster units at typical range, 6.4): a fixed search that
+    holds it far away does not near the camera."""
+    pred = predict_hand_mark(view, pose, opening, finger, geometry)
+    need = 0.0
+    for corner in (pred.corners[0], pred.corners[1]):
+        at = np.asarray(corner, dtype=np.float64)
+        x0, y0 = image_of(view, at)
+        moved = [image_of(view, at + d) for d in np.diag([COORDINATION_ERROR,
+                                                          COORDINATION_ERROR,
+                                                          COORDINATION_ERROR_Z])]
+        dx = [m[0] - x0 for m in moved]
+        dy = [m[1] - y0 for m in moved]
+        # the largest image offset along each axis over every error of that size
+        for d in (dx, dy):
+            need = max(need, math.hypot(d[0], d[1]) + abs(d[2]))
+    need += POT_DRIFT
+    return max(least, math.ceil(need / (WINDOW / 2)) - 1)
 
 
 def width_ok(found: float, predicted: float, rel: float = WIDTH_TOLERANCE,

@@ -28,6 +28,7 @@ from planexec.perception.handmark import (
     default_finder,
     find_hand_mark,
     look_at_hand,
+    uncorrected_search,
 )
 from planexec.skills.base import Skill, SkillContext
 from planexec.skills.grasp_geometry import (
@@ -43,8 +44,10 @@ from planexec.world import GuardSubject, ObjectState, Pose, WorldModel
 log = logging.getLogger(__name__)
 
 FIRST_SEARCH = 4
-"""Spiral search space where no corrections are known yet: the prediction carries the
-whole coordination error and camera drift (up to 0.6 in and 20 raster units, 6.4)."""
+"""Least spiral search space where no corrections are known yet: the prediction carries
+the whole coordination error and camera drift (up to 0.6 in and 20 raster units, 6.4),
+which this holds 40 in from the camera; nearer, the search is widened to hold it
+(planexec.perception.handmark.uncorrected_search)."""
 KNOWN_SEARCH = 1
 """Spiral search space when the square's corrections are known (5.1.5 b: a corrected
 prediction needs a smaller search than :data:`SEARCH`)."""
@@ -156,8 +159,11 @@ class FIND_HAND(Skill[FindHandArgs, FindHandResult]):
         module = svc.camera
         look_at_hand(module, pose, opening, args.finger, geometry=svc.hand)
         corr = svc.correction(ctx.world, pose.x, pose.y) if ctx.world is not None else None
-        searches = [(corr, FIRST_SEARCH)] if corr is None else [(corr, KNOWN_SEARCH),
-                                                                  (corr, SEARCH)]
+        if corr is None:  # the whole error, in raster units at the mark's range (6.4)
+            searches = [(corr, uncorrected_search(module.state, pose, opening, args.finger,
+                                                  FIRST_SEARCH, svc.hand))]
+        else:
+            searches = [(corr, KNOWN_SEARCH), (corr, SEARCH)]
         found: HandMarkFound | None = None
         reads = 0
         for n, (c, search) in enumerate(searches):
@@ -180,7 +186,8 @@ class FIND_HAND(Skill[FindHandArgs, FindHandResult]):
                    right=list(found.right.vertex), left=list(found.left.vertex),
                    predicted=[list(found.prediction.right.vertex),
                               list(found.prediction.left.vertex)],
-                   right_first=found.right_first, windows_read=reads + found.windows_read)
+                   right_first=found.right_first, search=searches[-1][1],
+                   windows_read=reads + found.windows_read)
         return FindHandResult(dx=dx, dy=dy, i=i, j=j, corrected=corr is not None,
                               windows_read=reads + found.windows_read)
 

@@ -383,6 +383,10 @@ class MovetoArgs(_Args):
         "grasp height over the object (+ above): a vertical, absolute move."))
     face_camera: bool = Field(False, description=(
         "Over a table point: turn finger 2's hand-mark straight to the camera (fig. 28 a)."))
+    mvvf: bool = Field(False, description=(
+        "Over a table point: fingers parallel to the held cube's MVVF there, as GRASP held "
+        "it (5.2 a, 5.4 c): the hand turned by a multiple of 90 deg, so its hand-mark faces "
+        "the camera within 45 deg and the cube's yaw is unchanged modulo 90 deg."))
 
 
 class MOVETO(Skill[MovetoArgs, None]):
@@ -421,6 +425,8 @@ class MOVETO(Skill[MovetoArgs, None]):
                 yaw = args.yaw
             elif args.face_camera:
                 yaw = yaw_facing(x, y, services(ctx).camera_position())
+            elif args.mvvf:  # carried with the grasp yaw the mark may face away there
+                yaw = grasp_yaw(x, y, now.yaw, services(ctx).camera_position())
             else:
                 yaw = now.yaw
         return HandPose(x, y, z + args.above, yaw)

@@ -35,12 +35,13 @@ steps:
   - id: grasp                      # (a) GRASP, with visual feedback (5.2)
     plan: grasp
     args: {cube: "${cube}", threshold: "${threshold}"}
-  - id: carry                      # (a) MOVETO above the place
-    skill: MOVETO
-    args:
+  - id: carry                      # (a) MOVETO above the place, the fingers parallel
+    skill: MOVETO                  # to the cube's MVVF there (as GRASP held it, 5.2 a):
+    args:                          # with the grasp yaw the mark may be seen edge-on there
       x: "${x}"
       y: "${y}"
       z: "${0.75 * world.objects[cube].size + clearance}"
+      mvvf: true
     on_failure:
       # the cube slipped out on the way: find it, grasp it again, carry again
       - match: {failure: hardware.grip_slipped}

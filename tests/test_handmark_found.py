@@ -23,15 +23,17 @@ def failed_looks(records: list[dict[str, Any]], step: str) -> list[str]:
             and r.get("stack", [])[-1:] == ["FIND_HAND"] and step in r["step"]]
 
 
-def test_a_place_where_the_grasp_yaw_turns_the_mark_away_is_reached_facing_it():
-    # placement family seed 113: A grasped at (-8.6, -10.2) in with its fingers parallel to
-    # its MVVF there, carried to (3.5, -7.5) in with that yaw: there the facing finger's
-    # mark was 68 deg from the camera's direction and seen from 45 deg above, so narrow
-    # that no corner of it was found, nor 1 in higher. Carried with the fingers parallel
-    # to the cube's MVVF at the place (turned by 90 deg), the mark faces the camera
+def test_a_place_where_the_grasp_yaw_turns_the_mark_away_is_looked_at_facing_it():
+    # placement family seed 113: A grasped at (-8.6, -10.2) in with its fingers parallel
+    # to its MVVF there, carried to (3.5, -7.5) in with that yaw: there the facing
+    # finger's mark was 68 deg from the camera's direction and seen from 45 deg above, so
+    # narrow that no corner of it was found, nor 1 in higher. Turned over the place so
+    # the fingers are parallel to the cube's MVVF there (by 90 deg), the mark is found
     trial, records = trial_and_records("place", "placement", 113)
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
-    assert not failed_looks(records, "PLACE/corrections")
+    found = [r["step"] for r in records if r.get("kind") == "find_hand"]
+    assert "PLACE/corrections/LOOK_FACING/look" in found, found
+    assert not failed_looks(records, "LOOK_FACING")
 
 
 def test_rule_iii_finds_the_mark_over_a_cube_near_the_camera():

@@ -46,7 +46,7 @@ log = logging.getLogger(__name__)
 FIRST_SEARCH = 4
 """Least spiral search space where no corrections are known yet: the prediction carries
 the whole coordination error and camera drift (up to 0.6 in and 20 raster units, 6.4),
-which this holds 40 in from the camera; nearer, the search is widened to hold it
+which this holds about 40 in from the camera; nearer, the search is widened to hold it
 (planexec.perception.handmark.uncorrected_search)."""
 KNOWN_SEARCH = 1
 """Spiral search space when the square's corrections are known (5.1.5 b: a corrected

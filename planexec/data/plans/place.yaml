@@ -35,13 +35,12 @@ steps:
   - id: grasp                      # (a) GRASP, with visual feedback (5.2)
     plan: grasp
     args: {cube: "${cube}", threshold: "${threshold}"}
-  - id: carry                      # (a) MOVETO above the place, the fingers parallel
-    skill: MOVETO                  # to the cube's MVVF there (as GRASP held it, 5.2 a):
-    args:                          # with the grasp yaw the mark may be seen edge-on there
+  - id: carry                      # (a) MOVETO above the place
+    skill: MOVETO
+    args:
       x: "${x}"
       y: "${y}"
       z: "${0.75 * world.objects[cube].size + clearance}"
-      mvvf: true
     on_failure:
       # the cube slipped out on the way: find it, grasp it again, carry again
       - match: {failure: hardware.grip_slipped}
@@ -62,12 +61,14 @@ steps:
       - match: {failure: perception.not_found}
         action: retry
         max: 1
-      # still not found (a place near the camera: the mark's lower corners among the
-      # held cube's edges, seen steeply): look 1 in higher; PUTDOWN comes down the more
+      # still not found (a place near the camera: the mark turned away from the camera
+      # there with the grasp yaw, or its lower corners among the held cube's edges seen
+      # steeply): turn the fingers parallel to the cube's MVVF there and look, then 1 in
+      # higher; PUTDOWN comes down the more
       - match: {failure: perception.not_found}
         action: recover
-        plan: look_higher
-        args: {height: "1 in"}
+        plan: look_facing
+        args: {x: "${x}", y: "${y}", z: "${0.75 * world.objects[cube].size + clearance}"}
         then: resume
   - id: down                       # (b) PUTDOWN on the table (1 in more: see above)
     skill: PUTDOWN

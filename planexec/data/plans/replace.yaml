@@ -28,11 +28,13 @@ steps:
       - match: {failure: perception.not_found}
         action: retry
         max: 1
-      # a place near the camera (placement seed 4 in PLACE): look 1 in higher
+      # a place near the camera (placement seed 4 in PLACE): the mark turned away with
+      # the regrasp's yaw, or among the cube's edges: turn it to the camera, look, then
+      # 1 in higher (LOOK_FACING, as PLACE's)
       - match: {failure: perception.not_found}
         action: recover
-        plan: look_higher
-        args: {height: "1 in"}
+        plan: look_facing
+        args: {x: "${x}", y: "${y}", z: "${0.75 * world.objects[cube].size + clearance}"}
         then: resume
   - id: down
     skill: PUTDOWN

@@ -23,14 +23,16 @@ def test_a_place_near_the_camera_finds_the_hand_mark_higher_up():
     # hand-mark's lower corners are lost among the held cube's edges over the place and
     # again with the cube set down. Before: (c) at PLACE/corrections (no route there,
     # where STACK had one); now the mark is found 1 in higher both times (LOOK_HIGHER
-    # before PUTDOWN, LOOK_ABOVE in the loop, which sets the cube down again)
+    # before PUTDOWN, LOOK_ABOVE in the loop, which sets the cube down again), or over
+    # the place with the hand turned to the camera (LOOK_FACING)
     from planexec.exec import MemorySink
 
     sink = MemorySink()
     trial = run_trial("place", family="placement", seed=4, sinks=[sink])
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     recovered = {r.get("plan") for r in sink.records if r.get("kind") == "recover"}
-    assert recovered & {"look_higher", "look_above", "LOOK_HIGHER", "LOOK_ABOVE"}, recovered
+    assert recovered & {"look_higher", "look_above", "LOOK_HIGHER", "LOOK_ABOVE",
+                         "LOOK_FACING"}, recovered
 
 
 def test_a_towers_second_storey_keeps_its_bottom_located_by_its_free_top_edges():

@@ -205,7 +205,7 @@ def near_faces(cube: CubePlacement, view: HeadModel) -> np.ndarray:
 def judged_faces(world: WorldModel, name: str, cube: CubePlacement,
                  view: HeadModel) -> np.ndarray:
     """Inward normals (rows, x-y) of the MVVF and SVVF the task judges cube ``name``'s
-    stack by: those WM14 stored when they were first needed (3.3.1, "store vs
+    stack by: those WM14 stored when they were first needed (5.1.6, "store vs
     recompute"; the cube's faces closest to them now), else as seen from ``view``. Once
     stored they stay: seen nearly edge-on, which side face is the SVVF changes with the
     view, and the offsets of a task must be along the same faces from start to end."""

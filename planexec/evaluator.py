@@ -27,7 +27,7 @@ import dataclasses
 import logging
 import math
 import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -429,8 +429,14 @@ def check_goals(goal: GoalSpec, end: TruthSnapshot, start: TruthSnapshot | None 
     when they hold under one reading of them; else the truth's own reading is
     reported."""
     choices = fixed_face_choices(goal, start) if start is not None else [{}]
-    checks = [_check_all(goal, end, start, faces) for faces in choices]
-    return next((c for c in checks if c.holds), checks[0])
+    return _one_reading(_check_all(goal, end, start, faces) for faces in choices)
+
+
+def _one_reading(checks: Iterable[GoalCheck]) -> GoalCheck:
+    """The first check that holds under its reading of the faces, else the first (the
+    truth's own reading)."""
+    done = list(checks)
+    return next((c for c in done if c.holds), done[0])
 
 
 def _check_all(goal: GoalSpec, end: TruthSnapshot, start: TruthSnapshot | None,
@@ -463,8 +469,7 @@ def check_goal(goal: GoalSpec, end: TruthSnapshot, start: TruthSnapshot | None =
         else:
             choices = fixed_face_choices(goal, start)
             if len(choices) > 1:
-                checks = [check_goal(goal, end, start, f) for f in choices]
-                return next((c for c in checks if c.holds), checks[0])
+                return _one_reading(check_goal(goal, end, start, f) for f in choices)
             faces = choices[0]
     assert goal.object is not None
     cube = end.cubes.get(goal.object)

@@ -44,8 +44,7 @@ from planexec.units import INCH
 from planexec.world import TABLE, ObjectState, WorldModel
 
 DROP_STEP = 0.8 * INCH
-"""Spacing of the places LOCATE_CUBE(dropped) looks at along the carry (and, wider,
-either side of it)."""
+"""Spacing of the places LOCATE_CUBE(dropped) looks at along the carry."""
 TOP_TRY: tuple[tuple[Level, Vertex], ...] = (("top", "far"),)
 """The vertex sought on the table when the near bottom one was not found: the top face's
 corner against what lies behind."""

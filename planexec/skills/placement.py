@@ -24,6 +24,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from planexec.errors import (
@@ -209,10 +210,9 @@ def judged_faces(world: WorldModel, name: str, cube: CubePlacement,
     recompute"; the cube's faces closest to them now), else as seen from ``view``. Once
     stored they stay: seen nearly edge-on, which side face is the SVVF changes with the
     view, and the offsets of a task must be along the same faces from start to end."""
-    stored = world.object(name).normals
-    if len(stored) < 2:
+    if faces_unstored(world, name):
         return near_faces(cube, view)
-    return np.array([-closest_face(cube, n)[:2] for n in stored[:2]])
+    return np.array([-closest_face(cube, n)[:2] for n in world.object(name).normals[:2]])
 
 
 def closest_face(cube: CubePlacement, normal: Sequence[float]) -> np.ndarray:
@@ -221,9 +221,15 @@ def closest_face(cube: CubePlacement, normal: Sequence[float]) -> np.ndarray:
     return max((cube.face_normal(k) for k in range(4)), key=lambda f: float(f[:2] @ n))
 
 
-def stored_normals(inward: np.ndarray) -> tuple[tuple[float, float, float], ...]:
+def stored_normals(inward: npt.ArrayLike) -> tuple[tuple[float, float, float], ...]:
     """WM14's value for faces of inward normals ``inward`` (rows, x-y)."""
     return tuple((-float(r[0]), -float(r[1]), 0.0) for r in np.asarray(inward))
+
+
+def faces_unstored(world: WorldModel, name: str) -> bool:
+    """Whether WM14 has no faces stored for ``name`` yet (:func:`judged_faces`: the faces
+    first needed stay)."""
+    return len(world.object(name).normals) < 2
 
 
 class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
@@ -353,8 +359,8 @@ class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
                                         yaw=yaw))
         if obj.support not in (None, TABLE) and result.max_abs < args.threshold:
             world.set_stable(args.object, True)
-        if args.onto != TABLE and len(world.object(args.onto).normals) < 2 and result.inward:
-            world.set_normals(args.onto, stored_normals(np.asarray(result.inward)))
+        if args.onto != TABLE and faces_unstored(world, args.onto) and result.inward:
+            world.set_normals(args.onto, stored_normals(result.inward))
 
 
 # ------------------------------------------------------------------- STACK_ERROR
@@ -480,7 +486,7 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         inward = np.asarray(result.inward)
         if len(inward) < 2:
             return
-        if len(world.object(args.onto).normals) < 2:
+        if faces_unstored(world, args.onto):
             world.set_normals(args.onto, stored_normals(inward))
         top = believed_cube(world.object(args.object))
         world.set_normals(args.object, stored_normals(

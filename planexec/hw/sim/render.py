@@ -23,6 +23,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -268,23 +269,20 @@ def _box_layer(box: RenderBox, corners: np.ndarray, xy: np.ndarray, w: np.ndarra
 
 def _blur(colour: np.ndarray, alpha: np.ndarray, origin: tuple[int, int], sigma: float,
           shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
-    """Gaussian-blur a premultiplied layer, padding it so the blur is not clipped."""
-    import cv2  # here, not at import: building a world needs no OpenCV
+    """Gaussian-blur a premultiplied layer, padding it so the blur is not clipped (colour
+    and alpha blurred together, as one stack)."""
     pad = math.ceil(3.0 * sigma)
     lines, samples = shape
     x0, y0 = origin
     nx0, ny0 = max(0, x0 - pad), max(0, y0 - pad)
     nx1 = min(samples, x0 + colour.shape[1] + pad)
     ny1 = min(lines, y0 + colour.shape[0] + pad)
-    big_c = np.zeros((ny1 - ny0, nx1 - nx0))
-    big_a = np.zeros_like(big_c)
+    big = np.zeros((2, ny1 - ny0, nx1 - nx0))
     sy, sx = y0 - ny0, x0 - nx0
-    big_c[sy:sy + colour.shape[0], sx:sx + colour.shape[1]] = colour
-    big_a[sy:sy + alpha.shape[0], sx:sx + alpha.shape[1]] = alpha
-    k = 2 * pad + 1
-    big_c = cv2.GaussianBlur(big_c, (k, k), sigma, borderType=cv2.BORDER_REFLECT)
-    big_a = cv2.GaussianBlur(big_a, (k, k), sigma, borderType=cv2.BORDER_REFLECT)
-    return big_c, big_a, (nx0, ny0)
+    big[0, sy:sy + colour.shape[0], sx:sx + colour.shape[1]] = colour
+    big[1, sy:sy + alpha.shape[0], sx:sx + alpha.shape[1]] = alpha
+    gaussian_blur(big, sigma, pad, "symmetric")
+    return big[0], big[1], (nx0, ny0)
 
 
 def render_frame(boxes: Sequence[RenderBox], params: CameraParams, pan: float, tilt: float,
@@ -338,11 +336,91 @@ def render_frame(boxes: Sequence[RenderBox], params: CameraParams, pan: float, t
 
 
 def _finish(frame: np.ndarray, blur_sigma_px: float) -> np.ndarray:
-    import cv2  # here, not at import: building a world needs no OpenCV
     if blur_sigma_px >= _MIN_SIGMA:
-        k = 2 * math.ceil(3.0 * blur_sigma_px) + 1
-        frame = cv2.GaussianBlur(frame, (k, k), blur_sigma_px, borderType=cv2.BORDER_REPLICATE)
+        gaussian_blur(frame, blur_sigma_px, math.ceil(3.0 * blur_sigma_px), "edge")
     return np.clip(frame, 0.0, 1.0, out=frame)
+
+
+# -------------------------------------------------------------------- blur
+
+Border = Literal["edge", "symmetric"]
+"""How the image is extended past its edges: ``edge`` repeats the edge pixel (OpenCV's
+BORDER_REPLICATE, ``aaa|abcd|ddd``), ``symmetric`` mirrors it (BORDER_REFLECT,
+``cba|abcd|dcb``)."""
+_BLOCK = 1 << 15
+"""Elements of the scratch rows the line pass writes at a time: small, so the scratch
+is reused memory (a fresh frame-sized array costs page faults on every call)."""
+
+
+def gaussian_kernel(sigma: float, radius: int) -> npt.NDArray[np.float64]:
+    """The 2 radius + 1 taps exp(-x^2 / (2 sigma^2)), x = -radius..radius, scaled to sum
+    to 1: OpenCV's getGaussianKernel for float64 and an explicit sigma."""
+    x = np.arange(-radius, radius + 1, dtype=np.float64)
+    g = np.exp((-0.5 / (sigma * sigma)) * (x * x))
+    return g * (1.0 / g.sum())
+
+
+def gaussian_blur(image: np.ndarray, sigma: float, radius: int, border: Border) -> np.ndarray:
+    """Blur ``image`` (..., lines, samples; float64) in place by the separable Gaussian of
+    :func:`gaussian_kernel` and return it: cv2.GaussianBlur with a (2 radius + 1)-square
+    kernel to float rounding, without importing OpenCV: its import costs a STACK run
+    more than numpy's blurs do (bench/blur.py). Leading axes are separate images."""
+    if radius <= 0:
+        return image
+    g = gaussian_kernel(sigma, radius)
+    padded = _padded(image, radius, border)
+    lines, samples = image.shape[-2:]
+    rows = max(1, _BLOCK // (padded.size // padded.shape[-2]))
+    scratch = np.empty((*image.shape[:-2], min(rows, lines), padded.shape[-1]))
+    for y in range(0, lines, rows):
+        n = min(rows, lines - y)
+        part = scratch[..., :n, :]
+        _symmetric_pass(padded[..., y:y + n + 2 * radius, :], g, part, axis=-2)
+        _symmetric_pass(part, g, image[..., y:y + n, :], axis=-1, scale=g[radius] ** 2)
+    return image
+
+
+def _symmetric_pass(src: np.ndarray, g: np.ndarray, out: np.ndarray, axis: int,
+                    scale: float = 1.0) -> None:
+    """``out`` = sum over j of g[j] * ``src`` shifted by j along ``axis`` (``src`` longer
+    by 2 radius there), over g[radius] (the caller scales). Horner over the symmetric
+    pairs of taps: no temporary array."""
+    radius = len(g) // 2
+    n = out.shape[axis]
+
+    def shifted(j: int) -> np.ndarray:
+        return src[..., j:j + n, :] if axis == -2 else src[..., j:j + n]
+
+    np.add(shifted(0), shifted(2 * radius), out=out)
+    for j in range(1, radius):
+        out *= g[j - 1] / g[j]
+        out += shifted(j)
+        out += shifted(2 * radius - j)
+    out *= g[radius - 1] / g[radius]
+    out += shifted(radius)
+    if scale != 1.0:
+        out *= scale
+
+
+def _padded(image: np.ndarray, r: int, border: Border) -> np.ndarray:
+    """``image`` extended by ``r`` past each edge of its last two axes."""
+    lines, samples = image.shape[-2:]
+    if border == "symmetric" and (r > lines or r > samples):
+        return np.pad(image, [(0, 0)] * (image.ndim - 2) + [(r, r), (r, r)], mode=border)
+    out = np.empty((*image.shape[:-2], lines + 2 * r, samples + 2 * r))
+    mid = out[..., r:r + lines, :]
+    mid[..., r:r + samples] = image
+    if border == "edge":
+        mid[..., :r] = image[..., :1]
+        mid[..., r + samples:] = image[..., -1:]
+        out[..., :r, :] = out[..., r:r + 1, :]
+        out[..., r + lines:, :] = out[..., r + lines - 1:r + lines, :]
+    else:
+        mid[..., :r] = image[..., :r][..., ::-1]
+        mid[..., r + samples:] = image[..., ::-1][..., :r]
+        out[..., :r, :] = out[..., r:2 * r, :][..., ::-1, :]
+        out[..., r + lines:, :] = out[..., lines:r + lines, :][..., ::-1, :]
+    return out
 
 
 # -------------------------------------------------------------------- PNG

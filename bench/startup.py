@@ -12,7 +12,10 @@ after figures that the machine's load disturbs alike).
   plans/stack.yaml``): the sum of every module's own import time from ``python -X
   importtime`` over the whole run (imports made lazily during the run included), the
   least of ``--stack-repeat`` runs; ``stack_top_imports`` the heaviest modules by their
-  own time.
+  own time, ``stack_by_package`` the own times summed by top-level package (ms).
+- ``stack_run_cpu_s``: the CPU (user + system) of the whole STACK run without
+  ``-X importtime``, the least of ``--stack-repeat`` runs: an import cut that only moved
+  work into the run would not lower it.
 
 Wall figures on a loaded machine carry its noise; the ``cpu`` ones (user + system time
 of the process, ``stack_import_cpu_s``: a fresh process importing the modules the
@@ -127,6 +130,7 @@ def measure(roots: list[Path], opts: argparse.Namespace, tmp: str) -> list[dict[
     if opts.no_stack:
         return outs
     best: list[tuple[float, list[tuple[str, float]]] | None] = [None for _ in roots]
+    run_cpu = [float("inf") for _ in roots]
     for rep in range(opts.stack_repeat + 1):  # the first fills the bytecode caches
         for k, root in enumerate(roots):
             stack = ["-c", CLI, "run", "-q", str(root / STACK_PLAN)]
@@ -134,13 +138,21 @@ def measure(roots: list[Path], opts: argparse.Namespace, tmp: str) -> list[dict[
             old = best[k]
             if rep and (old is None or total < old[0]):
                 best[k] = (total, own)
+            if rep:
+                run_cpu[k] = min(run_cpu[k], timed([py, *stack], root, tmp)[1])
     for k, root in enumerate(roots):
         found = best[k]
         assert found is not None
         outs[k]["stack_import_s"] = round(found[0], 3)
         outs[k]["stack_import_cpu_s"] = round(replay_cpu([n for n, _ in found[1]], root, tmp), 3)
+        outs[k]["stack_run_cpu_s"] = round(run_cpu[k], 3)
         top = sorted(found[1], key=lambda x: -x[1])[:12]
         outs[k]["stack_top_imports"] = {name: round(t * 1e3, 1) for name, t in top}
+        packages: dict[str, float] = {}
+        for name, t in found[1]:
+            packages[name.split(".")[0]] = packages.get(name.split(".")[0], 0.0) + t
+        outs[k]["stack_by_package"] = {name: round(t * 1e3, 1) for name, t in
+                                       sorted(packages.items(), key=lambda x: -x[1])[:10]}
     return outs
 
 

@@ -288,8 +288,7 @@ class Plan(_Model):
     """The run's budget when this plan is the one run."""
 
 
-Loop.model_rebuild()
-SkillStep.model_rebuild()
-PlanCallStep.model_rebuild()
-LoopStep.model_rebuild()
-Plan.model_rebuild()
+# Loop and LoopStep (whose steps name Step, defined after them) are left incomplete: Plan
+# validates them inline, as part of its own schema, and pydantic builds their own
+# validators on first use of their own (a run never makes one: building them here, once
+# more over the whole step union, cost every run ~2 ms of import for nothing).

@@ -573,7 +573,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``planexec`` console script; returns the exit code.
 
     With ``argv`` None the command line is the program's own (the console script): the
-    process ends with the command, and what start-up allocated stays frozen (_Startup)."""
+    process ends with the command, and what start-up allocated stays frozen (_Startup).
+    planexec uses no pydantic plugins: unless the environment says otherwise, pydantic is
+    told so, sparing each process (a campaign's workers too) its scan of every installed
+    package's metadata for them (~6 ms); ``PYDANTIC_DISABLE_PLUGINS=`` (empty) lets it look."""
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     startup = _Startup(keep_frozen=argv is None)
     try:
         return _main(argv, startup)

@@ -41,6 +41,11 @@ CLEAR_PX = 18.0
 """Another cube's image must stay this far (raster units: a window) from both ends of the
 vertical edge: a cube in front whose top face meets the bottom end in the image was found
 for it, the same way in every look (big-on-small seed 16: 0.044 in over the cube)."""
+LOOKS_RANGE = 0.05 * INCH
+"""...and every look this close to every other over the cube, else the shift is not learnt:
+two looks can agree by chance (under a pot drift of the focus, fault seed 32010: looks
+-0.002, 0.059, 0.075 in, the median 0.059 in learnt where the camera model's was 0.003 in);
+the widest spread of 189 tune-range runs was 0.044 in (docs/envelope.md item 15)."""
 MAX_SHIFT = 0.25 * INCH
 """A shift over the cube larger than this is a finder's mistake, not the camera model's: the
 model's over the bottom cubes of the tune range (pot drifts up to 20 raster units) was at
@@ -118,7 +123,8 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
         along, spread = agreed_shift(looks)
         k = sight * along
         size = abs(along) * cube.size
-        learnt = spread * cube.size <= LOOKS_AGREE and size <= MAX_SHIFT
+        width = (max(looks) - min(looks)) * cube.size
+        learnt = spread * cube.size <= LOOKS_AGREE and width <= LOOKS_RANGE and size <= MAX_SHIFT
         ctx.record("measurement", what="height_shift", per_m=[float(k[0]), float(k[1])],
                    over_cube_in=[float(k[0] * cube.size / INCH),
                                  float(k[1] * cube.size / INCH)],

@@ -67,6 +67,7 @@ from planexec.skills.locate import (
     to_table_frame,
     vertex_prediction,
 )
+from planexec.skills.run_state import HeightShift
 from planexec.skills.services import services
 from planexec.skills.vertical_edge import vertical_edge_corner
 from planexec.units import INCH, Length
@@ -410,6 +411,24 @@ def sight_extra(view: HeadModel, point: np.ndarray, margin: float,
     return max(0.0, reach * (SIGHT_REFERENCE / sin) ** 2 - margin)
 
 
+TOP_EDGE_SHIFT_ERROR = 0.02
+"""How far a height shift from top-edge measurements (LOCATE_TOP_EDGES' corner against the
+bottom vertex under it) may be from the camera model's, per height (0.03 in over a 1.5 in
+cube: p95 0.027 in, max 0.033 in over 70 tune-range scenes, docs/tuning.md "The run's
+height shift with the hand away")."""
+
+
+def shift_doubt(shift: HeightShift | None, height: float) -> float:
+    """How far along the line of sight the run's height shift may misplace a point
+    ``height`` above the point it is compared with: nothing where HEIGHT_SHIFT measured it
+    on one vertical edge with looks that agree (the check's ``sight_error`` covers that);
+    where the weaker top-edge shift stands, or none, its error over that height, which the
+    check and the feedback loop it verifies share (docs/envelope.md item 15)."""
+    if shift is not None and shift.source == "vertical_edge":
+        return 0.0
+    return TOP_EDGE_SHIFT_ERROR * max(0.0, height)
+
+
 class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
     """STACK_ERROR(object, onto, offset, threshold) -> dx, dy, along_1, along_2, max_abs,
     x, y, corner_x, corner_y: the stack checked once more after the release, with the hand
@@ -469,6 +488,7 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
                       believed)
         top_corner = np.array([corner[0], corner[1], found_top.bottom + found_top.size])
         extra = sight_extra(view, top_corner, args.sight_margin, args.sight_error)
+        extra += shift_doubt(ctx.run.height_shift, top_corner[2] - below.height(level))
         worst = result
         sight = sight_direction(view, top_corner)
         if extra > 0.0 and sight is not None:  # where along the line of sight it may be

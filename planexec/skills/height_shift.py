@@ -21,10 +21,12 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from planexec.errors import CameraFault, FeatureNotFound, SkillError
 from planexec.geometry.frames import ImagePoint
+from planexec.geometry.pose import HandPose
 from planexec.geometry.table import footprint, segment_distance
 from planexec.perception.edges import CubePlacement, predict_cube_edges
 from planexec.perception.predict import image_of
 from planexec.skills.base import Skill, SkillArgs, SkillContext
+from planexec.skills.grasp_geometry import grasp_offset
 from planexec.skills.locate import believed_cube, record_feature, sight_direction
 from planexec.skills.run_state import HeightShift
 from planexec.skills.services import services
@@ -56,7 +58,7 @@ class HeightShiftArgs(SkillArgs):
     object: str = Field(description="A cube on the table, its c.t.c. just located.")
     looks: int = Field(3, ge=1, le=5, description=(
         "Looks at both ends of the near vertical edge, in one view; the shift is their "
-        "median, learnt only if another look agrees with it."))
+        "median, learnt only if another look agrees with it and none strays far."))
 
 
 class HeightShiftMeasured(BaseModel):
@@ -69,21 +71,26 @@ class HeightShiftMeasured(BaseModel):
     """Its size over the cube's height, m (what one cube's top and bottom disagree by)."""
     learnt: bool = False
     """Whether it became the run's height shift (looks that agree); else the run's stays."""
+    crowded_by: tuple[str, ...] = ()
+    """The cubes whose images came near an end, so nothing was looked at (one that can be
+    taken away, the top cube before the grasp, lets it be measured after)."""
 
 
 class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
-    """HEIGHT_SHIFT(object, looks=3) -> x, y, over_cube, learnt.
+    """HEIGHT_SHIFT(object, looks=3) -> x, y, over_cube, learnt, crowded_by.
 
     Centres the camera on the cube's near vertical edge and finds its top end (the
     vertical edge crossing the top edge that crosses it most steeply) and its bottom end
     on the table in the same view, ``looks`` times. The ends' table points differ only by
     the camera model's error, which grows with height (and the finders'): the part along
     the line of sight, per height, of the median look becomes the run's height shift when
-    another look agrees with it (else the run's shift is kept, and ``learnt`` is false),
+    another look agrees with it and every look lies near every other (:func:`looks_agree`;
+    else the run's shift is kept, and ``learnt`` is false),
     and later top-edge measurements do not replace it, so that STACK's check (5.4 f)
     compares its two heights. Where another cube's predicted image comes within
-    :data:`CLEAR_PX` of either end nothing is looked at (``learnt`` false: its edges would
-    be found for the ends). Needs rule I (a fresh c.t.c. to predict the edge from).
+    :data:`CLEAR_PX` of either end nothing is looked at (``learnt`` false, those cubes in
+    ``crowded_by``: their edges would be found for the ends). Needs rule I (a fresh
+    c.t.c. to predict the edge from).
     Fails ``perception.not_found`` when no look finds both ends. Idempotent: it only
     looks."""
 
@@ -105,12 +112,13 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
                 for dz in (cube.size / 2, -cube.size / 2)]
         near = [(name, d) for name, d in ((n, min(silhouette_distance(view, o, e)
                                                   for e in ends))
-                                          for n, o in other_cubes(world, args.object))
+                                          for n, o in other_cubes(world, args.object,
+                                                                  ctx.arm.hand_pose()))
                 if d < CLEAR_PX]
         if near:  # another cube's edges would be taken for the ends: not measured here
             ctx.record("measurement", what="height_shift", learnt=False,
                        crowded_by={n: d for n, d in near})
-            return HeightShiftMeasured()
+            return HeightShiftMeasured(crowded_by=tuple(n for n, _ in near))
         sight = sight_direction(view, middle)
         if sight is None:
             raise SkillError(f"{args.object} is right under the lens: no line of sight")
@@ -123,8 +131,7 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
         along, spread = agreed_shift(looks)
         k = sight * along
         size = abs(along) * cube.size
-        width = (max(looks) - min(looks)) * cube.size
-        learnt = spread * cube.size <= LOOKS_AGREE and width <= LOOKS_RANGE and size <= MAX_SHIFT
+        learnt = looks_agree(looks, cube.size)
         ctx.record("measurement", what="height_shift", per_m=[float(k[0]), float(k[1])],
                    over_cube_in=[float(k[0] * cube.size / INCH),
                                  float(k[1] * cube.size / INCH)],
@@ -157,6 +164,15 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
         return float(sight @ (top - bottom)) / cube.size
 
 
+def looks_agree(looks: list[float], size: float) -> bool:
+    """Whether the looks' shift (per height) may be learnt for a cube of ``size``: the
+    median has another look within :data:`LOOKS_AGREE` over the cube, every look lies
+    within :data:`LOOKS_RANGE` of every other, and the shift is under :data:`MAX_SHIFT`."""
+    along, spread = agreed_shift(looks)
+    return (spread * size <= LOOKS_AGREE and (max(looks) - min(looks)) * size <= LOOKS_RANGE
+            and abs(along) * size <= MAX_SHIFT)
+
+
 def agreed_shift(looks: list[float]) -> tuple[float, float]:
     """The looks' shift per height (their median: one finder's slip does not move it; of
     two, their mean) and how far the nearest other look is from it (of two, from each
@@ -172,11 +188,18 @@ def agreed_shift(looks: list[float]) -> tuple[float, float]:
     return mid, min(abs(a - mid) for a in rest)
 
 
-def other_cubes(world: WorldModel, name: str) -> list[tuple[str, CubePlacement]]:
-    """The other cubes the world model places (WM6, else WM8), by name."""
+def other_cubes(world: WorldModel, name: str, hand: HandPose | None = None
+                ) -> list[tuple[str, CubePlacement]]:
+    """The other cubes the world model places (WM6, else WM8), by name; the held one, once
+    moved with the hand (WM6 no longer known), where the hand ``hand`` holds it (5.2)."""
     out = []
     for other, obj in world.state.objects.items():
-        if other != name and (obj.best_pose() or obj.ctc or obj.htc) is not None:
+        if other == name:
+            continue
+        if hand is not None and world.state.held == other and obj.best_pose() is None:
+            bottom = hand.z - grasp_offset(obj.size) - obj.size / 2
+            out.append((other, CubePlacement(hand.x, hand.y, bottom, obj.size, hand.yaw)))
+        elif (obj.best_pose() or obj.ctc or obj.htc) is not None:
             out.append((other, believed_cube(obj)))
     return out
 

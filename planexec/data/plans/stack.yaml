@@ -54,6 +54,7 @@ steps:
     skill: HEIGHT_SHIFT
     args: {object: "${bottom}"}
     when: "world.objects[bottom].support == 'table'"
+    save: hs
     on_failure:
       - match: {failure: [perception.not_found, guard]}
         action: answer
@@ -62,6 +63,15 @@ steps:
   - id: grasp                      # (a)
     plan: grasp
     args: {cube: "${top}", threshold: "${threshold}"}
+  - id: shift_parked               # the top cube stood by the edge: measure with it away
+    plan: shift_parked
+    args: {cube: "${bottom}", park_x: "${park_x}", park_y: "${park_y}", park_z: "${park_z}"}
+    when: "world.objects[bottom].support == 'table' and top in hs.crowded_by"
+    on_failure:
+      - match: {failure: [perception.not_found, guard]}
+        action: answer
+        value: {}
+        message: "no vertical edge measured: the top-edge measurements give the height shift, and the final check allows for their error"
   - id: bottom_edges               # (b) the TFBC's edges: the bottom cube's c.t.c.
     skill: LOCATE_TOP_EDGES
     args: {object: "${bottom}"}

@@ -68,6 +68,13 @@ steps:
     args: {cube: "${bottom}", park_x: "${park_x}", park_y: "${park_y}", park_z: "${park_z}"}
     when: "world.objects[bottom].support == 'table' and top in hs.crowded_by"
     on_failure:
+      # the cube slipped out on the way to the park: find it, grasp it again and go on
+      # (the top-edge shift stands, and the final check allows for its error)
+      - match: {failure: hardware.grip_slipped}
+        action: recover
+        plan: regrasp_dropped
+        args: {cube: "${top}", threshold: "${threshold}"}
+        then: resume
       - match: {failure: [perception.not_found, guard]}
         action: answer
         value: {}

@@ -1,0 +1,64 @@
+"""STACK's final check and the height shift it shares with the feedback loop
+(docs/envelope.md item 15): where the run's shift is the weaker top-edge one, the check
+allows for its error; a shift whose looks stray is not learnt; a shift the top cube kept
+from being measured before the grasp is measured with the top cube held and parked."""
+
+from __future__ import annotations
+
+import pytest
+
+from planexec.exec import MemorySink
+from planexec.session import run_trial
+from planexec.skills.height_shift import looks_agree
+from planexec.skills.placement import TOP_EDGE_SHIFT_ERROR, shift_doubt
+from planexec.skills.run_state import HeightShift
+from planexec.units import INCH
+
+CUBE = 1.5 * INCH
+
+
+def test_only_a_shift_from_one_vertical_edge_is_trusted_by_the_check():
+    height = 2.75 * INCH  # a 1.25 in cube's top on a 1.5 in cube, over the table
+    edge = HeightShift(x=0.0, y=0.01, source="vertical_edge")
+    top_edges = HeightShift(x=0.0, y=0.01, source="top_edges")
+    assert shift_doubt(edge, height) == 0.0
+    assert shift_doubt(top_edges, height) == pytest.approx(TOP_EDGE_SHIFT_ERROR * height)
+    assert shift_doubt(None, height) == pytest.approx(TOP_EDGE_SHIFT_ERROR * height)
+    assert shift_doubt(top_edges, -height) == 0.0
+
+
+def test_two_looks_that_agree_by_chance_are_not_learnt_when_the_third_strays():
+    def per_height(*inches: float) -> list[float]:
+        return [v * INCH / CUBE for v in inches]
+
+    # under a pot drift of the focus: the median 0.059 in has a look 0.016 in from it, but
+    # the first look is 0.077 in from the last (the camera model's was 0.003 in)
+    assert not looks_agree(per_height(-0.002, 0.075, 0.059), CUBE)
+    assert looks_agree(per_height(0.021, -0.006, 0.006), CUBE)  # 0.027 in across
+    assert not looks_agree(per_height(0.02), CUBE)  # one look is not yet sure
+
+
+def test_a_pot_drift_of_the_focus_does_not_end_in_a_claimed_success():
+    # envelope family seed 100 (tune range) with the focus pot drifting from the first
+    # reading: HEIGHT_SHIFT finds both ends once, the top-edge shifts stand (-0.040 and
+    # +0.032 in over B), and the check, which shared the second, believed 0.048 in where
+    # the stack stood 0.130 in off: (e) before
+    trial = run_trial("stack", family="envelope", seed=100, faults={"faults": [
+        {"kind": "pot_drift", "command": "read_pots", "focus": "0.005 in"}]})
+    assert trial.data["outcome"] != "e", trial.data.get("outcome_reason")
+
+
+def test_the_shift_is_measured_with_the_top_cube_away_when_it_stood_by_the_edge():
+    # errors family seed 26 (tune range): before the grasp A's image comes 11.6 raster
+    # units from B's vertical edge, so nothing was measured and the top-edge shift stood
+    sink = MemorySink()
+    trial = run_trial("stack", family="errors", seed=26, sinks=[sink])
+    shifts = [r for r in sink.records if r.get("kind") == "measurement"
+              and r.get("what") == "height_shift" and ("looks" in r or "crowded_by" in r)]
+    assert "A" in shifts[0]["crowded_by"]
+    parked = [r for r in shifts if "SHIFT_PARKED" in r["step"]]
+    assert parked and parked[0]["learnt"] is True
+    learnt = [r for r in sink.records if r.get("kind") == "run_state"
+              and r.get("field") == "height_shift"]
+    assert learnt[-1]["value"]["source"] == "vertical_edge"
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")

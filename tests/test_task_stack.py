@@ -156,12 +156,16 @@ def test_a_stack_the_final_check_finds_off_is_grasped_and_stacked_again() -> Non
 def test_a_bottom_cube_hidden_by_the_arm_is_looked_at_with_the_hand_parked() -> None:
     """Bench seed 1034: A stands in front of B, so after the grasp the arm reaching over
     A from behind hides B's top edges; the held cube is parked out of the camera's way
-    and B located there, instead of failing."""
+    and B located there, instead of failing. (A also stands by B's vertical edge in the
+    image before the grasp, so since docs/envelope.md item 15 the hand is parked for the
+    height shift first, SHIFT_PARKED, and B is located there; else RELOCATE parks it.)"""
     run, _ = judged("stack", bench_scene(1034), seed=1034)
     assert str(run.verdict.outcome) == "a", run.verdict.reason
     paths = [p for p, _ in skills_called(run)]
-    assert "STACK/bottom_edges/RELOCATE/look" in paths
-    assert paths.index("STACK/bottom_edges/RELOCATE/look") < paths.index("STACK/carry")
+    parked = [p for p in ("STACK/shift_parked/SHIFT_PARKED/away",
+                          "STACK/bottom_edges/RELOCATE/away") if p in paths]
+    assert parked
+    assert paths.index(parked[0]) < paths.index("STACK/carry")
 
 
 def test_a_held_corner_never_found_is_released_when_the_hand_says_it_stands() -> None:

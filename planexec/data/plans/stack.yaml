@@ -60,6 +60,29 @@ steps:
         action: answer
         value: {}
         message: "no vertical edge measured: the top-edge measurements after the grasp give the height shift, as before"
+  # not measured on the bottom cube's edge (an end not found, looks that stray): measure
+  # it on the top cube's, where it stands on the table before the grasp (the run's one
+  # shift serves every view, docs/envelope.md item 15)
+  - id: top_before
+    skill: LOCATE_TOP_EDGES
+    args: {object: "${top}"}
+    when: &top_shift >-
+      world.objects[bottom].support == 'table' and world.objects[top].support == 'table'
+      and not hs.learnt and top not in hs.crowded_by
+    on_failure:
+      - match: {failure: perception.not_found}
+        action: answer
+        value: {x: 0, y: 0, z: 0, corner_x: 0, corner_y: 0, moved: 0}
+        message: "not found: GRASP locates it"
+  - id: top_shift
+    skill: HEIGHT_SHIFT
+    args: {object: "${top}"}
+    when: *top_shift
+    on_failure:
+      - match: {failure: [perception.not_found, guard]}
+        action: answer
+        value: {}
+        message: "no vertical edge measured: the top-edge shift stands, and the final check allows for its error"
   - id: grasp                      # (a)
     plan: grasp
     args: {cube: "${top}", threshold: "${threshold}"}

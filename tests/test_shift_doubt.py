@@ -62,3 +62,16 @@ def test_the_shift_is_measured_with_the_top_cube_away_when_it_stood_by_the_edge(
               and r.get("field") == "height_shift"]
     assert learnt[-1]["value"]["source"] == "vertical_edge"
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+
+
+def test_the_shift_is_measured_on_the_top_cube_when_the_bottom_cubes_edge_gives_none():
+    # envelope family seed 41 (tune range): the top end of B's vertical edge is not found
+    # in three looks, so only the weaker top-edge shift stood (and, allowed for, the
+    # final check could not pass the stack); A stands alone on the table before the grasp
+    sink = MemorySink()
+    trial = run_trial("stack", family="envelope", seed=41, sinks=[sink])
+    learnt = [r for r in sink.records if r.get("kind") == "run_state"
+              and r.get("field") == "height_shift"]
+    assert learnt[-1]["value"]["source"] == "vertical_edge"
+    assert learnt[-1]["step"] == "STACK/top_shift"
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")

@@ -583,6 +583,23 @@ class CorrectArgs(_Args):
     dz: Length = Field(0.0, description=(
         "The correcting move in t.c.s. (the negated measured error) (a length, e.g. \"1.5 "
         "in\")."))
+    grip_push_of: str = Field("", description=(
+        "A cube just gripped (GRASP): also undo the push the grip gave it, centring it "
+        "along the closing axis by the hand's error GRASP_ERROR measured there (along_x, "
+        "turned by the hand's yaw), so a move by an error measured before the grasp "
+        "lands where that error said (empty: none)."))
+
+
+def grip_push(name: str, ctx: SkillContext) -> tuple[float, float]:
+    """How far (t.c.s. x, y) the grip moved cube ``name`` (5.2 f, fig. 30: the fingers
+    centre it along the closing axis): the hand's last measured error along that axis
+    (GRASP_ERROR's along_x, hand minus cube) turned by the hand's yaw; none measured,
+    no push known."""
+    err = services(ctx).last_grasp_error.get(name)
+    if err is None:
+        return 0.0, 0.0
+    yaw = ctx.arm.hand_pose().yaw
+    return math.cos(yaw) * err.along_x, math.sin(yaw) * err.along_x
 
 
 class CORRECT(Skill[CorrectArgs, None]):
@@ -595,7 +612,10 @@ class CORRECT(Skill[CorrectArgs, None]):
     failure_codes = (ArmStopped, ArmBlocked, IllegalCommand)
 
     def command(self, args: CorrectArgs, ctx: SkillContext) -> None:
-        ctx.arm.move_incremental(args.dx, args.dy, args.dz)
+        px, py = grip_push(args.grip_push_of, ctx) if args.grip_push_of else (0.0, 0.0)
+        if args.grip_push_of:
+            ctx.record("grip_push", object=args.grip_push_of, push=[px, py])
+        ctx.arm.move_incremental(args.dx - px, args.dy - py, args.dz)
 
     def after_failure(self, args: CorrectArgs, failure: RobotFailure, world: WorldModel,
                       ctx: SkillContext) -> None:

@@ -12,11 +12,16 @@ params:
   top:       {type: object}
   bottom:    {type: object}
   threshold: {type: length, default: "0.1 in"}
+  margin:    {type: length, default: "0.045 in"}  # as STACK's: the corner's uncertainty + arm repeatability
   offset_x:  {type: length, default: "0.125 in"}
   offset_y:  {type: length, default: "0.125 in"}
   park_x:    {type: length, default: "0 in"}
   park_y:    {type: length, default: "14 in"}
   park_z:    {type: length, default: "8 in"}
+let:
+  # 5.4 e-f: the visual check stops inside the threshold as STACK's loop does; at the
+  # goal's threshold a landing the final check rejects was released (docs/tuning.md)
+  aim: "threshold - margin / 2"
 steps:
   - id: error                      # the free top edges against the bottom cube (WM6)
     skill: STACK_ERROR
@@ -34,7 +39,7 @@ steps:
   - id: shift                      # lift, correct by it, put down, check (rule II)
     plan: shift_on
     args: {top: "${top}", bottom: "${bottom}", dx: "${-free.dx}", dy: "${-free.dy}",
-           threshold: "${threshold}", offset_x: "${offset_x}", offset_y: "${offset_y}"}
+           threshold: "${aim}", offset_x: "${offset_x}", offset_y: "${offset_y}"}
     on_failure:
       # the cube slipped out of the hand (LIFT or PUTDOWN felt it): find it, grasp it
       # again, put it back and check it; then release it

@@ -15,9 +15,9 @@ params:
 steps:
   - id: lift
     skill: LIFT
-  - id: correct                    # by the unobstructed measurement
+  - id: correct                    # by the unobstructed measurement, less the grip's push (5.2 f)
     skill: CORRECT
-    args: {dx: "${dx}", dy: "${dy}"}
+    args: {dx: "${dx}", dy: "${dy}", grip_push_of: "${top}"}
     on_failure:
       # stopped part of the way (5.1.6): never repeated; the check measures again
       - match: {failure: hardware.arm_stopped}

@@ -1,8 +1,9 @@
 """RESTACK converging (docs/tuning.md "RESTACK's convergence"): a tower of the tune
-range (tower family seed 75) whose second storey RESTACK ran out (three restacks, each
-released with the held check under the goal's 0.1 in but over STACK's aim, the final
-check 0.068 in against 0.066 in). With the check inside RESTACK at STACK's aim and the
-grip's push undone, the tower is built; the simulator's truth judges it."""
+range (tower family seed 75) whose second storey ran RESTACK out: three restacks, the
+last released with the held check at 0.093 in (under the goal's 0.1 in, over STACK's
+aim), the final check 0.068 in against 0.066 in. With the held check inside RESTACK at
+STACK's aim and the grip's push undone, the tower is built; the simulator's truth
+judges it."""
 
 from __future__ import annotations
 

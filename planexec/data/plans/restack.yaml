@@ -4,15 +4,16 @@ doc: >
   the top cube's free top edges put it outside the threshold). The free edges are the
   better measurement (no finger hides them), so: measure that error once more, GRASP
   the top cube where it stands on the bottom cube (5.2), LIFT it, CORRECT by the
-  measured error, PUTDOWN again, make the visual check that marks it stable (rule II,
-  PLACE_ERROR; corrected only if it is out of the threshold itself: SHIFT_ON; a slip
-  there is recovered by RESEAT), release it and move the hand away, and locate the top
-  cube's top edges again for the caller's check, which is then retried.
+  measured error (and the grip's push), PUTDOWN again, make the visual check that marks
+  it stable (rule II, PLACE_ERROR; corrected while it is not inside STACK's aim:
+  SHIFT_ON; a slip there is recovered by RESEAT), release it and move the hand away,
+  and locate the top cube's top edges again for the caller's check, which is then
+  retried.
 params:
   top:       {type: object}
   bottom:    {type: object}
   threshold: {type: length, default: "0.1 in"}
-  margin:    {type: length, default: "0.045 in"}  # as STACK's: the corner's uncertainty + arm repeatability
+  margin:    {type: length, default: "0.045 in"}  # STACK's: corner + arm repeatability
   offset_x:  {type: length, default: "0.125 in"}
   offset_y:  {type: length, default: "0.125 in"}
   park_x:    {type: length, default: "0 in"}

@@ -1,7 +1,8 @@
 plan: SHIFT_ON
 doc: >
   RESTACK's correction of a top cube grasped where it stands on the bottom cube: LIFT
-  it, CORRECT by the error measured with the hand away (the free top edges), PUTDOWN
+  it, CORRECT by the error measured with the hand away (the free top edges) and by the
+  push the grip gave it (centring it between the fingers), PUTDOWN
   again and make the visual check that marks it stable (STACK_CHECK, rule II). One step
   of RESTACK, so that a slip anywhere in it is recovered as a whole (RESEAT).
 params:
@@ -15,7 +16,7 @@ params:
 steps:
   - id: lift
     skill: LIFT
-  - id: correct                    # by the unobstructed measurement, less the grip's push (5.2 f)
+  - id: correct                    # the unobstructed measurement, less the grip's push (5.2 f)
     skill: CORRECT
     args: {dx: "${dx}", dy: "${dy}", grip_push_of: "${top}"}
     on_failure:

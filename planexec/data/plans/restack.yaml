@@ -4,19 +4,25 @@ doc: >
   the top cube's free top edges put it outside the threshold). The free edges are the
   better measurement (no finger hides them), so: measure that error once more, GRASP
   the top cube where it stands on the bottom cube (5.2), LIFT it, CORRECT by the
-  measured error, PUTDOWN again, make the visual check that marks it stable (rule II,
-  PLACE_ERROR; corrected only if it is out of the threshold itself: SHIFT_ON; a slip
-  there is recovered by RESEAT), release it and move the hand away, and locate the top
-  cube's top edges again for the caller's check, which is then retried.
+  measured error (and the grip's push), PUTDOWN again, make the visual check that marks
+  it stable (rule II, PLACE_ERROR; corrected while it is not inside STACK's aim:
+  SHIFT_ON; a slip there is recovered by RESEAT), release it and move the hand away,
+  and locate the top cube's top edges again for the caller's check, which is then
+  retried.
 params:
   top:       {type: object}
   bottom:    {type: object}
   threshold: {type: length, default: "0.1 in"}
+  margin:    {type: length, default: "0.045 in"}  # STACK's: corner + arm repeatability
   offset_x:  {type: length, default: "0.125 in"}
   offset_y:  {type: length, default: "0.125 in"}
   park_x:    {type: length, default: "0 in"}
   park_y:    {type: length, default: "14 in"}
   park_z:    {type: length, default: "8 in"}
+let:
+  # 5.4 e-f: the visual check stops inside the threshold as STACK's loop does; at the
+  # goal's threshold a landing the final check rejects was released (docs/tuning.md)
+  aim: "threshold - margin / 2"
 steps:
   - id: error                      # the free top edges against the bottom cube (WM6)
     skill: STACK_ERROR
@@ -34,7 +40,7 @@ steps:
   - id: shift                      # lift, correct by it, put down, check (rule II)
     plan: shift_on
     args: {top: "${top}", bottom: "${bottom}", dx: "${-free.dx}", dy: "${-free.dy}",
-           threshold: "${threshold}", offset_x: "${offset_x}", offset_y: "${offset_y}"}
+           threshold: "${aim}", offset_x: "${offset_x}", offset_y: "${offset_y}"}
     on_failure:
       # the cube slipped out of the hand (LIFT or PUTDOWN felt it): find it, grasp it
       # again, put it back and check it; then release it

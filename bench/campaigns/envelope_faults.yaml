@@ -8,7 +8,7 @@ campaign: envelope-faults
 description: STACK under every fault kind and trigger, on envelope scenes
 plans: [stack]
 scenes: [{family: envelope}]
-seeds: {count: 28, base: 31000}   # 30000-30027: the run before the envelope fixes of this stop
+seeds: {count: 28, base: 33000}   # the range after item 15 (docs/envelope.md); 31000 and 32000 were earlier reports
 timeout: 900 s
 keep: {reports: failures, traces: failures}
 faults:

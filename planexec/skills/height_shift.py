@@ -45,9 +45,9 @@ vertical edge: a cube in front whose top face meets the bottom end in the image 
 for it, the same way in every look (big-on-small seed 16: 0.044 in over the cube)."""
 LOOKS_RANGE = 0.05 * INCH
 """...and every look this close to every other over the cube, else the shift is not learnt:
-two looks can agree by chance (under a pot drift of the focus, fault seed 32010: looks
--0.002, 0.059, 0.075 in, the median 0.059 in learnt where the camera model's was 0.003 in);
-the widest spread of 189 tune-range runs was 0.044 in (docs/envelope.md item 15)."""
+two looks can agree by chance while the third strays (under a pot drift of the focus), and
+their median is then wrong; the widest spread over the tune range's runs was 0.044 in
+(docs/tuning.md, "The height shift the final check shares with the loop")."""
 MAX_SHIFT = 0.25 * INCH
 """A shift over the cube larger than this is a finder's mistake, not the camera model's: the
 model's over the bottom cubes of the tune range (pot drifts up to 20 raster units) was at

@@ -612,8 +612,9 @@ class CORRECT(Skill[CorrectArgs, None]):
     failure_codes = (ArmStopped, ArmBlocked, IllegalCommand)
 
     def command(self, args: CorrectArgs, ctx: SkillContext) -> None:
-        px, py = grip_push(args.grip_push_of, ctx) if args.grip_push_of else (0.0, 0.0)
+        px, py = 0.0, 0.0
         if args.grip_push_of:
+            px, py = grip_push(args.grip_push_of, ctx)
             ctx.record("grip_push", object=args.grip_push_of, push=[px, py])
         ctx.arm.move_incremental(args.dx - px, args.dy - py, args.dz)
 

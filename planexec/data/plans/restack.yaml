@@ -13,7 +13,7 @@ params:
   top:       {type: object}
   bottom:    {type: object}
   threshold: {type: length, default: "0.1 in"}
-  margin:    {type: length, default: "0.045 in"}  # STACK's: corner + arm repeatability
+  margin:    {type: length, default: "0.045 in"}  # STACK passes its own (corner + arm repeatability)
   offset_x:  {type: length, default: "0.125 in"}
   offset_y:  {type: length, default: "0.125 in"}
   park_x:    {type: length, default: "0 in"}

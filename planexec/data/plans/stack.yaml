@@ -261,6 +261,6 @@ steps:
         plan: restack
         max: 3
         args: {top: "${top}", bottom: "${bottom}", threshold: "${threshold}",
-               offset_x: "${offset_x}", offset_y: "${offset_y}", park_x: "${park_x}",
-               park_y: "${park_y}", park_z: "${park_z}"}
+               margin: "${margin}", offset_x: "${offset_x}", offset_y: "${offset_y}",
+               park_x: "${park_x}", park_y: "${park_y}", park_z: "${park_z}"}
         then: retry

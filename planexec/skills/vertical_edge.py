@@ -90,8 +90,9 @@ def vertical_edge_corner(ctx: SkillContext, view: HeadModel, cube: CubePlacement
     ``view`` (:func:`upright_line`; lines on ``other``'s predicted edges set aside)
     intersected with the edge at ``level`` that crosses it most steeply (``on_cube``: a
     stacked bottom cube's top edges lie 2-3 raster units from the top cube's bottom
-    edges, so those are set aside too). Returns the image point (None when an edge is not
-    found or they cross too shallowly), the windows read and the corner's predicted image
+    edges, so those are set aside too; where that edge is not found, the other if it
+    crosses steeply enough). Returns the image point (None when no edge is found or they
+    cross too shallowly), the windows read and the corner's predicted image
     (for the caller's record of the look)."""
     edges = predict_cube_edges(view, cube, level)
     top = np.asarray(predict_cube_edges(view, cube, "top").corner, dtype=np.float64)
@@ -105,15 +106,21 @@ def vertical_edge_corner(ctx: SkillContext, view: HeadModel, cube: CubePlacement
         for p in predict_cube_edges(view, other, lv).lines)
     found, reads = upright_line(ctx, upright, upright.ends[1], others, beside)
     across = ImageLine.from_prediction(upright)
-    edge = max(edges.lines, key=lambda p: across.sin_angle(ImageLine.from_prediction(p)))
-    image = None
-    if found is not None:
+    # the edge that crosses it most steeply first; where that one is not found (two faces
+    # alike in brightness: a light face on a lighter cube's top), the other, if it crosses
+    # steeply enough (docs/envelope.md item 19)
+    crossings = sorted(edges.lines, key=lambda p: -across.sin_angle(ImageLine.from_prediction(p)))
+    if found is None:
+        return None, reads, end
+    vertical = steered(found, upright, "blend")
+    for edge in crossings:
+        if across.sin_angle(ImageLine.from_prediction(edge)) <= CROSSING_SIN:
+            break
         # a stacked bottom cube's top edges lie 2-3 raster units from the top cube's bottom
         line, n = locate_line(ctx.camera, edge, exclude=beside if on_cube else ())
         reads += n
-        vertical = steered(found, upright, "blend")
         if line is not None:
             crossing = steered(line, edge, "blend")
             if vertical.sin_angle(crossing) > CROSSING_SIN:
-                image = vertical.intersect(crossing)
-    return image, reads, end
+                return vertical.intersect(crossing), reads, end
+    return None, reads, end

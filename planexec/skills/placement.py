@@ -465,18 +465,15 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         # a bottom cube on another cube: at its top (its bottom edges lie on the lower
         # cube's top edges, docs/envelope.md item 1)
         level: Level = "bottom" if abs(below.bottom) < 1e-6 else "top"
-        lower = self._lower(world, args.onto)
         b = np.asarray(predict_cube_edges(view, below, level).corner)
         view = services(ctx).camera.center((a + b) / 2)
         try:
-            corner, point, level = self._corners(ctx, view, args, believed_top, below,
-                                                 level, lower)
+            corner, point = self._corners(ctx, view, args, believed_top, below, level)
         except FeatureNotFound:
             # a bright light saturates the faces: through the green filter (2.1.3), which
             # passes about half the light, as LOOK_AGAIN does
             with through_filter(ctx.camera, SATURATION_FILTER):
-                corner, point, level = self._corners(ctx, view, args, believed_top, below,
-                                                     level, lower)
+                corner, point = self._corners(ctx, view, args, believed_top, below, level)
         found_top = moved_to(believed_top, corner, view)
         inward = judged_faces(world, args.onto, below, view)
         # the corners measured are this view's near ones; the judged faces' may be at the
@@ -516,32 +513,12 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
             np.array([-closest_face(top, -r)[:2] for r in inward])))
 
     @staticmethod
-    def _lower(world: WorldModel, name: str) -> CubePlacement | None:
-        """The cube the bottom cube stands on (a tower's lower storey), if it is known."""
-        support = world.object(name).support
-        if support in (None, TABLE):
-            return None
-        return believed_cube(world.object(support))
-
-    @staticmethod
     def _corners(ctx: SkillContext, view: HeadModel, args: StackErrorArgs,
-                 top: CubePlacement, below: CubePlacement, level: Level,
-                 lower: CubePlacement | None) -> tuple[np.ndarray, np.ndarray, Level]:
-        """The top cube's near top corner and the bottom cube's near corner at ``level``,
-        and the level it was found at: a bottom cube on another cube whose top corner is
-        not found (the top cube set down near its edge hides the edge that crosses it) is
-        measured at its bottom corner instead, on the lower cube's top, that cube's edges
-        set aside (its vertical edge is upright: the same x-y, docs/envelope.md item 19)."""
-        corner = near_corner(ctx, view, args.object, top, "top", below)
-        try:
-            return corner, near_corner(ctx, view, args.onto, below, level, top,
-                                       on_cube=level == "top"), level
-        except FeatureNotFound:
-            if level != "top" or lower is None:
-                raise
-        point = near_corner(ctx, view, args.onto, below, "bottom", lower, on_cube=True,
-                            agree=False)
-        return corner, point, "bottom"
+                 top: CubePlacement, below: CubePlacement, level: Level
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """The top cube's near top corner and the bottom cube's near corner at ``level``."""
+        return (near_corner(ctx, view, args.object, top, "top", below),
+                near_corner(ctx, view, args.onto, below, level, top, on_cube=level == "top"))
 
 
 
@@ -585,19 +562,16 @@ def moved_to(cube: CubePlacement, near: np.ndarray, view: HeadModel) -> CubePlac
 
 
 def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement,
-                level: Level, other: CubePlacement, *, on_cube: bool = False,
-                agree: bool = True) -> np.ndarray:
+                level: Level, other: CubePlacement, *, on_cube: bool = False) -> np.ndarray:
     """The x-y (table frame) of a cube's near vertical edge (the MVVF's and SVVF's)
     located in ``view`` (:func:`~planexec.skills.vertical_edge.vertical_edge_corner`), put
     on that level's plane; where the vertical edge is not found, the corner's two edges
-    looked at three times (:func:`agreed_edges`; not with ``agree`` false, where the edges
-    of ``other`` lie beside the corner's and would agree as well). Raises
-    ``perception.not_found`` when neither gives the corner: the stack is then not
-    checked."""
+    looked at three times (:func:`agreed_edges`). Raises ``perception.not_found`` when
+    neither gives the corner: the stack is then not checked."""
     image, reads, end = vertical_edge_corner(ctx, view, cube, level, other, on_cube=on_cube)
     record_feature(ctx, f"near {level} corner of {name} (vertical edge)", view, end, image,
                    reads)
-    if image is None and agree:  # two faces alike in this light: no vertical edge
+    if image is None:  # two faces alike in this light: no vertical edge
         image = agreed_edges(ctx, view, name, cube, level)
     if image is None:
         raise FeatureNotFound(f"the near vertical edge of {name} was not found with a "

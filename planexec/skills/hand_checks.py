@@ -3,6 +3,8 @@ read from the arm alone.
 
 - STANDS: the hand's pose puts the held cube's centre inside the bottom cube's top face.
 - LOWERED (inserting): the hand went down far enough that the cube is in the hole.
+- HELD_ERROR: where the hand-mark puts the held cube, over the bottom cube before
+  PUTDOWN, against where the stack wants it (a coarse correction of a gross carry).
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ from planexec.errors import (
 )
 from planexec.geometry.table import fold_yaw
 from planexec.perception.edges import (
+    CubePlacement,
+    corner_towards,
     held_cube,
 )
 from planexec.perception.predict import (
@@ -26,10 +30,10 @@ from planexec.perception.predict import (
 from planexec.skills.base import Skill, SkillArgs, SkillContext
 from planexec.skills.grasp_geometry import grasp_offset
 from planexec.skills.locate import believed_cube, support_height, to_table_frame
-from planexec.skills.placement import near_faces
+from planexec.skills.placement import PLACE_ERROR, PlaceError, error_of, near_faces
 from planexec.skills.services import services
 from planexec.units import INCH, Length
-from planexec.world import Pose, WorldModel
+from planexec.world import TABLE, Pose, WorldModel
 
 log = logging.getLogger(__name__)
 
@@ -168,3 +172,60 @@ class LOWERED(Skill[LoweredArgs, LoweredResult]):
         world.set_stable(args.object, True)
 
 
+
+
+# -------------------------------------------------------------------- HELD_ERROR
+
+
+class HeldErrorArgs(SkillArgs):
+    object: str = Field(description="The held cube, carried over onto (not yet put down).")
+    onto: str = Field(description="The cube it is to be stacked on (its c.t.c. fresh).")
+    offset: tuple[Length, Length] = Field((0.0, 0.0), description=(
+        "As PLACE_ERROR's offset: the required near bottom corner, inward from onto's MVVF "
+        "and SVVF (two lengths, e.g. [\"0.1 in\", \"0.1 in\"])."))
+
+
+class HELD_ERROR(Skill[HeldErrorArgs, PlaceError]):
+    """HELD_ERROR(object, onto, offset) -> dx, dy, along_1, along_2, max_abs (as
+    PLACE_ERROR's): where the hand puts the held cube, still in the air over ``onto``,
+    against the corner the stack asks for. 5.1.3: the hand-mark found predicts the held
+    object's image; here the prediction itself is the measurement: the arm model's hand
+    pose, WM4 and the cube size give the cube's centre, FIND_HAND's image error at this
+    pose moves its image, and the ray back through it is cut with the plane of the
+    centre's height (the arm's height error taken as small, as HAND_OFFSET does, 5.1.4:
+    good for a coarse step only). A carry the arm's coordination error put 0.5-0.9 in
+    off (up to 0.6 in, 6.4, and more at the envelope's edge) is corrected with it
+    before PUTDOWN, so the cube is not put down hanging over the bottom cube's edge,
+    where the feedback loop's corner-finder does not find its corner (docs/envelope.md
+    item 18); the loop after PUTDOWN measures the corner as before. Needs FIND_HAND at
+    the current hand pose. Idempotent: it only reads the arm and the sighting."""
+
+    name = "HELD_ERROR"
+    idempotent = True
+    failure_codes = (SkillError,)
+
+    def command(self, args: HeldErrorArgs, ctx: SkillContext) -> PlaceError:
+        world = ctx.need_world()
+        if world.held != args.object or args.onto == TABLE:
+            raise SkillError(f"HELD_ERROR needs {args.object} held over a cube to stack on")
+        svc = services(ctx)
+        pose, opening = ctx.arm.hand_pose(), ctx.hand.opening()
+        sight = svc.last_hand
+        if sight is None or not sight.matches(pose, opening):
+            raise SkillError("HELD_ERROR needs FIND_HAND at the current hand pose first")
+        obj = world.object(args.object)
+        along = obj.in_hand.along_y if obj.in_hand is not None else 0.0
+        height = pose.z - grasp_offset(obj.size)                         # its centre
+        cube = held_cube(pose, obj.size, height - obj.size / 2, along)
+        view = svc.camera.state
+        dx, dy = sight.found.error
+        xi, yi = image_of(view, (cube.x, cube.y, height))               # 5.1.3
+        at = to_table_frame(ctx, view.back_project(xi + dx, yi + dy).intersect_z(height),
+                            height)
+        moved = CubePlacement(float(at[0]), float(at[1]), cube.bottom, cube.size, cube.yaw)
+        target = PLACE_ERROR.target_of(args.onto, args.offset, world, view)
+        result = error_of(corner_towards(moved, target.inward), (moved.x, moved.y), target)
+        ctx.record("measurement", what=f"{args.object} held over {args.onto}",
+                   error=[result.dx, result.dy], max_abs=result.max_abs,
+                   image_error=[dx, dy])
+        return result

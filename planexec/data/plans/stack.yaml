@@ -22,6 +22,7 @@ params:
   clearance: {type: length, default: "0.5 in"}
   margin:    {type: length, default: "0.045 in"}  # the corner's uncertainty + arm repeatability
   sight_error: {type: length, default: "0.05 in"} # the final check's own, along the line of sight
+  coarse:    {type: length, default: "0.4 in"}    # a carry this far off is moved over first
   park_x:    {type: length, default: "0 in"}      # where the hand waits: the arm's rest
   park_y:    {type: length, default: "14 in"}
   park_z:    {type: length, default: "8 in"}
@@ -148,6 +149,28 @@ steps:
         plan: look_higher
         args: {height: "1 in"}
         then: resume
+  # the carry as the hand-mark shows it (5.1.3): one 0.5-0.9 in off would be put down
+  # hanging over the bottom cube's edge, where the loop finds no corner of the held cube
+  # (docs/envelope.md item 18): move it over first, and find the hand-mark there (rule III)
+  - id: held
+    skill: HELD_ERROR
+    args: {object: "${top}", onto: "${bottom}", offset: "${offset}"}
+    save: held
+  - id: over
+    skill: CORRECT
+    args: {dx: "${-held.dx}", dy: "${-held.dy}"}
+    when: "held.max_abs >= coarse"
+    on_failure:
+      # stopped part of the way (5.1.6): the feedback loop measures and corrects the rest
+      - match: {failure: hardware.arm_stopped}
+        action: answer
+  - id: resight
+    skill: FIND_HAND
+    when: "held.max_abs >= coarse"
+    on_failure:
+      - match: {failure: perception.not_found}
+        action: retry
+        max: 1
   - id: down                       # (d) PUTDOWN on the bottom cube (1 in more: see above)
     skill: PUTDOWN
     args: {onto: "${bottom}",

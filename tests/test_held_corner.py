@@ -26,3 +26,20 @@ def test_a_gross_carry_is_moved_over_the_bottom_cube_before_putdown():
     stood = [r for r in sink.records if r.get("kind") == "failure"
              and r.get("stack", [])[-1:] == ["STANDS"]]
     assert not stood, "A was put down where it may not stand"
+
+
+def test_a_cube_that_may_not_stand_while_held_is_lifted_and_put_over_again():
+    # the same seed with the carry left as it was (coarse step off): the loop finds no
+    # corner, STANDS finds A's centre outside B's top face. Before: STACK quit, (c). It
+    # is still in the hand: PUT_OVER lifts it, moves it over by the hand-mark, puts it
+    # down again and the hand finds it standing; the check with the hand away judges it
+    sink = MemorySink()
+    trial = run_trial("stack", family="envelope", seed=38, params={"coarse": "10 in"},
+                      sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    recovered = [r.get("plan") for r in sink.records if r.get("kind") == "recover"]
+    assert "PUT_OVER" in recovered, recovered
+    stands = [r["inside"] for r in sink.records if r.get("kind") == "measurement"
+              and str(r.get("what")).endswith("stands on B")
+              and "PUT_OVER" in r.get("step", "")]
+    assert stands and stands[0] > 0.3 * INCH

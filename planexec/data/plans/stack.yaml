@@ -233,6 +233,15 @@ steps:
         plan: reseat
         args: *reseat
         then: resume
+      # the hand says it may not stand: it is still held, so lift it, move it over by the
+      # hand-mark and put it down again (docs/envelope.md item 18)
+      - match: {failure: tolerance, skill: STANDS}
+        action: recover
+        plan: put_over
+        max: 1
+        args: {top: "${top}", bottom: "${bottom}", offset_x: "${offset_x}",
+               offset_y: "${offset_y}"}
+        then: resume
       # the corner not found, or the loop ran out: the hand says whether it stands (rule
       # II); the check with the hand away judges the stack
       - match: {failure: [perception.not_found, tolerance]}

@@ -44,10 +44,8 @@ def test_stack_on_the_default_scene_in_well_under_ten_seconds() -> None:
     assert a.ctc_status == "fresh" and b.ctc_status == "fresh"
     called = [s for _, s in skills_called(run)]
     grip = called.index("GRIP")
-    # 5.4 b before the carry (c); FIND_HAND over B (rule III) before PUTDOWN (d); the
-    # carry's error the hand-mark shows is under the coarse step's: no move before PUTDOWN
-    assert called[grip + 1:grip + 6] == ["LOCATE_TOP_EDGES", "MOVETO", "FIND_HAND",
-                                         "HELD_ERROR", "PUTDOWN"]
+    # 5.4 b before the carry (c); FIND_HAND over B (rule III) before PUTDOWN (d)
+    assert called[grip + 1:grip + 5] == ["LOCATE_TOP_EDGES", "MOVETO", "FIND_HAND", "PUTDOWN"]
     # after the release, with the hand away, the stack is checked once more
     assert called[-4:] == ["LIFT", "MOVETO", "LOCATE_TOP_EDGES", "STACK_ERROR"]
     assert run.report.saved["final"].max_abs < TOL

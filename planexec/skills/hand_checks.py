@@ -3,8 +3,8 @@ read from the arm alone.
 
 - STANDS: the hand's pose puts the held cube's centre inside the bottom cube's top face.
 - LOWERED (inserting): the hand went down far enough that the cube is in the hole.
-- HELD_ERROR: where the hand-mark puts the held cube, over the bottom cube before
-  PUTDOWN, against where the stack wants it (a coarse correction of a gross carry).
+- HELD_ERROR: where the hand-mark puts the held cube against where the stack wants it,
+  when no corner of it was found (a coarse correction of a gross carry).
 """
 
 from __future__ import annotations
@@ -187,18 +187,17 @@ class HeldErrorArgs(SkillArgs):
 
 class HELD_ERROR(Skill[HeldErrorArgs, PlaceError]):
     """HELD_ERROR(object, onto, offset) -> dx, dy, along_1, along_2, max_abs (as
-    PLACE_ERROR's): where the hand puts the held cube, still in the air over ``onto``,
-    against the corner the stack asks for. 5.1.3: the hand-mark found predicts the held
-    object's image; here the prediction itself is the measurement: the arm model's hand
-    pose, WM4 and the cube size give the cube's centre, FIND_HAND's image error at this
-    pose moves its image, and the ray back through it is cut with the plane of the
-    centre's height (the arm's height error taken as small, as HAND_OFFSET does, 5.1.4:
-    good for a coarse step only). A carry the arm's coordination error put 0.5-0.9 in
-    off (up to 0.6 in, 6.4, and more at the envelope's edge) is corrected with it
-    before PUTDOWN, so the cube is not put down hanging over the bottom cube's edge,
-    where the feedback loop's corner-finder does not find its corner (docs/envelope.md
-    item 18); the loop after PUTDOWN measures the corner as before. Needs FIND_HAND at
-    the current hand pose. Idempotent: it only reads the arm and the sighting."""
+    PLACE_ERROR's): where the hand puts the held cube against the corner the stack asks
+    for, without its corner. 5.1.3: the hand-mark found predicts the held object's
+    image; here the prediction itself is the measurement: the arm model's hand pose, WM4
+    and the cube size give the cube's centre, FIND_HAND's image error at this pose moves
+    its image, and the ray back through it is cut with the plane of the centre's height
+    (the arm's height error taken as small, as HAND_OFFSET and STANDS do, 5.1.4: good for
+    a coarse step only). A carry the coordination error left 0.5-0.9 in off puts the
+    cube down hanging over the bottom cube's edge, where the loop's corner-finder finds
+    none of its corners; it is still held, and is put over again by this error
+    (PUT_OVER, docs/envelope.md item 18). Needs FIND_HAND at the current hand pose.
+    Idempotent: it only reads the arm and the sighting."""
 
     name = "HELD_ERROR"
     idempotent = True

@@ -22,7 +22,7 @@ params:
   clearance: {type: length, default: "0.5 in"}
   margin:    {type: length, default: "0.045 in"}  # the corner's uncertainty + arm repeatability
   sight_error: {type: length, default: "0.05 in"} # the final check's own, along the line of sight
-  coarse:    {type: length, default: "0.4 in"}    # a carry this far off is moved over first
+  coarse:    {type: length, default: "0.4 in"}    # the hand-mark shows it this far off: put over
   park_x:    {type: length, default: "0 in"}      # where the hand waits: the arm's rest
   park_y:    {type: length, default: "14 in"}
   park_z:    {type: length, default: "8 in"}
@@ -149,28 +149,6 @@ steps:
         plan: look_higher
         args: {height: "1 in"}
         then: resume
-  # the carry as the hand-mark shows it (5.1.3): one 0.5-0.9 in off would be put down
-  # hanging over the bottom cube's edge, where the loop finds no corner of the held cube
-  # (docs/envelope.md item 18): move it over first, and find the hand-mark there (rule III)
-  - id: held
-    skill: HELD_ERROR
-    args: {object: "${top}", onto: "${bottom}", offset: "${offset}"}
-    save: held
-  - id: over
-    skill: CORRECT
-    args: {dx: "${-held.dx}", dy: "${-held.dy}"}
-    when: "held.max_abs >= coarse"
-    on_failure:
-      # stopped part of the way (5.1.6): the feedback loop measures and corrects the rest
-      - match: {failure: hardware.arm_stopped}
-        action: answer
-  - id: resight
-    skill: FIND_HAND
-    when: "held.max_abs >= coarse"
-    on_failure:
-      - match: {failure: perception.not_found}
-        action: retry
-        max: 1
   - id: down                       # (d) PUTDOWN on the bottom cube (1 in more: see above)
     skill: PUTDOWN
     args: {onto: "${bottom}",
@@ -233,14 +211,25 @@ steps:
         plan: reseat
         args: *reseat
         then: resume
-      # the hand says it may not stand: it is still held, so lift it, move it over by the
-      # hand-mark and put it down again (docs/envelope.md item 18)
+      # no corner of the held cube found: the hand-mark still tells where it is (5.1.3);
+      # one put down grossly off (hanging over the bottom cube's edge, where the corner-
+      # finder finds no corner) is still held: lift it, move it over and put it down
+      # again, then the hand says whether it stands (docs/envelope.md item 18)
+      - match: {failure: perception.not_found, skill: PLACE_ERROR}
+        action: recover
+        plan: put_over
+        max: 1
+        args: {top: "${top}", bottom: "${bottom}", offset_x: "${offset_x}",
+               offset_y: "${offset_y}", coarse: "${coarse}"}
+        then: resume
+      # the hand says it may not stand (its centre under 0.3 in inside the top face): it
+      # is still held, so move it over by the hand-mark whatever the error
       - match: {failure: tolerance, skill: STANDS}
         action: recover
         plan: put_over
         max: 1
         args: {top: "${top}", bottom: "${bottom}", offset_x: "${offset_x}",
-               offset_y: "${offset_y}"}
+               offset_y: "${offset_y}", coarse: "0 in"}
         then: resume
       # the corner not found, or the loop ran out: the hand says whether it stands (rule
       # II); the check with the hand away judges the stack

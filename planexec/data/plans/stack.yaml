@@ -22,6 +22,7 @@ params:
   clearance: {type: length, default: "0.5 in"}
   margin:    {type: length, default: "0.045 in"}  # the corner's uncertainty + arm repeatability
   sight_error: {type: length, default: "0.05 in"} # the final check's own, along the line of sight
+  coarse:    {type: length, default: "0.4 in"}    # the hand-mark shows it this far off: put over
   park_x:    {type: length, default: "0 in"}      # where the hand waits: the arm's rest
   park_y:    {type: length, default: "14 in"}
   park_z:    {type: length, default: "8 in"}
@@ -209,6 +210,26 @@ steps:
         action: recover
         plan: reseat
         args: *reseat
+        then: resume
+      # no corner of the held cube found: the hand-mark still tells where it is (5.1.3);
+      # one put down grossly off (hanging over the bottom cube's edge, where the corner-
+      # finder finds no corner) is still held: lift it, move it over and put it down
+      # again, then the hand says whether it stands (docs/envelope.md item 18)
+      - match: {failure: perception.not_found, skill: PLACE_ERROR}
+        action: recover
+        plan: put_over
+        max: 1
+        args: {top: "${top}", bottom: "${bottom}", offset_x: "${offset_x}",
+               offset_y: "${offset_y}", coarse: "${coarse}"}
+        then: resume
+      # the hand says it may not stand (its centre under 0.3 in inside the top face): it
+      # is still held, so move it over by the hand-mark whatever the error
+      - match: {failure: tolerance, skill: STANDS}
+        action: recover
+        plan: put_over
+        max: 1
+        args: {top: "${top}", bottom: "${bottom}", offset_x: "${offset_x}",
+               offset_y: "${offset_y}", coarse: "0 in"}
         then: resume
       # the corner not found, or the loop ran out: the hand says whether it stands (rule
       # II); the check with the hand away judges the stack

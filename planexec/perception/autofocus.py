@@ -261,7 +261,7 @@ def acomeval_estimate(samples: list[FocusSample], kept: int = KEPT) -> _Estimate
 
 def autofocus(drive: FocusDrive, window: Window, est_range: float, interval: float,
               ncut: float = -AUTO_CUT_FRACTION, *, points: int = POINTS,
-              reads: int = READS) -> FocusResult:
+              reads: int = READS, improvements: int = IMPROVEMENTS) -> FocusResult:
     """AUTOFOC(EST_RANGE, RANGINVAL, NCUT) of appendix B.
 
     ``ncut`` > 0 is CUT itself (in 4-bit gradient units); ``ncut`` <= 0 asks for
@@ -270,11 +270,13 @@ def autofocus(drive: FocusDrive, window: Window, est_range: float, interval: flo
     the maximum at the point of highest score", kept current as focus improves.
     The camera is left focused at the returned range. Hardware faults of the
     camera module and an illegal window are reported as FOCFLG reasons, as in
-    the thesis.
+    the thesis. ``improvements`` bounds rule (d)'s narrowing passes (a check that needs
+    a range to a fraction of an inch, not the sharpest focus, stops sooner).
     """
     try:
         check_window(window)
-        return _autofocus(drive, window, est_range, interval, ncut, points, reads)
+        return _autofocus(drive, window, est_range, interval, ncut, points, reads,
+                          improvements)
     except HardwareFault as fault:
         log.info("auto-focus stopped by the camera: %s", fault)
         return FocusResult(est_range, interval, f"camera: {fault.code}: {fault.message}",
@@ -282,7 +284,7 @@ def autofocus(drive: FocusDrive, window: Window, est_range: float, interval: flo
 
 
 def _autofocus(drive: FocusDrive, window: Window, est_range: float, interval: float,
-               ncut: float, points: int, reads: int) -> FocusResult:
+               ncut: float, points: int, reads: int, most: int) -> FocusResult:
     # INIT: focus at the estimate, bracket the intensities, choose CUT.
     drive.focus_at(est_range)
     clips = set_clips(drive.read_window(window, Clips.open()))
@@ -329,7 +331,7 @@ def _autofocus(drive: FocusDrive, window: Window, est_range: float, interval: fl
         best = (new.range, new.uncertainty)    # rule (d)
         uncertainty = new.uncertainty
         improvements += 1
-        if improvements >= IMPROVEMENTS:
+        if improvements >= most:
             break
     if failure is None:
         drive.focus_at(best[0])

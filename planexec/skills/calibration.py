@@ -124,14 +124,14 @@ def safe_height(world: WorldModel | None, fingertips: float,
     return max(tops, default=0.0) + fingertips + margin
 
 
-def _rig(ctx: SkillContext) -> HandMarkRig:
+def hand_mark_rig(ctx: SkillContext) -> HandMarkRig:
     svc = services(ctx)
     return HandMarkRig(ctx.arm, ctx.hand, ctx.camera, svc.camera,
                        finder=recording_finder(ctx, "right lower hand-mark corner"),
                        geometry=svc.hand)
 
 
-def _hand_empty(ctx: SkillContext, skill: str) -> None:
+def require_empty_hand(ctx: SkillContext, skill: str) -> None:
     """The hand-mark must be visible and nothing carried over the table (4.4)."""
     world = ctx.world
     if world is not None and world.held is not None:
@@ -143,7 +143,7 @@ def _hand_empty(ctx: SkillContext, skill: str) -> None:
 def _positions(ctx: SkillContext, count: int, height: float, clearance: float,
                skill: str) -> tuple[list[tuple[float, float, float]], int]:
     """The run's calibration positions (seeded by the run), once the hand is known empty."""
-    _hand_empty(ctx, skill)
+    require_empty_hand(ctx, skill)
     seed = int(ctx.rng.integers(2**31))
     svc = services(ctx)
     height = max(height, safe_height(ctx.world, svc.hand.sensor_height))
@@ -217,7 +217,7 @@ class CALIBRATE_PAN_TILT(Skill[PanTiltArgs, PanTiltResult]):
     def command(self, args: PanTiltArgs, ctx: SkillContext) -> PanTiltResult:
         positions, skipped = _positions(ctx, args.positions, args.height, args.clearance,
                                         self.name)
-        rig = _rig(ctx)
+        rig = hand_mark_rig(ctx)
         update = update_pan_tilt(rig, positions, solver=args.solver, adapt=args.adapt,
                                  search=args.search)
         if update.found < MIN_FOUND:
@@ -306,7 +306,7 @@ class CALIBRATE_FOCUS(Skill[FocusArgs, FocusResult]):
 
     def command(self, args: FocusArgs, ctx: SkillContext) -> FocusResult:
         positions, _ = _positions(ctx, args.positions, args.height, args.clearance, self.name)
-        rig = _rig(ctx)
+        rig = hand_mark_rig(ctx)
         slope = rig.module.params.focus_scale if args.fit == "offset" else None
         update = update_focus(rig, positions, slope=slope, interval=args.interval,
                               search=args.search)

@@ -25,6 +25,7 @@ params:
   park_x:    {type: length, default: "0 in"}      # where the hand waits: the arm's rest
   park_y:    {type: length, default: "14 in"}
   park_z:    {type: length, default: "8 in"}
+  focus_check: {type: bool, default: true}       # FOCUS_CHECK at the start and before the final check
 let:
   # the loop stops half the margin inside the threshold (a whole margin: 3 of 100 ran out)
   aim: "threshold - margin / 2"
@@ -35,6 +36,19 @@ steps:
   - id: check                      # unknown cubes or an offset it would not stand at
     skill: CHECK_TASK
     args: {object: "${top}", onto: "${bottom}", offset: "${offset}"}
+  # the focus pot's offset, before the first look: a drifted one errs the magnification of
+  # every view alike, so the shift, the loop and the final check would err together; one
+  # auto-focus on the hand-mark at the park refits it (docs/envelope.md item 17)
+  - id: focus
+    skill: FOCUS_CHECK
+    args: &focus_check {x: "${park_x}", y: "${park_y}", z: "${park_z}"}
+    when: "focus_check"
+    on_failure:
+      - match: {failure: [perception.not_found, perception.focus]}
+        action: answer
+        value: &unchecked {predicted: 0, focused: 0, disagreement: 0, bound: 0, drifted: false,
+                           updated: false, focus_offset: 0, old_focus_offset: 0}
+        message: "the hand-mark not focused: the focus pot constants stand"
   # the run's height shift from the bottom cube while the hand is away: once the top cube
   # is held, the hand and it stand in front of the bottom cube in the camera's view and
   # bias the ends of its vertical edge (docs/envelope.md item 12)
@@ -226,6 +240,15 @@ steps:
   - id: away                       # the hand out of the camera's way
     skill: MOVETO
     args: {x: "${park_x}", y: "${park_y}", z: "${park_z}"}
+  - id: focus_again                # a drift since the first check (the hand is parked now)
+    skill: FOCUS_CHECK
+    args: *focus_check
+    when: "focus_check"
+    on_failure:
+      - match: {failure: [perception.not_found, perception.focus]}
+        action: answer
+        value: *unchecked
+        message: "the hand-mark not focused: the focus pot constants stand"
   - id: verify                     # the top cube's top edges, no finger hiding them now
     skill: LOCATE_TOP_EDGES
     args: {object: "${top}"}

@@ -21,7 +21,7 @@ def elsewhere(tmp_path, monkeypatch):
 @pytest.mark.parametrize("ref", ["stack", "stack.yaml", "plans/stack.yaml"])
 def test_validate_and_graph_find_a_bundled_plan_by_name(ref, elsewhere, capsys):
     assert main(["validate", ref]) == 0
-    assert f"{ref}: ok (plan STACK, 17 steps) (the bundled plan)" in capsys.readouterr().out
+    assert f"{ref}: ok (plan STACK, 19 steps) (the bundled plan)" in capsys.readouterr().out
     assert main(["graph", ref]) == 0
     assert '"plan STACK"' in capsys.readouterr().out
 

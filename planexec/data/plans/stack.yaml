@@ -25,7 +25,8 @@ params:
   park_x:    {type: length, default: "0 in"}      # where the hand waits: the arm's rest
   park_y:    {type: length, default: "14 in"}
   park_z:    {type: length, default: "8 in"}
-  focus_check: {type: bool, default: true}       # FOCUS_CHECK at the start and before the final check
+  focus_check: {type: bool, default: true}    # FOCUS_CHECK at the park before the first look
+  focus_recheck: {type: bool, default: true}  # and again before the final check (a drift since)
 let:
   # the loop stops half the margin inside the threshold (a whole margin: 3 of 100 ran out)
   aim: "threshold - margin / 2"
@@ -243,7 +244,7 @@ steps:
   - id: focus_again                # a drift since the first check (the hand is parked now)
     skill: FOCUS_CHECK
     args: *focus_check
-    when: "focus_check"
+    when: "focus_recheck"
     on_failure:
       - match: {failure: [perception.not_found, perception.focus]}
         action: answer

@@ -125,8 +125,11 @@ def safe_height(world: WorldModel | None, fingertips: float,
 
 
 def hand_mark_rig(ctx: SkillContext) -> HandMarkRig:
+    """The arm, hand and camera module the updating programs drive (the module first: a
+    run without a believed camera model is told so before anything else)."""
     svc = services(ctx)
-    return HandMarkRig(ctx.arm, ctx.hand, ctx.camera, svc.camera,
+    module = svc.camera
+    return HandMarkRig(ctx.arm, ctx.hand, ctx.camera, module,
                        finder=recording_finder(ctx, "right lower hand-mark corner"),
                        geometry=svc.hand)
 

@@ -63,7 +63,9 @@ def test_a_cube_fallen_behind_another_is_found_by_its_top_face():
     # the top face's far vertex, against the table behind: A is
     # found, grasped again and stacked
     sink = MemorySink()
-    trial = run_trial("stack", family="envelope", seed=20, faults=CARRY_SLIP_LATE, sinks=[sink])
+    # the scenario as found before item 17: the focus checks off (they change the path)
+    trial = run_trial("stack", family="envelope", seed=20, faults=CARRY_SLIP_LATE, sinks=[sink],
+                      params={"focus_check": False, "focus_recheck": False})
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     found = [r for r in sink.records if r.get("kind") == "measurement"
              and str(r.get("step", "")).endswith("REGRASP_DROPPED/find")

@@ -96,7 +96,9 @@ def test_a_stack_the_check_cannot_be_sure_of_along_the_line_of_sight_is_correcte
     from planexec.exec import MemorySink
 
     sink = MemorySink()
-    trial = run_trial("stack", family="light", seed=40, sinks=[sink])
+    # the scenario as found before item 17: the focus checks off (they change the path)
+    trial = run_trial("stack", family="light", seed=40, sinks=[sink],
+                      params={"focus_check": False, "focus_recheck": False})
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     checks = [r for r in sink.records if r.get("kind") == "measurement"
               and str(r.get("what")).startswith("stack error")]

@@ -144,7 +144,9 @@ def test_a_stack_the_final_check_finds_off_is_grasped_and_stacked_again() -> Non
     corrects by the free edges' error, and checks again (twice here) until the check
     passes -- truly within. (Seed 1027 did this until the height shift was measured with
     the hand away; its loop is now right the first time.)"""
-    run, rig = judged("stack", bench_scene(1021), seed=1021)
+    # the scenario as found before item 17: the focus checks off (they change the path)
+    run, rig = judged("stack", bench_scene(1021), seed=1021, focus_check="false",
+                      focus_recheck="false")
     assert str(run.verdict.outcome) == "a", run.verdict.reason
     assert within(run.verdict.check.error)
     paths = [p for p, _ in skills_called(run)]

@@ -38,7 +38,9 @@ def stack_run() -> dict[str, Any]:
     atexit.register(shutil.rmtree, folder, True)
     files = {"trace": folder / "run.jsonl", "html": folder / "run.html",
              "mcap": folder / "run.mcap", "record": folder / "rec"}
+    # the scenario as found before item 17: the focus checks off (they change the path)
     code, out, err = run_cli("run", "stack", "--faults", str(FAULTS), "--seed", "1", "-q",
+                             "-p", "focus_check=false", "-p", "focus_recheck=false",
                              "--trace", str(files["trace"]), "--html", str(files["html"]),
                              "--mcap", str(files["mcap"]), "--record", str(files["record"]))
     records = [json.loads(line) for line in

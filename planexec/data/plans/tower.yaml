@@ -14,6 +14,7 @@ params:
   threshold: {type: length, default: "0.1 in"}
   offset_x:  {type: length, default: "0.125 in"}   # inward from the lower cube's MVVF
   offset_y:  {type: length, default: "0.125 in"}   # inward from the lower cube's SVVF
+  focus_check: {type: bool, default: true}      # STACK's focus checks (docs/envelope.md item 17)
 goal:
   - {kind: stacked, object: "${middle}", "on": "${bottom}",
      offset: ["${offset_x}", "${offset_y}"], tolerance: "${threshold}"}
@@ -26,8 +27,12 @@ steps:
   - id: first                      # the middle cube on the bottom one
     plan: stack
     args: {top: "${middle}", bottom: "${bottom}", threshold: "${threshold}",
-           offset_x: "${offset_x}", offset_y: "${offset_y}"}
+           offset_x: "${offset_x}", offset_y: "${offset_y}", focus_check: "${focus_check}",
+           focus_recheck: "${focus_check}"}
+  # the second's start check is the first's last: the first STACK checked the focus at the
+  # park just before its final check, and the hand waits there still
   - id: second                     # the top cube on the middle one, where it stands now
     plan: stack
     args: {top: "${top}", bottom: "${middle}", threshold: "${threshold}",
-           offset_x: "${offset_x}", offset_y: "${offset_y}"}
+           offset_x: "${offset_x}", offset_y: "${offset_y}", focus_check: false,
+           focus_recheck: "${focus_check}"}

@@ -14,7 +14,7 @@ params:
   threshold: {type: length, default: "0.1 in"}
   offset_x:  {type: length, default: "0.125 in"}   # inward from the lower cube's MVVF
   offset_y:  {type: length, default: "0.125 in"}   # inward from the lower cube's SVVF
-  focus_check: {type: bool, default: true}      # STACK's focus checks (docs/envelope.md item 17)
+  focus_check: {type: bool, default: false}  # STACK's focus checks: not cheap here (envelope item 17)
 goal:
   - {kind: stacked, object: "${middle}", "on": "${bottom}",
      offset: ["${offset_x}", "${offset_y}"], tolerance: "${threshold}"}

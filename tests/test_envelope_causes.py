@@ -41,8 +41,7 @@ def test_a_towers_second_storey_keeps_its_bottom_located_by_its_free_top_edges()
     # corner was found instead, 0.17-0.22 in off, and C was stacked 0.22 in off A while
     # every check agreed with that wrong A: (e). Now a bottom cube on a cube keeps the
     # location its free top edges gave (located before C hid them)
-    # the scenario as found before item 17: the focus checks off (they change the path)
-    trial = run_trial("tower", family="tower", seed=0, params={"focus_check": False})
+    trial = run_trial("tower", family="tower", seed=0)
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1
 

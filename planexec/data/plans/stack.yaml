@@ -37,9 +37,9 @@ steps:
   - id: check                      # unknown cubes or an offset it would not stand at
     skill: CHECK_TASK
     args: {object: "${top}", onto: "${bottom}", offset: "${offset}"}
-  # the focus pot's offset, before the first look: a drifted one errs the magnification of
-  # every view alike, so the shift, the loop and the final check would err together; one
-  # auto-focus on the hand-mark at the park refits it (docs/envelope.md item 17)
+  # the focus pot's offset, before the first look: a drifted one defocuses every view and
+  # errs its magnification alike, so the shift, the loop and the final check would err
+  # together; one auto-focus on the hand-mark at the park refits it (docs/envelope.md 17)
   - id: focus
     skill: FOCUS_CHECK
     args: &focus_check {x: "${park_x}", y: "${park_y}", z: "${park_z}"}

@@ -29,4 +29,5 @@ steps:
   - id: upper                      # the top cube on the third, where it stands now
     plan: stack
     args: {top: "${top}", bottom: "${third}", threshold: "${threshold}",
-           offset_x: "${offset_x}", offset_y: "${offset_y}"}
+           offset_x: "${offset_x}", offset_y: "${offset_y}",
+           focus_check: false, focus_recheck: false}  # as TOWER's (envelope item 17)

@@ -32,6 +32,25 @@ def _short(path: str) -> str:
     return path.split("/", 1)[1] if "/" in path else path
 
 
+PATH_WIDTH = 56
+"""Characters a progress line gives a step's path: a recovery's deep path keeps its first
+step and its last ones (``final/.../STACK_CHECK/check/measure``), so the line stays short."""
+
+
+def _fit(path: str) -> str:
+    """:func:`_short`, its middle steps elided where it is longer than :data:`PATH_WIDTH`."""
+    short = _short(path)
+    if len(short) <= PATH_WIDTH:
+        return short
+    first, *rest = short.split("/")
+    tail: list[str] = []
+    for part in reversed(rest):
+        if tail and len(first) + 5 + len("/".join([part, *tail])) > PATH_WIDTH:
+            break
+        tail.insert(0, part)
+    return "/".join([first, "...", *tail])
+
+
 @dataclass
 class RunFacts:
     """What the summary and the report need from the trace."""
@@ -86,7 +105,7 @@ class ProgressSink:
         elif kind == "step_end":
             self._step_end(t, record)
         elif kind == "decision":
-            self._say(t, f"  ! {_short(record.get('step', ''))}: {record.get('failure')} -> "
+            self._say(t, f"  ! {_fit(record.get('step', ''))}: {record.get('failure')} -> "
                       f"{record.get('action')}" + (f" ({record['reason']})"
                                                    if record.get("reason") else ""))
         elif kind == "recover":
@@ -100,7 +119,7 @@ class ProgressSink:
             n = int(record.get("iterations") or 0)
             self.facts.loops[path] = n
             self.facts.loop_runs.append({"loop": path, "iterations": n, "outcome": outcome})
-            self._say(t, f"{_short(path)}: feedback loop {outcome} after {n} "
+            self._say(t, f"{_fit(path)}: feedback loop {outcome} after {n} "
                       f"iteration{'s' if n != 1 else ''}")
             return
         skill = start.get("skill")
@@ -113,7 +132,7 @@ class ProgressSink:
                     f"({float(err['max_abs']) * 1e3:.2f} mm)"
         attempt = int(start.get("attempt", 1) or 1)
         again = f" (attempt {attempt})" if attempt > 1 else ""
-        self._say(t, f"{skill:<16} {outcome:<8}{_short(path)}{again}{extra}")
+        self._say(t, f"{skill:<16} {outcome:<8}{_fit(path)}{again}{extra}")
 
     def close(self) -> None:
         pass

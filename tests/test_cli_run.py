@@ -24,10 +24,7 @@ def stack_run(tmp_path_factory):
     out, err = io.StringIO(), io.StringIO()
     try:
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            # the focus checks off: with them seed 0 restacks, whose step paths make the
-            # progress lines this file asserts short longer (docs/envelope.md item 17)
-            code = main(["run", "stack.yaml", "--report", "report.json", "--record", "rec",
-                         "-p", "focus_check=false", "-p", "focus_recheck=false"])
+            code = main(["run", "stack.yaml", "--report", "report.json", "--record", "rec"])
     finally:
         mp.undo()
     report = json.loads((folder / "report.json").read_text(encoding="utf-8"))

@@ -18,6 +18,7 @@ from planexec.errors import (
     SkillError,
     ToleranceNotReached,
 )
+from planexec.geometry.frames import HandPose
 from planexec.geometry.table import fold_yaw
 from planexec.perception.edges import (
     CubePlacement,
@@ -33,9 +34,23 @@ from planexec.skills.locate import believed_cube, support_height, to_table_frame
 from planexec.skills.placement import PLACE_ERROR, PlaceError, error_of, near_faces
 from planexec.skills.services import services
 from planexec.units import INCH, Length
-from planexec.world import TABLE, Pose, WorldModel
+from planexec.world import TABLE, ObjectState, Pose, WorldModel
 
 log = logging.getLogger(__name__)
+
+
+def held_centre(ctx: SkillContext, obj: ObjectState, pose: HandPose, height: float,
+                correction: tuple[float, float]) -> tuple[CubePlacement, np.ndarray]:
+    """The held cube where the arm model's hand pose and WM4 put it, its centre at
+    ``height``, and the table point (x, y, z) where that centre's image, moved by
+    ``correction`` (the hand-mark's image error, 5.1.3), looks back onto the plane of its
+    height: the hand tells where the cube is without a corner of it."""
+    along = obj.in_hand.along_y if obj.in_hand is not None else 0.0
+    cube = held_cube(pose, obj.size, height - obj.size / 2, along)
+    view = services(ctx).camera.state
+    xi, yi = image_of(view, (cube.x, cube.y, height))
+    ray = view.back_project(xi + correction[0], yi + correction[1])
+    return cube, to_table_frame(ctx, ray.intersect_z(height), height)
 
 
 # ------------------------------------------------------------------------ STANDS
@@ -84,15 +99,11 @@ class STANDS(Skill[StandsArgs, StandsResult]):
         if world.held != args.object or obj.support != args.onto:
             raise SkillError(f"STANDS needs {args.object} held and put down on {args.onto}")
         pose = ctx.arm.hand_pose()
-        along = obj.in_hand.along_y if obj.in_hand is not None else 0.0
         height = support_height(world, args.onto) + obj.size / 2
-        cube = held_cube(pose, obj.size, height - obj.size / 2, along)
         svc = services(ctx)
-        dx, dy = svc.correction(world, pose.x, pose.y) or (0.0, 0.0)
+        correction = svc.correction(world, pose.x, pose.y) or (0.0, 0.0)
+        _, at = held_centre(ctx, obj, pose, height, correction)         # 5.3 e
         view = svc.camera.state
-        xi, yi = image_of(view, (cube.x, cube.y, height))               # 5.3 e
-        at = to_table_frame(ctx, view.back_project(xi + dx, yi + dy).intersect_z(height),
-                            height)
         base = believed_cube(below)
         d = np.array([at[0] - base.x, at[1] - base.y])
         a1, a2 = (float(v) for v in near_faces(base, view) @ d)
@@ -213,14 +224,10 @@ class HELD_ERROR(Skill[HeldErrorArgs, PlaceError]):
         if sight is None or not sight.matches(pose, opening):
             raise SkillError("HELD_ERROR needs FIND_HAND at the current hand pose first")
         obj = world.object(args.object)
-        along = obj.in_hand.along_y if obj.in_hand is not None else 0.0
         height = pose.z - grasp_offset(obj.size)                         # its centre
-        cube = held_cube(pose, obj.size, height - obj.size / 2, along)
-        view = svc.camera.state
         dx, dy = sight.found.error
-        xi, yi = image_of(view, (cube.x, cube.y, height))               # 5.1.3
-        at = to_table_frame(ctx, view.back_project(xi + dx, yi + dy).intersect_z(height),
-                            height)
+        cube, at = held_centre(ctx, obj, pose, height, (dx, dy))         # 5.1.3
+        view = svc.camera.state
         moved = CubePlacement(float(at[0]), float(at[1]), cube.bottom, cube.size, cube.yaw)
         target = PLACE_ERROR.target_of(args.onto, args.offset, world, view)
         result = error_of(corner_towards(moved, target.inward), (moved.x, moved.y), target)

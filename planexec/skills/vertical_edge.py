@@ -105,17 +105,17 @@ def vertical_edge_corner(ctx: SkillContext, view: HeadModel, cube: CubePlacement
         ImageLine.from_prediction(p) for lv in ("top", "bottom")
         for p in predict_cube_edges(view, other, lv).lines)
     found, reads = upright_line(ctx, upright, upright.ends[1], others, beside)
+    if found is None:
+        return None, reads, end
     across = ImageLine.from_prediction(upright)
     # the edge that crosses it most steeply first; where that one is not found (two faces
     # alike in brightness: a light face on a lighter cube's top), the other, if it crosses
     # steeply enough (docs/envelope.md item 19)
-    crossings = sorted(edges.lines, key=lambda p: -across.sin_angle(ImageLine.from_prediction(p)))
-    if found is None:
-        return None, reads, end
+    ranked = sorted(edges.lines, key=lambda p: -across.sin_angle(ImageLine.from_prediction(p)))
+    tries = ranked[:1] + [p for p in ranked[1:]
+                          if across.sin_angle(ImageLine.from_prediction(p)) > CROSSING_SIN]
     vertical = steered(found, upright, "blend")
-    for edge in crossings:
-        if across.sin_angle(ImageLine.from_prediction(edge)) <= CROSSING_SIN:
-            break
+    for edge in tries:
         # a stacked bottom cube's top edges lie 2-3 raster units from the top cube's bottom
         line, n = locate_line(ctx.camera, edge, exclude=beside if on_cube else ())
         reads += n

@@ -191,7 +191,7 @@ def find_dropped(ctx: SkillContext, world: WorldModel, name: str,
                                                        yaw), level, which, feature,
                                    measured_yaw=True)
             height = cube.height(level)
-            at = to_table_frame(ctx, at, height)
+            at = to_table_frame(ctx, view, at, height)
             x, y = centre_from_corner(seen, np.asarray(
                 vertex_prediction(view, seen, level, which).point), at)
             return CubeFound(x=x, y=y, z=cube.bottom + cube.size / 2, corner_x=float(at[0]),

@@ -50,7 +50,7 @@ def held_centre(ctx: SkillContext, obj: ObjectState, pose: HandPose, height: flo
     view = services(ctx).camera.state
     xi, yi = image_of(view, (cube.x, cube.y, height))
     ray = view.back_project(xi + correction[0], yi + correction[1])
-    return cube, to_table_frame(ctx, ray.intersect_z(height), height)
+    return cube, to_table_frame(ctx, view, ray.intersect_z(height), height)
 
 
 # ------------------------------------------------------------------------ STANDS

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import logging
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -23,6 +24,7 @@ from planexec.errors import CameraFault, FeatureNotFound, SkillError
 from planexec.geometry.frames import ImagePoint
 from planexec.geometry.pose import HandPose
 from planexec.geometry.table import footprint, segment_distance
+from planexec.geometry.tilt_error import tilt_evidence
 from planexec.perception.edges import CubePlacement, predict_cube_edges
 from planexec.perception.predict import image_of
 from planexec.skills.base import Skill, SkillArgs, SkillContext
@@ -52,6 +54,9 @@ MAX_SHIFT = 0.25 * INCH
 """A shift over the cube larger than this is a finder's mistake, not the camera model's: the
 model's over the bottom cubes of the tune range (pot drifts up to 20 raster units) was at
 most 0.05 in."""
+LOOK_NOISE = 0.012 * INCH
+"""The noise of one look's two ends (x-y, their difference against the truth's) that the
+looks' tilt evidence is weighed by (docs/tuning.md, "The head's tilt error")."""
 
 
 class HeightShiftArgs(SkillArgs):
@@ -122,8 +127,9 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
         sight = sight_direction(view, middle)
         if sight is None:
             raise SkillError(f"{args.object} is right under the lens: no line of sight")
-        looks = [a for a in (self._look(ctx, view, args.object, cube, sight)
+        found = [a for a in (self._look(ctx, view, args.object, cube, sight)
                              for _ in range(args.looks)) if a is not None]
+        looks = [a.along for a in found]
         if not looks:
             raise FeatureNotFound(f"the near vertical edge of {args.object} was not found "
                                   "with both its ends", reason="corner_not_found",
@@ -138,8 +144,13 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
                    looks=[a * cube.size / INCH for a in looks],
                    spread_in=spread * cube.size / INCH, learnt=learnt)
         if learnt:
-            ctx.run.learn_height_shift(HeightShift(x=float(k[0]), y=float(k[1]),
-                                                   source="vertical_edge"), ctx.record)
+            shift = HeightShift(x=float(k[0]), y=float(k[1]), source="vertical_edge",
+                                tilt_sum=sum(a.evidence for a in found) / LOOK_NOISE ** 2,
+                                tilt_info=sum(a.info for a in found) / LOOK_NOISE ** 2)
+            kept = ctx.run.height_shift
+            if kept is not None:  # a drifted pot turns every view alike: all evidence adds
+                shift = kept.pooled(shift)
+            ctx.run.learn_height_shift(shift, ctx.record)
         else:
             log.info("height shift looks %.3f in apart (%.3f in over the cube): not learnt",
                      spread * cube.size / INCH, size / INCH)
@@ -148,9 +159,9 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
 
     @staticmethod
     def _look(ctx: SkillContext, view: object, name: str, cube: CubePlacement,
-              sight: np.ndarray) -> float | None:
+              sight: np.ndarray) -> Look | None:
         """One look at both ends: the shift per height along ``sight`` (the horizontal
-        line of sight), or None when an end is not found."""
+        line of sight) and the tilt evidence, or None when an end is not found."""
         ends = []
         for level in ("top", "bottom"):
             image, reads, end = vertical_edge_corner(ctx, view, cube, level)  # type: ignore[arg-type]
@@ -159,9 +170,24 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
             if image is None:
                 return None
             height = cube.height(level)
-            ends.append(view.back_project(*image).intersect_z(height))  # type: ignore[attr-defined]
-        top, bottom = (np.asarray(e, dtype=np.float64)[:2] for e in ends)
-        return float(sight @ (top - bottom)) / cube.size
+            ends.append(np.asarray(view.back_project(*image).intersect_z(height),  # type: ignore[attr-defined]
+                                   dtype=np.float64))
+        top, bottom = ends
+        evidence, info = tilt_evidence(view.params, view.pan, view.tilt,  # type: ignore[attr-defined]
+                                       view.foc, top, bottom)  # type: ignore[attr-defined]
+        return Look(float(sight @ (top[:2] - bottom[:2])) / cube.size, evidence, info)
+
+
+@dataclass(frozen=True, slots=True)
+class Look:
+    """One look at a vertical edge's two ends."""
+
+    along: float
+    """The top end minus the bottom end along the line of sight, per height."""
+    evidence: float
+    """Its tilt evidence (planexec.geometry.tilt_error.tilt_evidence), unweighted."""
+    info: float
+    """...and that evidence's weight, unweighted."""
 
 
 def looks_agree(looks: list[float], size: float) -> bool:

@@ -26,6 +26,7 @@ from planexec.errors import (
     SkillError,
 )
 from planexec.geometry.table import fold_yaw
+from planexec.geometry.tilt_error import as_on_table, tilt_evidence
 from planexec.perception.corner.types import Feature, FeatureQuery
 from planexec.perception.edges import (
     CubeCornerFound,
@@ -71,6 +72,10 @@ MAX_HEIGHT_SHIFT = 0.05 * INCH
 """A larger top-to-bottom shift over one cube is taken for a finder's mistake and ignored
 (measured: the helpful shifts were 0.03-0.05 in; one of 0.068 in turned a good stack into
 a claimed success 0.138 in off)."""
+TOP_EDGE_NOISE = 0.02 * INCH
+"""The noise of one top-edge measurement of a vertical edge's two ends (the top edges'
+corner against the bottom vertex under it), in x-y: what its tilt evidence is weighed by
+(docs/tuning.md, "The head's tilt error")."""
 RELOCATE_SEARCH = 2
 RELOCATE_OFF_PX = 3 * WINDOW
 """LOCATE_CUBE looks wider: a bumped cube may have slid (6.4: about 0.15 in, more)."""
@@ -262,7 +267,7 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
         if abs(cube.bottom) < 1e-6:
             corner = self._height_shift(ctx, view, cube, found)
         else:
-            corner = to_table_frame(ctx, found.corner, cube.bottom + cube.size)
+            corner = to_table_frame(ctx, view, found.corner, cube.bottom + cube.size)
         x, y = centre_from_corner(cube, predicted, corner)
         return CubeFound(x=x, y=y, z=cube.bottom + cube.size / 2,
                          corner_x=float(corner[0]), corner_y=float(corner[1]),
@@ -320,7 +325,13 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
         kept = ctx.run.height_shift
         learnt = kept is None or kept.source == "top_edges"
         if learnt:  # HEIGHT_SHIFT's measurement stands (the hand may be in view here)
-            ctx.run.learn_height_shift(HeightShift(x=float(k[0]), y=float(k[1])),
+            bottom_end = np.array([bottom[0], bottom[1], 0.0])
+            evidence, info = tilt_evidence(view.params, view.pan, view.tilt, view.foc,
+                                           top, bottom_end)
+            measured = HeightShift(x=float(k[0]), y=float(k[1]),
+                                   tilt_sum=evidence / TOP_EDGE_NOISE ** 2,
+                                   tilt_info=info / TOP_EDGE_NOISE ** 2)
+            ctx.run.learn_height_shift(measured if kept is None else kept.pooled(measured),
                                        ctx.record)
         ctx.record("measurement", what="height_shift", per_m=[float(k[0]), float(k[1])],
                    over_cube_in=[float(k[0] * height / INCH), float(k[1] * height / INCH)],
@@ -348,15 +359,25 @@ def line_of_sight(k: np.ndarray, view: HeadModel, at: np.ndarray) -> np.ndarray:
     return u * float(u @ np.asarray(k, dtype=np.float64))
 
 
-def to_table_frame(ctx: SkillContext, point: np.ndarray, height: float) -> np.ndarray:
-    """A c.t.c. measured on the plane z = ``height`` expressed as the camera would give
-    it on the table (minus the run's height shift, see LOCATE_TOP_EDGES), so measurements
-    at different heights compare (5.4 f: top cube against bottom cube)."""
+def to_table_frame(ctx: SkillContext, view: HeadModel, point: np.ndarray,
+                   height: float) -> np.ndarray:
+    """A c.t.c. measured in ``view`` on the plane z = ``height`` expressed as the camera
+    would give it on the table (the run's height shift taken out, see HEIGHT_SHIFT), so
+    measurements at different heights compare (5.4 f: top cube against bottom cube): by
+    the head's tilt error the run's measurements pooled, turned into this view's shift
+    at this point (planexec.geometry.tilt_error); by the last shift per height where
+    none was pooled."""
     k = ctx.run.height_shift
     out = np.asarray(point, dtype=np.float64).copy()
-    if k is not None:
-        out[0] -= k.x * height
-        out[1] -= k.y * height
+    if k is None:
+        return out
+    tilt = k.tilt()
+    if tilt is not None:
+        at = np.array([out[0], out[1], height])
+        out[:2] = as_on_table(view.params, view.pan, view.tilt, view.foc, at, tilt[0])
+        return out
+    out[0] -= k.x * height
+    out[1] -= k.y * height
     return out
 
 

@@ -89,7 +89,7 @@ class LOCATE_CUBE(Skill[LocateCubeArgs, CubeFound]):
                                   "it was believed to be", reason="corner_not_found",
                                   object=args.object, windows_read=reads,
                                   looked_at=[[cube.x, cube.y]])
-        at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(bottom),
+        at = to_table_frame(ctx, view, view.back_project(*feature.vertex).intersect_z(bottom),
                             bottom)
         x, y = centre_from_corner(cube, np.asarray(predicted.point), at)
         return CubeFound(x=x, y=y, z=bottom + cube.size / 2, corner_x=float(at[0]),

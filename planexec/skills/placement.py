@@ -36,6 +36,7 @@ from planexec.errors import (
 )
 from planexec.geometry.frames import ImagePoint
 from planexec.geometry.table import fold_yaw
+from planexec.geometry.tilt_error import height_sensitivity
 from planexec.perception.edges import (
     CubePlacement,
     Level,
@@ -67,7 +68,7 @@ from planexec.skills.locate import (
     to_table_frame,
     vertex_prediction,
 )
-from planexec.skills.run_state import HeightShift
+from planexec.skills.run_state import TILT_PRIOR, HeightShift
 from planexec.skills.services import services
 from planexec.skills.vertical_edge import vertical_edge_corner
 from planexec.units import INCH, Length
@@ -312,7 +313,7 @@ class PLACE_ERROR(Skill[PlaceErrorArgs, PlaceError]):
             if feature is None:
                 continue
             # 5.3 f: the support hypothesis (a top vertex: the known cube size above it)
-            at = to_table_frame(ctx, view.back_project(*feature.vertex).intersect_z(
+            at = to_table_frame(ctx, view, view.back_project(*feature.vertex).intersect_z(
                 cube.height(level)), cube.height(level))
             centres.append(centre_from_corner(cube, np.asarray(raw.point), at))
             if args.onto == TABLE or len(centres) == MEASURES:
@@ -418,15 +419,27 @@ cube: p95 0.027 in, max 0.033 in over 70 tune-range scenes, docs/tuning.md "The 
 height shift with the hand away")."""
 
 
-def shift_doubt(shift: HeightShift | None, height: float) -> float:
-    """How far along the line of sight the run's height shift may misplace a point
-    ``height`` above the point it is compared with: nothing where HEIGHT_SHIFT measured it
-    on one vertical edge with looks that agree (the check's ``sight_error`` covers that);
-    where the weaker top-edge shift stands, or none, its error over that height, which the
-    check and the feedback loop it verifies share (docs/envelope.md item 15)."""
-    if shift is not None and shift.source == "vertical_edge":
-        return 0.0
-    return TOP_EDGE_SHIFT_ERROR * max(0.0, height)
+def shift_doubt(shift: HeightShift | None, view: HeadModel, point: np.ndarray,
+                lower: float) -> float:
+    """How far along the line of sight the run's height shift may misplace ``point``
+    against the point under it at height ``lower`` in ``view``: :data:`DOUBT_SIGMAS`
+    standard deviations of the head's tilt error the run's evidence leaves (TILT_PRIOR
+    where nothing measured it), times what that error does there, which the check and
+    the feedback loop it verifies share (docs/envelope.md items 15, 20). A shift without
+    tilt evidence (a file written before it was pooled): nothing after HEIGHT_SHIFT, else
+    the top-edge shift's error over that height."""
+    tilt = shift.tilt() if shift is not None else (0.0, TILT_PRIOR)
+    if tilt is None:  # a shift per height without evidence
+        if shift is not None and shift.source == "vertical_edge":
+            return 0.0
+        return TOP_EDGE_SHIFT_ERROR * max(0.0, float(point[2]) - lower)
+    reach = height_sensitivity(view.params, view.pan, view.tilt, view.foc, point, lower,
+                               tilt[0])
+    return DOUBT_SIGMAS * tilt[1] * reach
+
+
+DOUBT_SIGMAS = 2.0
+"""How many standard deviations of the tilt error the check allows for."""
 
 
 class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
@@ -488,7 +501,7 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
                       believed)
         top_corner = np.array([corner[0], corner[1], found_top.bottom + found_top.size])
         extra = sight_extra(view, top_corner, args.sight_margin, args.sight_error)
-        extra += shift_doubt(ctx.run.height_shift, top_corner[2] - below.height(level))
+        extra += shift_doubt(ctx.run.height_shift, view, top_corner, below.height(level))
         worst = result
         sight = sight_direction(view, top_corner)
         if extra > 0.0 and sight is not None:  # where along the line of sight it may be
@@ -579,7 +592,7 @@ def near_corner(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlaceme
                               reason="corner_not_found", object=name, windows_read=reads)
     height = cube.height(level)
     at = view.back_project(*image).intersect_z(height)  # type: ignore[attr-defined]
-    return to_table_frame(ctx, at, height)[:2]
+    return to_table_frame(ctx, view, at, height)[:2]
 
 
 def agreed_edges(ctx: SkillContext, view: HeadModel, name: str, cube: CubePlacement,

@@ -25,11 +25,20 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 
+TILT_PRIOR = 0.010
+"""What the head's tilt error may be before anything has measured it (rad, one standard
+deviation): a tilt pot constant drifted by up to 20 raster units turns the believed rays
+by up to about 16 mrad (docs/envelope.md item 20)."""
+
+
 class HeightShift(BaseModel):
-    """The run's c.t.c. shift per metre of height above the table (t.c.s. x, y): what
-    separates a vertical edge's top and bottom ends measured in one view (the camera
-    model's error, which grows with height), so measurements at different heights
-    compare (planexec.skills.locate.to_table_frame)."""
+    """What separates a vertical edge's top and bottom ends measured in one view, so that
+    measurements at different heights compare (planexec.skills.locate.to_table_frame):
+    the evidence of the head's tilt error pooled over every such measurement of the run
+    (a drifted tilt pot turns every view's rays alike; what that does at a height depends
+    on the view, so the angle, not one view's shift, serves every view), and the last
+    measurement's shift per metre of height there (x, y: kept for the record, and used
+    only where no tilt evidence was pooled, as by files written before it was)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     x: float = Field(description="Shift along the table's x axis per metre of height "
@@ -41,6 +50,26 @@ class HeightShift(BaseModel):
         "vertex under it (any cube it locates on the table, the hand perhaps in view); "
         "``vertical_edge``, HEIGHT_SHIFT's two ends of one vertical edge through a longer "
         "lens, looks that agree, which later top-edge measurements do not replace."))
+    tilt_sum: float = Field(0.0, description=(
+        "Sum over the measurements pooled of s . -r / noise^2 (1/rad): r a vertical "
+        "edge's top end minus its bottom end in x-y, s how r changes per radian of tilt "
+        "error (planexec.geometry.tilt_error.tilt_evidence)."))
+    tilt_info: float = Field(0.0, ge=0.0, description=(
+        "Sum of s . s / noise^2 (1/rad^2): the evidence's weight; 0 when nothing was "
+        "pooled."))
+
+    def tilt(self) -> tuple[float, float] | None:
+        """The tilt error (believed minus true, rad) the pooled evidence gives, drawn to
+        none by :data:`TILT_PRIOR`, and its standard deviation; None without evidence."""
+        if self.tilt_info <= 0.0:
+            return None
+        info = self.tilt_info + TILT_PRIOR ** -2
+        return self.tilt_sum / info, info ** -0.5
+
+    def pooled(self, other: HeightShift) -> HeightShift:
+        """This shift's evidence and ``other``'s together (``other``'s shift and source)."""
+        return other.model_copy(update={"tilt_sum": self.tilt_sum + other.tilt_sum,
+                                        "tilt_info": self.tilt_info + other.tilt_info})
 
 
 def _no_record(kind: str, **data: Any) -> None:
@@ -73,4 +102,4 @@ class RunState:
         record("run_state", field="height_shift", value=shift.model_dump())
 
 
-__all__ = ["HeightShift", "RunState"]
+__all__ = ["TILT_PRIOR", "HeightShift", "RunState"]

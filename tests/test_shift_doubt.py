@@ -5,9 +5,13 @@ from being measured before the grasp is measured with the top cube held and park
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
+from eye_doubles import TRUE_CAMERA
 
 from planexec.exec import MemorySink
+from planexec.geometry.camera import centre_angles, foc_for_range
+from planexec.perception.predict import View
 from planexec.session import run_trial
 from planexec.skills.height_shift import looks_agree
 from planexec.skills.placement import TOP_EDGE_SHIFT_ERROR, shift_doubt
@@ -17,14 +21,25 @@ from planexec.units import INCH
 CUBE = 1.5 * INCH
 
 
-def test_only_a_shift_from_one_vertical_edge_is_trusted_by_the_check():
-    height = 2.75 * INCH  # a 1.25 in cube's top on a 1.5 in cube, over the table
+def test_the_check_allows_for_what_the_tilt_evidence_leaves_unknown():
+    # a 1.25 in cube's top on a 1.5 in cube, far across the table from the camera
+    top = np.array([0.0, 12 * INCH, 2.75 * INCH])
+    pan, tilt, w = centre_angles(TRUE_CAMERA, (0.0, 12 * INCH, 1.4 * INCH))
+    far = View(TRUE_CAMERA, pan, tilt, foc_for_range(TRUE_CAMERA.focal_length, w))
+    unknown = shift_doubt(None, far, top, 0.0)
+    weak = shift_doubt(HeightShift(x=0.0, y=0.0, tilt_sum=0.0, tilt_info=0.005 ** -2),
+                       far, top, 0.0)
+    strong = shift_doubt(HeightShift(x=0.0, y=0.0, source="vertical_edge", tilt_sum=0.0,
+                                     tilt_info=0.001 ** -2), far, top, 0.0)
+    assert unknown > weak > strong > 0.0
+    assert strong < 0.01 * INCH < 0.04 * INCH < unknown
+    # a shift per height without tilt evidence (a file written before it was pooled)
+    height = 2.75 * INCH
     edge = HeightShift(x=0.0, y=0.01, source="vertical_edge")
     top_edges = HeightShift(x=0.0, y=0.01, source="top_edges")
-    assert shift_doubt(edge, height) == 0.0
-    assert shift_doubt(top_edges, height) == pytest.approx(TOP_EDGE_SHIFT_ERROR * height)
-    assert shift_doubt(None, height) == pytest.approx(TOP_EDGE_SHIFT_ERROR * height)
-    assert shift_doubt(top_edges, -height) == 0.0
+    assert shift_doubt(edge, far, top, 0.0) == 0.0
+    assert shift_doubt(top_edges, far, top, 0.0) == pytest.approx(TOP_EDGE_SHIFT_ERROR * height)
+    assert shift_doubt(top_edges, far, top, 2 * height) == 0.0
 
 
 def test_two_looks_that_agree_by_chance_are_not_learnt_when_the_third_strays():

@@ -59,23 +59,24 @@ def vertical_residual(params: CameraParams, pan: float, tilt: float, foc: float,
 
 
 def tilt_sensitivity(params: CameraParams, pan: float, tilt: float, foc: float,
-                     top: npt.ArrayLike, bottom: npt.ArrayLike) -> Array:
-    """d(:func:`vertical_residual`)/d(tilt error) at no error (m per rad)."""
-    plus = vertical_residual(params, pan, tilt, foc, top, bottom, _STEP)
-    minus = vertical_residual(params, pan, tilt, foc, top, bottom, -_STEP)
+                     top: npt.ArrayLike, bottom: npt.ArrayLike, about: float = 0.0) -> Array:
+    """d(:func:`vertical_residual`)/d(tilt error) at the error ``about`` (m per rad)."""
+    plus = vertical_residual(params, pan, tilt, foc, top, bottom, about + _STEP)
+    minus = vertical_residual(params, pan, tilt, foc, top, bottom, about - _STEP)
     return (plus - minus) / (2.0 * _STEP)
 
 
 def tilt_evidence(params: CameraParams, pan: float, tilt: float, foc: float,
-                  top: npt.ArrayLike, bottom: npt.ArrayLike) -> tuple[float, float]:
-    """What one vertical edge's two ends, measured in one view, say of the tilt error:
-    (s . -r, s . s), with r their :func:`vertical_residual` at no error and s its
-    :func:`tilt_sensitivity`; summed over looks (each divided by its noise squared), the
-    least-squares error is the first sum over the second, its variance one over the
-    second."""
-    r = vertical_residual(params, pan, tilt, foc, top, bottom, 0.0)
-    s = tilt_sensitivity(params, pan, tilt, foc, top, bottom)
-    return float(-(s @ r)), float(s @ s)
+                  top: npt.ArrayLike, bottom: npt.ArrayLike,
+                  about: float = 0.0) -> tuple[float, float]:
+    """What one vertical edge's two ends, measured in one view, say of the tilt error,
+    linearised about the error ``about`` (the best estimate so far): (s . (s e - r),
+    s . s), with r their :func:`vertical_residual` at e = ``about`` and s its derivative
+    there; summed over looks (each divided by its noise squared), the least-squares
+    error is the first sum over the second, its variance one over the second."""
+    r = vertical_residual(params, pan, tilt, foc, top, bottom, about)
+    s = tilt_sensitivity(params, pan, tilt, foc, top, bottom, about)
+    return float(s @ (s * about - r)), float(s @ s)
 
 
 def height_sensitivity(params: CameraParams, pan: float, tilt: float, foc: float,

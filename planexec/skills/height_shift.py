@@ -1,14 +1,17 @@
 """HEIGHT_SHIFT: the run's height shift measured with the hand away, from one vertical edge.
 
 A head-angle error of the believed camera model moves a point seen at one height against
-one seen at another (by the height difference over the depression's sine squared), so a
+one seen at another (by an amount that depends on the view, its sign too), so a
 stack's check, the top cube's top corner against the bottom cube's bottom corner, carries
 it unless the run's height shift takes it out (planexec.skills.locate.to_table_frame), and
 carries the shift's own error nearly twice over. LOCATE_TOP_EDGES measures a shift on
 every cube it locates on the table, but STACK locates the bottom cube after the grasp,
 when the hand and the held cube stand out of focus in front of it in the camera's view
 (docs/envelope.md item 12). HEIGHT_SHIFT measures it before, on the same vertical edge's
-two ends in one view, looked at three times.
+two ends in one view, looked at three times. What it learns is evidence of the head's
+tilt error, pooled with the run's other measurements (planexec.geometry.tilt_error): one
+cube's shift per height does not serve a cube elsewhere, the angle does
+(docs/envelope.md item 20).
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ from planexec.perception.predict import image_of
 from planexec.skills.base import Skill, SkillArgs, SkillContext
 from planexec.skills.grasp_geometry import grasp_offset
 from planexec.skills.locate import believed_cube, record_feature, sight_direction
-from planexec.skills.run_state import HeightShift
+from planexec.skills.run_state import HeightShift, tilt_estimate
 from planexec.skills.services import services
 from planexec.skills.vertical_edge import vertical_edge_corner
 from planexec.units import INCH
@@ -88,11 +91,11 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
     vertical edge crossing the top edge that crosses it most steeply) and its bottom end
     on the table in the same view, ``looks`` times. The ends' table points differ only by
     the camera model's error, which grows with height (and the finders'): the part along
-    the line of sight, per height, of the median look becomes the run's height shift when
-    another look agrees with it and every look lies near every other (:func:`looks_agree`;
-    else the run's shift is kept, and ``learnt`` is false),
-    and later top-edge measurements do not replace it, so that STACK's check (5.4 f)
-    compares its two heights. Where another cube's predicted image comes within
+    the line of sight, per height, of the median look is recorded, and when another look
+    agrees with it and every look lies near every other (:func:`looks_agree`; else the
+    run's shift is kept, and ``learnt`` is false) the looks' evidence of the head's tilt
+    error joins the run's, to which later top-edge measurements add nothing, so that
+    STACK's check (5.4 f) compares its two heights in any view. Where another cube's predicted image comes within
     :data:`CLEAR_PX` of either end nothing is looked at (``learnt`` false, those cubes in
     ``crowded_by``: their edges would be found for the ends). Needs rule I (a fresh
     c.t.c. to predict the edge from).
@@ -174,7 +177,8 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
                                    dtype=np.float64))
         top, bottom = ends
         evidence, info = tilt_evidence(view.params, view.pan, view.tilt,  # type: ignore[attr-defined]
-                                       view.foc, top, bottom)  # type: ignore[attr-defined]
+                                       view.foc, top, bottom,  # type: ignore[attr-defined]
+                                       tilt_estimate(ctx.run.height_shift))
         return Look(float(sight @ (top[:2] - bottom[:2])) / cube.size, evidence, info)
 
 

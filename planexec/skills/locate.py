@@ -44,7 +44,7 @@ from planexec.perception.predict import (
 )
 from planexec.perception.saturation import through_filter
 from planexec.skills.base import Skill, SkillArgs, SkillContext
-from planexec.skills.run_state import HeightShift
+from planexec.skills.run_state import HeightShift, tilt_estimate
 from planexec.skills.services import services
 from planexec.units import INCH, Angle
 from planexec.world import TABLE, ObjectState, Pose, WorldModel
@@ -327,7 +327,7 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
         if learnt:  # HEIGHT_SHIFT's measurement stands (the hand may be in view here)
             bottom_end = np.array([bottom[0], bottom[1], 0.0])
             evidence, info = tilt_evidence(view.params, view.pan, view.tilt, view.foc,
-                                           top, bottom_end)
+                                           top, bottom_end, tilt_estimate(kept))
             measured = HeightShift(x=float(k[0]), y=float(k[1]),
                                    tilt_sum=evidence / TOP_EDGE_NOISE ** 2,
                                    tilt_info=info / TOP_EDGE_NOISE ** 2)

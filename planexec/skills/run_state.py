@@ -72,6 +72,13 @@ class HeightShift(BaseModel):
                                         "tilt_info": self.tilt_info + other.tilt_info})
 
 
+def tilt_estimate(shift: HeightShift | None) -> float:
+    """The run's tilt error so far (rad; 0 before any evidence): what new evidence is
+    linearised about."""
+    tilt = shift.tilt() if shift is not None else None
+    return 0.0 if tilt is None else tilt[0]
+
+
 def _no_record(kind: str, **data: Any) -> None:
     return None
 
@@ -102,4 +109,4 @@ class RunState:
         record("run_state", field="height_shift", value=shift.model_dump())
 
 
-__all__ = ["TILT_PRIOR", "HeightShift", "RunState"]
+__all__ = ["TILT_PRIOR", "HeightShift", "RunState", "tilt_estimate"]

@@ -57,7 +57,7 @@ MAX_SHIFT = 0.25 * INCH
 """A shift over the cube larger than this is a finder's mistake, not the camera model's: the
 model's over the bottom cubes of the tune range (pot drifts up to 20 raster units) was at
 most 0.05 in."""
-LOOK_NOISE = 0.012 * INCH
+LOOK_NOISE = 0.009 * INCH
 """The noise of one look's two ends (x-y, their difference against the truth's) that the
 looks' tilt evidence is weighed by (docs/tuning.md, "The head's tilt error")."""
 

@@ -21,7 +21,7 @@ params:
   offset_y:  {type: length, default: "0.125 in"}   # inward from the bottom cube's SVVF
   clearance: {type: length, default: "0.5 in"}
   margin:    {type: length, default: "0.045 in"}  # the corner's uncertainty + arm repeatability
-  sight_error: {type: length, default: "0.05 in"} # the final check's own, along the line of sight
+  sight_error: {type: length, default: "0.035 in"} # the final check's own along the line of sight, the tilt's share apart
   coarse:    {type: length, default: "0.4 in"}    # the hand-mark shows it this far off: put over
   park_x:    {type: length, default: "0 in"}      # where the hand waits: the arm's rest
   park_y:    {type: length, default: "14 in"}

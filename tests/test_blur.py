@@ -64,7 +64,7 @@ def test_a_stack_of_images_blurs_each_alone() -> None:
         assert np.max(np.abs(got[k] - _cv2_blur(stack[k], 1.3, "symmetric"))) < 1e-12
 
 
-def _cv2_layer_blur(colour, alpha, origin, sigma, shape):  # the blur as it was, by OpenCV
+def _cv2_layer_blur(colour, alpha, origin, bounds, sigma, shape, work):  # by OpenCV, whole
     pad = math.ceil(3.0 * sigma)
     x0, y0 = origin
     nx0, ny0 = max(0, x0 - pad), max(0, y0 - pad)

@@ -202,3 +202,69 @@ def test_slightly_interpenetrating_boxes_are_still_ordered() -> None:
     x, y = cm.project(params, p, pan, tilt, foc)
     for order in ([plate, on_plate], [on_plate, plate]):
         assert sharp(order)[round(y), round(x)] == pytest.approx(0.8)
+
+
+def _region_scene() -> list[RenderBox]:
+    """Cubes overlapping each other (one stacked), one cut by the frame's right edge, one
+    near its top-left corner, one behind the camera (culled)."""
+    return [cube("B", 0.0, 0.0, yaw=0.2), cube("A", 0.005, 0.0, size=1.25 * INCH,
+                                                z0=1.5 * INCH, yaw=-0.3, volts=(0.85,) * 6),
+            cube("near", 0.02, -0.03, size=1.0 * INCH, yaw=0.9, volts=(0.6,) * 6),
+            cube("cut", 4.6 * INCH, -1.0 * INCH), cube("corner", -4.4 * INCH, 3.6 * INCH),
+            cube("behind", 0.0, -1.6, z0=0.6)]
+
+
+def _rects_around(points: np.ndarray, shape: tuple[int, int]) -> list[tuple[int, int, int, int]]:
+    """18 x 18 rectangles centred on image points (clipped into the frame)."""
+    lines, samples = shape
+    out = []
+    for x, y in points:
+        x0 = min(max(0, round(x) - 9), samples - 18)
+        y0 = min(max(0, round(y) - 9), lines - 18)
+        out.append((x0, y0, x0 + 18, y0 + 18))
+    return out
+
+
+@pytest.mark.parametrize("focus_error", [0.0, 1.5 * INCH, 4 * INCH, 14 * INCH, -20 * INCH,
+                                         -28 * INCH])  # sigma 0 to 25 px (the cap)
+def test_a_region_is_the_full_frames_pixels_to_the_bit(focus_error: float) -> None:
+    """Rendering only a rectangle (a window read's) gives exactly the full frame's volts
+    there: windows on defocused cube corners (the blur crossing their edges), at the
+    frame's corners and edges, thin strips, the whole frame."""
+    params, pan, tilt, foc = aimed(focus_error=focus_error)
+    boxes = _region_scene()
+    full = render_frame(boxes, params, pan, tilt, foc, background_volts=BG)
+    lines, samples = full.shape
+    corners = np.concatenate([cm.project_points(params, b.corners(), pan, tilt, foc)[0]
+                              for b in boxes[:5]])
+    rects = _rects_around(corners, full.shape) + [
+        (0, 0, 18, 18), (samples - 18, 0, samples, 18), (0, lines - 18, 18, lines),
+        (samples - 18, lines - 18, samples, lines), (samples - 1, 0, samples, lines),
+        (0, 100, samples, 101), (150, 0, 151, 1), (0, 0, samples, lines)]
+    crossed = 0
+    for x0, y0, x1, y1 in rects:
+        part = render_frame(boxes, params, pan, tilt, foc, background_volts=BG,
+                            region=(x0, y0, x1, y1))
+        want = full[y0:y1, x0:x1]
+        assert part.shape == want.shape
+        assert np.array_equal(part, want), ((x0, y0, x1, y1), np.abs(part - want).max())
+        crossed += np.ptp(want) > 0.1
+    assert crossed >= 20  # most windows see edges, not bare table
+
+
+def test_regions_of_unblurred_and_empty_frames_are_exact_too() -> None:
+    params, pan, tilt, foc = aimed(focus_error=3 * INCH)
+    for boxes, kw in (([], {}), (_region_scene(), {"defocus": False}),
+                      (_region_scene(), {"blur_sigma_px": 0.0})):
+        full = render_frame(boxes, params, pan, tilt, foc, background_volts=BG, **kw)
+        for rect in ((0, 0, 18, 18), (157, 119, 175, 137), (320, 240, 333, 256)):
+            part = render_frame(boxes, params, pan, tilt, foc, background_volts=BG,
+                                region=rect, **kw)
+            assert np.array_equal(part, full[rect[1]:rect[3], rect[0]:rect[2]])
+
+
+def test_a_region_off_the_frame_is_refused() -> None:
+    params, pan, tilt, foc = aimed()
+    for rect in ((-1, 0, 18, 18), (320, 240, 334, 256), (10, 10, 10, 20)):
+        with pytest.raises(ValueError, match="region"):
+            render_frame([], params, pan, tilt, foc, background_volts=BG, region=rect)

@@ -111,13 +111,61 @@ def test_frame_is_rendered_only_when_something_changed() -> None:
     cam, _, scene = sim_camera([light_cube()])
     for _ in range(5):
         cam.read_window(Window(166, 128), OPEN)
-    assert cam.frames_rendered == 1
+    assert (cam.regions_rendered, cam.frames_rendered) == (1, 0)
     scene.set([cube("B", 0.01, 0.0)])
     cam.read_window(Window(166, 128), OPEN)
-    assert cam.frames_rendered == 2
+    assert (cam.regions_rendered, cam.frames_rendered) == (2, 0)
     cam.lighting = 0.5
     cam.read_window(Window(166, 128), OPEN)
-    assert cam.frames_rendered == 3
+    assert (cam.regions_rendered, cam.frames_rendered) == (3, 0)
+    cam.frame()
+    cam.frame()
+    assert (cam.regions_rendered, cam.frames_rendered) == (3, 1)
+
+
+def test_a_second_window_in_one_view_renders_the_frame_once() -> None:
+    """The first read at a new head state renders its window only; a read elsewhere in
+    the same view the whole frame, and reads after that nothing."""
+    cam, _, _ = sim_camera([light_cube()])
+    for x, y in ((166, 128), (166, 128), (100, 60), (250, 200), (166, 128)):
+        cam.read_window(Window(x, y), OPEN)
+    assert (cam.regions_rendered, cam.frames_rendered) == (1, 1)
+    tp = cam.true_params()
+    pan, tilt, foc = cam.true_head()
+    cam.servo_to(*cm.angles_to_pots(tp, pan, tilt), cm.foc_to_focus_pot(tp, foc * 1.01))
+    cam.read_window(Window(100, 60), OPEN)
+    assert (cam.regions_rendered, cam.frames_rendered) == (2, 1)
+
+
+@pytest.mark.parametrize("focus_error", [0.0, 2 * INCH, 8 * INCH])
+def test_window_reads_after_focus_changes_are_those_of_whole_frames(
+        focus_error: float) -> None:
+    """Region renders change no read: the same seed gives the same intensities with
+    them off, through focus changes and windows anywhere (the frame's corners too)."""
+    boxes = [light_cube(), cube("A", -0.06, 0.03, size=1.25 * INCH, yaw=0.7),
+             cube("C", 0.03, 0.04, z0=1.5 * INCH)]
+    windows = [Window(166, 128), Window(9, 9), Window(324, 247), Window(9, 247),
+               Window(324, 9), Window(150, 120), Window(166, 128, 40, 30)]
+    params = make_params()
+    _, _, distance = cm.centre_angles(params.with_lens(2 * INCH), (0.0, 0.0, 0.02))
+    config = head_config(params, focus_range=distance + focus_error)
+    reads = []
+    for regions in (True, False):
+        cam, _, _ = sim_camera(boxes, seed=7, config=config)
+        cam.render_regions = regions
+        tp = cam.true_params()
+        pan, tilt, foc = cam.true_head()
+        got = []
+        for k, win in enumerate(windows):
+            cam.servo_to(*cm.angles_to_pots(tp, pan, tilt),
+                         cm.foc_to_focus_pot(tp, foc * (1.0 + 0.004 * (k % 3 - 1))))
+            got += [cam.read_window(win, OPEN), cam.read_window(windows[k - 1], OPEN)]
+        reads.append(got)
+        assert cam.regions_rendered == (len(windows) if regions else 0)
+        assert cam.frames_rendered == len(windows)  # the second read of each view
+    for ours, theirs in zip(*reads, strict=True):
+        np.testing.assert_array_equal(ours, theirs)
+    assert np.ptp(np.concatenate([r.ravel() for r in reads[0]])) >= 6  # cubes were seen
 
 
 def test_lighting_change_darkens_the_image() -> None:
@@ -257,6 +305,7 @@ def test_window_read_costs_no_re_render() -> None:
     cam, _, _ = sim_camera([light_cube()])
     for _ in range(3):
         cam.read_window(Window(166, 128), OPEN)
-    assert cam.frames_rendered == 1
+    assert (cam.regions_rendered, cam.frames_rendered) == (1, 0)  # the window's region
     assert cam.window_reads == 3
     assert math.isfinite(float(cam.frame().sum()))
+    assert cam.frames_rendered == 1

@@ -5,8 +5,10 @@ It implements :class:`planexec.hw.protocols.Camera`. The head's physical state
 (true pan, tilt, vidicon distance) lives here; pot readings are computed from it
 through the TRUE pot constants, with noise. Frames are synthesised from the
 scene by :func:`render.render_frame` only when the scene or the head changed
-(``scene_version()`` and the head state key a one-frame cache); each window
-read adds fresh video noise inside the window only, then digitises it to
+(``scene_version()`` and the head state key a one-frame cache); the first window
+read at a new key renders only that window and a small margin (the same volts as
+the whole frame's there), a read the region does not cover the whole frame. Each
+window read adds fresh video noise inside the window only, then digitises it to
 4 bits within the clips.
 """
 
@@ -24,7 +26,7 @@ from planexec.geometry import camera as cm
 from planexec.geometry.camera import CameraParams
 from planexec.hw.clock import SimClock
 from planexec.hw.protocols import PotReading
-from planexec.hw.sim.render import RenderBox, render_frame
+from planexec.hw.sim.render import Region, RenderBox, render_frame
 from planexec.hw.window import (
     FRAME_HEIGHT,
     FRAME_SHAPE,
@@ -49,6 +51,8 @@ TURRET_STEP_TIME = 1.0
 POT_READ_TIME = 0.5e-3
 """Seconds per single pot conversion (all three pots)."""
 FILTERS = ("clear", "red", "green", "blue")
+REGION_MARGIN = 0
+"""Pixels rendered around the first window read at a new head state or scene (docs/tuning.md)."""
 
 
 class CameraHeadConfig(BaseModel):
@@ -115,11 +119,18 @@ class SimCamera:
         self._failing_reads = 0
         self._cache_key: tuple | None = None
         self._frame: np.ndarray | None = None
+        self._region: tuple[Region, np.ndarray] | None = None
+        """The rectangle rendered for the cache key when the whole frame is not."""
+        self.render_regions: bool = True
+        """False: every render is of the whole frame (the same volts, more work)."""
         self.pot_noise_scale: float = 1.0
         """Multiplies the pot noise (the injector's burst of pot noise)."""
         self.lighting: float = 1.0
         """Multiplies face volts (the injector's lighting change)."""
         self.frames_rendered = 0
+        """Whole frames rendered."""
+        self.regions_rendered = 0
+        """Window regions rendered in place of a whole frame."""
         self.window_reads = 0
 
     # ------------------------------------------------------------ protocol
@@ -203,15 +214,14 @@ class SimCamera:
     def read_window(self, window: Window, clips: Clips) -> Intensities:
         """4-bit intensities of ``window``: wait for the next field, then scan it (2.1.2)."""
         check_window(window, FRAME_SHAPE)
-        fline, lside = window.fline, window.lside
+        fline = window.fline
         self._advance_for_read(fline, fline + window.height - 1)
         self.window_reads += 1
         if self._failing_reads > 0:
             self._failing_reads -= 1
             raise WindowReadError("window read failed (injected fault)", injected=True,
                                   x=window.x, y=window.y)
-        frame = self.frame()
-        volts = frame[fline:fline + window.height, lside:lside + window.width]
+        volts = self._window_volts(window)
         sigma = self._config.video_noise
         if sigma > 0.0:
             # In place, the same values as volts + noise * sigma (one draw per sample,
@@ -253,20 +263,51 @@ class SimCamera:
 
     def frame(self) -> np.ndarray:
         """The current noiseless frame of volts (cached until the scene or head changes)."""
-        key = (self._scene_version(), self._pan, self._tilt, self._foc, self._lens,
-               self._filter, self.lighting, self._base)
-        if key != self._cache_key or self._frame is None:
-            light = self.lighting * self._config.filter_transmission[self._filter]
-            self._frame = render_frame(
-                self._scene(), self.true_params(), self._pan, self._tilt, self._foc,
-                background_volts=self._config.background_volts * light, lighting=light,
-                blur_sigma_px=self._config.blur_sigma_px)
-            self._frame.setflags(write=False)
-            self._cache_key = key
+        self._check_cache()
+        if self._frame is None:
+            self._frame = self._render(None)
             self.frames_rendered += 1
         return self._frame
 
     # ------------------------------------------------------------- helpers
+
+    def _window_volts(self, window: Window) -> np.ndarray:
+        """The noiseless volts of ``window``: from the cached frame, else from the cached
+        region if it covers the window, else from a region rendered for it if none is
+        cached for this key yet, else (a second region would be needed) the frame."""
+        x0, y0 = window.lside, window.fline
+        x1, y1 = x0 + window.width, y0 + window.height
+        self._check_cache()
+        if self._frame is None and self.render_regions:
+            if self._region is None:
+                m = REGION_MARGIN
+                rect = (max(0, x0 - m), max(0, y0 - m), min(FRAME_SHAPE[1], x1 + m),
+                        min(FRAME_SHAPE[0], y1 + m))
+                self._region = rect, self._render(rect)
+                self.regions_rendered += 1
+            (rx0, ry0, rx1, ry1), volts = self._region
+            if rx0 <= x0 and ry0 <= y0 and x1 <= rx1 and y1 <= ry1:
+                return volts[y0 - ry0:y1 - ry0, x0 - rx0:x1 - rx0]
+        return self.frame()[y0:y1, x0:x1]
+
+    def _check_cache(self) -> None:
+        """Forget the cached frame and region if the scene or the head changed."""
+        key = (self._scene_version(), self._pan, self._tilt, self._foc, self._lens,
+               self._filter, self.lighting, self._base)
+        if key != self._cache_key:
+            self._cache_key = key
+            self._frame = None
+            self._region = None
+
+    def _render(self, region: Region | None) -> np.ndarray:
+        """Render the current scene and head state (the whole frame, or ``region``)."""
+        light = self.lighting * self._config.filter_transmission[self._filter]
+        volts = render_frame(
+            self._scene(), self.true_params(), self._pan, self._tilt, self._foc,
+            background_volts=self._config.background_volts * light, lighting=light,
+            blur_sigma_px=self._config.blur_sigma_px, region=region)
+        volts.setflags(write=False)
+        return volts
 
     def _true_pots(self) -> tuple[float, float, float]:
         tp = self.true_params()

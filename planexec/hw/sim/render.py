@@ -225,10 +225,23 @@ def _draw_order(boxes: Sequence[RenderBox], corners: list[np.ndarray],
 # ------------------------------------------------------------------- frame
 
 
+Region = tuple[int, int, int, int]
+"""A rectangle of the frame, (x0, y0, x1, y1): samples x0..x1 - 1 of lines y0..y1 - 1."""
+
+
+def _grown(rect: Region, by: int, shape: tuple[int, int]) -> Region:
+    """``rect`` grown by ``by`` pixels on every side, clipped to a frame of ``shape``."""
+    x0, y0, x1, y1 = rect
+    return max(0, x0 - by), max(0, y0 - by), min(shape[1], x1 + by), min(shape[0], y1 + by)
+
+
 def _box_layer(box: RenderBox, corners: np.ndarray, xy: np.ndarray, w: np.ndarray,
-               eye: np.ndarray, lighting: float, shape: tuple[int, int]
-               ) -> tuple[np.ndarray, np.ndarray, tuple[int, int]] | None:
-    """Premultiplied volts and alpha of one box over its image bounding box."""
+               eye: np.ndarray, lighting: float, shape: tuple[int, int], need: Region
+               ) -> tuple[np.ndarray, np.ndarray, tuple[int, int], Region] | None:
+    """Premultiplied volts and alpha of one box over its image bounding box, computed
+    only where that box meets ``need``; with the origin of what is computed and the
+    whole bounding box (x0, y0, x1, y1), which the blur's extent depends on. Coverage
+    is per pixel, so a pixel's value does not depend on how much else is computed."""
     lines, samples = shape
     faces = []
     for k, idx in enumerate(_FACES):
@@ -243,10 +256,14 @@ def _box_layer(box: RenderBox, corners: np.ndarray, xy: np.ndarray, w: np.ndarra
     if not faces:
         return None
     pts = np.concatenate([f[0] for f in faces])
-    x0 = max(0, math.floor(pts[:, 0].min()) - 1)
-    y0 = max(0, math.floor(pts[:, 1].min()) - 1)
-    x1 = min(samples - 1, math.ceil(pts[:, 0].max()) + 1)
-    y1 = min(lines - 1, math.ceil(pts[:, 1].max()) + 1)
+    bx0 = max(0, math.floor(pts[:, 0].min()) - 1)
+    by0 = max(0, math.floor(pts[:, 1].min()) - 1)
+    bx1 = min(samples - 1, math.ceil(pts[:, 0].max()) + 1)
+    by1 = min(lines - 1, math.ceil(pts[:, 1].max()) + 1)
+    if bx1 < bx0 or by1 < by0:
+        return None
+    x0, y0 = max(bx0, need[0]), max(by0, need[1])
+    x1, y1 = min(bx1, need[2] - 1), min(by1, need[3] - 1)
     if x1 < x0 or y1 < y0:
         return None
     width, height = x1 - x0 + 1, y1 - y0 + 1
@@ -264,42 +281,76 @@ def _box_layer(box: RenderBox, corners: np.ndarray, xy: np.ndarray, w: np.ndarra
         colour[sub] += volts * cov
         alpha[sub] += cov
     np.clip(alpha, 0.0, 1.0, out=alpha)
-    return colour, alpha, (x0, y0)
+    return colour, alpha, (x0, y0), (bx0, by0, bx1 + 1, by1 + 1)
 
 
-def _blur(colour: np.ndarray, alpha: np.ndarray, origin: tuple[int, int], sigma: float,
-          shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
-    """Gaussian-blur a premultiplied layer, padding it so the blur is not clipped (colour
-    and alpha blurred together, as one stack)."""
+def _blur(colour: np.ndarray, alpha: np.ndarray, origin: tuple[int, int], bounds: Region,
+          sigma: float, shape: tuple[int, int], work: Region
+          ) -> tuple[np.ndarray, np.ndarray, tuple[int, int]] | None:
+    """Gaussian-blur a premultiplied layer (colour and alpha as one stack), padding its
+    bounding box ``bounds`` so the blur is not clipped, and return it where it meets
+    ``work`` (None if nowhere).
+
+    The padded box is mirrored only at the frame's edges (elsewhere its mirror is of its
+    own empty margin: zeros); so it is cut to ``work`` grown by the blur radius, whose
+    cut edges no blurred pixel of ``work`` reaches, and only its pixels in ``work`` are
+    blurred: they are the full frame's, to the bit."""
     pad = math.ceil(3.0 * sigma)
-    lines, samples = shape
-    x0, y0 = origin
-    nx0, ny0 = max(0, x0 - pad), max(0, y0 - pad)
-    nx1 = min(samples, x0 + colour.shape[1] + pad)
-    ny1 = min(lines, y0 + colour.shape[0] + pad)
+    x0, y0, x1, y1 = _grown(bounds, pad, shape)
+    kx0, ky0, kx1, ky1 = _grown(work, pad, shape)
+    nx0, ny0, nx1, ny1 = max(x0, kx0), max(y0, ky0), min(x1, kx1), min(y1, ky1)
     big = np.zeros((2, ny1 - ny0, nx1 - nx0))
-    sy, sx = y0 - ny0, x0 - nx0
+    sy, sx = origin[1] - ny0, origin[0] - nx0
     big[0, sy:sy + colour.shape[0], sx:sx + colour.shape[1]] = colour
     big[1, sy:sy + alpha.shape[0], sx:sx + alpha.shape[1]] = alpha
-    gaussian_blur(big, sigma, pad, "symmetric")
-    return big[0], big[1], (nx0, ny0)
+    px0, py0 = max(nx0, work[0]), max(ny0, work[1])
+    px1, py1 = min(nx1, work[2]), min(ny1, work[3])
+    if (px0, py0, px1, py1) == (nx0, ny0, nx1, ny1):
+        gaussian_blur(big, sigma, pad, "symmetric")
+        return big[0], big[1], (nx0, ny0)
+    if px1 <= px0 or py1 <= py0:
+        return None
+    part = blurred_part(big, sigma, pad, "symmetric", (px0 - nx0, py0 - ny0, px1 - nx0, py1 - ny0))
+    return part[0], part[1], (px0, py0)
 
 
 def render_frame(boxes: Sequence[RenderBox], params: CameraParams, pan: float, tilt: float,
                  foc: float, *, background_volts: float, lighting: float = 1.0,
                  blur_sigma_px: float = 0.35, defocus: bool = True,
-                 shape: tuple[int, int] = (FRAME_HEIGHT, FRAME_WIDTH)) -> np.ndarray:
+                 shape: tuple[int, int] = (FRAME_HEIGHT, FRAME_WIDTH),
+                 region: Region | None = None) -> np.ndarray:
     """The noiseless frame (lines, samples) of video volts the camera sees.
 
     ``params`` is the TRUE camera model of the lens in use, (pan, tilt, foc) the
     true head state. ``blur_sigma_px`` is the in-focus spread of lens and
     vidicon (Gaussian sigma, pixels); with ``defocus`` each box is further
     blurred by its thin-lens blur circle (appendix B; sigma = diameter / 4,
-    the per-axis spread of a uniform disc).
+    the per-axis spread of a uniform disc). With ``region`` only that rectangle
+    is rendered (for a window read): bit-identical to the full frame's crop, at a
+    cost that grows with the rectangle and the blur radii, not the frame.
     """
-    frame = np.full(shape, float(background_volts))
-    if not boxes:
-        return _finish(frame, blur_sigma_px)
+    lines, samples = shape
+    want = (0, 0, samples, lines) if region is None else region
+    if not (0 <= want[0] < want[2] <= samples and 0 <= want[1] < want[3] <= lines):
+        raise ValueError(f"region {want} is not a rectangle of the {samples} x {lines} frame")
+    # the in-focus blur reaches this far; beyond the frame its "edge" border holds
+    finish_radius = math.ceil(3.0 * blur_sigma_px) if blur_sigma_px >= _MIN_SIGMA else 0
+    work = _grown(want, finish_radius, shape)
+    wx0, wy0 = work[0], work[1]
+    frame = np.full((work[3] - wy0, work[2] - wx0), float(background_volts))
+    if boxes:
+        _draw_boxes(frame, work, boxes, params, pan, tilt, foc, lighting=lighting,
+                    defocus=defocus, shape=shape)
+    frame = _finish(frame, blur_sigma_px)
+    if work == want:
+        return frame
+    return frame[want[1] - wy0:want[3] - wy0, want[0] - wx0:want[2] - wx0]
+
+
+def _draw_boxes(frame: np.ndarray, work: Region, boxes: Sequence[RenderBox],
+                params: CameraParams, pan: float, tilt: float, foc: float, *,
+                lighting: float, defocus: bool, shape: tuple[int, int]) -> None:
+    """Composite the boxes back to front into ``frame``, the ``work`` part of the frame."""
     eye = lens_centre(params, pan, tilt)
     corners = [b.corners() for b in boxes]
     projected = [project_points(params, c, pan, tilt, foc) for c in corners]
@@ -311,31 +362,42 @@ def render_frame(boxes: Sequence[RenderBox], params: CameraParams, pan: float, t
             continue
         v = xy[ok]
         bounds.append((v[:, 0].min(), v[:, 1].min(), v[:, 0].max(), v[:, 1].max()))
+    wx0, wy0, wx1, wy1 = work
     for i in _draw_order(boxes, corners, bounds, eye):
         b = bounds[i]
         if b[0] > shape[1] or b[1] > shape[0] or b[2] < -1 or b[3] < -1:
             continue  # off the frame
         xy, w = projected[i]
-        layer = _box_layer(boxes[i], corners[i], xy, w, eye, lighting, shape)
-        if layer is None:
-            continue
-        colour, alpha, origin = layer
         sigma = 0.0
         if defocus:
             depth = float(np.mean(w))
             d = blur_diameter(params, foc, depth)
             sigma = min(d / 4.0, 25.0) if math.isfinite(d) else 25.0
-        if sigma >= _MIN_SIGMA:
-            colour, alpha, origin = _blur(colour, alpha, origin, sigma, shape)
-        x0, y0 = origin
-        h, wdt = alpha.shape
-        region = frame[y0:y0 + h, x0:x0 + wdt]
-        region *= 1.0 - alpha
-        region += colour
-    return _finish(frame, blur_sigma_px)
+        blurred = sigma >= _MIN_SIGMA
+        need = _grown(work, math.ceil(3.0 * sigma), shape) if blurred else work
+        layer = _box_layer(boxes[i], corners[i], xy, w, eye, lighting, shape, need)
+        if layer is None:
+            continue
+        colour, alpha, origin, box_bounds = layer
+        if blurred:
+            spread = _blur(colour, alpha, origin, box_bounds, sigma, shape, work)
+            if spread is None:
+                continue
+            colour, alpha, origin = spread
+        x0, y0 = max(origin[0], wx0), max(origin[1], wy0)
+        x1 = min(origin[0] + alpha.shape[1], wx1)
+        y1 = min(origin[1] + alpha.shape[0], wy1)
+        if x1 <= x0 or y1 <= y0:
+            continue
+        part = (slice(y0 - origin[1], y1 - origin[1]), slice(x0 - origin[0], x1 - origin[0]))
+        dst = frame[y0 - wy0:y1 - wy0, x0 - wx0:x1 - wx0]
+        dst *= 1.0 - alpha[part]
+        dst += colour[part]
 
 
 def _finish(frame: np.ndarray, blur_sigma_px: float) -> np.ndarray:
+    """The in-focus blur (border "edge": right at the frame's edges; a region's own
+    cut edges lie beyond the reach of the pixels it is rendered for) and the clip."""
     if blur_sigma_px >= _MIN_SIGMA:
         gaussian_blur(frame, blur_sigma_px, math.ceil(3.0 * blur_sigma_px), "edge")
     return np.clip(frame, 0.0, 1.0, out=frame)
@@ -365,19 +427,38 @@ def gaussian_blur(image: np.ndarray, sigma: float, radius: int, border: Border) 
     :func:`gaussian_kernel` and return it: cv2.GaussianBlur with a (2 radius + 1)-square
     kernel to float rounding, without importing OpenCV: its import costs a STACK run
     more than numpy's blurs do (bench/blur.py). Leading axes are separate images."""
+    if radius > 0:
+        _blur_into(image, _padded(image, radius, border), gaussian_kernel(sigma, radius), 0, 0)
+    return image
+
+
+def blurred_part(image: np.ndarray, sigma: float, radius: int, border: Border,
+                 part: Region) -> np.ndarray:
+    """The pixels ``part`` of ``image`` blurred as :func:`gaussian_blur` blurs the whole
+    (each pixel the same arithmetic on the same neighbours, so the same values), at the
+    cost of those pixels only; ``image`` is left as it is."""
+    x0, y0, x1, y1 = part
     if radius <= 0:
-        return image
-    g = gaussian_kernel(sigma, radius)
-    padded = _padded(image, radius, border)
-    lines, samples = image.shape[-2:]
-    rows = max(1, _BLOCK // (padded.size // padded.shape[-2]))
-    scratch = np.empty((*image.shape[:-2], min(rows, lines), padded.shape[-1]))
+        return image[..., y0:y1, x0:x1].copy()
+    out = np.empty((*image.shape[:-2], y1 - y0, x1 - x0))
+    _blur_into(out, _padded(image, radius, border), gaussian_kernel(sigma, radius), x0, y0)
+    return out
+
+
+def _blur_into(out: np.ndarray, padded: np.ndarray, g: np.ndarray, x0: int, y0: int) -> None:
+    """``out`` = the blur by the taps ``g`` of the pixels from (``x0``, ``y0``) of the image
+    ``padded`` is extended from. Rows are done a block at a time; every output value is
+    the same sequence of operations on its own column, then row, whatever the block."""
+    radius = len(g) // 2
+    lines, samples = out.shape[-2:]
+    src = padded[..., y0:y0 + lines + 2 * radius, x0:x0 + samples + 2 * radius]
+    rows = max(1, _BLOCK // (src.size // src.shape[-2]))
+    scratch = np.empty((*out.shape[:-2], min(rows, lines), src.shape[-1]))
     for y in range(0, lines, rows):
         n = min(rows, lines - y)
         part = scratch[..., :n, :]
-        _symmetric_pass(padded[..., y:y + n + 2 * radius, :], g, part, axis=-2)
-        _symmetric_pass(part, g, image[..., y:y + n, :], axis=-1, scale=g[radius] ** 2)
-    return image
+        _symmetric_pass(src[..., y:y + n + 2 * radius, :], g, part, axis=-2)
+        _symmetric_pass(part, g, out[..., y:y + n, :], axis=-1, scale=g[radius] ** 2)
 
 
 def _symmetric_pass(src: np.ndarray, g: np.ndarray, out: np.ndarray, axis: int,

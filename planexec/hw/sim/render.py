@@ -375,6 +375,9 @@ def _draw_boxes(frame: np.ndarray, work: Region, boxes: Sequence[RenderBox],
             sigma = min(d / 4.0, 25.0) if math.isfinite(d) else 25.0
         blurred = sigma >= _MIN_SIGMA
         need = _grown(work, math.ceil(3.0 * sigma), shape) if blurred else work
+        if (math.ceil(b[2]) + 1 < need[0] or math.floor(b[0]) - 1 >= need[2]
+                or math.ceil(b[3]) + 1 < need[1] or math.floor(b[1]) - 1 >= need[3]):
+            continue  # its layer's box (within a pixel of b) does not reach ``need``
         layer = _box_layer(boxes[i], corners[i], xy, w, eye, lighting, shape, need)
         if layer is None:
             continue

@@ -1,15 +1,15 @@
 """The simulated camera's region renders (a window read at a new head state renders only
 its window, planexec.hw.sim.render.render_frame's ``region``) in STACK runs.
 
-Part ``views``: one STACK run (default scene, ``--seed``) in this process, keeping what
-each render the camera asked for was given; then each is rendered again, both ways,
-interleaved, the least of ``--repeat`` rounds: the whole frame (what every view cost
-before) and the region the run rendered (with ``--margin`` more pixels around it too, to
-price a margin). Reported: ``views`` (head states or scenes window reads were made at),
-``frames_needed`` (views whose second window lay outside the first's region, so the
-whole frame was rendered too), medians ``frame_ms`` and ``region_ms`` per view, and the
-run's render totals ``all_frames_ms`` (every view a whole frame) against
-``regions_ms`` (regions plus the frames needed).
+Part ``views``: one STACK run (default scene, ``--seed``) in this process per region
+margin (``--margins``, the pixels rendered around the first window of a view), keeping
+what each render the camera asked for was given; then each is rendered again, the
+least of ``--repeat`` rounds: the whole frame (what every view cost before) and, for a
+view's first window, the region the run rendered. Reported: ``views`` (head states or
+scenes window reads were made at), the median ``frame_ms`` and the run's total
+``all_frames_ms`` if every view were a whole frame; per margin ``frames_needed`` (views
+whose later window lay outside the first's region, so the whole frame was rendered too),
+the median ``region_ms`` and ``renders_ms``, the run's regions plus frames needed.
 
 Part ``runs``: STACK seeds ``--seed-base``.. in this process, region renders on and off
 alternately (which goes first alternates too), each run's in-process wall (the report's
@@ -17,7 +17,7 @@ alternately (which goes first alternates too), each run's in-process wall (the r
 same record for record (they must be: the volts are the same to the bit).
 
 Run: python bench/region_render.py [--seed 1000] [--seeds 3] [--seed-base 1000]
-     [--repeat 3] [--margin 6]
+     [--repeat 3] [--margins 0 6 12]
 Prints one JSON object on its last line.
 """
 
@@ -62,47 +62,51 @@ def _least_ms(fn: Any, repeat: int) -> float:
     return best * 1e3
 
 
-def views(seed: int, repeat: int, margin: int) -> dict[str, Any]:
-    """Re-render the views of one STACK run whole and as their regions."""
+def _recorded_renders(seed: int, margin: int) -> list[tuple[tuple[Any, ...], dict[str, Any]]]:
+    """What each render the camera asked for in one STACK run was given, the camera's
+    region margin set to ``margin``."""
     from planexec.hw.sim import camera as camera_module
-    from planexec.hw.window import FRAME_SHAPE
 
     calls: list[tuple[tuple[Any, ...], dict[str, Any]]] = []
-    render = camera_module.render_frame
+    render, kept = camera_module.render_frame, camera_module.REGION_MARGIN
 
     def keeping(*args: Any, **kw: Any) -> Any:
         calls.append(((list(args[0]), *args[1:]), dict(kw)))
         return render(*args, **kw)
 
     camera_module.render_frame = keeping  # type: ignore[assignment]
+    camera_module.REGION_MARGIN = margin
     try:
         _run(seed, regions=True)
     finally:
-        camera_module.render_frame = render
-    lines, samples = FRAME_SHAPE
-    frame_ms, region_ms, wider_ms = [], [], []
-    needed = 0.0
-    for args, kw in calls:
-        rect = kw.get("region")
-        whole = {**kw, "region": None}
-        if rect is None:  # a second window of the view: the whole frame, as the run did
-            needed += _least_ms(lambda a=args, k=whole: render(*a, **k), repeat)
-            continue
-        x0, y0, x1, y1 = rect
-        wide = (max(0, x0 - margin), max(0, y0 - margin), min(samples, x1 + margin),
-                min(lines, y1 + margin))
-        frame_ms.append(_least_ms(lambda a=args, k=whole: render(*a, **k), repeat))
-        region_ms.append(_least_ms(lambda a=args, k=kw: render(*a, **k), repeat))
-        wider_ms.append(_least_ms(lambda a=args, k={**kw, "region": wide}: render(*a, **k),
-                                  repeat))
-    return {"seed": seed, "views": len(frame_ms),
-            "frames_needed": sum(kw.get("region") is None for _, kw in calls),
-            "frame_ms": round(statistics.median(frame_ms), 3),
-            "region_ms": round(statistics.median(region_ms), 3),
-            f"region_margin_{margin}_ms": round(statistics.median(wider_ms), 3),
-            "all_frames_ms": round(sum(frame_ms), 1),
-            "regions_ms": round(sum(region_ms) + needed, 1),
-            f"regions_margin_{margin}_ms_at_most": round(sum(wider_ms) + needed, 1)}
+        camera_module.render_frame, camera_module.REGION_MARGIN = render, kept
+    return calls
+
+
+def views(seed: int, repeat: int, margins: list[int]) -> dict[str, Any]:
+    """Re-render the views of one STACK run whole, and as the regions (and the whole
+    frames a second window needed) the run rendered with each margin."""
+    from planexec.hw.sim.render import render_frame
+
+    out: dict[str, Any] = {"seed": seed}
+    for margin in margins:
+        calls = _recorded_renders(seed, margin)
+        region_ms, needed_ms, frame_ms = [], [], []
+        for args, kw in calls:
+            whole = {**kw, "region": None}
+            ms = _least_ms(lambda a=args, k=whole: render_frame(*a, **k), repeat)
+            if kw.get("region") is None:  # a second window of the view
+                needed_ms.append(ms)
+                continue
+            frame_ms.append(ms)
+            region_ms.append(_least_ms(lambda a=args, k=kw: render_frame(*a, **k), repeat))
+        if "views" not in out:
+            out |= {"views": len(frame_ms), "frame_ms": round(statistics.median(frame_ms), 3),
+                    "all_frames_ms": round(sum(frame_ms), 1)}
+        out[f"margin_{margin}"] = {"frames_needed": len(needed_ms),
+                                   "region_ms": round(statistics.median(region_ms), 3),
+                                   "renders_ms": round(sum(region_ms) + sum(needed_ms), 1)}
+    return out
 
 
 def runs(seed_base: int, seeds: int) -> dict[str, Any]:
@@ -140,10 +144,10 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=3, help="runs each way")
     ap.add_argument("--seed-base", type=int, default=1000)
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--margin", type=int, default=6)
+    ap.add_argument("--margins", type=int, nargs="+", default=[0, 6, 12])
     args = ap.parse_args()
     _run(args.seed, regions=True)  # warm-up: imports, DART
-    out = {"views": views(args.seed, args.repeat, args.margin),
+    out = {"views": views(args.seed, args.repeat, args.margins),
            "runs": runs(args.seed_base, args.seeds),
            "command": "python bench/region_render.py " + " ".join(sys.argv[1:])}
     print(json.dumps(out))

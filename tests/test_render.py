@@ -11,7 +11,14 @@ import pytest
 
 from planexec.geometry import camera as cm
 from planexec.harness.camera_alone import CUBE_VOLTS, cube, make_params
-from planexec.hw.sim.render import RenderBox, polygon_coverage, render_frame, save_frame_png
+from planexec.hw.sim.render import (
+    RenderBox,
+    blurred_part,
+    gaussian_blur,
+    polygon_coverage,
+    render_frame,
+    save_frame_png,
+)
 from planexec.units import INCH
 
 BG = 0.1
@@ -268,3 +275,22 @@ def test_a_region_off_the_frame_is_refused() -> None:
     for rect in ((-1, 0, 18, 18), (320, 240, 334, 256), (10, 10, 10, 20)):
         with pytest.raises(ValueError, match="region"):
             render_frame([], params, pan, tilt, foc, background_volts=BG, region=rect)
+
+
+@pytest.mark.parametrize(("sigma", "border"), [(0.35, "edge"), (3.0, "symmetric"),
+                                               (25.0, "symmetric"), (9.0, "edge")])
+def test_blurring_part_of_an_image_gives_the_whole_blurs_pixels_to_the_bit(
+        sigma: float, border: str) -> None:
+    """Radius 2 to 75 (beyond the image: repeated mirroring), on colour-and-alpha stacks
+    of odd sizes, parts at the corners, inside and the whole."""
+    rng = np.random.default_rng(11)
+    radius = math.ceil(3 * sigma)
+    for shape in ((2, 40, 31), (2, 130, 171), (57, 64)):
+        image = rng.random(shape)
+        whole = gaussian_blur(image.copy(), sigma, radius, border)
+        lines, samples = shape[-2:]
+        for part in ((0, 0, 5, 7), (samples - 18, lines - 18, samples, lines), (3, 9, 21, 27),
+                     (0, lines - 1, samples, lines), (0, 0, samples, lines)):
+            x0, y0, x1, y1 = part
+            got = blurred_part(image, sigma, radius, border, part)
+            assert np.array_equal(got, whole[..., y0:y1, x0:x1]), (shape, part)

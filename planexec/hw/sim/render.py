@@ -14,6 +14,8 @@ which the corner-finder's sub-pixel targets need. Faces of one box are summed
 into a layer (they never overlap, and shared edges add to exactly 1, so no
 background bleeds between them); layers are blurred by the defocus circle of
 their own depth (thin lens, appendix B) and composited "over" back to front.
+A rectangle of the frame (a window read's) can be rendered alone, to the same bits:
+coverage, blurs and compositing are per pixel, each over neighbours within its radius.
 """
 
 from __future__ import annotations

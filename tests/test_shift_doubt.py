@@ -90,3 +90,17 @@ def test_the_shift_is_measured_on_the_top_cube_when_the_bottom_cubes_edge_gives_
     assert learnt[-1]["value"]["source"] == "vertical_edge"
     assert learnt[-1]["step"] == "STACK/top_shift"
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+
+
+def test_a_shift_measured_near_the_camera_does_not_misplace_a_stack_far_from_it():
+    # placement seed 80036, (e) on the report range after items 17-19: the tilt pot 15.8
+    # mrad off, the bottom cube's own shift not learnt (one look), the top cube's learnt
+    # near the camera (+0.011 in over it) served the stack far from it, where the tilt
+    # moves a top corner the other way (-0.037 in over the bottom cube): the check
+    # believed 0.011 in where the stack stood 0.121 in off. Pooled as the angle, and the
+    # check allowing for what the evidence leaves unknown:
+    trial = run_trial("stack", family="placement", seed=80036)
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    believed = trial.data["believed_error_in"]
+    true = trial.data["truth"]["final_error_in"]
+    assert max(abs(b - t) for b, t in zip(believed, true, strict=True)) < 0.03

@@ -95,9 +95,10 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
     agrees with it and every look lies near every other (:func:`looks_agree`; else the
     run's shift is kept, and ``learnt`` is false) the looks' evidence of the head's tilt
     error joins the run's, to which later top-edge measurements add nothing, so that
-    STACK's check (5.4 f) compares its two heights in any view. Where another cube's predicted image comes within
-    :data:`CLEAR_PX` of either end nothing is looked at (``learnt`` false, those cubes in
-    ``crowded_by``: their edges would be found for the ends). Needs rule I (a fresh
+    STACK's check (5.4 f) compares its two heights in any view. Where another cube's
+    predicted image comes within :data:`CLEAR_PX` of either end nothing is looked at
+    (``learnt`` false, those cubes in ``crowded_by``: their edges would be found for the
+    ends). Needs rule I (a fresh
     c.t.c. to predict the edge from).
     Fails ``perception.not_found`` when no look finds both ends. Idempotent: it only
     looks."""

@@ -442,6 +442,13 @@ DOUBT_SIGMAS = 2.0
 """How many standard deviations of the tilt error the check allows for."""
 
 
+def combined_extra(margin: float, own: float, doubt: float) -> float:
+    """The allowance beyond ``margin`` for the check's own error (the finders': the margin
+    and ``own``, its growth seen shallowly) and the height shift's (``doubt``, the tilt
+    estimate's): independent errors, so their bounds add in quadrature."""
+    return math.hypot(margin + own, doubt) - margin
+
+
 class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
     """STACK_ERROR(object, onto, offset, threshold) -> dx, dy, along_1, along_2, max_abs,
     x, y, corner_x, corner_y: the stack checked once more after the release, with the hand
@@ -500,8 +507,10 @@ class STACK_ERROR(Skill[StackErrorArgs, PlaceError]):
         wm = error_of(corner_towards(believed_top, inward), (believed_top.x, believed_top.y),
                       believed)
         top_corner = np.array([corner[0], corner[1], found_top.bottom + found_top.size])
-        extra = sight_extra(view, top_corner, args.sight_margin, args.sight_error)
-        extra += shift_doubt(ctx.run.height_shift, view, top_corner, below.height(level))
+        extra = combined_extra(
+            args.sight_margin, sight_extra(view, top_corner, args.sight_margin,
+                                           args.sight_error),
+            shift_doubt(ctx.run.height_shift, view, top_corner, below.height(level)))
         worst = result
         sight = sight_direction(view, top_corner)
         if extra > 0.0 and sight is not None:  # where along the line of sight it may be

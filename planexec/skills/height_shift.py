@@ -67,6 +67,9 @@ class HeightShiftArgs(SkillArgs):
     looks: int = Field(3, ge=1, le=5, description=(
         "Looks at both ends of the near vertical edge, in one view; the shift is their "
         "median, learnt only if another look agrees with it and none strays far."))
+    rounds: int = Field(2, ge=1, le=3, description=(
+        "Sets of looks: where one set's looks do not agree, another is taken and judged "
+        "on its own (measure again, rather than leave the shift unknown)."))
 
 
 class HeightShiftMeasured(BaseModel):
@@ -131,13 +134,28 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
         sight = sight_direction(view, middle)
         if sight is None:
             raise SkillError(f"{args.object} is right under the lens: no line of sight")
-        found = [a for a in (self._look(ctx, view, args.object, cube, sight)
-                             for _ in range(args.looks)) if a is not None]
+        result = None
+        for _ in range(args.rounds):  # looks that do not agree: measure again
+            found = [a for a in (self._look(ctx, view, args.object, cube, sight)
+                                 for _ in range(args.looks)) if a is not None]
+            if not found:
+                if result is None:
+                    raise FeatureNotFound(f"the near vertical edge of {args.object} was "
+                                          "not found with both its ends",
+                                          reason="corner_not_found", object=args.object)
+                break
+            result = self._judged(ctx, found, sight, cube)
+            if result.learnt:
+                break
+        assert result is not None
+        return result
+
+    @staticmethod
+    def _judged(ctx: SkillContext, found: list[Look], sight: np.ndarray,
+                cube: CubePlacement) -> HeightShiftMeasured:
+        """One set of looks recorded, and learnt (its tilt evidence pooled with the run's)
+        when they agree."""
         looks = [a.along for a in found]
-        if not looks:
-            raise FeatureNotFound(f"the near vertical edge of {args.object} was not found "
-                                  "with both its ends", reason="corner_not_found",
-                                  object=args.object)
         along, spread = agreed_shift(looks)
         k = sight * along
         size = abs(along) * cube.size

@@ -98,9 +98,14 @@ def test_a_shift_measured_near_the_camera_does_not_misplace_a_stack_far_from_it(
     # near the camera (+0.011 in over it) served the stack far from it, where the tilt
     # moves a top corner the other way (-0.037 in over the bottom cube): the check
     # believed 0.011 in where the stack stood 0.121 in off. Pooled as the angle, and the
-    # check allowing for what the evidence leaves unknown:
-    trial = run_trial("stack", family="placement", seed=80036)
+    # check allowing for what the evidence leaves unknown, and the bottom cube's shift
+    # measured again when its first looks do not agree:
+    sink = MemorySink()
+    trial = run_trial("stack", family="placement", seed=80036, sinks=[sink])
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    shifts = [r["learnt"] for r in sink.records if r.get("kind") == "measurement"
+              and r.get("what") == "height_shift" and r.get("step") == "STACK/shift"]
+    assert shifts == [False, True]
     believed = trial.data["believed_error_in"]
     true = trial.data["truth"]["final_error_in"]
     assert max(abs(b - t) for b, t in zip(believed, true, strict=True)) < 0.03

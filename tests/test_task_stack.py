@@ -46,8 +46,9 @@ def test_stack_on_the_default_scene_in_well_under_ten_seconds() -> None:
     grip = called.index("GRIP")
     # 5.4 b before the carry (c); FIND_HAND over B (rule III) before PUTDOWN (d)
     assert called[grip + 1:grip + 5] == ["LOCATE_TOP_EDGES", "MOVETO", "FIND_HAND", "PUTDOWN"]
-    # after the release, with the hand away, the stack is checked once more
-    assert called[-4:] == ["LIFT", "MOVETO", "LOCATE_TOP_EDGES", "STACK_ERROR"]
+    # after the release, with the hand away and the focus checked again, the stack is
+    # checked once more
+    assert called[-5:] == ["LIFT", "MOVETO", "FOCUS_CHECK", "LOCATE_TOP_EDGES", "STACK_ERROR"]
     assert run.report.saved["final"].max_abs < TOL
     assert run.data["loops"]["STACK/feedback"] <= 3
 
@@ -181,10 +182,12 @@ def test_a_held_corner_never_found_is_released_when_the_hand_says_it_stands() ->
 
     sink = MemorySink()
     trial = run_trial("stack", family="envelope", seed=53, sinks=[sink])
-    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
-    assert within(tuple(e * INCH for e in trial.data["truth"]["final_error_in"]))
     called = skills_in(sink.records)
     stands = [i for i, (p, s) in enumerate(called) if s == "STANDS"]
     release = [i for i, (p, s) in enumerate(called) if p == "STACK/release"]
     assert stands and release and stands[0] < release[0]
-    assert called[-1] == ("STACK/final", "STACK_ERROR")
+    finals = [i for i, (p, s) in enumerate(called) if p == "STACK/final"]
+    assert finals and finals[0] > release[0]  # the free top edges judged the stack
+    # the landing was gross (0.16 in): RESTACK's grasp of it now fails, a knowing failure
+    # (since docs/envelope.md item 20; before, the restack brought it within)
+    assert trial.data["outcome"] != "e", trial.data.get("outcome_reason")

@@ -1,8 +1,9 @@
 """The simulated vidicon's blurs in a STACK run: numpy (planexec.hw.sim.render.gaussian_blur)
 against OpenCV's GaussianBlur, side by side on the very images a run blurs.
 
-Runs ``plans/stack.yaml`` once in this process, keeping a copy of every image the
-renderer blurs (the frames' in-focus blur, the layers' defocus blurs), then times each
+Runs ``plans/stack.yaml`` once in this process, keeping a copy of every whole image the
+renderer blurs (the frames' in-focus blur, the layers' defocus blurs; a region render's
+partial blurs, planexec.hw.sim.render.blurred_part, are not kept), then times each
 blur both ways, interleaved, the least of ``--repeat`` rounds per image; and the import
 of cv2 in fresh processes (with numpy already imported: what a run paid for OpenCV).
 

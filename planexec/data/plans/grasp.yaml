@@ -21,6 +21,12 @@ steps:
   - id: locate                     # the cube's c.t.c. seen with the camera centred on it
     skill: LOCATE_CUBE
     args: {object: "${cube}"}
+    # not a cube on a cube that stands on another (a tower's second storey): by its bottom
+    # corner, on the middle cube's top, the middle cube's own top corner is found instead
+    # (9 raster units off); the free top edges that located it stand
+    when: >-
+      world.objects[cube].support in (None, 'table')
+      or world.objects[world.objects[cube].support].support == 'table'
     on_failure:                    # not found again: go on with the estimate we have
       - match: {failure: perception.not_found}
         action: recover

@@ -40,13 +40,12 @@ def test_a_towers_second_storey_keeps_its_bottom_located_by_its_free_top_edges()
     # loop re-located A by its bottom corner, which stands on B's top: B's own top
     # corner was found instead, 0.17-0.22 in off, and C was stacked 0.22 in off A while
     # every check agreed with that wrong A: (e). Now a bottom cube on a cube keeps the
-    # location its free top edges gave (located before C hid them). Since the tilt error
-    # is pooled (docs/envelope.md item 20) the second storey is first seen 0.07 in off and
-    # RESTACK's corrections there overshoot (as on tower tune seeds 205 and 206 before it):
-    # the run ends a knowing failure, never the claimed success it was
+    # location its free top edges gave (located before C hid them), and RESTACK's GRASP
+    # does not re-locate C by its bottom corner on A's top either (A's top corner was found
+    # for it, 9 raster units off: the restack overshot, 0.05 in measured, 0.165 in after)
     trial = run_trial("tower", family="tower", seed=0)
-    assert trial.data["outcome"] != "e", trial.data.get("outcome_reason")
-    assert trial.data["truth"]["supports"]["C"] == "A"
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1
 
 
 def test_a_stacks_final_check_measures_both_cubes_in_one_view_under_camera_drift():

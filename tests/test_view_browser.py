@@ -54,7 +54,7 @@ def test_the_replay_page_shows_the_tree_a_failure_its_route_and_that_moments_wor
     assert _status(page, "STACK/grasp/GRASP/approach") == "not run"
     assert page.locator("#tree li").count() >= 30
     row = page.locator('#tree li[data-path="STACK/grasp/GRASP/approach"] > .row')
-    assert "MOVETO" in row.inner_text() and "grasp.yaml:30" in row.inner_text()
+    assert "MOVETO" in row.inner_text() and "grasp.yaml:36" in row.inner_text()
 
     # the arrows step through the records; play runs them in simulated time
     page.keyboard.press("ArrowRight")

@@ -38,7 +38,7 @@ def test_the_run_writes_a_self_contained_page_of_its_whole_trace():
     grasp = next(c for c in tree["children"] if c["id"] == "STACK/grasp")
     approach = next(c for c in grasp["children"] if c["id"] == "STACK/grasp/GRASP/approach")
     assert (approach["kind"], approach["label"], approach["src"]) == ("skill", "MOVETO",
-                                                                      "grasp.yaml:30")
+                                                                      "grasp.yaml:36")
     assert any(r["src"] == f"grasp.yaml:{_approach_route()}" and r["action"].startswith("recover")
                for r in approach["routes"])
 

@@ -1,7 +1,7 @@
 """One real STACK run for the viewer tests, made once per test session: the default
 scene with the bundled stacking_trouble faults (lost window reads, a bumped bottom
 cube), seed 1. Its trace has a guard failure at GRASP's approach (rule III: the square's
-image corrections are not known) decided by the route at grasp.yaml:38, and faults."""
+image corrections are not known) decided by the route at grasp.yaml:44, and faults."""
 
 from __future__ import annotations
 

@@ -40,7 +40,9 @@ def test_a_towers_second_storey_keeps_its_bottom_located_by_its_free_top_edges()
     # loop re-located A by its bottom corner, which stands on B's top: B's own top
     # corner was found instead, 0.17-0.22 in off, and C was stacked 0.22 in off A while
     # every check agreed with that wrong A: (e). Now a bottom cube on a cube keeps the
-    # location its free top edges gave (located before C hid them)
+    # location its free top edges gave (located before C hid them), and RESTACK's GRASP
+    # does not re-locate C by its bottom corner on A's top either (A's top corner was found
+    # for it, 9 raster units off: the restack overshot, 0.05 in measured, 0.165 in after)
     trial = run_trial("tower", family="tower", seed=0)
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1

@@ -1,20 +1,24 @@
 """HEIGHT_SHIFT: the run's height shift measured with the hand away, from one vertical edge.
 
 A head-angle error of the believed camera model moves a point seen at one height against
-one seen at another (by the height difference over the depression's sine squared), so a
+one seen at another (by an amount that depends on the view, its sign too), so a
 stack's check, the top cube's top corner against the bottom cube's bottom corner, carries
 it unless the run's height shift takes it out (planexec.skills.locate.to_table_frame), and
 carries the shift's own error nearly twice over. LOCATE_TOP_EDGES measures a shift on
 every cube it locates on the table, but STACK locates the bottom cube after the grasp,
 when the hand and the held cube stand out of focus in front of it in the camera's view
 (docs/envelope.md item 12). HEIGHT_SHIFT measures it before, on the same vertical edge's
-two ends in one view, looked at three times.
+two ends in one view, looked at three times. What it learns is evidence of the head's
+tilt error, pooled with the run's other measurements (planexec.geometry.tilt_error): one
+cube's shift per height does not serve a cube elsewhere, the angle does
+(docs/envelope.md item 20).
 """
 
 from __future__ import annotations
 
 import logging
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -23,12 +27,13 @@ from planexec.errors import CameraFault, FeatureNotFound, SkillError
 from planexec.geometry.frames import ImagePoint
 from planexec.geometry.pose import HandPose
 from planexec.geometry.table import footprint, segment_distance
+from planexec.geometry.tilt_error import tilt_evidence
 from planexec.perception.edges import CubePlacement, predict_cube_edges
 from planexec.perception.predict import image_of
 from planexec.skills.base import Skill, SkillArgs, SkillContext
 from planexec.skills.grasp_geometry import grasp_offset
 from planexec.skills.locate import believed_cube, record_feature, sight_direction
-from planexec.skills.run_state import HeightShift
+from planexec.skills.run_state import HeightShift, tilt_estimate
 from planexec.skills.services import services
 from planexec.skills.vertical_edge import vertical_edge_corner
 from planexec.units import INCH
@@ -52,6 +57,9 @@ MAX_SHIFT = 0.25 * INCH
 """A shift over the cube larger than this is a finder's mistake, not the camera model's: the
 model's over the bottom cubes of the tune range (pot drifts up to 20 raster units) was at
 most 0.05 in."""
+LOOK_NOISE = 0.009 * INCH
+"""The noise of one look's two ends (x-y, their difference against the truth's) that the
+looks' tilt evidence is weighed by (docs/tuning.md, "The head's tilt error")."""
 
 
 class HeightShiftArgs(SkillArgs):
@@ -59,6 +67,9 @@ class HeightShiftArgs(SkillArgs):
     looks: int = Field(3, ge=1, le=5, description=(
         "Looks at both ends of the near vertical edge, in one view; the shift is their "
         "median, learnt only if another look agrees with it and none strays far."))
+    rounds: int = Field(2, ge=1, le=3, description=(
+        "Sets of looks: where one set's looks do not agree, another is taken and judged "
+        "on its own (measure again, rather than leave the shift unknown)."))
 
 
 class HeightShiftMeasured(BaseModel):
@@ -83,13 +94,14 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
     vertical edge crossing the top edge that crosses it most steeply) and its bottom end
     on the table in the same view, ``looks`` times. The ends' table points differ only by
     the camera model's error, which grows with height (and the finders'): the part along
-    the line of sight, per height, of the median look becomes the run's height shift when
-    another look agrees with it and every look lies near every other (:func:`looks_agree`;
-    else the run's shift is kept, and ``learnt`` is false),
-    and later top-edge measurements do not replace it, so that STACK's check (5.4 f)
-    compares its two heights. Where another cube's predicted image comes within
-    :data:`CLEAR_PX` of either end nothing is looked at (``learnt`` false, those cubes in
-    ``crowded_by``: their edges would be found for the ends). Needs rule I (a fresh
+    the line of sight, per height, of the median look is recorded, and when another look
+    agrees with it and every look lies near every other (:func:`looks_agree`; else the
+    run's shift is kept, and ``learnt`` is false) the looks' evidence of the head's tilt
+    error joins the run's, to which later top-edge measurements add nothing, so that
+    STACK's check (5.4 f) compares its two heights in any view. Where another cube's
+    predicted image comes within :data:`CLEAR_PX` of either end nothing is looked at
+    (``learnt`` false, those cubes in ``crowded_by``: their edges would be found for the
+    ends). Needs rule I (a fresh
     c.t.c. to predict the edge from).
     Fails ``perception.not_found`` when no look finds both ends. Idempotent: it only
     looks."""
@@ -122,12 +134,28 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
         sight = sight_direction(view, middle)
         if sight is None:
             raise SkillError(f"{args.object} is right under the lens: no line of sight")
-        looks = [a for a in (self._look(ctx, view, args.object, cube, sight)
-                             for _ in range(args.looks)) if a is not None]
-        if not looks:
-            raise FeatureNotFound(f"the near vertical edge of {args.object} was not found "
-                                  "with both its ends", reason="corner_not_found",
-                                  object=args.object)
+        result = None
+        for _ in range(args.rounds):  # looks that do not agree: measure again
+            found = [a for a in (self._look(ctx, view, args.object, cube, sight)
+                                 for _ in range(args.looks)) if a is not None]
+            if not found:
+                if result is None:
+                    raise FeatureNotFound(f"the near vertical edge of {args.object} was "
+                                          "not found with both its ends",
+                                          reason="corner_not_found", object=args.object)
+                break
+            result = self._judged(ctx, found, sight, cube)
+            if result.learnt:
+                break
+        assert result is not None
+        return result
+
+    @staticmethod
+    def _judged(ctx: SkillContext, found: list[Look], sight: np.ndarray,
+                cube: CubePlacement) -> HeightShiftMeasured:
+        """One set of looks recorded, and learnt (its tilt evidence pooled with the run's)
+        when they agree."""
+        looks = [a.along for a in found]
         along, spread = agreed_shift(looks)
         k = sight * along
         size = abs(along) * cube.size
@@ -138,8 +166,13 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
                    looks=[a * cube.size / INCH for a in looks],
                    spread_in=spread * cube.size / INCH, learnt=learnt)
         if learnt:
-            ctx.run.learn_height_shift(HeightShift(x=float(k[0]), y=float(k[1]),
-                                                   source="vertical_edge"), ctx.record)
+            shift = HeightShift(x=float(k[0]), y=float(k[1]), source="vertical_edge",
+                                tilt_sum=sum(a.evidence for a in found) / LOOK_NOISE ** 2,
+                                tilt_info=sum(a.info for a in found) / LOOK_NOISE ** 2)
+            kept = ctx.run.height_shift
+            if kept is not None:  # a drifted pot turns every view alike: all evidence adds
+                shift = kept.pooled(shift)
+            ctx.run.learn_height_shift(shift, ctx.record)
         else:
             log.info("height shift looks %.3f in apart (%.3f in over the cube): not learnt",
                      spread * cube.size / INCH, size / INCH)
@@ -148,9 +181,9 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
 
     @staticmethod
     def _look(ctx: SkillContext, view: object, name: str, cube: CubePlacement,
-              sight: np.ndarray) -> float | None:
+              sight: np.ndarray) -> Look | None:
         """One look at both ends: the shift per height along ``sight`` (the horizontal
-        line of sight), or None when an end is not found."""
+        line of sight) and the tilt evidence, or None when an end is not found."""
         ends = []
         for level in ("top", "bottom"):
             image, reads, end = vertical_edge_corner(ctx, view, cube, level)  # type: ignore[arg-type]
@@ -159,9 +192,25 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
             if image is None:
                 return None
             height = cube.height(level)
-            ends.append(view.back_project(*image).intersect_z(height))  # type: ignore[attr-defined]
-        top, bottom = (np.asarray(e, dtype=np.float64)[:2] for e in ends)
-        return float(sight @ (top - bottom)) / cube.size
+            ends.append(np.asarray(view.back_project(*image).intersect_z(height),  # type: ignore[attr-defined]
+                                   dtype=np.float64))
+        top, bottom = ends
+        evidence, info = tilt_evidence(view.params, view.pan, view.tilt,  # type: ignore[attr-defined]
+                                       view.foc, top, bottom,  # type: ignore[attr-defined]
+                                       tilt_estimate(ctx.run.height_shift))
+        return Look(float(sight @ (top[:2] - bottom[:2])) / cube.size, evidence, info)
+
+
+@dataclass(frozen=True, slots=True)
+class Look:
+    """One look at a vertical edge's two ends."""
+
+    along: float
+    """The top end minus the bottom end along the line of sight, per height."""
+    evidence: float
+    """Its tilt evidence (planexec.geometry.tilt_error.tilt_evidence), unweighted."""
+    info: float
+    """...and that evidence's weight, unweighted."""
 
 
 def looks_agree(looks: list[float], size: float) -> bool:

@@ -101,10 +101,8 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
     STACK's check (5.4 f) compares its two heights in any view. Where another cube's
     predicted image comes within :data:`CLEAR_PX` of either end nothing is looked at
     (``learnt`` false, those cubes in ``crowded_by``: their edges would be found for the
-    ends). Needs rule I (a fresh
-    c.t.c. to predict the edge from).
-    Fails ``perception.not_found`` when no look finds both ends. Idempotent: it only
-    looks."""
+    ends). Needs rule I (a fresh c.t.c. to predict the edge from). Fails
+    ``perception.not_found`` when no look finds both ends. Idempotent: it only looks."""
 
     name = "HEIGHT_SHIFT"
     guards = ("I",)
@@ -169,10 +167,7 @@ class HEIGHT_SHIFT(Skill[HeightShiftArgs, HeightShiftMeasured]):
             shift = HeightShift(x=float(k[0]), y=float(k[1]), source="vertical_edge",
                                 tilt_sum=sum(a.evidence for a in found) / LOOK_NOISE ** 2,
                                 tilt_info=sum(a.info for a in found) / LOOK_NOISE ** 2)
-            kept = ctx.run.height_shift
-            if kept is not None:  # a drifted pot turns every view alike: all evidence adds
-                shift = kept.pooled(shift)
-            ctx.run.learn_height_shift(shift, ctx.record)
+            ctx.run.pool_height_shift(shift, ctx.record)
         else:
             log.info("height shift looks %.3f in apart (%.3f in over the cube): not learnt",
                      spread * cube.size / INCH, size / INCH)

@@ -331,8 +331,7 @@ class LOCATE_TOP_EDGES(Skill[LocateArgs, CubeFound]):
             measured = HeightShift(x=float(k[0]), y=float(k[1]),
                                    tilt_sum=evidence / TOP_EDGE_NOISE ** 2,
                                    tilt_info=info / TOP_EDGE_NOISE ** 2)
-            ctx.run.learn_height_shift(measured if kept is None else kept.pooled(measured),
-                                       ctx.record)
+            ctx.run.pool_height_shift(measured, ctx.record)
         ctx.record("measurement", what="height_shift", per_m=[float(k[0]), float(k[1])],
                    over_cube_in=[float(k[0] * height / INCH), float(k[1] * height / INCH)],
                    learnt=learnt)

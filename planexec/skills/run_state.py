@@ -108,5 +108,12 @@ class RunState:
         self.height_shift = shift
         record("run_state", field="height_shift", value=shift.model_dump())
 
+    def pool_height_shift(self, shift: HeightShift,
+                          record: Callable[..., None] = _no_record) -> None:
+        """``shift`` measured: its tilt evidence added to the run's (a drifted pot turns
+        every view alike, so all evidence adds), its shift per height and source kept."""
+        kept = self.height_shift
+        self.learn_height_shift(shift if kept is None else kept.pooled(shift), record)
+
 
 __all__ = ["TILT_PRIOR", "HeightShift", "RunState", "tilt_estimate"]

@@ -6,8 +6,8 @@ It implements :class:`planexec.hw.protocols.Camera`. The head's physical state
 through the TRUE pot constants, with noise. Frames are synthesised from the
 scene by :func:`render.render_frame` only when the scene or the head changed
 (``scene_version()`` and the head state key a one-frame cache); the first window
-read at a new key renders only that window and a small margin (the same volts as
-the whole frame's there), a read the region does not cover the whole frame. Each
+read at a new key renders only that window, grown by :data:`REGION_MARGIN` (the same
+volts as the whole frame's there), a read the region does not cover the whole frame. Each
 window read adds fresh video noise inside the window only, then digitises it to
 4 bits within the clips.
 """
@@ -26,7 +26,7 @@ from planexec.geometry import camera as cm
 from planexec.geometry.camera import CameraParams
 from planexec.hw.clock import SimClock
 from planexec.hw.protocols import PotReading
-from planexec.hw.sim.render import Region, RenderBox, render_frame
+from planexec.hw.sim.render import Region, RenderBox, grown, render_frame
 from planexec.hw.window import (
     FRAME_HEIGHT,
     FRAME_SHAPE,
@@ -280,9 +280,7 @@ class SimCamera:
         self._check_cache()
         if self._frame is None and self.render_regions:
             if self._region is None:
-                m = REGION_MARGIN
-                rect = (max(0, x0 - m), max(0, y0 - m), min(FRAME_SHAPE[1], x1 + m),
-                        min(FRAME_SHAPE[0], y1 + m))
+                rect = grown((x0, y0, x1, y1), REGION_MARGIN, FRAME_SHAPE)
                 self._region = rect, self._render(rect)
                 self.regions_rendered += 1
             (rx0, ry0, rx1, ry1), volts = self._region

@@ -231,7 +231,7 @@ Region = tuple[int, int, int, int]
 """A rectangle of the frame, (x0, y0, x1, y1): samples x0..x1 - 1 of lines y0..y1 - 1."""
 
 
-def _grown(rect: Region, by: int, shape: tuple[int, int]) -> Region:
+def grown(rect: Region, by: int, shape: tuple[int, int]) -> Region:
     """``rect`` grown by ``by`` pixels on every side, clipped to a frame of ``shape``."""
     x0, y0, x1, y1 = rect
     return max(0, x0 - by), max(0, y0 - by), min(shape[1], x1 + by), min(shape[0], y1 + by)
@@ -298,8 +298,8 @@ def _blur(colour: np.ndarray, alpha: np.ndarray, origin: tuple[int, int], bounds
     cut edges no blurred pixel of ``work`` reaches, and only its pixels in ``work`` are
     blurred: they are the full frame's, to the bit."""
     pad = math.ceil(3.0 * sigma)
-    x0, y0, x1, y1 = _grown(bounds, pad, shape)
-    kx0, ky0, kx1, ky1 = _grown(work, pad, shape)
+    x0, y0, x1, y1 = grown(bounds, pad, shape)
+    kx0, ky0, kx1, ky1 = grown(work, pad, shape)
     nx0, ny0, nx1, ny1 = max(x0, kx0), max(y0, ky0), min(x1, kx1), min(y1, ky1)
     big = np.zeros((2, ny1 - ny0, nx1 - nx0))
     sy, sx = origin[1] - ny0, origin[0] - nx0
@@ -337,7 +337,7 @@ def render_frame(boxes: Sequence[RenderBox], params: CameraParams, pan: float, t
         raise ValueError(f"region {want} is not a rectangle of the {samples} x {lines} frame")
     # the in-focus blur reaches this far; beyond the frame its "edge" border holds
     finish_radius = math.ceil(3.0 * blur_sigma_px) if blur_sigma_px >= _MIN_SIGMA else 0
-    work = _grown(want, finish_radius, shape)
+    work = grown(want, finish_radius, shape)
     wx0, wy0 = work[0], work[1]
     frame = np.full((work[3] - wy0, work[2] - wx0), float(background_volts))
     if boxes:
@@ -376,7 +376,7 @@ def _draw_boxes(frame: np.ndarray, work: Region, boxes: Sequence[RenderBox],
             d = blur_diameter(params, foc, depth)
             sigma = min(d / 4.0, 25.0) if math.isfinite(d) else 25.0
         blurred = sigma >= _MIN_SIGMA
-        need = _grown(work, math.ceil(3.0 * sigma), shape) if blurred else work
+        need = grown(work, math.ceil(3.0 * sigma), shape) if blurred else work
         if (math.ceil(b[2]) + 1 < need[0] or math.floor(b[0]) - 1 >= need[2]
                 or math.ceil(b[3]) + 1 < need[1] or math.floor(b[1]) - 1 >= need[3]):
             continue  # its layer's box (within a pixel of b) does not reach ``need``

@@ -246,6 +246,41 @@ def test_wrong_corner_rejected_by_form_then_search_finds_the_right_one():
     assert any(t.outcome == "contra-match" for t in got.traces)  # P contra-matched first
 
 
+def three_faces(vertex, noise_seed, left=0.66, right=0.50, top=0.77):
+    """A held cube's near top vertex as the camera sees it in a bright light: the light
+    top face above two edges, the side faces below of two shades meeting at the vertical
+    edge under the vertex (envelope family STACK seed 60's shades)."""
+    a, b = unit(math.atan2(-0.62, -0.78)), unit(math.atan2(-0.27, 0.96))
+    t = wedge(SHAPE, vertex, a, b, 1.0, 0.0)
+    s = wedge(SHAPE, vertex, (0.0, 1.0), a, 1.0, 0.0)
+    return ArrayImage(right * (1 - t - s) + left * s + top * t, 1 / 60, noise_seed)
+
+
+@pytest.mark.parametrize("path", ["numpy", "numba"])
+def test_a_top_vertex_over_two_side_faces_of_different_shades(path):
+    """BKGR high merges the two side faces into one wall: each of the top face's edges is
+    read between its own face's levels, so the vertex is found where it is (with one pair
+    for both, 2-3 raster units into the top face: the held cube's corner of
+    docs/envelope.md item 22)."""
+    if path == "numba":
+        pytest.importorskip("numba")
+    from planexec.perception.corner import compiled
+
+    compiled.use(path)
+    try:
+        errors = []
+        for seed in range(12):
+            v = (C[0] + 0.37 * (seed % 3 - 1), C[1] + 0.29 * (seed % 4 - 1.5))
+            got = find_feature(three_faces(v, seed), W, FeatureQuery(kind="corner",
+                                                                     inside="light"))
+            assert got.feature is not None
+            errors.append(math.dist(got.feature.vertex, v))
+    finally:
+        compiled.reset()
+    assert max(errors) < 0.6
+    assert float(np.median(errors)) < 0.3
+
+
 def test_foline_follows_a_line_to_the_corner():
     # A light square's corner 27 px from where the window first sees its top edge.
     img = ArrayImage(polygon((100, 100), [(10.2, 30.4), (62.3, 30.4), (62.3, 90), (10.2, 90)],

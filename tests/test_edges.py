@@ -143,15 +143,18 @@ def test_the_top_cubes_edges_are_chosen_over_the_bottom_cubes(seed: int) -> None
     assert all(not ln.same_as(e) for ln in found.lines for e in tfbc.lines)
 
 
-def test_without_the_bottom_cubes_lines_the_wrong_edges_are_taken() -> None:
-    """Why 5.4 e needs step (b)'s lines: the nearest line is often the bottom cube's."""
+def test_the_bottom_cubes_top_edges_are_not_read_into_the_top_cubes() -> None:
+    """Even without step (b)'s lines: the top cube's bottom edges lie 3 raster units from
+    the bottom cube's top edges at 0.08 V, and a subpixel position read off its span
+    (another edge's, between levels not its own) is dropped, so the edges found are the
+    top cube's (keeping them took their fits 3-5 raster units off)."""
     view = view_on(B.x, B.y, B.size)
     a, believed_a = stack(0.3 * INCH)
     truth = image_of(view, predict_cube_edges(view, a, "bottom").corner)  # type: ignore[arg-type]
     errors = [math.dist(locate_cube_corner(picture(view, [box(B, FACES_B), box(a)], s), view,
                                            believed_a, "bottom").image_corner, truth)
               for s in range(5)]
-    assert max(errors) > 3.0
+    assert max(errors) < 1.0
 
 
 # ------------------------------------------------------------- on the simulator

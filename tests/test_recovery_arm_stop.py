@@ -12,9 +12,9 @@ from planexec.units import INCH
 
 
 def test_an_arm_stop_during_the_lift_after_the_release_is_resumed_to_a():
-    # the third lift of a STACK on the default scene (after the feedback loop's two) is
+    # the second lift of a STACK on the default scene (after the feedback loop's one) is
     # the empty hand's, after the release
-    faults = {"faults": [{"kind": "arm_stop", "command": "lift", "occurrence": 3,
+    faults = {"faults": [{"kind": "arm_stop", "command": "lift", "occurrence": 2,
                           "at_fraction": 0.5}]}
     result, _ = judged("stack", DEFAULT, seed=0, faults=faults)
     assert [f["command"] for f in result.data["faults_injected"]] == ["arm.lift"]

@@ -85,22 +85,21 @@ def test_the_checks_own_error_along_the_line_of_sight_is_allowed_for_at_every_de
 
 
 def test_a_stack_the_check_cannot_be_sure_of_along_the_line_of_sight_is_corrected():
-    # light family seed 40 (tune range): the final check believed 0.059 in, under its
-    # 0.066 in threshold, with the truth 0.081 in off along the line of sight. The check's
-    # own error there reaches 0.06 in on the tune range (docs/tuning.md, "The final
-    # check's own error along the line of sight"): it passed a stack it could not be sure
-    # of. Now the stack must pass with that error wherever it may put it: RESTACK corrects
-    # it, and it ends inside the goal. Where RESTACK's one correcting move lands is the
-    # arm's repeatability (docs/tuning.md "RESTACK's convergence"): here 0.078 in, which
-    # the next check passes at 0.055 in (worst 0.0655 in against 0.066 in)
+    # envelope family seed 65 (tune range): the final check believed 0.060 in, under its
+    # 0.066 in threshold, but the check's own error along the line of sight, seen this
+    # shallowly, may put it at 0.096 in (docs/tuning.md, "The final check's own error
+    # along the line of sight"): it cannot be sure of the stack. RESTACK corrects it, and
+    # it ends inside the goal, the check passing wherever that error may put it. (Light
+    # seed 40 did this until the corner-finder read each edge of a three-face junction
+    # between its own faces, docs/envelope.md item 22.)
     from planexec.exec import MemorySink
 
     sink = MemorySink()
-    # the scenario as found before item 17: the focus checks off (they change the path)
-    trial = run_trial("stack", family="light", seed=40, sinks=[sink],
-                      params={"focus_check": False, "focus_recheck": False})
+    trial = run_trial("stack", family="envelope", seed=65, sinks=[sink])
     assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
     checks = [r for r in sink.records if r.get("kind") == "measurement"
               and str(r.get("what")).startswith("stack error")]
-    assert len(checks) >= 2 and checks[0]["worst_max_abs"] > checks[0]["max_abs"]
+    threshold = 0.1 - 0.75 * 0.045  # STACK's final check, in inches
+    assert checks[0]["max_abs"] < threshold * INCH < checks[0]["worst_max_abs"]
+    assert len(checks) >= 2 and checks[-1]["worst_max_abs"] < threshold * INCH
     assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1

@@ -139,21 +139,24 @@ def test_measurements_at_two_heights_agree_despite_a_drifted_camera(tmp_path: Pa
 
 
 def test_a_stack_the_final_check_finds_off_is_grasped_and_stacked_again() -> None:
-    """Bench seed 1021 (drifted camera): the loop's measure, the held cube's corner half
-    hidden by the fingers, said within (0.029 in); the free top edges after the release
-    said not (0.075 in along a face, over the check's 0.066 in): RESTACK re-grasps A on B,
-    corrects by the free edges' error, and checks again (twice here) until the check
-    passes -- truly within. (Seed 1027 did this until the height shift was measured with
-    the hand away; its loop is now right the first time.)"""
-    # the scenario as found before item 17: the focus checks off (they change the path)
-    run, rig = judged("stack", bench_scene(1021), seed=1021, focus_check="false",
-                      focus_recheck="false")
-    assert str(run.verdict.outcome) == "a", run.verdict.reason
-    assert within(run.verdict.check.error)
-    paths = [p for p, _ in skills_called(run)]
+    """Envelope family seed 63 (tune range): the loop's measure, the held cube's corner
+    half hidden by the fingers, said within; the free top edges after the release said
+    not (0.073 in, over the check's 0.066 in): RESTACK re-grasps A on B, corrects by the
+    free edges' error, and checks again until the check passes -- truly within. (Bench
+    seed 1021 did this until the corner-finder read each edge of a three-face junction
+    between its own faces, docs/envelope.md item 22; its loop is now right the first
+    time.)"""
+    from planexec.exec import MemorySink
+    from planexec.session import run_trial
+
+    sink = MemorySink()
+    trial = run_trial("stack", family="envelope", seed=63, sinks=[sink])
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    assert within(trial.judged.verdict.check.error)
+    paths = [p for p, _ in skills_in(sink.records)]
     assert "STACK/final/RESTACK/grasp/GRASP/grip" in paths
     assert paths[-1] == "STACK/final"
-    assert rig.world.held is None and rig.world.object("A").support == "B"
+    assert trial.rig.world.held is None and trial.rig.world.object("A").support == "B"
 
 
 def test_a_bottom_cube_hidden_by_the_arm_is_looked_at_with_the_hand_parked() -> None:

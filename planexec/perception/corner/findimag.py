@@ -35,7 +35,9 @@ from planexec.perception.corner.matching import colt, orient_line, relint
 from planexec.perception.corner.positional import positional
 from planexec.perception.corner.subpixel import (
     EdgeImage,
+    SideReads,
     cornfit_improved,
+    maximum_levels,
     region_levels,
     side_levels,
 )
@@ -162,13 +164,16 @@ def _boundary_fits(intens: Intensities, labels: Labels, start: int, trace_lower:
     h, w = labels.shape
     levels = region_levels(hist, sl.maxima, sl.bounds) if improved else {}
     values = EdgeImage(intens) if improved else None
+    # more maxima than two: a corner's sides may border different ones
+    reads = (SideReads(intens, sl.maxima, tuple(maximum_levels(hist, sl.maxima)))
+             if improved and len(sl.maxima) > 2 else None)
     for b in boundaries(labels, start, trace_lower):
         if isinstance(b, Rejection):                                 # FOLLOW, PRUNE
             yield b, None
             continue
         sides = side_levels(b.xs, b.ys, labels, levels, b.region, b.wall) if levels else None
         if sides is not None and values is not None:                 # CORNFIT
-            yield b, cornfit_improved(b.xs, b.ys, w, h, values, sides)
+            yield b, cornfit_improved(b.xs, b.ys, w, h, values, sides, reads)
         else:
             yield b, cornfit(b.xs, b.ys, w, h)
 

@@ -19,6 +19,9 @@ _inline = numba.njit(cache=True, nogil=True, inline="always")
 """For the small helpers: typed inside their callers, not compiled (and cached) on
 their own, in every literal variant of their arguments."""
 
+SPEC = 11
+"""Numbers per side in edge_moments' ``specs``."""
+
 # The kernels copy and fill arrays in loops, not by slice assignment or array
 # arithmetic: those make numba compile its broadcasting and error-message machinery,
 # tens of seconds on a first (uncached) run for no speed.
@@ -41,13 +44,14 @@ def _filled(n: int, value: int) -> np.ndarray:
 
 @_jit
 def edge_moments(table: np.ndarray, h: int, w: int, col_base: int, specs: np.ndarray,
-                 lr: float, lw: float, margin: float, scan_min: float, has_vertex: bool,
+                 margin: float, scan_min: float, has_vertex: bool,
                  vx: float, vy: float, probes: np.ndarray, clearance_sq: float) -> np.ndarray:
     """Per side: count, sum x, sum y, sum xx, sum xy, sum yy of the subpixel edge
     positions kept, and in a last row the number of scans (subpixel._scan_rows and
     subpixel._edge_grid in one loop). ``specs`` holds per side its line (cx, cy, dx,
-    dy), sign, own direction and the other side's; ``probes`` the points across a
-    span tested against the other side's ray, as fractions of its half-length."""
+    dy), sign, own direction, the other side's and its levels (traced region, wall);
+    ``probes`` the points across a span tested against the other side's ray, as
+    fractions of its half-length."""
     n_sides = specs.shape[0]
     out = np.zeros((n_sides + 1, 6))
     n_at = max(h, w)
@@ -55,6 +59,7 @@ def edge_moments(table: np.ndarray, h: int, w: int, col_base: int, specs: np.nda
         cx, cy, dx, dy, sign, own_x, own_y, oth_x, oth_y = (
             specs[k, 0], specs[k, 1], specs[k, 2], specs[k, 3], specs[k, 4], specs[k, 5],
             specs[k, 6], specs[k, 7], specs[k, 8])
+        lr, lw = specs[k, 9], specs[k, 10]
         for steep in (True, False):
             if steep:
                 da, a_c, b_c, db, n_along, n_across, sgn, base, stride = (
@@ -93,6 +98,8 @@ def edge_moments(table: np.ndarray, h: int, w: int, col_base: int, specs: np.nda
                 idx = int(along * stride + base + j0)
                 span = table[idx + span_len] - table[idx]
                 pos = (span - shift) * inv + j0
+                if pos < j0 - 0.5 or pos > j0 + span_len - 0.5:
+                    continue
                 if has_vertex:
                     ra0 = along + ra
                     rb0 = pos + rb
@@ -448,10 +455,11 @@ def _refine_line(fit: np.ndarray, table: np.ndarray, h: int, w: int, col_base: i
     cx, cy = _outward(pax, pay, dax, day, -1.0, params[P_OUTWARD])
     dx, dy = dax, day
     sse, n = 0.0, 0
-    specs = np.zeros((1, 9))
+    specs = np.zeros((1, SPEC))
+    specs[0, 9], specs[0, 10] = l0, l1
     for it in range(margins.shape[0]):
         specs[0, 0], specs[0, 1], specs[0, 2], specs[0, 3], specs[0, 4] = cx, cy, dx, dy, -1.0
-        mom = edge_moments(table, h, w, col_base, specs, l0, l1, margins[it],
+        mom = edge_moments(table, h, w, col_base, specs, margins[it],
                            params[P_SCAN_MIN], False, 0.0, 0.0, probes,
                            params[P_CLEARANCE_SQ])
         ncx, ncy, ndx, ndy, sse, n = _side_line(mom, 0)
@@ -469,13 +477,16 @@ def _refine_line(fit: np.ndarray, table: np.ndarray, h: int, w: int, col_base: i
 @_jit
 def _refine(fit: np.ndarray, table: np.ndarray, h: int, w: int, col_base: int, l0: float,
             l1: float, margins: np.ndarray, params: np.ndarray,
-            probes: np.ndarray) -> np.ndarray:
-    """subpixel.refine: lines through subpixel edge positions from an integer fit."""
+            probes: np.ndarray, sides: np.ndarray) -> np.ndarray:
+    """subpixel.refine: lines through subpixel edge positions from an integer fit;
+    ``sides`` a corner's side a's and side b's levels (4 numbers)."""
     if abs(l0 - l1) < 1.0:
         return fit
     if fit[1] != 0.0:
         return _refine_line(fit, table, h, w, col_base, l0, l1, margins, params, probes,
                             fit[4], fit[5], fit[9], fit[10], fit[2], fit[3])
+    if abs(sides[0] - sides[1]) < 1.0 or abs(sides[2] - sides[3]) < 1.0:
+        return fit
     dax, day, dbx, dby = fit[4], fit[5], fit[6], fit[7]
     outward = params[P_OUTWARD]
     ax, ay = _outward(fit[9], fit[10], dax, day, 1.0, outward)
@@ -487,7 +498,8 @@ def _refine(fit: np.ndarray, table: np.ndarray, h: int, w: int, col_base: int, l
     else:
         t = ((bx - ax) * bdy - (by - ay) * bdx) / det
         vx, vy = ax + t * adx, ay + t * ady
-    specs = np.zeros((2, 9))
+    specs = np.zeros((2, SPEC))
+    specs[0, 9], specs[0, 10], specs[1, 9], specs[1, 10] = sides[0], sides[1], sides[2], sides[3]
     sa = sb = 0.0
     n_a = n_b = 0
     for it in range(margins.shape[0]):
@@ -495,7 +507,7 @@ def _refine(fit: np.ndarray, table: np.ndarray, h: int, w: int, col_base: int, l
         specs[0, 5], specs[0, 6], specs[0, 7], specs[0, 8] = dax, day, dbx, dby
         specs[1, 0], specs[1, 1], specs[1, 2], specs[1, 3], specs[1, 4] = bx, by, bdx, bdy, -1.0
         specs[1, 5], specs[1, 6], specs[1, 7], specs[1, 8] = dbx, dby, dax, day
-        mom = edge_moments(table, h, w, col_base, specs, l0, l1, margins[it],
+        mom = edge_moments(table, h, w, col_base, specs, margins[it],
                            params[P_SCAN_MIN], True, vx, vy, probes,
                            params[P_CLEARANCE_SQ])
         nax, nay, nadx, nady, sa, n_a = _side_line(mom, 0)
@@ -542,22 +554,33 @@ def _integer_fit(xs: np.ndarray, ys: np.ndarray, w: int, h: int,
 @_jit
 def cornfit_improved(xs: np.ndarray, ys: np.ndarray, w: int, h: int, table: np.ndarray,
                      col_base: int, l0: float, l1: float, margins: np.ndarray,
-                     params: np.ndarray, probes: np.ndarray) -> np.ndarray:
+                     params: np.ndarray, probes: np.ndarray, intens: np.ndarray,
+                     peaks: np.ndarray, peak_levels: np.ndarray) -> np.ndarray:
     """subpixel.cornfit_improved in one call (CORNFIT, 3.2.2 refined): the integer fits
     (line_and_break), the subpixel refinements (edge_moments) and the line-first
-    choice between them, as 15 numbers (:func:`_fit`, or a rejection code first)."""
+    choice between them, as 15 numbers (:func:`_fit`, or a rejection code first).
+    With more than two ``peaks`` (the histogram's maxima, their ``peak_levels``), a
+    corner's sides are refined between their own levels read from ``intens``
+    (subpixel.split_levels)."""
     f, fitted = _integer_fit(xs, ys, w, h, params)
     cx, cy, dx, dy, err = f[0], f[1], f[2], f[3], f[4]
+    whole = np.array([l0, l1, l0, l1])
     if err <= params[P_LINE]:
-        refined = _refine(fitted, table, h, w, col_base, l0, l1, margins, params, probes)
+        refined = _refine(fitted, table, h, w, col_base, l0, l1, margins, params, probes,
+                          whole)
         return fitted if refined[8] > params[P_REFINED_LIMIT] else refined
     corner = fitted
     if corner[0] == FIT_OK:
-        corner = _refine(corner, table, h, w, col_base, l0, l1, margins, params, probes)
+        sides = whole
+        if peaks.shape[0] > 2:
+            sides = split_levels(xs, ys, intens, peaks, peak_levels, int(corner[13]), l0, l1,
+                                 params[P_SIDE_REACH])
+        corner = _refine(corner, table, h, w, col_base, l0, l1, margins, params, probes,
+                         sides)
     if err > params[P_SUBPIXEL_TEST]:
         return corner
     as_line = _refine(_line_fit(xs, ys, cx, cy, dx, dy, err), table, h, w, col_base, l0, l1,
-                      margins, params, probes)
+                      margins, params, probes, whole)
     if as_line[14] == 0.0:
         return as_line if corner[0] != FIT_OK else corner
     if corner[0] != FIT_OK or corner[14] == 0.0:
@@ -737,6 +760,85 @@ def side_levels(xs: np.ndarray, ys: np.ndarray, pad: np.ndarray, w: int, h: int,
 
 
 @_jit
+def maximum_levels(intens: np.ndarray, maxima: np.ndarray, level_reach: int) -> np.ndarray:
+    """subpixel.maximum_levels: each histogram maximum's level, the histogram's mean
+    within ``level_reach`` of it, not past halfway to a neighbouring maximum."""
+    hist = np.zeros(16, dtype=np.int64)
+    rows, cols = intens.shape
+    for i in range(rows):
+        for j in range(cols):
+            hist[intens[i, j]] += 1
+    n = maxima.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        m = int(maxima[i])
+        lo = max(m - level_reach, 0 if i == 0 else (int(maxima[i - 1]) + m) // 2 + 1)
+        hi = min(m + level_reach, 15 if i == n - 1 else (m + int(maxima[i + 1]) + 1) // 2 - 1)
+        cnt = 0
+        mom = 0
+        for q in range(lo, hi + 1):
+            cnt += hist[q]
+            mom += q * hist[q]
+        out[i] = mom / cnt if cnt else float(m)
+    return out
+
+
+@_inline
+def _side_pair(xs: np.ndarray, ys: np.ndarray, intens: np.ndarray, peaks: np.ndarray,
+               peak_levels: np.ndarray, lo: int, hi: int, reach: float,
+               out: np.ndarray, at: int) -> bool:
+    """subpixel.split_levels' one side: its two levels into out[at], out[at + 1], or
+    False where the whole boundary's serve."""
+    rows, cols = intens.shape
+    first, end = max(lo, 2), min(hi, xs.shape[0] - 2)
+    if end - first < SPLIT_MIN:
+        return False
+    vals = np.empty(end - first)
+    picked = np.empty(2, dtype=np.int64)
+    for side in range(2):
+        sign = -1.0 if side == 0 else 1.0
+        nv = 0
+        for i in range(first, end):
+            dx, dy = xs[i + 2] - xs[i - 2], ys[i + 2] - ys[i - 2]
+            k = reach / max(math.hypot(dx, dy), 1e-9)
+            qx = round(xs[i] - sign * k * dy)  # half to even, as np.rint
+            qy = round(ys[i] + sign * k * dx)
+            if 0 <= qx < cols and 0 <= qy < rows:
+                vals[nv] = intens[int(qy), int(qx)]
+                nv += 1
+        if nv == 0:
+            return False
+        v = np.median(vals[:nv])
+        best = 0
+        for q in range(peaks.shape[0]):
+            if abs(peaks[q] - v) < abs(peaks[best] - v):
+                best = q
+        picked[side] = best
+    if picked[0] == picked[1]:
+        return False
+    out[at], out[at + 1] = peak_levels[picked[0]], peak_levels[picked[1]]
+    return True
+
+
+SPLIT_MIN = 3
+"""subpixel.SPLIT_MIN."""
+
+
+@_jit
+def split_levels(xs: np.ndarray, ys: np.ndarray, intens: np.ndarray, peaks: np.ndarray,
+                 peak_levels: np.ndarray, k: int, l0: float, l1: float,
+                 reach: float) -> np.ndarray:
+    """subpixel.split_levels for the break after k points: side a's levels, side b's
+    (the whole boundary's, l0 and l1, where a side reads none of its own)."""
+    out = np.array([l0, l1, l0, l1])
+    if not _side_pair(xs, ys, intens, peaks, peak_levels, 0, k, reach, out, 0):
+        out[0], out[1] = l0, l1
+    if not _side_pair(xs, ys, intens, peaks, peak_levels, k, xs.shape[0], reach, out, 2):
+        out[2], out[3] = l0, l1
+    return out
+
+
+@_jit
 def improved_window(intens: np.ndarray, walk: np.ndarray, start: int, trace_lower: bool,
                     bounds_mode: int, params: np.ndarray, margins: np.ndarray,
                     probes: np.ndarray) -> np.ndarray:
@@ -764,6 +866,11 @@ def improved_window(intens: np.ndarray, walk: np.ndarray, start: int, trace_lowe
         return out
     levels = sl[34:35 + nb]
     table = sl[SLICE_HEAD:]
+    nm = int(sl[0])
+    peaks = np.empty(nm if nm > 2 else 0)
+    for q in range(peaks.shape[0]):
+        peaks[q] = sl[2 + q]
+    peak_levels = maximum_levels(intens, peaks, int(params[P_LEVEL_REACH]))
     tb = trace_boundaries(pad, here, steps, offs, edge, start, trace_lower,
                           walk[W_MIN_POINTS], walk[W_MAX_STEPS])
     m, used = int(tb[0]), int(tb[1])
@@ -784,7 +891,7 @@ def improved_window(intens: np.ndarray, walk: np.ndarray, start: int, trace_lowe
                                     int(tb[4 + 5 * e]), params[P_SIDE_REACH])
         if known:
             fit = cornfit_improved(xs, ys, w, h, table, h * w + 1, lr, lw, margins, params,
-                                   probes)
+                                   probes, intens, peaks, peak_levels)
         else:
             fit = _integer_fit(xs, ys, w, h, params)[1]
         _copy(out, row + 5, fit, 0, ENTRY - 5)

@@ -14,6 +14,8 @@ clearly better (:func:`cornfit_improved`). The faithful fits it starts from are 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 from functools import lru_cache
 from types import ModuleType
 
@@ -37,6 +39,9 @@ from planexec.perception.corner.cornfit import (
 )
 from planexec.perception.corner.histogram import VALLEY, peak_threshold
 from planexec.perception.corner.positional import positional
+
+Levels = tuple[float, float]
+"""The intensities of the traced region and of the wall across one side."""
 
 MARGINS = (0.2,)
 """How far beyond the edge's blur the spans reach, first and later iterations: the
@@ -64,8 +69,8 @@ vertex anywhere), a true corner of the window's assumptions fits several times b
 
 
 def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
-                     values: npt.ArrayLike | EdgeImage,
-                     levels: tuple[float, float]) -> Fit | FitRejection:
+                     values: npt.ArrayLike | EdgeImage, levels: Levels,
+                     reads: SideReads | None = None) -> Fit | FitRejection:
     """CORNFIT with the subpixel refinement, line first (3.2.2).
 
     A boundary the integer line test accepts is a line, refined. One the test rejects
@@ -74,14 +79,18 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
     clearly better: the thesis' alternative rule (a line is tried when the corner's
     angle is close to pi or a side is short) in measurable form. Without this, a
     noisy line was split into two nearly parallel sides meeting outside the window
-    (fig. 19) or into a flat corner. Other corners are refined (:func:`refine`)."""
+    (fig. 19) or into a flat corner. Other corners are refined (:func:`refine`), each
+    side between its own levels where ``reads`` gives them (:class:`SideReads`)."""
     values = as_edge_image(values)
     fast = compiled.kernels()
     if fast is not None:
+        intens, peaks, peak_levels = ((_NO_READ, _NO_PEAKS, _NO_PEAKS) if reads is None else (
+            reads.intens, np.asarray(reads.maxima, dtype=np.float64),
+            np.asarray(reads.levels, dtype=np.float64)))
         return _fit_from(fast.cornfit_improved(
             xs, ys, width, height, values.table, values.col_base, float(levels[0]),
             float(levels[1]), _MARGINS, kernel_params(width, height),
-            _PROBE_FRACTIONS).tolist())
+            _PROBE_FRACTIONS, intens, peaks, peak_levels).tolist())
     line, err, fitted = fit_boundary(xs, ys, width, height)
     if err <= LINE_THRESHOLD and isinstance(fitted, Fit):  # a line: always a Fit
         fit = fitted
@@ -89,7 +98,9 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
         # Subpixel positions far off a line the integer points lie on: the levels are
         # not the edge's; the integer line is the better answer.
         return fit if refined.residual > REFINED_LINE_LIMIT else refined
-    corner = fitted if isinstance(fitted, FitRejection) else refine(fitted, values, levels)
+    corner = fitted if isinstance(fitted, FitRejection) else refine(
+        fitted, values, levels,
+        sides=None if reads is None else reads.split(xs, ys, fitted.split, levels))
     if err > SUBPIXEL_LINE_TEST:
         return corner
     as_line = refine(line_fit(xs, ys, line, err), values, levels)
@@ -104,6 +115,9 @@ def cornfit_improved(xs: Array, ys: Array, width: int, height: int,
     return corner
 
 
+_NO_READ = np.zeros((1, 1), dtype=np.uint8)
+_NO_PEAKS = np.zeros(0)
+"""kernels.cornfit_improved's arguments without :class:`SideReads`."""
 _REJECTED = {1.0: FitRejection.FIT, 2.0: FitRejection.OUTSIDE}
 """kernels.cornfit_improved's rejection codes."""
 _new_fit = positional(Fit)
@@ -161,8 +175,7 @@ regions on its two sides."""
 
 
 def side_levels(xs: Array, ys: Array, labels: npt.NDArray[np.int8],
-                levels: dict[int, float], region: int, wall: int
-                ) -> tuple[float, float] | None:
+                levels: dict[int, float], region: int, wall: int) -> Levels | None:
     """The intensities on the two sides of a boundary when SLICE found more than two
     regions: those of the regions SIDE_REACH across the boundary, left (the traced
     region) and right (the wall) of the walk. An edge through pixel centres at 45
@@ -185,6 +198,70 @@ def side_levels(xs: Array, ys: Array, labels: npt.NDArray[np.int8],
     if a == b or a not in levels or b not in levels:
         return None if lr is None or lw is None else (lr, lw)
     return levels[a], levels[b]
+
+
+SPLIT_MIN = 3
+"""A corner's side is read across for its own levels when it has at least this many
+boundary points to read from (else the whole boundary's levels serve it)."""
+
+
+def maximum_levels(hist: npt.NDArray[np.int64], maxima: tuple[int, ...]) -> list[float]:
+    """The intensity of each histogram maximum: the histogram's mean within LEVEL_REACH
+    levels of it, not past halfway to a neighbouring maximum (as :func:`region_levels`
+    for a region's highest)."""
+    h = np.asarray(hist).tolist()
+    out = []
+    for i, m in enumerate(maxima):
+        lo = max(m - LEVEL_REACH, 0 if i == 0 else (maxima[i - 1] + m) // 2 + 1)
+        hi = min(m + LEVEL_REACH, len(h) - 1 if i == len(maxima) - 1
+                 else (m + maxima[i + 1] + 1) // 2 - 1)
+        n = sum(h[k] for k in range(lo, hi + 1))
+        out.append(sum(k * h[k] for k in range(lo, hi + 1)) / n if n else float(m))
+    return out
+
+
+@dataclass(frozen=True)
+class SideReads:
+    """What a corner's sides' own levels are read from when the window's histogram has
+    more maxima than two (:meth:`split`): SLICE's regions can hold several (BKGR
+    ``high`` merges all but the lightest), and where a light top face meets two side
+    faces of different shades each of its edges has another wall. One pair of levels
+    for both put the darker edge's subpixel positions up to three raster units into the
+    region (docs/envelope.md item 22)."""
+
+    intens: npt.NDArray[np.uint8]
+    """The window read."""
+    maxima: tuple[int, ...]
+    levels: tuple[float, ...]
+    """Each maximum's level (:func:`maximum_levels`)."""
+
+    def split(self, xs: Array, ys: Array, k: int, whole: Levels) -> tuple[Levels, Levels]:
+        """Side a's levels (the first k points) and side b's: each side's traced-region
+        and wall intensities read SIDE_REACH across its own points, taken as the levels
+        of the maxima nearest them; ``whole`` (the boundary's) where a side is too short
+        or reads one maximum on both sides."""
+        return (self._side(xs, ys, 0, k, whole), self._side(xs, ys, k, len(xs), whole))
+
+    def _side(self, xs: Array, ys: Array, lo: int, hi: int, whole: Levels) -> Levels:
+        h, w = self.intens.shape
+        first, end = max(lo, 2), min(hi, len(xs) - 2)
+        if end - first < SPLIT_MIN:
+            return whole
+        i = np.arange(first, end)
+        dx, dy = xs[i + 2] - xs[i - 2], ys[i + 2] - ys[i - 2]
+        k = SIDE_REACH / np.maximum(np.hypot(dx, dy), 1e-9)
+        peaks = np.asarray(self.maxima, dtype=np.float64)
+        picked = []
+        for sign in (-1.0, 1.0):   # the traced region's side, then the wall's
+            qx = np.rint(xs[i] - sign * k * dy).astype(np.int64)
+            qy = np.rint(ys[i] + sign * k * dx).astype(np.int64)
+            ok = (qx >= 0) & (qx < w) & (qy >= 0) & (qy < h)
+            if not ok.any():
+                return whole
+            v = float(np.median(self.intens[qy[ok], qx[ok]]))
+            picked.append(int(np.abs(peaks - v).argmin()))
+        a, b = picked
+        return whole if a == b else (self.levels[a], self.levels[b])
 
 
 SCAN_MIN = 0.3
@@ -236,12 +313,19 @@ _BOUNDS_MODE = {"all": 0, "high": 1, "low": 2}
 """kernels.slice_improved's codes for SLICE's bounds (BKGR)."""
 
 
+def per_side(levels: Levels | Sequence[Levels], n: int) -> list[Levels]:
+    """``levels`` for each of ``n`` sides: one pair for all, or one pair per side."""
+    if len(levels) == 2 and not isinstance(levels[0], tuple | list):
+        return [(float(levels[0]), float(levels[1]))] * n  # type: ignore[arg-type]
+    return [(float(a), float(b)) for a, b in levels]  # type: ignore[misc]
+
+
 def as_edge_image(values: npt.ArrayLike | EdgeImage) -> EdgeImage:
     return values if isinstance(values, EdgeImage) else EdgeImage(values)
 
 
 def edge_samples(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
-                 vertex: tuple[float, float] | None, levels: tuple[float, float],
+                 vertex: tuple[float, float] | None, levels: Levels | Sequence[Levels],
                  margin: float) -> list[tuple[Array, Array]]:
     """The subpixel edge positions (x, y) of each side (:func:`_edge_grid`)."""
     grid = _edge_grid(values, specs, vertex, levels, margin)
@@ -260,12 +344,14 @@ def edge_samples(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
 
 
 def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
-               vertex: tuple[float, float] | None, levels: tuple[float, float],
+               vertex: tuple[float, float] | None, levels: Levels | Sequence[Levels],
                margin: float) -> list[tuple[Line, float, int]]:
     """The TLS line through each side's subpixel edge positions, its summed squared
     normal distances and the number of positions, from masked sums of the sample grid
-    (no per-side arrays are cut out). A side with no positions gets n = 0. The sums
-    come from the compiled kernel when it runs (:mod:`.compiled`)."""
+    (no per-side arrays are cut out). A side with no positions gets n = 0. ``levels``:
+    one pair for every side, or a pair per side (a corner's two sides may border
+    different regions). The sums come from the compiled kernel when it runs
+    (:mod:`.compiled`)."""
     fast = compiled.kernels()
     per_side = (_edge_grid_sums(values, specs, vertex, levels, margin) if fast is None
                 else _edge_kernel_sums(fast, values, specs, vertex, levels, margin))
@@ -283,7 +369,7 @@ def edge_lines(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
 
 
 def _edge_grid_sums(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
-                    vertex: tuple[float, float] | None, levels: tuple[float, float],
+                    vertex: tuple[float, float] | None, levels: Levels | Sequence[Levels],
                     margin: float) -> list[list[float]] | None:
     """Per side: count and sums of x, y, xx, xy, yy of the kept positions (numpy)."""
     grid = _edge_grid(values, specs, vertex, levels, margin)
@@ -305,18 +391,20 @@ def _edge_grid_sums(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
 
 def _edge_kernel_sums(fast: ModuleType, values: npt.ArrayLike | EdgeImage,
                       specs: list[SideSpec], vertex: tuple[float, float] | None,
-                      levels: tuple[float, float], margin: float) -> list[list[float]] | None:
+                      levels: Levels | Sequence[Levels], margin: float
+                      ) -> list[list[float]] | None:
     """:func:`_edge_grid_sums` by the compiled kernel (scans laid out as
     :func:`_scan_rows` does)."""
     img = as_edge_image(values)
     h, w = img.shape
-    spec = np.array([(*line, sign, *(own or (0.0, 0.0)), *(other or (0.0, 0.0)))
-                     for line, sign, own, other in specs], dtype=np.float64)
+    spec = np.array([(*line, sign, *(own or (0.0, 0.0)), *(other or (0.0, 0.0)), lr, lw)
+                     for (line, sign, own, other), (lr, lw)
+                     in zip(specs, per_side(levels, len(specs)), strict=True)],
+                    dtype=np.float64)
     vx, vy = vertex if vertex is not None else (0.0, 0.0)
     sums: list[list[float]] = fast.edge_moments(
-        img.table, h, w, img.col_base, spec, float(levels[0]), float(levels[1]),
-        float(margin), SCAN_MIN, vertex is not None, float(vx), float(vy),
-        _PROBE_FRACTIONS, VERTEX_CLEARANCE ** 2).tolist()
+        img.table, h, w, img.col_base, spec, float(margin), SCAN_MIN, vertex is not None,
+        float(vx), float(vy), _PROBE_FRACTIONS, VERTEX_CLEARANCE ** 2).tolist()
     scans = sums.pop()[0]
     return sums if scans else None
 
@@ -333,16 +421,16 @@ def _side_sums(counts: tuple[int, ...], along: int) -> Array:
 
 
 def _scan_rows(img: EdgeImage, specs: list[SideSpec], vertex: tuple[float, float] | None,
-               levels: tuple[float, float], margin: float
+               levels: Levels | Sequence[Levels], margin: float
                ) -> tuple[list[tuple[float, ...]], list[int]]:
     """The parameters of every scan of every side (:func:`_edge_grid`), one tuple per
     scan, and the number of scans of each side."""
     h, w = img.shape
-    lr, lw = levels
     vx, vy = vertex if vertex is not None else (0.0, 0.0)
     rows: list[tuple[float, ...]] = []
     counts = [0] * len(specs)
-    for k, (line, sign, own, other) in enumerate(specs):
+    for k, ((line, sign, own, other), (lr, lw)) in enumerate(
+            zip(specs, per_side(levels, len(specs)), strict=True)):
         cx, cy, dx, dy = line
         ox, oy = own or (0.0, 0.0)
         qx, qy = other or (0.0, 0.0)
@@ -374,7 +462,7 @@ def _scan_rows(img: EdgeImage, specs: list[SideSpec], vertex: tuple[float, float
 
 
 def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
-               vertex: tuple[float, float] | None, levels: tuple[float, float],
+               vertex: tuple[float, float] | None, levels: Levels | Sequence[Levels],
                margin: float) -> tuple[Array, Array, npt.NDArray[np.bool_], list[int]] | None:
     """Subpixel edge positions of each side, all sides and scans in one vectorised pass:
     flat arrays of positions x, y and whether each is kept, scan after scan (each
@@ -407,6 +495,9 @@ def _edge_grid(values: npt.ArrayLike | EdgeImage, specs: list[SideSpec],
     table = img.table
     span = table[idx + length.astype(np.int64)] - table[idx]
     pos = (span - shift) * inv + j0
+    # the edge lies on the span: a position off it is another edge's, read between
+    # levels that are not its own (a scan past the vertex, across the other side)
+    ok &= (pos >= j0 - 0.5) & (pos <= j0 + length - 0.5)
     if vertex is not None:
         # Relative to the vertex: (along, across) coordinates in rows, then (x, y).
         ra0 = along + ra
@@ -457,11 +548,13 @@ def _outward(line: Line, region_sign: float) -> Line:
     return cx - k * nx, cy - k * ny, dx, dy
 
 
-def refine(fit: Fit, values: npt.ArrayLike | EdgeImage, levels: tuple[float, float],
-           iterations: int = len(MARGINS)) -> Fit:
+def refine(fit: Fit, values: npt.ArrayLike | EdgeImage, levels: Levels,
+           iterations: int = len(MARGINS), sides: tuple[Levels, Levels] | None = None
+           ) -> Fit:
     """The improved fit: lines through subpixel edge positions (module docstring),
     started from the integer fit. ``levels`` are the intensities of the traced region
-    and of the wall. Falls back to ``fit`` when the window gives too few samples.
+    and of the wall; ``sides``, a corner's side a's and side b's own, where they differ.
+    Falls back to ``fit`` when the window gives too few samples.
 
     The traced region lies left (as seen) of the walk, so it is on the side of the
     normal (-dy, dx) of side a's direction from the vertex, and on the other side
@@ -486,6 +579,9 @@ def refine(fit: Fit, values: npt.ArrayLike | EdgeImage, levels: tuple[float, flo
         t = (fit.vertex[0] - cx) * dx + (fit.vertex[1] - cy) * dy
         return Fit(True, (cx + t * dx, cy + t * dy), (dx, dy), (-dx, -dy), res, (cx, cy),
                    (cx, cy), fit.split, True)
+    pair = [levels, levels] if sides is None else list(sides)
+    if any(abs(a - b) < 1.0 for a, b in pair):
+        return fit
     da, db = fit.dir_a, fit.dir_b
     la = _outward((fit.point_a[0], fit.point_a[1], da[0], da[1]), 1.0)
     lb = _outward((fit.point_b[0], fit.point_b[1], db[0], db[1]), -1.0)
@@ -493,7 +589,7 @@ def refine(fit: Fit, values: npt.ArrayLike | EdgeImage, levels: tuple[float, flo
     for it in range(iterations):
         m = MARGINS[it]
         (na, sa, n_a), (nb, sb, n_b) = edge_lines(
-            values, [(la, 1.0, da, db), (lb, -1.0, db, da)], v, levels, m)
+            values, [(la, 1.0, da, db), (lb, -1.0, db, da)], v, pair, m)
         if n_a < 3 or n_b < 3:
             return fit
         la, lb = _aligned(na, la), _aligned(nb, lb)

@@ -105,3 +105,15 @@ def test_a_far_cubes_short_top_edge_is_found_and_the_misjudged_stack_restacked()
                 and r.get("step") == "STACK/verify"]
     assert verified and verified[-1]["outcome"] == "ok"
     assert trial.data["measured_by"] == "STACK/final"
+
+
+def test_a_restacked_cube_is_not_corrected_the_wrong_way_by_its_held_corner():
+    # envelope family seed 60 (tune range, docs/envelope.md item 22): RESTACK's free-edge
+    # correction landed A within 0.07 in; its check with the hand then found A's near top
+    # vertex, where the bright top face meets two side faces of different shades, 2.3-3.4
+    # raster units high (both edges read between one pair of levels) and moved A 0.15 in
+    # the wrong way, three times: (d), 0.19 in off. Each edge read between its own
+    # faces' levels, the stack ends within the goal
+    trial = run_trial("stack", family="envelope", seed=60)
+    assert trial.data["outcome"] == "a", trial.data.get("outcome_reason")
+    assert max(abs(e) for e in trial.data["truth"]["final_error_in"]) < 0.1

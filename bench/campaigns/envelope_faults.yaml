@@ -8,7 +8,7 @@ campaign: envelope-faults
 description: STACK under every fault kind and trigger, on envelope scenes
 plans: [stack]
 scenes: [{family: envelope}]
-seeds: {count: 28, base: 34000}   # the range after items 17-19 (docs/envelope.md); 31000-33000 were earlier reports
+seeds: {count: 28, base: 36000}   # the range after item 22 (docs/envelope.md); 31000-35000 were earlier reports
 timeout: 900 s
 keep: {reports: failures, traces: failures}
 faults:

@@ -313,8 +313,9 @@ _BOUNDS_MODE = {"all": 0, "high": 1, "low": 2}
 """kernels.slice_improved's codes for SLICE's bounds (BKGR)."""
 
 
-def per_side(levels: Levels | Sequence[Levels], n: int) -> list[Levels]:
-    """``levels`` for each of ``n`` sides: one pair for all, or one pair per side."""
+def side_pairs(levels: Levels | Sequence[Levels], n: int) -> list[Levels]:
+    """``levels`` for each of ``n`` sides: given as one pair for all (two numbers), or
+    as one pair per side."""
     if len(levels) == 2 and not isinstance(levels[0], tuple | list):
         return [(float(levels[0]), float(levels[1]))] * n  # type: ignore[arg-type]
     return [(float(a), float(b)) for a, b in levels]  # type: ignore[misc]
@@ -399,7 +400,7 @@ def _edge_kernel_sums(fast: ModuleType, values: npt.ArrayLike | EdgeImage,
     h, w = img.shape
     spec = np.array([(*line, sign, *(own or (0.0, 0.0)), *(other or (0.0, 0.0)), lr, lw)
                      for (line, sign, own, other), (lr, lw)
-                     in zip(specs, per_side(levels, len(specs)), strict=True)],
+                     in zip(specs, side_pairs(levels, len(specs)), strict=True)],
                     dtype=np.float64)
     vx, vy = vertex if vertex is not None else (0.0, 0.0)
     sums: list[list[float]] = fast.edge_moments(
@@ -430,7 +431,7 @@ def _scan_rows(img: EdgeImage, specs: list[SideSpec], vertex: tuple[float, float
     rows: list[tuple[float, ...]] = []
     counts = [0] * len(specs)
     for k, ((line, sign, own, other), (lr, lw)) in enumerate(
-            zip(specs, per_side(levels, len(specs)), strict=True)):
+            zip(specs, side_pairs(levels, len(specs)), strict=True)):
         cx, cy, dx, dy = line
         ox, oy = own or (0.0, 0.0)
         qx, qy = other or (0.0, 0.0)

@@ -561,7 +561,7 @@ def cornfit_improved(xs: np.ndarray, ys: np.ndarray, w: int, h: int, table: np.n
     choice between them, as 15 numbers (:func:`_fit`, or a rejection code first).
     With more than two ``peaks`` (the histogram's maxima, their ``peak_levels``), a
     corner's sides are refined between their own levels read from ``intens``
-    (subpixel.split_levels)."""
+    (subpixel.SideReads)."""
     f, fitted = _integer_fit(xs, ys, w, h, params)
     cx, cy, dx, dy, err = f[0], f[1], f[2], f[3], f[4]
     whole = np.array([l0, l1, l0, l1])
@@ -574,7 +574,7 @@ def cornfit_improved(xs: np.ndarray, ys: np.ndarray, w: int, h: int, table: np.n
         sides = whole
         if peaks.shape[0] > 2:
             sides = split_levels(xs, ys, intens, peaks, peak_levels, int(corner[13]), l0, l1,
-                                 params[P_SIDE_REACH])
+                                 params)
         corner = _refine(corner, table, h, w, col_base, l0, l1, margins, params, probes,
                          sides)
     if err > params[P_SUBPIXEL_TEST]:
@@ -597,10 +597,34 @@ SLICE_HEAD = 51
 maxima and of bounds, 16 places for maxima, 16 for bounds, 17 for levels."""
 
 
+@_inline
+def _histogram(intens: np.ndarray) -> np.ndarray:
+    """HISTO: the count of each of the 16 levels in a window read (histogram.histo)."""
+    hist = np.zeros(16, dtype=np.int64)
+    rows, cols = intens.shape
+    for i in range(rows):
+        for j in range(cols):
+            hist[intens[i, j]] += 1
+    return hist
+
+
+@_inline
+def _mean_level(hist: np.ndarray, first: int, last: int, fallback: float) -> float:
+    """The histogram's mean level over levels ``first``..``last`` (``fallback`` where it
+    counts none there): subpixel._mean_level."""
+    cnt = 0
+    mom = 0
+    for q in range(first, last + 1):
+        cnt += hist[q]
+        mom += q * hist[q]
+    return mom / cnt if cnt else fallback
+
+
 @_jit
-def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_mode: int,
-                   level_reach: int, table_size: int) -> tuple[np.ndarray, np.ndarray]:
-    """HISTO and the improved SLICE of a window read (histogram.histo,
+def slice_improved(intens: np.ndarray, hist: np.ndarray, threshold: float, valley: float,
+                   bounds_mode: int, level_reach: int,
+                   table_size: int) -> tuple[np.ndarray, np.ndarray]:
+    """The improved SLICE of a window read, given its HISTO ``hist`` (histogram.histo,
     find_maxima_by_mass, slice_regions; ``bounds_mode`` 0 all, 1 high, 2 low), and the
     tables the later blocks use: the labels padded with -1 (boundary._padded_array),
     each region's level (subpixel.region_levels, NaN for a region without a peak) and
@@ -608,10 +632,6 @@ def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_m
     the number of maxima, of bounds, then maxima, bounds and levels (each from a
     fixed place) and from SLICE_HEAD the table: two arrays box faster than six."""
     rows, cols = intens.shape
-    hist = np.zeros(16, dtype=np.int64)
-    for i in range(rows):
-        for j in range(cols):
-            hist[intens[i, j]] += 1
     # find_maxima_by_mass on h = [0, *hist, 0].
     h = np.zeros(18, dtype=np.int64)
     _copy(h, 1, hist, 0, 16)
@@ -682,12 +702,7 @@ def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_m
             continue
         first = max(int(math.floor(lo_e)) + 1, p - level_reach)
         last = min(int(math.floor(hi_e)), p + level_reach, 15)
-        cnt = 0
-        mom = 0
-        for q in range(first, last + 1):
-            cnt += hist[q]
-            mom += q * hist[q]
-        levels[k] = mom / cnt if cnt else float(p)
+        levels[k] = _mean_level(hist, first, last, float(p))
     out = np.empty(SLICE_HEAD + table_size)
     out[0], out[1] = nk, nb
     for k in range(nk):
@@ -700,10 +715,11 @@ def slice_improved(intens: np.ndarray, threshold: float, valley: float, bounds_m
 
 # --- FINDIMAG's blocks from SLICE to CORNFIT for one window, in one call ---
 
-(P_PEAK_THRESHOLD, P_VALLEY, P_LEVEL_REACH, P_SIDE_REACH) = range(11, 15)
+(P_PEAK_THRESHOLD, P_VALLEY, P_LEVEL_REACH, P_SIDE_REACH, P_SPLIT_MIN) = range(11, 16)
 """Further places in ``params`` (after the P_* of cornfit_improved): SLICE's peak
-threshold for the window's size, its valley share, region_levels' reach and
-side_levels' reach."""
+threshold for the window's size, its valley share, region_levels' reach,
+side_levels' reach and the fewest points a corner's side reads its own levels from
+(subpixel.SPLIT_MIN)."""
 (W_PERIMETER, W_TABLE, W_MIN_POINTS, W_MAX_STEPS) = range(4)
 """improved_window's ``walk`` table: the number of perimeter points, the EdgeImage
 table's length, FOLLOW's fewest points and most steps; then the padded flat index of
@@ -760,39 +776,29 @@ def side_levels(xs: np.ndarray, ys: np.ndarray, pad: np.ndarray, w: int, h: int,
 
 
 @_jit
-def maximum_levels(intens: np.ndarray, maxima: np.ndarray, level_reach: int) -> np.ndarray:
+def maximum_levels(hist: np.ndarray, maxima: np.ndarray, level_reach: int) -> np.ndarray:
     """subpixel.maximum_levels: each histogram maximum's level, the histogram's mean
     within ``level_reach`` of it, not past halfway to a neighbouring maximum."""
-    hist = np.zeros(16, dtype=np.int64)
-    rows, cols = intens.shape
-    for i in range(rows):
-        for j in range(cols):
-            hist[intens[i, j]] += 1
     n = maxima.shape[0]
     out = np.empty(n)
     for i in range(n):
         m = int(maxima[i])
         lo = max(m - level_reach, 0 if i == 0 else (int(maxima[i - 1]) + m) // 2 + 1)
         hi = min(m + level_reach, 15 if i == n - 1 else (m + int(maxima[i + 1]) + 1) // 2 - 1)
-        cnt = 0
-        mom = 0
-        for q in range(lo, hi + 1):
-            cnt += hist[q]
-            mom += q * hist[q]
-        out[i] = mom / cnt if cnt else float(m)
+        out[i] = _mean_level(hist, lo, hi, float(m))
     return out
 
 
 @_inline
 def _side_pair(xs: np.ndarray, ys: np.ndarray, intens: np.ndarray, peaks: np.ndarray,
-               peak_levels: np.ndarray, lo: int, hi: int, reach: float,
-               out: np.ndarray, at: int) -> bool:
-    """subpixel.split_levels' one side: its two levels into out[at], out[at + 1], or
-    False where the whole boundary's serve."""
+               peak_levels: np.ndarray, lo: int, hi: int, reach: float, split_min: int,
+               out: np.ndarray, at: int) -> None:
+    """subpixel.SideReads._side: the side's two levels into out[at], out[at + 1], left
+    as they are (the whole boundary's) where it reads none of its own."""
     rows, cols = intens.shape
     first, end = max(lo, 2), min(hi, xs.shape[0] - 2)
-    if end - first < SPLIT_MIN:
-        return False
+    if end - first < split_min:
+        return
     vals = np.empty(end - first)
     picked = np.empty(2, dtype=np.int64)
     for side in range(2):
@@ -807,34 +813,27 @@ def _side_pair(xs: np.ndarray, ys: np.ndarray, intens: np.ndarray, peaks: np.nda
                 vals[nv] = intens[int(qy), int(qx)]
                 nv += 1
         if nv == 0:
-            return False
+            return
         v = np.median(vals[:nv])
         best = 0
         for q in range(peaks.shape[0]):
             if abs(peaks[q] - v) < abs(peaks[best] - v):
                 best = q
         picked[side] = best
-    if picked[0] == picked[1]:
-        return False
-    out[at], out[at + 1] = peak_levels[picked[0]], peak_levels[picked[1]]
-    return True
-
-
-SPLIT_MIN = 3
-"""subpixel.SPLIT_MIN."""
+    if picked[0] != picked[1]:
+        out[at], out[at + 1] = peak_levels[picked[0]], peak_levels[picked[1]]
 
 
 @_jit
 def split_levels(xs: np.ndarray, ys: np.ndarray, intens: np.ndarray, peaks: np.ndarray,
                  peak_levels: np.ndarray, k: int, l0: float, l1: float,
-                 reach: float) -> np.ndarray:
-    """subpixel.split_levels for the break after k points: side a's levels, side b's
+                 params: np.ndarray) -> np.ndarray:
+    """subpixel.SideReads.split for the break after k points: side a's levels, side b's
     (the whole boundary's, l0 and l1, where a side reads none of its own)."""
     out = np.array([l0, l1, l0, l1])
-    if not _side_pair(xs, ys, intens, peaks, peak_levels, 0, k, reach, out, 0):
-        out[0], out[1] = l0, l1
-    if not _side_pair(xs, ys, intens, peaks, peak_levels, k, xs.shape[0], reach, out, 2):
-        out[2], out[3] = l0, l1
+    reach, split_min = params[P_SIDE_REACH], int(params[P_SPLIT_MIN])
+    _side_pair(xs, ys, intens, peaks, peak_levels, 0, k, reach, split_min, out, 0)
+    _side_pair(xs, ys, intens, peaks, peak_levels, k, xs.shape[0], reach, split_min, out, 2)
     return out
 
 
@@ -857,7 +856,9 @@ def improved_window(intens: np.ndarray, walk: np.ndarray, start: int, trace_lowe
     edge = np.empty(walk.shape[0] - 12 - 2 * n_per, dtype=np.bool_)
     for i in range(edge.shape[0]):
         edge[i] = walk[12 + 2 * n_per + i] != 0
-    pad, sl = slice_improved(intens, params[P_PEAK_THRESHOLD], params[P_VALLEY], bounds_mode,
+    hist = _histogram(intens)
+    pad, sl = slice_improved(intens, hist, params[P_PEAK_THRESHOLD], params[P_VALLEY],
+                             bounds_mode,
                              int(params[P_LEVEL_REACH]), walk[W_TABLE])
     nb = int(sl[1])
     if nb == 0:  # SLICE's second exit: nothing to follow
@@ -870,7 +871,7 @@ def improved_window(intens: np.ndarray, walk: np.ndarray, start: int, trace_lowe
     peaks = np.empty(nm if nm > 2 else 0)
     for q in range(peaks.shape[0]):
         peaks[q] = sl[2 + q]
-    peak_levels = maximum_levels(intens, peaks, int(params[P_LEVEL_REACH]))
+    peak_levels = maximum_levels(hist, peaks, int(params[P_LEVEL_REACH]))
     tb = trace_boundaries(pad, here, steps, offs, edge, start, trace_lower,
                           walk[W_MIN_POINTS], walk[W_MAX_STEPS])
     m, used = int(tb[0]), int(tb[1])

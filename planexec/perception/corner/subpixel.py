@@ -138,7 +138,8 @@ def kernel_params(width: int, height: int) -> Array:
     out = np.array([LINE_THRESHOLD, CORNER_THRESHOLD, SUBPIXEL_LINE_TEST,
                     SUBPIXEL_LINE_THRESHOLD, REFINED_LINE_LIMIT, LINE_RMS_RATIO, LINE_ANGLE,
                     OUTWARD, SCAN_MIN, VERTEX_CLEARANCE ** 2, BREAK_MARGIN,
-                    peak_threshold(width, height), VALLEY, LEVEL_REACH, SIDE_REACH],
+                    peak_threshold(width, height), VALLEY, LEVEL_REACH, SIDE_REACH,
+                    SPLIT_MIN],
                    dtype=np.float64)
     out.setflags(write=False)
     return out
@@ -162,11 +163,16 @@ def region_levels(hist: npt.NDArray[np.int64], maxima: tuple[int, ...],
         if not peaks:
             continue
         p = max(peaks, key=lambda m: h[m])
-        levels = range(max(int(math.floor(lo)) + 1, p - LEVEL_REACH),
-                       min(int(math.floor(hi)), p + LEVEL_REACH, len(h) - 1) + 1)
-        n = sum(h[i] for i in levels)
-        out[k] = sum(i * h[i] for i in levels) / n if n else float(p)
+        out[k] = _mean_level(h, max(int(math.floor(lo)) + 1, p - LEVEL_REACH),
+                             min(int(math.floor(hi)), p + LEVEL_REACH, len(h) - 1), float(p))
     return out
+
+
+def _mean_level(h: list[int], first: int, last: int, fallback: float) -> float:
+    """The histogram ``h``'s mean level over levels ``first``..``last`` (``fallback``
+    where it counts none there)."""
+    n = sum(h[i] for i in range(first, last + 1))
+    return sum(i * h[i] for i in range(first, last + 1)) / n if n else fallback
 
 
 SIDE_REACH = 2.0
@@ -215,8 +221,7 @@ def maximum_levels(hist: npt.NDArray[np.int64], maxima: tuple[int, ...]) -> list
         lo = max(m - LEVEL_REACH, 0 if i == 0 else (maxima[i - 1] + m) // 2 + 1)
         hi = min(m + LEVEL_REACH, len(h) - 1 if i == len(maxima) - 1
                  else (m + maxima[i + 1] + 1) // 2 - 1)
-        n = sum(h[k] for k in range(lo, hi + 1))
-        out.append(sum(k * h[k] for k in range(lo, hi + 1)) / n if n else float(m))
+        out.append(_mean_level(h, lo, hi, float(m)))
     return out
 
 
